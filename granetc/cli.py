@@ -1,0 +1,52 @@
+"""The ``granetc`` console script: a tiny dispatcher over each package's subcommands."""
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import os
+import sys
+from typing import Sequence
+
+from . import __version__
+
+#: each module has add_subcommands(subparsers); order is the --help order
+SUBCOMMAND_MODULES = ("granetc.scene_cli", "dem.cli", "upscale.cli", "continuum.cli")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="granetc",
+        description="Heat conduction in granular materials across scales: pack spheres (DEM), "
+                    "compute the effective thermal conductivity of an RVE, sweep RVEs into a law "
+                    "K(stress, porosity), and solve bed-scale heat conduction with it. SI units throughout.",
+        epilog="Run 'granetc COMMAND --help' for the options of one command. "
+               "Set GRANETC_DEBUG=1 to see tracebacks of input errors.")
+    parser.add_argument("--version", action="version", version=f"granetc {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output (-vv for debug)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in SUBCOMMAND_MODULES:
+        importlib.import_module(name).add_subcommands(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``granetc``; returns the exit code (2 for user errors, with one line on stderr)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code or 0)
+    level = logging.WARNING - 10 * min(args.verbose, 2)
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, OSError) as exc:
+        if os.environ.get("GRANETC_DEBUG"):
+            raise
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"granetc {args.command}: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("granetc: interrupted", file=sys.stderr)
+        return 130
