@@ -93,7 +93,11 @@ class Scene:
 
     @property
     def out_dir(self) -> Path:
-        return Path(self.output.dir) if self.output.dir else Path(f"out_{self.name}")
+        if self.output.dir:
+            return Path(self.output.dir)
+        if self.kind == "bed" and self.bed is not None:
+            return Path(self.bed.output.directory)
+        return Path(f"out_{self.name}")
 
     def resolve(self, path: str) -> Path:
         p = Path(path)
@@ -259,9 +263,13 @@ def scene_from_mapping(data: Mapping[str, Any], *, name: str = "scene", base_dir
         kw["law"] = build_dataclass(LawSpec, data["law"], "[law]")
     if "compare" in data or kind == "compare":
         kw["compare"] = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
-    for section in ("compression", "thermal", "sweep"):
+    for section in ("compression", "thermal"):
         if section in data and data[section] != {}:  # an empty table means the package defaults
             kw[section] = _from_mapping(section, data[section])
+    if kind == "sweep" and "sweep" in data:
+        from .runner import sweep_spec
+
+        kw["sweep"] = sweep_spec(Scene(kind=kind, effects=effects, name=name, base_dir=base_dir, data=data))
 
     packing: PackingSpec | None = kw.get("packing")
     if kind in ("pack", "rve", "compare") and packing is None:
@@ -313,17 +321,33 @@ def _study(data: dict[str, Any], effects: frozenset[str], name: str, base_dir: P
                                output=build_dataclass(OutputSpec, data.get("output", {}), "[output]"))
 
 
+#: bed effects -> the table of continuum.BedConfig that carries their parameters
+BED_EFFECT_TABLES = {"transient": "time", "heat-source": "source"}
+
+
 def _bed_scene(data: dict[str, Any], effects: frozenset[str], name: str, base_dir: Path) -> Scene:
+    """A bed scene: effects checked against its tables, the rest handed to continuum.BedConfig."""
+    other = sorted(effects - set(BED_EFFECT_TABLES))
+    if other:
+        raise ValueError(f"effect {other[0]!r} does not apply to kind = 'bed' (a continuum problem); "
+                         f"bed effects: {', '.join(BED_EFFECT_TABLES)}")
+    if "effects" in data:
+        for effect, table in BED_EFFECT_TABLES.items():
+            if table in data and effect not in effects:
+                raise ValueError(f"[{table}] is used only by effect {effect!r}, which is off; "
+                                 f"add {effect!r} to effects or remove the table")
+            if effect in effects and table not in data:
+                raise ValueError(f"effect {effect!r} needs a [{table}] table")
+    else:  # no effects list: the tables given say which effects are on
+        effects = frozenset(e for e, t in BED_EFFECT_TABLES.items() if t in data)
     cls = factory("bed")
+    table = {k: v for k, v in data.items() if k not in ("effects", "title", "description")}
     try:
-        bed = cls.from_mapping(dict(data))
+        bed = cls.from_mapping(table, base_dir=base_dir)
     except (TypeError, ValueError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ValueError(f"bed scene: {msg}") from None
-    out = data.get("output")
-    return Scene(kind="bed", effects=effects, name=name, base_dir=base_dir, data=data, bed=bed,
-                 output=OutputSpec(dir=out.get("dir")) if isinstance(out, Mapping)
-                 and isinstance(out.get("dir"), str) else OutputSpec())
+    return Scene(kind="bed", effects=effects, name=name, base_dir=base_dir, data=data, bed=bed)
 
 
 def dumps_scene(scene: Scene) -> str:

@@ -38,7 +38,7 @@ KINDS: dict[str, str] = {
 SECTIONS: dict[str, tuple[str, ...]] = {
     "pack": ("material", "packing", "loading", "compression", "output"),
     "rve": ("material", "packing", "loading", "compression", "thermal", "output", "cases"),
-    "sweep": ("material", "packing", "loading", "compression", "thermal", "sweep", "law", "output"),
+    "sweep": ("material", "compression", "thermal", "sweep", "law", "output"),
     "bed": (),  # a bed scene is handed whole to continuum.BedConfig.from_mapping
     "compare": ("material", "packing", "loading", "compression", "thermal", "compare", "law", "output"),
 }
