@@ -18,7 +18,7 @@ from typing import Any, Mapping, Sequence
 
 from dem.effects import EFFECTS, validate_effects
 
-from .schema import (EFFECT_NEEDS, KIND_NEEDS, KINDS, PARAM_EFFECTS, SECTION_EFFECTS, SECTIONS, TOP_KEYS,
+from .schema import (CONDITIONAL_KEYS, EFFECT_NEEDS, KIND_EFFECTS, KIND_NEEDS, SETTING_EFFECTS, KINDS, PARAM_EFFECTS, SECTION_EFFECTS, SECTIONS, TOP_KEYS,
                      CompareSpec, LawSpec, LoadingSpec, OutputSpec, PackingSpec, build_dataclass, suggest,
                      unknown_key_error)
 
@@ -180,6 +180,27 @@ def _check_effect_params(kind: str, data: Mapping[str, Any], effects: frozenset[
             raise ValueError(f"kind = {kind!r} needs effect {effect!r}; add it to effects")
 
 
+def _check_settings(data: Mapping[str, Any], section: str, obj: Any, effects: frozenset[str]) -> None:
+    """Keys used only under another setting, and settings that mean an effect (both ways)."""
+    table = data.get(section) or {}
+    for (sec, key), (cond, value) in CONDITIONAL_KEYS.items():
+        if sec == section and key in table and getattr(obj, cond) != value:
+            raise ValueError(f"[{section}].{key} is used only with {cond} = {value!r} "
+                             f"(this scene has {cond} = {getattr(obj, cond)!r}); remove it")
+    for (sec, key, value), effect in SETTING_EFFECTS.items():
+        if sec != section:
+            continue
+        on = getattr(obj, key) == value
+        given = f" (the default)" if key not in table else ""
+        if on and effect not in effects:
+            raise ValueError(f"[{section}].{key} = {value!r}{given} needs effect {effect!r}; add it to effects"
+                             + (" or set bc = 'border'" if key == "bc" else ""))
+        if effect in effects and not on and not any(k2 == key and e2 == effect and getattr(obj, k2) == v2
+                                                    for (s2, k2, v2), e2 in SETTING_EFFECTS.items()):
+            raise ValueError(f"effect {effect!r} is unused: it needs [{section}].{key} = {value!r} "
+                             f"(this scene has {getattr(obj, key)!r}); remove the effect or set the key")
+
+
 def _material(value: Any, base_dir: Path):
     from dem.materials import Material, load_material
 
@@ -236,6 +257,10 @@ def scene_from_mapping(data: Mapping[str, Any], *, name: str = "scene", base_dir
     if len(raw_effects) != len(effects):
         dup = sorted({e for e in raw_effects if raw_effects.count(e) > 1})
         raise ValueError(f"effect {dup[0]!r} is listed twice")
+    bad = sorted(effects - KIND_EFFECTS[kind])
+    if bad:
+        raise ValueError(f"effect {bad[0]!r} is not used by kind = {kind!r}; effects of this kind: "
+                         f"{', '.join(sorted(KIND_EFFECTS[kind]))}")
     for k in ("title", "description"):
         if k in data and not isinstance(data[k], str):
             raise ValueError(f"{k} must be a string")
@@ -254,7 +279,12 @@ def scene_from_mapping(data: Mapping[str, Any], *, name: str = "scene", base_dir
     _check_effect_params(kind, data, effects)
 
     kw: dict[str, Any] = {}
-    kw["material"] = _material(data.get("material", "zhang2011"), base_dir)
+    kw["material"] = mat = _material(data.get("material", "zhang2011"), base_dir)
+    if "rough-contact" in effects:
+        if not mat.roughness > 0:
+            raise ValueError("effect 'rough-contact' needs [material].roughness > 0 (m), the RMS surface roughness")
+        if mat.vickers_microhardness is None and mat.brinell_hardness is None:
+            raise ValueError("effect 'rough-contact' needs [material].vickers_microhardness or brinell_hardness (Pa)")
     if "packing" in data:
         kw["packing"] = build_dataclass(PackingSpec, data["packing"], "[packing]")
     kw["loading"] = build_dataclass(LoadingSpec, data.get("loading", {}), "[loading]")
@@ -266,6 +296,8 @@ def scene_from_mapping(data: Mapping[str, Any], *, name: str = "scene", base_dir
     for section in ("compression", "thermal"):
         if section in data and data[section] != {}:  # an empty table means the package defaults
             kw[section] = _from_mapping(section, data[section])
+    if kind in ("rve",) and "contact-conduction" in effects:
+        _check_settings(data, "thermal", kw.get("thermal") or factory("thermal").from_mapping({}), effects)
     if kind == "sweep" and "sweep" in data:
         from .runner import sweep_spec
 

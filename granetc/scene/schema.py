@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 __all__ = [
-    "KINDS", "SECTIONS", "PARAM_EFFECTS", "SECTION_EFFECTS", "EFFECT_NEEDS", "KIND_NEEDS",
+    "KINDS", "SECTIONS", "PARAM_EFFECTS", "SECTION_EFFECTS", "EFFECT_NEEDS", "KIND_NEEDS", "KIND_EFFECTS", "CONDITIONAL_KEYS", "SETTING_EFFECTS",
     "PackingSpec", "LoadingSpec", "OutputSpec", "CompareSpec", "LawSpec",
     "build_dataclass", "suggest", "unknown_key_error",
 ]
@@ -70,6 +70,33 @@ SECTION_EFFECTS: dict[str, str] = {
 EFFECT_NEEDS: dict[str, tuple[tuple[str, str, str], ...]] = {
     "gravity": (("loading", "gravity", "the gravity vector (m/s^2), e.g. gravity = [0.0, 0.0, -9.81]"),),
     "thermal-expansion": (("material", "expansion", "the linear expansion coefficient beta (1/K)"),),
+}
+
+#: kind -> effects its packages implement (anything else named in a scene of that kind is an error)
+KIND_EFFECTS: dict[str, frozenset[str]] = {
+    "pack": frozenset({"gravity", "friction", "rolling-resistance"}),
+    "rve": frozenset({"gravity", "friction", "rolling-resistance", "contact-conduction", "rough-contact",
+                      "wall-conduction", "transient"}),
+    "sweep": frozenset({"gravity", "friction", "rolling-resistance", "contact-conduction", "rough-contact",
+                        "wall-conduction", "transient"}),
+    "compare": frozenset({"gravity", "friction", "rolling-resistance", "contact-conduction", "rough-contact",
+                          "wall-conduction"}),
+    "bed": frozenset({"transient", "heat-source"}),
+}
+
+#: (section, key) used only when another key of the same section has a value: (key, value)
+CONDITIONAL_KEYS: dict[tuple[str, str], tuple[str, str]] = {
+    ("thermal", "border_thickness"): ("bc", "border"),
+    ("thermal", "zeta"): ("solver", "explicit"),
+    ("thermal", "dt_factor"): ("solver", "explicit"),
+    ("thermal", "max_steps"): ("solver", "explicit"),
+    ("thermal", "explicit_initial"): ("solver", "explicit"),
+}
+
+#: (section, key, value) -> the effect that setting means; on <=> that setting (for kinds with the section)
+SETTING_EFFECTS: dict[tuple[str, str, str], str] = {
+    ("thermal", "bc", "walls"): "wall-conduction",
+    ("thermal", "solver", "explicit"): "transient",
 }
 
 #: kind -> effects it cannot run without

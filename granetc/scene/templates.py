@@ -95,8 +95,9 @@ stress = 1.0e5          # target compressive wall stress (Pa); or [sx, sy, sz]
 {_OUTPUT}"""
     if kind == "rve":
         return head + f"""kind = "rve"
-# contact-conduction is what an RVE's ETC needs; add "rough-contact" for Bahrami's rough-surface resistance
-effects = ["friction", "contact-conduction"]
+# contact-conduction is what an RVE's ETC needs; wall-conduction goes with [thermal] bc = "walls" (the
+# default); add "rough-contact" for Bahrami's rough-surface resistance
+effects = ["friction", "contact-conduction", "wall-conduction"]
 
 {_MATERIAL}
 [packing]

@@ -24,7 +24,7 @@ stress = 1e5
 
 RVE = """\
 kind = "rve"
-effects = ["contact-conduction"]
+effects = ["contact-conduction", "wall-conduction"]
 [packing]
 lattice = "sc"
 cells = [2, 2, 2]
@@ -32,6 +32,17 @@ diameter = 4e-3
 [loading]
 stress = 1e5
 """
+
+
+def _needs(module):
+    try:
+        __import__(module)
+    except ImportError:
+        return True
+    return False
+
+
+needs_thermal = pytest.mark.skipif(_needs("dem.thermal"), reason="dem.thermal has not landed")
 
 
 def _check(tmp_path, capsys, text):
@@ -58,9 +69,22 @@ BAD = {
                                            "effect 'gravity' needs [loading].gravity"),
     "effect needing another effect": (PACK.replace('["friction"]', '["rough-contact"]'),
                                       "needs effect 'contact-conduction'"),
-    "expansion without its parameter": (
-        RVE.replace('["contact-conduction"]', '["contact-conduction", "thermal-expansion"]'),
-        "needs [material].expansion"),
+    "rough-contact with zero roughness": (
+        RVE.replace('"wall-conduction"]', '"wall-conduction", "rough-contact"]')
+        + "[material]\nroughness = 0.0\n", "effect 'rough-contact' needs [material].roughness > 0"),
+    "an effect this kind does not implement": (
+        RVE.replace('"wall-conduction"]', '"wall-conduction", "thermal-expansion"]'),
+        "effect 'thermal-expansion' is not used by kind = 'rve'"),
+    "walls bc without wall-conduction": (RVE.replace(', "wall-conduction"]', ']')
+                                         + "[thermal]\nbc = \"walls\"\n", "needs effect 'wall-conduction'"),
+    "explicit-only key with the steady solver": (RVE + "[thermal]\nzeta = 1e-5\n",
+                                                 "[thermal].zeta is used only with solver = 'explicit'"),
+    "transient with the steady solver": (
+        RVE.replace('"wall-conduction"]', '"wall-conduction", "transient"]'), "effect 'transient' is unused"),
+    "wall-conduction with border regions": (RVE + "[thermal]\nbc = \"border\"\n",
+                                            "effect 'wall-conduction' is unused"),
+    "typo in a thermal key": (RVE + "[thermal]\nsolvr = \"steady\"\n",
+                              "did you mean 'solver'"),
     "unused parameter: roughness without rough-contact": (RVE + "[material]\nroughness = 1e-7\n",
                                                           "used only by effect 'rough-contact'"),
     "unused parameter: gravity vector without gravity": (PACK + "gravity = [0.0, 0.0, -9.81]\n",
@@ -71,7 +95,7 @@ BAD = {
                                                                "unknown key 'thermal'"),
     "unused parameter: cells for a random packing": (PACK.replace("n = 50", "n = 50\ncells = [2, 2, 2]"),
                                                      "'cells' is not used by lattice = 'random'"),
-    "rve without conduction": (RVE.replace('["contact-conduction"]', "[]"),
+    "rve without conduction": (RVE.replace('["contact-conduction", "wall-conduction"]', "[]"),
                                "kind = 'rve' needs effect 'contact-conduction'"),
     "missing stress": (PACK.replace("stress = 1e5", ""), "needs [loading].stress"),
     "missing kind": (PACK.replace('kind = "pack"', ""), "scene has no 'kind'"),
@@ -89,6 +113,8 @@ BAD["unknown material preset"] = ('material = "zhang2012"\n' + PACK, "unknown ma
 @pytest.mark.parametrize("case", sorted(BAD), ids=lambda c: c.replace(" ", "-"))
 def test_bad_scene_fails_check_with_one_line(tmp_path, capsys, case):
     text, fragment = BAD[case]
+    if ("thermal" in case or "kind = \"rve\"" in text) and _needs("dem.thermal"):
+        pytest.skip("dem.thermal has not landed")
     rc, out, err = _check(tmp_path, capsys, text)
     assert rc == 2, (case, out, err)
     lines = err.strip().splitlines()
@@ -105,16 +131,18 @@ def test_good_scene_check_reports_kernels(tmp_path, capsys):
     assert "tangential spring history" in out
 
 
+@needs_thermal
 def test_smooth_rve_check_says_no_roughness_term(tmp_path, capsys):
     rc, out, err = _check(tmp_path, capsys, RVE)
     assert rc == 0, err
     assert "mechanics: hertz (frictionless)" in out
-    assert "thermal: smooth conductance h = 2 k a (no roughness term)" in out
+    assert "thermal: smooth conductance h = 2 k a + wall conductance (no roughness term); steady solver" in out
     assert "tangential spring history" not in out
 
 
+@needs_thermal
 def test_rough_rve_check_names_the_rough_pairs(tmp_path, capsys):
-    text = RVE.replace('["contact-conduction"]', '["contact-conduction", "rough-contact"]') \
+    text = RVE.replace('"wall-conduction"]', '"wall-conduction", "rough-contact"]') \
         .replace("diameter = 4e-3", "diameter = 4e-3\nrough_pairs = [[0, 1]]")
     rc, out, err = _check(tmp_path, capsys, text)
     assert rc == 0, err
@@ -150,11 +178,12 @@ def test_overrides_are_toml_values(tmp_path):
         parse_override("packing.n")
 
 
+@needs_thermal
 def test_cases_validate_each_case():
-    data = {"kind": "rve", "effects": ["contact-conduction"],
+    data = {"kind": "rve", "effects": ["contact-conduction", "wall-conduction"],
             "packing": {"lattice": "sc", "cells": [2, 2, 2], "diameter": 8e-3}, "loading": {"stress": 1e5},
             "cases": [{"name": "a"}, {"name": "b", "packing": {"cells": [4, 4, 4], "diameter": 4e-3}},
-                      {"name": "rough", "effects": ["contact-conduction", "rough-contact"]}]}
+                      {"name": "rough", "effects": ["contact-conduction", "wall-conduction", "rough-contact"]}]}
     s = scene_from_mapping(data)
     assert [c.name for c in s.cases] == ["a", "b", "rough"]
     assert s.cases[1].packing.cells == (4, 4, 4) and s.cases[1].packing.diameter == 4e-3
