@@ -317,7 +317,7 @@ def scene_from_mapping(data: Mapping[str, Any], *, name: str = "scene", base_dir
         frozen = _packing_file_has_forces(base_dir / packing.file if not Path(packing.file).is_absolute()
                                           else Path(packing.file))
     if frozen:
-        for sec, key in (("loading", "stress"), ("compression", None), ("loading", "gravity")):
+        for sec, key in (("loading", "stress"), ("compression", None)):
             table = data.get(sec)
             if isinstance(table, Mapping) and (key is None or key in table):
                 what = f"[{sec}]" + (f".{key}" if key else "")

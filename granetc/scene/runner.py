@@ -136,7 +136,10 @@ def build_packing(scene: Scene):
     radius = 0.5 * spec.diameter
     periodic = spec.periodic if spec.periodic is not None else (False, False, False)
     if spec.lattice == "chain":
-        return dem.chain(spec.n, radius, axis=spec.axis or 0), None
+        p = dem.chain(spec.n, radius, axis=spec.axis or 0)
+        if spec.periodic is not None:
+            p = dem.Packing(p.positions, p.radii, p.box_lo, p.box_hi, np.asarray(periodic, dtype=bool))
+        return p, None
     if spec.lattice in ("sc", "bcc", "fcc"):
         return dem.LATTICES[spec.lattice](spec.cells, radius, periodic=periodic), None
     random_loose = _attr(dem, "random_loose", "random packings (dem.random_loose)")
@@ -149,13 +152,16 @@ def build_packing(scene: Scene):
 
 def _compression_settings(scene: Scene):
     cls = factory("compression")
-    settings = scene.compression if scene.compression is not None else cls.from_mapping({})
-    if scene.loading.gravity is not None:
-        names = {f.name for f in dataclasses.fields(settings)}
-        if "gravity" not in names:
-            raise ValueError("[loading].gravity: dem.CompressionSettings has no gravity field in this build")
-        settings = dataclasses.replace(settings, gravity=tuple(scene.loading.gravity))
-    return settings
+    return scene.compression if scene.compression is not None else cls.from_mapping({})
+
+
+def _progress_printer(label: str):
+    import sys
+
+    def show(step: int, info: dict) -> None:
+        print(f"\r{label}: step {step}, unbalanced force ratio {info.get('unbalanced_force_ratio', float('nan')):.2e}",
+              end="", file=sys.stderr, flush=True)
+    return show
 
 
 def compress_scene(scene: Scene, packing, progress: bool = False):
@@ -168,7 +174,11 @@ def compress_scene(scene: Scene, packing, progress: bool = False):
     stress_arg = stress[0] if len(set(stress)) == 1 else stress
     t0 = time.perf_counter()
     res = compress(packing, (scene.material,), stress_arg, effects=scene.effects & MECHANICS_EFFECTS,
-                   settings=settings, progress=progress)
+                   settings=settings, progress=_progress_printer(f"compress {packing.n} spheres") if progress else None)
+    if progress:
+        import sys
+
+        print(file=sys.stderr)
     return res, time.perf_counter() - t0
 
 

@@ -57,7 +57,7 @@ PARAM_EFFECTS: dict[tuple[str, str], str] = {
     ("material", "slope"): "rough-contact",
     ("material", "vickers_microhardness"): "rough-contact",
     ("material", "brinell_hardness"): "rough-contact",
-    ("loading", "gravity"): "gravity",
+    ("compression", "gravity"): "gravity",
     ("packing", "rough_pairs"): "rough-contact",
 }
 
@@ -68,7 +68,7 @@ SECTION_EFFECTS: dict[str, str] = {
 
 #: effect -> (section, key, why) that must be given when the effect is on
 EFFECT_NEEDS: dict[str, tuple[tuple[str, str, str], ...]] = {
-    "gravity": (("loading", "gravity", "the gravity vector (m/s^2), e.g. gravity = [0.0, 0.0, -9.81]"),),
+    "gravity": (("compression", "gravity", "the gravity vector (m/s^2), e.g. gravity = [0.0, 0.0, -9.81]"),),
     "thermal-expansion": (("material", "expansion", "the linear expansion coefficient beta (1/K)"),),
 }
 
@@ -198,7 +198,7 @@ def _finite_positive(where: str, v: float | None, unit: str, allow_zero: bool = 
 
 #: generator -> the packing keys it uses (besides diameter, periodic, rough_pairs)
 GENERATOR_KEYS: dict[str, tuple[str, ...]] = {
-    "chain": ("n", "axis", "diameter"),
+    "chain": ("n", "axis", "diameter", "periodic"),
     "sc": ("cells", "diameter", "periodic"),
     "bcc": ("cells", "diameter", "periodic"),
     "fcc": ("cells", "diameter", "periodic"),
@@ -279,23 +279,19 @@ class PackingSpec:
 
 @dataclass(frozen=True, slots=True)
 class LoadingSpec:
-    """Mechanical loading.
+    """Mechanical loading (the ``stress`` argument of ``dem.compress``; gravity is [compression].gravity).
 
     Attributes:
         stress: target compressive wall stress (Pa): one number (isotropic) or [sx, sy, sz].
-        gravity: gravity vector (m/s^2); needs the ``gravity`` effect.
     """
 
     stress: float | tuple[float, float, float] | None = None
-    gravity: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.stress is not None:
             for s in (self.stress if isinstance(self.stress, tuple) else (self.stress,)):
                 if not math.isfinite(s) or s <= 0:
                     raise ValueError(f"stress must be > 0 Pa (compressive positive), got {s!r}")
-        if self.gravity is not None and not all(math.isfinite(g) for g in self.gravity):
-            raise ValueError(f"gravity must be finite (m/s^2), got {list(self.gravity)}")
 
     @property
     def stress_xyz(self) -> tuple[float, float, float] | None:

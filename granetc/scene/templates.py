@@ -88,7 +88,6 @@ seed = 1
 
 [loading]
 stress = 1.0e5          # target compressive wall stress (Pa); or [sx, sy, sz]
-# gravity = [0.0, 0.0, -9.81]   # m/s^2, needs effect "gravity"
 
 [compression]
 {_commented_fields("compression")}

@@ -66,7 +66,7 @@ BAD = {
     "negative stress": (PACK.replace("stress = 1e5", "stress = -1e5"), "stress must be > 0 Pa"),
     "negative stress component": (PACK.replace("stress = 1e5", "stress = [1e5, -1.0, 1e5]"), "stress must be > 0 Pa"),
     "effect needing a missing parameter": (PACK.replace('["friction"]', '["friction", "gravity"]'),
-                                           "effect 'gravity' needs [loading].gravity"),
+                                           "effect 'gravity' needs [compression].gravity"),
     "effect needing another effect": (PACK.replace('["friction"]', '["rough-contact"]'),
                                       "needs effect 'contact-conduction'"),
     "rough-contact with zero roughness": (
@@ -87,7 +87,7 @@ BAD = {
                               "did you mean 'solver'"),
     "unused parameter: roughness without rough-contact": (RVE + "[material]\nroughness = 1e-7\n",
                                                           "used only by effect 'rough-contact'"),
-    "unused parameter: gravity vector without gravity": (PACK + "gravity = [0.0, 0.0, -9.81]\n",
+    "unused parameter: gravity vector without gravity": (PACK + "[compression]\ngravity = [0.0, 0.0, -9.81]\n",
                                                          "used only by effect 'gravity'"),
     "unused parameter: friction coefficient without friction": (
         PACK.replace('["friction"]', "[]") + "[material]\nfriction = 0.3\n", "used only by effect 'friction'"),
