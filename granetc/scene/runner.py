@@ -138,7 +138,14 @@ def build_packing(scene: Scene):
     if spec.lattice == "chain":
         p = dem.chain(spec.n, radius, axis=spec.axis or 0)
         if spec.periodic is not None:
-            p = dem.Packing(p.positions, p.radii, p.box_lo, p.box_hi, np.asarray(periodic, dtype=bool))
+            # periodic lateral axes: a square array of chains 2.5 d apart (images never touch, and the
+            # cell list's periodic edge of >= 2 (d + skin) holds); the end walls carry the stress
+            per = np.asarray(periodic, dtype=bool)
+            if per[spec.axis or 0]:
+                raise ValueError("[packing].periodic: the chain axis must have walls (not periodic)")
+            lo, hi = p.box_lo.copy(), p.box_hi.copy()
+            lo[per], hi[per] = -1.25 * spec.diameter, 1.25 * spec.diameter
+            p = dem.Packing(p.positions, p.radii, lo, hi, per)
         return p, None
     if spec.lattice in ("sc", "bcc", "fcc"):
         return dem.LATTICES[spec.lattice](spec.cells, radius, periodic=periodic), None
@@ -253,6 +260,10 @@ def _write_packing_files(scene: Scene, out: Path, packing, contacts, fields: dic
 
 def _temperatures(etc, axis: int = 0):
     """Particle temperatures (N,) of the gradient along ``axis`` from an EtcResult, or None."""
+    dirs = getattr(etc, "directions", None)
+    if dirs:
+        d = dirs.get("xyz"[axis]) or next(iter(dirs.values()))
+        return np.asarray(d.temperatures, dtype=float)
     for name in ("temperatures", "particle_temperatures", "T"):
         t = getattr(etc, name, None)
         if t is None:
@@ -318,8 +329,20 @@ def _rve_one(scene: Scene, out: Path | None, progress: bool) -> dict[str, Any]:
             _plot_profile(out / "temperature.png", mech["packing"], temps, axis,
                           f"{scene.name}: particle temperatures")
             res["files"].append("temperature.png")
-        if temps is not None:
-            res["temperatures"] = temps.tolist() if temps.size <= 100 else None
+        if temps is not None and temps.size <= 100:
+            res["temperatures"] = temps.tolist()
+        pairs = scene.packing.rough_pairs if scene.packing is not None else None
+        if temps is not None and pairs:
+            ci, cj = mech["contacts"].i, mech["contacts"].j
+            drops = np.abs(temps[ci] - temps[cj])
+            rough = {(min(a, b), max(a, b)) for a, b in pairs}
+            is_rough = np.array([(int(a), int(b)) in rough for a, b in zip(ci, cj)], dtype=bool)
+            res["rough_pair_jumps"] = {f"{a}-{b}": float(abs(temps[a] - temps[b])) for a, b in sorted(rough)}
+            res["max_smooth_jump"] = float(drops[~is_rough].max()) if np.any(~is_rough) else None
+            res["report"].append("temperature jump at the rough contact(s): " + ", ".join(
+                f"{k}: {v:.6g} K" for k, v in res["rough_pair_jumps"].items())
+                + (f"; largest smooth-contact jump {res['max_smooth_jump']:.6g} K"
+                   if res["max_smooth_jump"] is not None else ""))
     return res
 
 
