@@ -1,0 +1,193 @@
+"""Every example scene runs (reduced where needed) and its key figure is checked.
+
+One parametrised test, as dolfinx's demo/test.py: each example goes through ``granetc run`` (via
+``main([...])``) into a temporary directory and one number of its summary is asserted.
+"""
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granetc.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+EX = ROOT / "examples"
+
+
+def _have(module: str, attr: str | None = None) -> bool:
+    try:
+        m = __import__(module, fromlist=["_"])
+    except ImportError:
+        return False
+    return attr is None or hasattr(m, attr)
+
+
+def _toml_dumps(d, prefix=""):
+    """A tiny TOML writer for the reduced scenes (tables, arrays of tables, scalars, lists)."""
+    def val(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, dict):
+            return "{ " + ", ".join(f"{k} = {val(x)}" for k, x in v.items()) + " }"
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return repr(v)
+
+    lines, tables = [], []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            tables.append((k, v))
+        else:
+            lines.append(f"{k} = {val(v)}")
+    for k, v in tables:
+        name = f"{prefix}{k}"
+        if isinstance(v, list):
+            for item in v:
+                lines.append(f"\n[[{name}]]")
+                lines += [f"{kk} = {val(x)}" for kk, x in item.items()]
+        else:
+            lines.append(f"\n[{name}]")
+            lines += [f"{kk} = {val(x)}" for kk, x in v.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _run(tmp_path, name, overrides=(), edit=None):
+    src = EX / f"{name}.toml"
+    scene = src
+    if edit is not None:
+        data = tomllib.loads(src.read_text())
+        edit(data)
+        scene = tmp_path / f"{name}.toml"
+        scene.write_text(_toml_dumps(data))
+    out = tmp_path / "out"
+    args = ["run", str(scene), "--out", str(out), "--json"]
+    for o in overrides:
+        args += ["--set", o]
+    rc = main(args)
+    assert rc == 0
+    return json.loads((out / "summary.json").read_text()), out
+
+
+def check_chain(tmp_path):
+    """Series circuit: T_i from the contact forces written with the packing, to 1e-9 relative."""
+    import dem.io as io
+
+    s, out = _run(tmp_path, "chain")
+    pk, net, _ = io.load_packing(out / "packing.npz")
+    m = tomllib.loads((EX / "chain.toml").read_text())["material"]
+    mat = __import__("dem").Material.from_mapping(m)
+    k, E, nu = mat.conductivity, mat.youngs_modulus, mat.poisson_ratio
+    inv_ee = 2.0 * (1.0 - nu ** 2) / E
+
+    def h_smooth(F, inv_re):
+        return 2.0 * k * (3.0 * F / (4.0 * inv_re) * inv_ee) ** (1.0 / 3.0)
+
+    r = pk.radii
+    order = np.argsort(net.i)
+    R = []  # resistances in series from the hot wall (x-lo) to the cold wall (x-hi)
+    wl = [w for w in range(net.n_wall_contacts) if net.wall_id[w] == 0]
+    wh = [w for w in range(net.n_wall_contacts) if net.wall_id[w] == 1]
+    assert len(wl) == len(wh) == 1
+    R.append(1.0 / h_smooth(net.wall_normal_force[wl[0]], 1.0 / r[0]))
+    eta = math.sqrt(2.0) * mat.roughness  # combined RMS roughness and slope of the two surfaces (Eq. 16-17)
+    slope = math.sqrt(2.0) * 0.152 * (mat.roughness * 1e6) ** 0.4
+    for c in order:
+        i, j, F = int(net.i[c]), int(net.j[c]), float(net.normal_force[c])
+        rc = 1.0 / h_smooth(F, 1.0 / r[i] + 1.0 / r[j])
+        if (i, j) == (5, 6):  # Vickers: H* = c1, R_s = 0.565 H* (eta / s) / (k F)
+            rc += 0.565 * mat.vickers_microhardness * (eta / slope) / (k * F)
+        R.append(rc)
+    R.append(1.0 / h_smooth(net.wall_normal_force[wh[0]], 1.0 / r[-1]))
+    R = np.array(R)
+    q = 10.0 / R.sum()
+    T_expected = 283.0 - q * np.cumsum(R)[:-1]
+    T = np.array(s["temperatures"])
+    np.testing.assert_allclose(T, T_expected, rtol=1e-9)
+    jumps = -np.diff(T)
+    assert int(np.argmax(jumps)) == 5  # the jump sits at the rough contact (spheres 6-7)
+    assert s["rough_pair_jumps"]["5-6"] == pytest.approx(q * R[6], rel=1e-9)
+
+
+def check_table2(tmp_path):
+    """Table 2 (reduced to 8 and 64 spheres): smooth k_e the same for every n and 2.8184; rough falls."""
+    def edit(d):
+        d["cases"] = [c for c in d["cases"] if not c["name"].startswith("512")]
+
+    s, _ = _run(tmp_path, "table2", edit=edit)
+    k = {c["name"]: c["k_e"]["x"] for c in s["cases"]}
+    assert k["8 smooth"] == pytest.approx(k["64 smooth"], rel=2e-3)
+    assert k["8 smooth"] == pytest.approx(2.8184, rel=2e-3)
+    assert k["64 rough"] < k["8 rough"] < k["8 smooth"]
+
+
+def check_default(tmp_path):
+    """The demo scene (150 spheres here): a positive, nearly symmetric ETC tensor; all outputs written."""
+    s, out = _run(tmp_path, "default", ["packing.n=150"])
+    K = np.array(s["etc_tensor"])
+    ev = np.linalg.eigvalsh(0.5 * (K + K.T))
+    assert np.all(ev > 0)
+    assert s["thermal"]["etc_asymmetry"] < 0.2
+    for f in ("summary.json", "temperature.png", "packing.vtu", "packing.npz"):
+        assert (out / f).is_file(), f
+
+
+def check_random_rve(tmp_path):
+    s, _ = _run(tmp_path, "random_rve", ["packing.n=200"])
+    ev = np.linalg.eigvalsh(np.array(s["thermal"]["etc_symmetric"]))
+    assert np.all(ev > 0) and ev.max() / ev.min() < 2.0
+
+
+def check_compare(tmp_path):
+    s, _ = _run(tmp_path, "compare", ["packing.n=300", "compare.rve_n=150", "compare.rve_replicates=1",
+                                      "compare.slabs=4", "compare.mesh_cells=8"])
+    assert 0 < s["difference"]["max_abs_K"] < 10.0
+    assert s["timings"]["dem_only"] > 0 and s["timings"]["multiscale"] > 0
+
+
+def check_sweep(tmp_path):
+    s, out = _run(tmp_path, "sweep", ["sweep.n_particles=120", "sweep.replicates=1"])
+    assert (out / s["law"]["file"]).is_file()
+
+
+def check_bed_reactor(tmp_path):
+    s, _ = _run(tmp_path, "bed_reactor")
+    assert s["bed"]["energy_balance_error"] < 1e-6
+
+
+needs_dem = pytest.mark.skipif(not (_have("dem", "compress") and _have("dem.thermal") and _have("dem.io")),
+                               reason="dem mechanics/thermal/io have not landed")
+needs_upscale = pytest.mark.skipif(not _have("upscale", "run_sweep"), reason="upscale.run_sweep has not landed")
+needs_dolfinx = pytest.mark.skipif(not (_have("dolfinx") and _have("continuum", "solve_steady")),
+                                   reason="continuum/dolfinx not available")
+
+EXAMPLES = [
+    pytest.param("chain", marks=needs_dem),
+    pytest.param("table2", marks=needs_dem),
+    pytest.param("default", marks=needs_dem),
+    pytest.param("random_rve", marks=[needs_dem, pytest.mark.slow]),
+    pytest.param("compare", marks=[needs_dem, pytest.mark.slow]),
+    pytest.param("sweep", marks=[needs_dem, needs_upscale, pytest.mark.slow]),
+    pytest.param("bed_reactor", marks=[needs_dolfinx, pytest.mark.dolfinx]),
+]
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
+def test_example_runs_and_its_key_figure_holds(tmp_path, monkeypatch, name):
+    if not (EX / f"{name}.toml").is_file():
+        pytest.skip(f"examples/{name}.toml is not in this tree yet")
+    monkeypatch.chdir(tmp_path)
+    globals()[f"check_{name}"](tmp_path)
+
+
+def test_every_example_is_covered():
+    names = {p.values[0] for p in EXAMPLES}
+    assert {p.stem for p in EX.glob("*.toml")} <= names
