@@ -2,7 +2,13 @@
 
 Importing this package compiles nothing and never imports dolfinx or gmsh.
 """
+from . import averages, io
+from .averages import coordination_number, fabric_tensor, love_weber_stress
+from .compress import (CompressionResult, CompressionSettings, auto_time_step, compress, critical_time_step,
+                       detect_contacts, rayleigh_wave_speed)
+from .contact import CONTACT_MODELS
 from .effects import EFFECTS, validate_effects
+from .generate import LOOSE_SOLID_FRACTION, random_loose
 from .materials import MATERIALS, Material, get_material, load_material
 from .network import ContactNetwork
 from .packing import LATTICES, WALL_NAMES, Packing, bcc, chain, fcc, simple_cubic, wall_id
@@ -12,4 +18,8 @@ __all__ = [
     "MATERIALS", "Material", "get_material", "load_material",
     "ContactNetwork",
     "LATTICES", "WALL_NAMES", "Packing", "bcc", "chain", "fcc", "simple_cubic", "wall_id",
+    "CONTACT_MODELS", "CompressionResult", "CompressionSettings", "compress", "detect_contacts",
+    "auto_time_step", "critical_time_step", "rayleigh_wave_speed",
+    "random_loose", "LOOSE_SOLID_FRACTION",
+    "averages", "io", "love_weber_stress", "coordination_number", "fabric_tensor",
 ]

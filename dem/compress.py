@@ -1,0 +1,694 @@
+"""Compression of a packing to a target stress until static (DEM mechanics, paper section 2).
+
+``compress(packing, materials, stress)`` drives servo walls on the non-periodic axes to the
+target stress and integrates Newton's equations (Eq. 1) with the contact law of Eq. (2)-(3)
+until the packing is static: the unbalanced-force ratio, the kinetic-energy ratio and the
+wall-stress error are all below their tolerances.
+
+Time step: dt = b r_min / lambda (paper section 2) with lambda the Rayleigh wave speed
+lambda_R = (0.1631 nu + 0.8766) sqrt(G / rho) (Li, Xu & Thornton 2005), the smallest over
+the materials. With b = 1 the step is 1/pi of the Rayleigh time pi r_min / lambda_R; a
+user time step above that bound (b > 1) is refused.
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from . import averages
+from .contact import CONTACT_MODELS, pair_tables
+from .effects import validate_effects
+from .materials import Material
+from .network import ContactNetwork
+from .neighbours import build_pairs, check_periodic_box
+from .packing import Packing
+
+__all__ = ["CompressionSettings", "CompressionResult", "compress", "detect_contacts", "rayleigh_wave_speed",
+           "critical_time_step", "auto_time_step", "MECHANICS_EFFECTS"]
+
+logger = logging.getLogger(__name__)
+
+#: effects the mechanics engine compiles in or out
+MECHANICS_EFFECTS = frozenset({"gravity", "friction", "rolling-resistance"})
+
+
+def _from_mapping(cls, d: Mapping[str, Any]):
+    valid = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(d) - valid)
+    if unknown:
+        hints = []
+        for k in unknown:
+            close = difflib.get_close_matches(k, valid, n=1)
+            hints.append(f"{k!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+        raise ValueError(f"unknown {cls.__name__} key(s): {', '.join(hints)}; valid keys: {', '.join(sorted(valid))}")
+    d = dict(d)
+    if "gravity" in d:
+        d["gravity"] = tuple(float(x) for x in d["gravity"])
+    return cls(**d)
+
+
+@dataclass(frozen=True, slots=True)
+class CompressionSettings:
+    """Numerical settings of ``compress`` (SI units).
+
+    Attributes:
+        contact_model: ``"hertz"`` (Hertz-Mindlin) or ``"linear"`` spring-dashpot (Eq. 2).
+        time_step_factor: b in dt = b r_min / lambda_R (-), in (0, 1].
+        time_step: fixed time step (s); None = automatic. Above the bound r_min/lambda_R it is an error.
+        max_steps: give up (result.converged = False) after this many steps.
+        unbalanced_force_tol: static when mean |net force| / mean |contact force| is below this (-).
+        kinetic_energy_tol: static when the kinetic energy of the particles in contact / sum_c f_n delta
+            is below this (-).
+        stress_tol: static when every servo wall's stress is within this relative error of its target (-).
+        check_interval: steps between convergence checks (and progress calls).
+        local_damping: Cundall's non-viscous local damping coefficient alpha on particles (-), in [0, 1):
+            a numerical device that removes kinetic energy; it does not change a static state.
+        wall_damping: the same for the walls (-), in [0, 1).
+        wall_mass_factor: wall mass as a multiple of the mass of one layer of particles on the wall,
+            rho_solid * phi * A * d_mean (-).
+        servo_gain: the wall equation is m_w dv/dt = servo_gain (F_contact - sigma A) (-), > 0.
+        max_wall_speed: wall speed limit (m/s); None = ``wall_speed_factor`` lambda_R.
+        wall_speed_factor: wall speed limit as a fraction of the Rayleigh wave speed (-).
+        gravity: gravity vector g (m/s^2), used with the ``gravity`` effect. The wall that gravity
+            pushes the particles against is held fixed on each axis where g is non-zero.
+        skin: Verlet skin (m); None = ``skin_factor`` * mean diameter.
+        skin_factor: skin as a fraction of the mean diameter (-).
+        wall_friction: friction coefficient of sphere-wall contacts (-); 0 (default) makes the walls
+            frictionless, so at equilibrium the wall stress equals the Love-Weber stress of the packing.
+        threads: Numba threads (None = Numba's default).
+        parallel_min_particles: packings with fewer particles use the serial kernel (thread start-up per step
+            costs more than it gains below a few thousand particles).
+    """
+
+    contact_model: str = "hertz"
+    time_step_factor: float = 0.5
+    time_step: float | None = None
+    max_steps: int = 2_000_000
+    unbalanced_force_tol: float = 1e-3
+    kinetic_energy_tol: float = 1e-5
+    stress_tol: float = 1e-3
+    check_interval: int = 100
+    local_damping: float = 0.3
+    wall_damping: float = 0.3
+    wall_mass_factor: float = 1.0
+    servo_gain: float = 1.0
+    max_wall_speed: float | None = None
+    wall_speed_factor: float = 1e-3
+    gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
+    skin: float | None = None
+    skin_factor: float = 0.1
+    wall_friction: float = 0.0
+    threads: int | None = None
+    parallel_min_particles: int = 4000
+
+    def __post_init__(self) -> None:
+        if self.contact_model not in CONTACT_MODELS:
+            close = difflib.get_close_matches(str(self.contact_model), CONTACT_MODELS, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(f"unknown contact_model {self.contact_model!r}{hint}; valid: {', '.join(CONTACT_MODELS)}")
+
+        def pos(name, unit, upper=None, allow_none=False, inclusive_upper=True):
+            v = getattr(self, name)
+            if v is None and allow_none:
+                return
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+            if ok and upper is not None:
+                ok = v <= upper if inclusive_upper else v < upper
+            if not ok:
+                rng = f"in (0, {upper}{']' if inclusive_upper else ')'}" if upper is not None else "> 0"
+                raise ValueError(f"{name} must be a finite number {rng} {unit}, got {v!r}")
+
+        pos("time_step_factor", "(-)", 1.0)
+        pos("time_step", "s", allow_none=True)
+        for name in ("unbalanced_force_tol", "kinetic_energy_tol", "stress_tol"):
+            pos(name, "(-)")
+        pos("wall_mass_factor", "(-)")
+        pos("servo_gain", "(-)")
+        pos("max_wall_speed", "m/s", allow_none=True)
+        pos("wall_speed_factor", "(-)")
+        pos("skin", "m", allow_none=True)
+        pos("skin_factor", "(-)")
+        for name in ("local_damping", "wall_damping"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 0.0 <= v < 1.0):
+                raise ValueError(f"{name} must be in [0, 1), got {v!r}")
+        if not (isinstance(self.wall_friction, (int, float)) and math.isfinite(self.wall_friction)
+                and self.wall_friction >= 0):
+            raise ValueError(f"wall_friction must be a finite number >= 0, got {self.wall_friction!r}")
+        for name in ("max_steps", "check_interval", "parallel_min_particles"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):
+                raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
+        if self.threads is not None and not (isinstance(self.threads, int) and self.threads >= 1):
+            raise ValueError(f"threads must be an integer >= 1 or None, got {self.threads!r}")
+        g = tuple(self.gravity)
+        if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
+            raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
+        object.__setattr__(self, "gravity", tuple(float(x) for x in g))
+
+    @classmethod
+    def from_mapping(cls, d: Mapping[str, Any]) -> "CompressionSettings":
+        """Build from a TOML/JSON table; unknown keys are an error with a did-you-mean hint."""
+        return _from_mapping(cls, d)
+
+    def replace(self, **changes: Any) -> "CompressionSettings":
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class CompressionResult:
+    """A static packing and its contact state.
+
+    Attributes:
+        packing: final positions; box_lo/box_hi are the wall positions on non-periodic axes (m).
+        contacts: contact network of the touching pairs (overlap > 0) with their normal forces.
+        stress_tensor ((3, 3) ndarray): Love-Weber stress with the full contact forces (Pa), compressive +.
+        solid_fraction, porosity: of the box (-).
+        coordination_number: mechanical coordination number, rattlers excluded (-).
+        n_rattlers: particles excluded as rattlers.
+        fabric_tensor ((3, 3) ndarray): <n (x) n> (-).
+        unbalanced_force_ratio: mean |net force| / mean |contact force| at the end (-).
+        kinetic_energy: translational + rotational kinetic energy at the end (J).
+        kinetic_energy_ratio: kinetic energy of the particles that touch something / sum_c f_n delta (-);
+            free rattlers (no contact) are left out, their motion cannot load the skeleton.
+        converged: all tolerances met.
+        n_steps: time steps taken. time_step: dt (s).
+        target_stress ((3,) ndarray): target stress per axis (Pa); NaN on axes without walls.
+        wall_stress ((3,) ndarray): mean stress of the two walls of each axis (Pa); NaN without walls.
+        contact_forces ((M, 3) ndarray): full force that i exerts on j for each contact (N).
+        wall_contact_forces ((W, 3) ndarray): full force each sphere exerts on its wall (N).
+        contact_model, effects: what was simulated.
+        timings: wall-clock seconds per stage.
+        frozen: True when no mechanics ran (imported packing with known forces).
+    """
+
+    packing: Packing
+    contacts: ContactNetwork
+    stress_tensor: np.ndarray
+    solid_fraction: float
+    porosity: float
+    coordination_number: float
+    n_rattlers: int
+    fabric_tensor: np.ndarray
+    unbalanced_force_ratio: float
+    kinetic_energy: float
+    kinetic_energy_ratio: float = 0.0
+    converged: bool = True
+    n_steps: int = 0
+    time_step: float = 0.0
+    target_stress: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    wall_stress: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    contact_forces: np.ndarray | None = None
+    wall_contact_forces: np.ndarray | None = None
+    contact_model: str = "hertz"
+    effects: frozenset = frozenset()
+    timings: dict = field(default_factory=dict)
+    frozen: bool = False
+
+    @property
+    def mean_stress(self) -> float:
+        """tr(sigma)/3 (Pa)."""
+        return averages.mean_stress(self.stress_tensor)
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-ready summary (SI units)."""
+        def num(x):
+            x = float(x)
+            return x if math.isfinite(x) else None
+
+        return {
+            "n_particles": self.packing.n,
+            "n_contacts": self.contacts.n_contacts,
+            "n_wall_contacts": self.contacts.n_wall_contacts,
+            "solid_fraction": float(self.solid_fraction),
+            "porosity": float(self.porosity),
+            "coordination_number": float(self.coordination_number),
+            "n_rattlers": int(self.n_rattlers),
+            "stress_tensor": [[float(v) for v in row] for row in self.stress_tensor],
+            "mean_stress": float(self.mean_stress),
+            "target_stress": [num(v) for v in self.target_stress],
+            "wall_stress": [num(v) for v in self.wall_stress],
+            "fabric_tensor": [[float(v) for v in row] for row in self.fabric_tensor],
+            "unbalanced_force_ratio": float(self.unbalanced_force_ratio),
+            "kinetic_energy": float(self.kinetic_energy),
+            "kinetic_energy_ratio": float(self.kinetic_energy_ratio),
+            "converged": bool(self.converged),
+            "frozen": bool(self.frozen),
+            "n_steps": int(self.n_steps),
+            "time_step": float(self.time_step),
+            "contact_model": self.contact_model,
+            "effects": sorted(self.effects),
+            "box_lo": [float(v) for v in self.packing.box_lo],
+            "box_hi": [float(v) for v in self.packing.box_hi],
+            "periodic": [bool(v) for v in self.packing.periodic],
+            "timings": {k: float(v) for k, v in self.timings.items()},
+        }
+
+
+# ----------------------------------------------------------------------------- time step
+
+def rayleigh_wave_speed(material: Material) -> float:
+    """Rayleigh wave speed lambda_R = (0.1631 nu + 0.8766) sqrt(G / rho) (m/s)."""
+    return (0.1631 * material.poisson_ratio + 0.8766) * math.sqrt(material.shear_modulus / material.density)
+
+
+def critical_time_step(radii: np.ndarray, materials: Sequence[Material], material_ids=None) -> float:
+    """The bound r_min / lambda_R (s) (b = 1), minimised over the materials in use."""
+    radii = np.asarray(radii, float)
+    mids = np.zeros(len(radii), np.int64) if material_ids is None else np.asarray(material_ids)
+    best = math.inf
+    for m in np.unique(mids):
+        best = min(best, float(radii[mids == m].min()) / rayleigh_wave_speed(materials[int(m)]))
+    return best
+
+
+def auto_time_step(radii, materials, material_ids=None, factor: float = 0.5) -> float:
+    """dt = b r_min / lambda_R (s)."""
+    return factor * critical_time_step(radii, materials, material_ids)
+
+
+# ----------------------------------------------------------------------------- helpers
+
+def _check_materials(packing: Packing, materials) -> tuple[Material, ...]:
+    if isinstance(materials, Material):
+        materials = (materials,)
+    materials = tuple(materials)
+    if not materials or not all(isinstance(m, Material) for m in materials):
+        raise ValueError("materials must be a non-empty tuple of dem.Material")
+    top = int(packing.material_ids.max())
+    if top >= len(materials):
+        raise ValueError(f"packing uses material id {top} but only {len(materials)} material(s) were given")
+    return materials
+
+
+def _stress_vector(stress) -> np.ndarray:
+    s = np.atleast_1d(np.asarray(stress, dtype=float))
+    if s.shape == (1,):
+        s = np.repeat(s, 3)
+    if s.shape != (3,):
+        raise ValueError(f"stress must be a number or three numbers (sx, sy, sz) in Pa, got {stress!r}")
+    if not np.all(np.isfinite(s)) or np.any(s <= 0):
+        raise ValueError(f"target stress must be finite and > 0 Pa (compressive positive), got {s.tolist()}")
+    return s
+
+
+def _mechanics_flags(effects) -> tuple[frozenset, bool, bool, bool]:
+    eff = validate_effects(effects)
+    mech = eff & MECHANICS_EFFECTS
+    return mech, "friction" in mech, "gravity" in mech, "rolling-resistance" in mech
+
+
+def _network_from_pairs(n, order, pos, rad, length, periodic, pi, pj, pfn, pov, pf, wp, ww, wfn, wov, wf,
+                        wall_pos):
+    """Contacts with overlap > 0 in the original particle numbering; also the full force vectors."""
+    act = pov > 0
+    i = order[pi[act]]
+    j = order[pj[act]]
+    br = pos[pj[act]] - pos[pi[act]]
+    per = np.asarray(periodic, bool)
+    br = np.where(per, br - length * np.floor(br / length + 0.5), br)
+    fvec = -pf[act]                      # force that i exerts on j
+    swap = i > j
+    i2 = np.where(swap, j, i)
+    j2 = np.where(swap, i, j)
+    br[swap] *= -1.0
+    fvec[swap] *= -1.0
+    o = np.lexsort((j2, i2))
+    wact = wov > 0
+    p = wp[wact]
+    w = ww[wact]
+    axis = w // 2
+    sg = np.where(w % 2 == 0, -1.0, 1.0)
+    h = rad[p] - wov[wact]
+    wbr = np.zeros((p.shape[0], 3))
+    wbr[np.arange(p.shape[0]), axis] = sg * h
+    wfv = -wf[wact]
+    wo = np.lexsort((w, order[p]))
+    net = ContactNetwork(i2[o], j2[o], br[o], pfn[act][o], pov[act][o], order[p][wo], w[wo], wbr[wo],
+                         wfn[wact][wo], wov[wact][wo])
+    return net, fvec[o], wfv[wo]
+
+
+# ----------------------------------------------------------------------------- engine
+
+class _Engine:
+    """Arrays and kernels of one compression (private; ``compress`` is the API)."""
+
+    def __init__(self, packing: Packing, materials, target, mech_effects, settings: CompressionSettings):
+        from .kernels import make_advance
+
+        self.s = settings
+        self.packing = packing
+        n = packing.n
+        self.periodic = np.ascontiguousarray(packing.periodic, dtype=np.bool_)
+        rad0 = packing.radii
+        # spatial sort for memory locality
+        dmax = 2.0 * float(rad0.max())
+        self.skin = settings.skin if settings.skin is not None else settings.skin_factor * 2.0 * float(rad0.mean())
+        check_periodic_box(packing.lengths, self.periodic, dmax, self.skin)
+        cells = np.floor((packing.positions - packing.box_lo) / (dmax + self.skin)).astype(np.int64)
+        nc = cells.max(0) + 1
+        key = (cells[:, 0] * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
+        self.order = np.argsort(key, kind="stable").astype(np.int64)
+        o = self.order
+        self.pos = np.ascontiguousarray(packing.positions[o])
+        self.rad = np.ascontiguousarray(rad0[o])
+        self.mat = np.ascontiguousarray(packing.material_ids[o])
+        rho = np.array([m.density for m in materials])[self.mat]
+        self.mass = 4.0 / 3.0 * math.pi * self.rad ** 3 * rho
+        self.inv_inertia = 1.0 / (0.4 * self.mass * self.rad ** 2)
+        self.vel = np.zeros((n, 3))
+        self.omg = np.zeros((n, 3))
+        self.frc = np.zeros((n, 3))
+        self.trq = np.zeros((n, 3))
+        self.ptab, wtab = pair_tables(materials)
+        wtab = wtab.copy()
+        wtab[:, 3] = settings.wall_friction
+        self.wtab = np.ascontiguousarray(wtab)
+        self.lo = packing.box_lo.copy()
+        self.length = packing.lengths.copy()
+        self.wall_pos = np.zeros(6)
+        self.wall_vel = np.zeros(6)
+        self.wall_mode = np.zeros(6, np.int64)     # 0 none, 1 servo, 2 fixed
+        self.wall_force = np.zeros(6)
+        self.target = np.asarray(target, float).copy()
+        g = np.asarray(settings.gravity, float) if "gravity" in mech_effects else np.zeros(3)
+        self.grav = g
+        lam = min(rayleigh_wave_speed(m) for m in materials)
+        self.vmax = settings.max_wall_speed if settings.max_wall_speed is not None else \
+            settings.wall_speed_factor * lam
+        dmean = 2.0 * float(self.rad.mean())
+        phi = packing.solid_fraction
+        rho_mean = float(np.sum(self.mass) / (packing.solid_volume))
+        self.wall_mass = np.zeros(6)
+        for a in range(3):
+            if self.periodic[a]:
+                continue
+            area = float(np.prod(np.delete(packing.lengths, a)))
+            for side in (0, 1):
+                w = 2 * a + side
+                self.wall_pos[w] = packing.box_hi[a] if side else packing.box_lo[a]
+                self.wall_mode[w] = 1
+                self.wall_mass[w] = settings.wall_mass_factor * rho_mean * max(phi, 0.3) * area * dmean
+            if g[a] != 0.0:  # the wall gravity pushes towards is fixed
+                self.wall_mode[2 * a + (0 if g[a] < 0 else 1)] = 2
+        # time step
+        bound = critical_time_step(self.rad, materials, self.mat)
+        if settings.time_step is not None:
+            if settings.time_step > bound:
+                raise ValueError(f"time_step {settings.time_step:g} s is above the stability bound r_min/lambda_R = "
+                                 f"{bound:g} s (b = 1); use a smaller time_step or leave it unset for the automatic "
+                                 f"{settings.time_step_factor * bound:g} s")
+            self.dt = float(settings.time_step)
+        else:
+            self.dt = settings.time_step_factor * bound
+        hertz = settings.contact_model == "hertz"
+        self.friction = "friction" in mech_effects
+        self.rolling = "rolling-resistance" in mech_effects
+        import numba
+
+        parallel = n >= settings.parallel_min_particles and numba.get_num_threads() > 1
+        self.advance = make_advance(hertz, self.friction, "gravity" in mech_effects, self.rolling, parallel)
+        self.ptr = np.zeros(n + 1, np.int64)
+        self.pj = np.zeros(0, np.int64)
+        self.shear = np.zeros((0, 3))
+        self.wkey = np.zeros(0, np.int64)
+        self.wshear = np.zeros((0, 3))
+        self.n_rebuilds = 0
+        self.rebuild()
+
+    def rebuild(self) -> None:
+        from .kernels import incidence, transfer_history
+
+        n = self.pos.shape[0]
+        for a in range(3):
+            if self.periodic[a]:
+                self.pos[:, a] = self.lo[a] + np.mod(self.pos[:, a] - self.lo[a], self.length[a])
+            else:
+                self.lo[a] = self.wall_pos[2 * a]
+                self.length[a] = self.wall_pos[2 * a + 1] - self.wall_pos[2 * a]
+                if self.length[a] <= 0:
+                    raise ValueError("walls crossed: the packing collapsed (time step too large?)")
+        ptr, pj = build_pairs(self.pos, self.rad, self.lo, self.length, self.periodic, self.skin)
+        m = pj.shape[0]
+        shear = np.zeros((m, 3))
+        if self.friction and self.shear.shape[0]:
+            transfer_history(self.ptr, self.pj, self.shear, ptr, pj, shear)
+        self.ptr, self.pj, self.shear = ptr, pj, shear
+        self.pi = np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr))
+        self.inc_ptr, self.inc_idx = incidence(n, self.pi, self.pj)
+        self.pf = np.zeros((m, 3))
+        self.pc = np.zeros((m, 3)) if self.friction else np.zeros((1, 3))
+        self.pr = np.zeros((m, 3)) if self.rolling else np.zeros((1, 3))
+        self.pfn = np.zeros(m)
+        self.pov = np.full(m, -1.0)
+        # wall candidates
+        wp, ww = [], []
+        for w in range(6):
+            if self.wall_mode[w] == 0:
+                continue
+            a = w // 2
+            h = self.pos[:, a] - self.wall_pos[w] if w % 2 == 0 else self.wall_pos[w] - self.pos[:, a]
+            idx = np.flatnonzero(h < self.rad + self.skin)
+            wp.append(idx)
+            ww.append(np.full(idx.shape[0], w, np.int64))
+        wp = np.concatenate(wp).astype(np.int64) if wp else np.zeros(0, np.int64)
+        ww = np.concatenate(ww).astype(np.int64) if ww else np.zeros(0, np.int64)
+        key = wp * 6 + ww
+        wshear = np.zeros((key.shape[0], 3))
+        if self.friction and self.wkey.shape[0] and key.shape[0]:
+            srt = np.argsort(self.wkey)
+            loc = np.searchsorted(self.wkey[srt], key)
+            loc = np.minimum(loc, self.wkey.shape[0] - 1)
+            hit = self.wkey[srt][loc] == key
+            wshear[hit] = self.wshear[srt][loc[hit]]
+        self.wp, self.ww, self.wkey, self.wshear = wp, ww, key, wshear
+        self.wf = np.zeros((key.shape[0], 3))
+        self.wfn = np.zeros(key.shape[0])
+        self.wov = np.full(key.shape[0], -1.0)
+        self.ref_pos = self.pos.copy()
+        self.ref_wall = self.wall_pos.copy()
+        self.n_rebuilds += 1
+
+    def run(self, n_steps: int) -> tuple[int, bool]:
+        s = self.s
+        done, moved = self.advance(n_steps, self.dt, self.pos, self.vel, self.omg, self.frc, self.trq, self.rad,
+                                self.mass, self.inv_inertia, self.mat, self.ptab, self.wtab,
+                                self.pi, self.pj, self.shear, self.pf, self.pc, self.pr, self.pfn, self.pov,
+                                self.inc_ptr, self.inc_idx, self.wp, self.ww, self.wshear, self.wf, self.wfn,
+                                self.wov, self.wall_pos, self.wall_vel, self.wall_mass, self.wall_mode,
+                                self.target, self.wall_force, self.lo, self.length, self.periodic, self.grav,
+                                float(s.servo_gain), float(s.local_damping), float(s.wall_damping),
+                                float(self.vmax), self.ref_pos, self.ref_wall, float((0.5 * self.skin) ** 2))
+        return int(done), bool(moved)
+
+    def wall_stress(self) -> np.ndarray:
+        """Per-axis mean stress of the two walls (Pa); NaN on periodic axes."""
+        out = np.full(3, np.nan)
+        for a in range(3):
+            if self.periodic[a]:
+                continue
+            area = float(np.prod(np.delete(self.length, a)))
+            out[a] = 0.5 * (self.wall_force[2 * a] + self.wall_force[2 * a + 1]) / area
+        return out
+
+    def state(self) -> dict[str, float]:
+        from .kernels import diagnostics
+
+        sf, ke, kec, sc, nc, work = diagnostics(self.frc, self.vel, self.omg, self.mass, self.inv_inertia, self.pf,
+                                                self.pfn, self.pov, self.wfn, self.wov, self.inc_ptr, self.inc_idx,
+                                                self.wp)
+        n = self.pos.shape[0]
+        ufr = (sf / n) / (sc / nc) if nc and sc > 0 else math.inf
+        ker = kec / work if work > 0 else math.inf
+        err = 0.0
+        for w in range(6):
+            if self.wall_mode[w] == 1:
+                a = w // 2
+                area = float(np.prod(np.delete(self.length, a)))
+                err = max(err, abs(self.wall_force[w] / area - self.target[a]) / self.target[a])
+        return {"unbalanced_force_ratio": ufr, "kinetic_energy": ke, "kinetic_energy_ratio": ker,
+                "stress_error": err, "n_contacts": int(nc)}
+
+
+def _result(eng: _Engine, st, materials, mech, settings, converged, n_steps, timings) -> CompressionResult:
+    t0 = time.perf_counter()
+    n = eng.pos.shape[0]
+    inv = np.empty(n, np.int64)
+    inv[eng.order] = np.arange(n)
+    pos = eng.pos[inv]
+    lo = eng.lo.copy()
+    hi = eng.lo + eng.length
+    pk = Packing(pos, eng.packing.radii, lo, hi, eng.packing.periodic, eng.packing.material_ids)
+    net, fvec, wfvec = _network_from_pairs(n, eng.order, eng.pos, eng.rad, eng.length, eng.periodic, eng.pi, eng.pj,
+                                           eng.pfn, eng.pov, eng.pf, eng.wp, eng.ww, eng.wfn, eng.wov, eng.wf,
+                                           eng.wall_pos)
+    sigma = averages.love_weber_stress(pk, net, forces=fvec, wall_forces=wfvec)
+    z, nr = averages.coordination_number(n, net)
+    fab = averages.fabric_tensor(net)
+    target = np.where(eng.periodic, np.nan, eng.target)
+    timings = dict(timings)
+    timings["averages"] = time.perf_counter() - t0
+    return CompressionResult(pk, net, sigma, pk.solid_fraction, pk.porosity, z, nr, fab,
+                             float(st["unbalanced_force_ratio"]), float(st["kinetic_energy"]),
+                             float(st["kinetic_energy_ratio"]), bool(converged), int(n_steps), float(eng.dt),
+                             target, eng.wall_stress(), fvec, wfvec, settings.contact_model, mech, timings)
+
+
+def compress(packing: Packing, materials, stress, *, effects=frozenset({"friction"}),
+             settings: CompressionSettings | None = None,
+             progress: Callable[[int, dict], Any] | None = None) -> CompressionResult:
+    """Compress ``packing`` with servo walls to ``stress`` until static.
+
+    Args:
+        packing: initial packing (loose or a lattice); walls start at its box faces on the
+            non-periodic axes, periodic axes keep their length.
+        materials: tuple of ``Material`` indexed by ``packing.material_ids`` (a single Material is accepted).
+        stress: target stress (Pa), compressive positive: a number (isotropic) or (sx, sy, sz).
+            Applied by the walls of non-periodic axes.
+        effects: effect names (``dem.effects``); the mechanics use ``friction``, ``gravity`` and
+            ``rolling-resistance``, others are ignored here. Without ``friction`` the contacts are frictionless.
+        settings: numerical settings (default ``CompressionSettings()``).
+        progress: optional callback ``progress(step, info)`` every ``check_interval`` steps, ``info`` holding
+            the convergence measures.
+
+    Returns:
+        CompressionResult (``converged`` False if ``max_steps`` ran out; a warning is logged).
+
+    Raises:
+        ValueError: bad stress, materials, effects, settings, or a time step above the bound.
+    """
+    t_start = time.perf_counter()
+    settings = CompressionSettings() if settings is None else settings
+    if not isinstance(settings, CompressionSettings):
+        raise ValueError("settings must be a dem.CompressionSettings")
+    if not isinstance(packing, Packing):
+        raise ValueError("packing must be a dem.Packing")
+    materials = _check_materials(packing, materials)
+    target = _stress_vector(stress)
+    mech, *_ = _mechanics_flags(effects)
+    if np.all(packing.periodic):
+        raise ValueError("every axis is periodic: there is no wall to apply the stress; make at least one axis "
+                         "non-periodic")
+    import numba
+
+    old_threads = numba.get_num_threads()
+    if settings.threads is not None:
+        numba.set_num_threads(min(settings.threads, numba.config.NUMBA_NUM_THREADS))
+    try:
+        timings: dict[str, float] = {}
+        t0 = time.perf_counter()
+        eng = _Engine(packing, materials, target, mech, settings)
+        timings["setup"] = time.perf_counter() - t0
+        steps = 0
+        t_run = time.perf_counter()
+        t_nb = 0.0
+        converged = False
+        st = eng.state()
+        while steps < settings.max_steps:
+            todo = min(settings.check_interval, settings.max_steps - steps)
+            while todo > 0:
+                done, moved = eng.run(todo)
+                steps += done
+                todo -= done
+                if moved:
+                    t1 = time.perf_counter()
+                    eng.rebuild()
+                    t_nb += time.perf_counter() - t1
+            st = eng.state()
+            if progress is not None:
+                progress(steps, dict(st, step=steps, wall_stress=eng.wall_stress().tolist()))
+            if (st["n_contacts"] > 0 and st["unbalanced_force_ratio"] < settings.unbalanced_force_tol
+                    and st["kinetic_energy_ratio"] < settings.kinetic_energy_tol
+                    and st["stress_error"] < settings.stress_tol):
+                converged = True
+                break
+        timings["time_integration"] = time.perf_counter() - t_run - t_nb
+        timings["neighbour_lists"] = t_nb
+        if not converged:
+            logger.warning("compress: not static after %d steps (unbalanced force ratio %.3g, kinetic energy ratio "
+                           "%.3g, stress error %.3g); raise max_steps", steps, st["unbalanced_force_ratio"],
+                           st["kinetic_energy_ratio"], st["stress_error"])
+        res = _result(eng, st, materials, mech, settings, converged, steps, timings)
+        res.timings["total"] = time.perf_counter() - t_start
+        res.timings["n_rebuilds"] = float(eng.n_rebuilds)
+        return res
+    finally:
+        numba.set_num_threads(old_threads)
+
+
+def detect_contacts(packing: Packing, materials, *, contact_model: str = "hertz",
+                    tolerance: float = 0.0) -> ContactNetwork:
+    """Geometric contacts of a frozen packing, with normal forces from the overlaps via the contact law.
+
+    Sphere pairs and sphere-wall pairs (walls = box faces on non-periodic axes) with overlap
+    delta > -tolerance are contacts; their force is the elastic normal force of ``contact_model``
+    at max(delta, 0) (no damping: the packing is at rest).
+
+    Args:
+        packing: the packing.
+        materials: tuple of ``Material`` (or one) indexed by ``packing.material_ids``.
+        contact_model: ``"hertz"`` or ``"linear"``.
+        tolerance: gap (m) >= 0 under which non-overlapping spheres still count as touching (zero force).
+    """
+    if contact_model not in CONTACT_MODELS:
+        raise ValueError(f"unknown contact_model {contact_model!r}; valid: {', '.join(CONTACT_MODELS)}")
+    if not (math.isfinite(tolerance) and tolerance >= 0):
+        raise ValueError(f"tolerance must be a finite number >= 0 m, got {tolerance!r}")
+    materials = _check_materials(packing, materials)
+    ptab, wtab = pair_tables(materials)
+    per = np.asarray(packing.periodic, bool)
+    check_periodic_box(packing.lengths, per, 2.0 * float(packing.radii.max()), tolerance)
+    pos = packing.positions
+    rad = packing.radii
+    ptr, nbr = build_pairs(pos, rad, packing.box_lo, packing.lengths, per, float(tolerance))
+    i = np.repeat(np.arange(packing.n, dtype=np.int64), np.diff(ptr))
+    j = nbr
+    length = packing.lengths
+    br = pos[j] - pos[i]
+    br = np.where(per, br - length * np.floor(br / length + 0.5), br)
+    dist = np.linalg.norm(br, axis=1)
+    ov = rad[i] + rad[j] - dist
+    keep = ov > -tolerance
+    i, j, br, ov = i[keep], j[keep], br[keep], ov[keep]
+    mi, mj = packing.material_ids[i], packing.material_ids[j]
+    re = rad[i] * rad[j] / (rad[i] + rad[j])
+    fn = _elastic_force(contact_model, np.maximum(ov, 0.0), re, ptab[mi, mj, 0])
+    wp, wid, wbr, wov = [], [], [], []
+    for a in range(3):
+        if per[a]:
+            continue
+        for side in (0, 1):
+            h = pos[:, a] - packing.box_lo[a] if side == 0 else packing.box_hi[a] - pos[:, a]
+            o = rad - h
+            idx = np.flatnonzero(o > -tolerance)
+            b = np.zeros((idx.size, 3))
+            b[:, a] = h[idx] * (-1.0 if side == 0 else 1.0)
+            wp.append(idx)
+            wid.append(np.full(idx.size, 2 * a + side, np.int64))
+            wbr.append(b)
+            wov.append(o[idx])
+    if wp:
+        wp, wid, wbr, wov = (np.concatenate(x) for x in (wp, wid, wbr, wov))
+    else:
+        wp, wid, wbr, wov = np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0)
+    wo = np.lexsort((wid, wp))
+    wp, wid, wbr, wov = wp[wo], wid[wo], wbr[wo], wov[wo]
+    wfn = _elastic_force(contact_model, np.maximum(wov, 0.0), rad[wp], wtab[packing.material_ids[wp], 0])
+    return ContactNetwork(i, j, br, fn, ov, wp.astype(np.int64), wid, wbr, wfn, wov)
+
+
+def _elastic_force(model: str, overlap, r_eff, e_star):
+    if model == "hertz":
+        return 4.0 / 3.0 * e_star * np.sqrt(r_eff) * overlap ** 1.5
+    return 2.0 * e_star * r_eff * overlap

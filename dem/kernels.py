@@ -1,0 +1,473 @@
+"""Numba kernels of the DEM time step, specialised on the effect set.
+
+``make_advance(hertz, friction, gravity, rolling)`` returns a compiled time-stepping
+kernel for one combination of contact law and effects. The flags are closure
+constants, so a disabled effect is removed at compile time (no branch in the inner
+loop) and every variant has its own on-disk cache entry.
+
+One step: (1) pair forces over the half Verlet list in parallel, each pair writing only
+its own slots (force on i, the torque cross product, the tangential spring); (2) a
+per-particle gather over the incidence list (no write races, deterministic); (3)
+sphere-wall contacts (serial: only the particles near walls); (4) semi-implicit Euler
+integration with optional Cundall local damping; (5) servo walls. The kernel returns
+early when some particle or wall moved more than half the skin since the last list
+build, so the caller can rebuild it.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from numba import njit, prange
+
+from .contact import hertz as _hertz
+from .contact import linear as _linear
+
+__all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
+
+_hertz_coefficients = _hertz.coefficients
+_linear_coefficients = _linear.coefficients
+
+
+@njit(cache=True, inline="always")
+def _sgn(v):  # pragma: no cover - jitted
+    return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+
+
+@lru_cache(maxsize=None)
+def make_advance(hertz: bool, friction: bool, gravity: bool, rolling: bool, parallel: bool = True):
+    """The time-stepping kernel for one contact law and effect set (compiled on first call, cached on disk).
+
+    ``parallel=False`` gives a serial variant (no thread launches per step: faster for small packings).
+    """
+    HERTZ, FRICTION, GRAVITY, ROLLING = bool(hertz), bool(friction), bool(gravity), bool(rolling)
+
+    @njit(cache=True, parallel=bool(parallel))
+    def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
+                pi, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
+                wp, ww, wshear, wf, wfn, wov,
+                wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
+                grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2):  # pragma: no cover
+        n = pos.shape[0]
+        m = pi.shape[0]
+        nw = wp.shape[0]
+        done = 0
+        moved = 0
+        for _step in range(n_steps):
+            for a in range(3):
+                if not periodic[a]:
+                    lo[a] = wall_pos[2 * a]
+                    length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
+            lx, ly, lz = length[0], length[1], length[2]
+            px, py, pz = periodic[0], periodic[1], periodic[2]
+            # (1) pair forces
+            for k in prange(m):
+                i = pi[k]
+                j = pj[k]
+                dx = pos[j, 0] - pos[i, 0]
+                dy = pos[j, 1] - pos[i, 1]
+                dz = pos[j, 2] - pos[i, 2]
+                if px:
+                    dx -= lx * math.floor(dx / lx + 0.5)
+                if py:
+                    dy -= ly * math.floor(dy / ly + 0.5)
+                if pz:
+                    dz -= lz * math.floor(dz / lz + 0.5)
+                d2 = dx * dx + dy * dy + dz * dz
+                ri = rad[i]
+                rj = rad[j]
+                s = ri + rj
+                if d2 >= s * s:
+                    pfn[k] = 0.0
+                    pov[k] = s - math.sqrt(d2)
+                    pf[k, 0] = 0.0
+                    pf[k, 1] = 0.0
+                    pf[k, 2] = 0.0
+                    if FRICTION:
+                        pc[k, 0] = 0.0
+                        pc[k, 1] = 0.0
+                        pc[k, 2] = 0.0
+                        shear[k, 0] = 0.0
+                        shear[k, 1] = 0.0
+                        shear[k, 2] = 0.0
+                    if ROLLING:
+                        pr[k, 0] = 0.0
+                        pr[k, 1] = 0.0
+                        pr[k, 2] = 0.0
+                    continue
+                d = math.sqrt(d2)
+                nx = dx / d
+                ny = dy / d
+                nz = dz / d
+                delta = s - d
+                mi = mass[i]
+                mj = mass[j]
+                me = mi * mj / (mi + mj)
+                re = ri * rj / s
+                ma = mat[i]
+                mb = mat[j]
+                if HERTZ:
+                    kn, kt, cn, ct = _hertz_coefficients(delta, re, me, ptab[ma, mb, 0], ptab[ma, mb, 1],
+                                                         ptab[ma, mb, 2])
+                else:
+                    kn, kt, cn, ct = _linear_coefficients(delta, re, me, ptab[ma, mb, 0], ptab[ma, mb, 1],
+                                                          ptab[ma, mb, 2])
+                # velocity of i's contact point relative to j's
+                wx = ri * omg[i, 0] + rj * omg[j, 0]
+                wy = ri * omg[i, 1] + rj * omg[j, 1]
+                wz = ri * omg[i, 2] + rj * omg[j, 2]
+                vrx = vel[i, 0] - vel[j, 0] + (wy * nz - wz * ny)
+                vry = vel[i, 1] - vel[j, 1] + (wz * nx - wx * nz)
+                vrz = vel[i, 2] - vel[j, 2] + (wx * ny - wy * nx)
+                vn = vrx * nx + vry * ny + vrz * nz
+                fn = kn * delta + cn * vn
+                if fn < 0.0:
+                    fn = 0.0
+                fx = -fn * nx
+                fy = -fn * ny
+                fz = -fn * nz
+                if FRICTION:
+                    vtx = vrx - vn * nx
+                    vty = vry - vn * ny
+                    vtz = vrz - vn * nz
+                    ux = shear[k, 0]
+                    uy = shear[k, 1]
+                    uz = shear[k, 2]
+                    un = ux * nx + uy * ny + uz * nz
+                    ux = ux - un * nx + vtx * dt
+                    uy = uy - un * ny + vty * dt
+                    uz = uz - un * nz + vtz * dt
+                    ftx = -kt * ux - ct * vtx
+                    fty = -kt * uy - ct * vty
+                    ftz = -kt * uz - ct * vtz
+                    ft2 = ftx * ftx + fty * fty + ftz * ftz
+                    lim = ptab[ma, mb, 3] * fn
+                    if ft2 > lim * lim:
+                        sc = lim / math.sqrt(ft2)
+                        ftx *= sc
+                        fty *= sc
+                        ftz *= sc
+                        if kt > 0.0:
+                            ux = -(ftx + ct * vtx) / kt
+                            uy = -(fty + ct * vty) / kt
+                            uz = -(ftz + ct * vtz) / kt
+                        else:
+                            ux = 0.0
+                            uy = 0.0
+                            uz = 0.0
+                    shear[k, 0] = ux
+                    shear[k, 1] = uy
+                    shear[k, 2] = uz
+                    fx += ftx
+                    fy += fty
+                    fz += ftz
+                    pc[k, 0] = ny * ftz - nz * fty
+                    pc[k, 1] = nz * ftx - nx * ftz
+                    pc[k, 2] = nx * fty - ny * ftx
+                if ROLLING:
+                    ox = omg[i, 0] - omg[j, 0]
+                    oy = omg[i, 1] - omg[j, 1]
+                    oz = omg[i, 2] - omg[j, 2]
+                    on = math.sqrt(ox * ox + oy * oy + oz * oz)
+                    if on > 0.0:
+                        mr = ptab[ma, mb, 4] * re * fn / on
+                        pr[k, 0] = -mr * ox
+                        pr[k, 1] = -mr * oy
+                        pr[k, 2] = -mr * oz
+                    else:
+                        pr[k, 0] = 0.0
+                        pr[k, 1] = 0.0
+                        pr[k, 2] = 0.0
+                pf[k, 0] = fx
+                pf[k, 1] = fy
+                pf[k, 2] = fz
+                pfn[k] = fn
+                pov[k] = delta
+            # (2) gather per particle
+            for p in prange(n):
+                fx = 0.0
+                fy = 0.0
+                fz = 0.0
+                tx = 0.0
+                ty = 0.0
+                tz = 0.0
+                r = rad[p]
+                for e in range(inc_ptr[p], inc_ptr[p + 1]):
+                    k = inc_idx[e]
+                    if k >= 0:
+                        fx += pf[k, 0]
+                        fy += pf[k, 1]
+                        fz += pf[k, 2]
+                        if ROLLING:
+                            tx += pr[k, 0]
+                            ty += pr[k, 1]
+                            tz += pr[k, 2]
+                    else:
+                        k = -k - 1
+                        fx -= pf[k, 0]
+                        fy -= pf[k, 1]
+                        fz -= pf[k, 2]
+                        if ROLLING:
+                            tx -= pr[k, 0]
+                            ty -= pr[k, 1]
+                            tz -= pr[k, 2]
+                    if FRICTION:
+                        tx += r * pc[k, 0]
+                        ty += r * pc[k, 1]
+                        tz += r * pc[k, 2]
+                if GRAVITY:
+                    fx += mass[p] * grav[0]
+                    fy += mass[p] * grav[1]
+                    fz += mass[p] * grav[2]
+                frc[p, 0] = fx
+                frc[p, 1] = fy
+                frc[p, 2] = fz
+                trq[p, 0] = tx
+                trq[p, 1] = ty
+                trq[p, 2] = tz
+            # (3) sphere-wall contacts
+            for w in range(6):
+                wall_force[w] = 0.0
+            for e in range(nw):
+                p = wp[e]
+                w = ww[e]
+                a = w // 2
+                if w % 2 == 0:
+                    h = pos[p, a] - wall_pos[w]
+                    sg = -1.0
+                else:
+                    h = wall_pos[w] - pos[p, a]
+                    sg = 1.0
+                r = rad[p]
+                delta = r - h
+                wov[e] = delta
+                if delta <= 0.0:
+                    wfn[e] = 0.0
+                    wf[e, 0] = 0.0
+                    wf[e, 1] = 0.0
+                    wf[e, 2] = 0.0
+                    if FRICTION:
+                        wshear[e, 0] = 0.0
+                        wshear[e, 1] = 0.0
+                        wshear[e, 2] = 0.0
+                    continue
+                nx = 0.0
+                ny = 0.0
+                nz = 0.0
+                if a == 0:
+                    nx = sg
+                elif a == 1:
+                    ny = sg
+                else:
+                    nz = sg
+                me = mass[p]
+                ma = mat[p]
+                if HERTZ:
+                    kn, kt, cn, ct = _hertz_coefficients(delta, r, me, wtab[ma, 0], wtab[ma, 1], wtab[ma, 2])
+                else:
+                    kn, kt, cn, ct = _linear_coefficients(delta, r, me, wtab[ma, 0], wtab[ma, 1], wtab[ma, 2])
+                wx = r * omg[p, 0]
+                wy = r * omg[p, 1]
+                wz = r * omg[p, 2]
+                vrx = vel[p, 0] + (wy * nz - wz * ny)
+                vry = vel[p, 1] + (wz * nx - wx * nz)
+                vrz = vel[p, 2] + (wx * ny - wy * nx)
+                if a == 0:
+                    vrx -= wall_vel[w]
+                elif a == 1:
+                    vry -= wall_vel[w]
+                else:
+                    vrz -= wall_vel[w]
+                vn = vrx * nx + vry * ny + vrz * nz
+                fn = kn * delta + cn * vn
+                if fn < 0.0:
+                    fn = 0.0
+                fx = -fn * nx
+                fy = -fn * ny
+                fz = -fn * nz
+                if FRICTION:
+                    vtx = vrx - vn * nx
+                    vty = vry - vn * ny
+                    vtz = vrz - vn * nz
+                    ux = wshear[e, 0]
+                    uy = wshear[e, 1]
+                    uz = wshear[e, 2]
+                    un = ux * nx + uy * ny + uz * nz
+                    ux = ux - un * nx + vtx * dt
+                    uy = uy - un * ny + vty * dt
+                    uz = uz - un * nz + vtz * dt
+                    ftx = -kt * ux - ct * vtx
+                    fty = -kt * uy - ct * vty
+                    ftz = -kt * uz - ct * vtz
+                    ft2 = ftx * ftx + fty * fty + ftz * ftz
+                    lim = wtab[ma, 3] * fn
+                    if ft2 > lim * lim:
+                        sc = lim / math.sqrt(ft2)
+                        ftx *= sc
+                        fty *= sc
+                        ftz *= sc
+                        if kt > 0.0:
+                            ux = -(ftx + ct * vtx) / kt
+                            uy = -(fty + ct * vty) / kt
+                            uz = -(ftz + ct * vtz) / kt
+                        else:
+                            ux = 0.0
+                            uy = 0.0
+                            uz = 0.0
+                    wshear[e, 0] = ux
+                    wshear[e, 1] = uy
+                    wshear[e, 2] = uz
+                    fx += ftx
+                    fy += fty
+                    fz += ftz
+                    trq[p, 0] += r * (ny * ftz - nz * fty)
+                    trq[p, 1] += r * (nz * ftx - nx * ftz)
+                    trq[p, 2] += r * (nx * fty - ny * ftx)
+                if ROLLING:
+                    on = math.sqrt(omg[p, 0] ** 2 + omg[p, 1] ** 2 + omg[p, 2] ** 2)
+                    if on > 0.0:
+                        mr = wtab[ma, 4] * r * fn / on
+                        trq[p, 0] -= mr * omg[p, 0]
+                        trq[p, 1] -= mr * omg[p, 1]
+                        trq[p, 2] -= mr * omg[p, 2]
+                frc[p, 0] += fx
+                frc[p, 1] += fy
+                frc[p, 2] += fz
+                wf[e, 0] = fx
+                wf[e, 1] = fy
+                wf[e, 2] = fz
+                wfn[e] = fn
+                wall_force[w] += fn
+            # (4) integrate particles
+            moved = 0
+            for p in prange(n):
+                im = 1.0 / mass[p]
+                ii = inv_inertia[p]
+                d2 = 0.0
+                for a in range(3):
+                    f = frc[p, a]
+                    t = trq[p, a]
+                    if damp > 0.0:
+                        f -= damp * abs(f) * _sgn(vel[p, a])
+                        t -= damp * abs(t) * _sgn(omg[p, a])
+                    vel[p, a] += f * im * dt
+                    omg[p, a] += t * ii * dt
+                    pos[p, a] += vel[p, a] * dt
+                    dd = pos[p, a] - ref_pos[p, a]
+                    d2 += dd * dd
+                if d2 > half_skin2:
+                    moved += 1
+            # (5) servo walls: m_w dv_out/dt = g (F_contact - sigma A), |v| <= vmax
+            for w in range(6):
+                if wall_mode[w] != 1:
+                    continue
+                a = w // 2
+                area = 1.0
+                for b in range(3):
+                    if b != a:
+                        area *= length[b]
+                fnet = servo_gain * (wall_force[w] - target[a] * area)
+                og = -1.0 if w % 2 == 0 else 1.0
+                vout = wall_vel[w] * og
+                if wall_damp > 0.0:
+                    fnet -= wall_damp * abs(fnet) * _sgn(vout)
+                vout += fnet / wall_mass[w] * dt
+                if vout > vmax:
+                    vout = vmax
+                elif vout < -vmax:
+                    vout = -vmax
+                wall_vel[w] = vout * og
+                wall_pos[w] += wall_vel[w] * dt
+                dw = wall_pos[w] - ref_wall[w]
+                if dw * dw > half_skin2:
+                    moved += 1
+            done += 1
+            if moved > 0:
+                break
+        return done, moved
+
+    return advance
+
+
+@njit(cache=True, parallel=True)
+def diagnostics(frc, vel, omg, mass, inv_inertia, pf, pfn, pov, wfn, wov, inc_ptr, inc_idx, wp):  # pragma: no cover
+    """Convergence measures: (sum |F_i| (N), kinetic energy of all particles (J), kinetic energy of the
+    particles that touch something (J), sum |f_c| (N), n_contacts, sum f_n delta (J))."""
+    n = frc.shape[0]
+    touch = np.zeros(n, np.bool_)
+    for e in range(wfn.shape[0]):
+        if wfn[e] > 0.0:
+            touch[wp[e]] = True
+    sf = 0.0
+    ke = 0.0
+    kec = 0.0
+    for p in prange(n):
+        sf += math.sqrt(frc[p, 0] ** 2 + frc[p, 1] ** 2 + frc[p, 2] ** 2)
+        e_p = 0.5 * mass[p] * (vel[p, 0] ** 2 + vel[p, 1] ** 2 + vel[p, 2] ** 2) + \
+            0.5 * (omg[p, 0] ** 2 + omg[p, 1] ** 2 + omg[p, 2] ** 2) / inv_inertia[p]
+        ke += e_p
+        t = touch[p]
+        for e in range(inc_ptr[p], inc_ptr[p + 1]):
+            k = inc_idx[e]
+            if k < 0:
+                k = -k - 1
+            if pfn[k] > 0.0:
+                t = True
+                break
+        if t:
+            kec += e_p
+    sc = 0.0
+    nc = 0
+    work = 0.0
+    for k in prange(pfn.shape[0]):
+        if pfn[k] > 0.0:
+            sc += math.sqrt(pf[k, 0] ** 2 + pf[k, 1] ** 2 + pf[k, 2] ** 2)
+            nc += 1
+            work += pfn[k] * pov[k]
+    for e in range(wfn.shape[0]):
+        if wfn[e] > 0.0:
+            sc += wfn[e]
+            nc += 1
+            work += wfn[e] * wov[e]
+    return sf, ke, kec, sc, nc, work
+
+
+@njit(cache=True, parallel=True)
+def transfer_history(old_ptr, old_j, old_shear, new_ptr, new_j, new_shear):  # pragma: no cover - jitted
+    """Copy the tangential spring of every pair present in both sorted CSR lists (merge per row)."""
+    n = new_ptr.shape[0] - 1
+    for i in prange(n):
+        a = old_ptr[i]
+        ae = old_ptr[i + 1]
+        for k in range(new_ptr[i], new_ptr[i + 1]):
+            jj = new_j[k]
+            while a < ae and old_j[a] < jj:
+                a += 1
+            if a < ae and old_j[a] == jj:
+                new_shear[k, 0] = old_shear[a, 0]
+                new_shear[k, 1] = old_shear[a, 1]
+                new_shear[k, 2] = old_shear[a, 2]
+            else:
+                new_shear[k, 0] = 0.0
+                new_shear[k, 1] = 0.0
+                new_shear[k, 2] = 0.0
+
+
+@njit(cache=True)
+def incidence(n, pi, pj):  # pragma: no cover - jitted
+    """Per-particle list of incident pairs: k for the i side, -(k + 1) for the j side (CSR)."""
+    cnt = np.zeros(n + 1, np.int64)
+    for k in range(pi.shape[0]):
+        cnt[pi[k] + 1] += 1
+        cnt[pj[k] + 1] += 1
+    for p in range(n):
+        cnt[p + 1] += cnt[p]
+    fill = cnt[:-1].copy()
+    idx = np.empty(cnt[n], np.int64)
+    for k in range(pi.shape[0]):
+        idx[fill[pi[k]]] = k
+        fill[pi[k]] += 1
+        idx[fill[pj[k]]] = -k - 1
+        fill[pj[k]] += 1
+    return cnt, idx
