@@ -1,0 +1,20 @@
+"""granetc.dem.thermal: the thermal contact network and the ETC tensor of an RVE.
+
+Conductance models (``smooth_conductance``: Eqs. 14-15; ``rough_resistance``: Eqs. 16-19),
+the heat network solvers (sparse steady solve and explicit Eq. 8 integration), and the RVE
+averages (flux in two discrete forms, best-fit gradient, ETC tensor). Importing compiles nothing.
+"""
+from .conductance import ContactConductances, contact_conductances
+from .etc import DirectionResult, EtcResult, best_fit_gradient, compute_etc, fabric_estimate
+from .rough_resistance import ContactRoughness, hardness_coefficients, slope_from_roughness
+from .settings import ThermalSettings
+from .smooth_conductance import MODULUS_FORMS, inverse_effective_modulus
+from .solver import HeatNetwork, TransientRecord
+
+__all__ = [
+    "ContactConductances", "contact_conductances",
+    "DirectionResult", "EtcResult", "best_fit_gradient", "compute_etc", "fabric_estimate",
+    "ContactRoughness", "hardness_coefficients", "slope_from_roughness",
+    "ThermalSettings", "MODULUS_FORMS", "inverse_effective_modulus",
+    "HeatNetwork", "TransientRecord",
+]

@@ -1,0 +1,233 @@
+"""Steady and transient solvers of the particle heat network, Eq. (8).
+
+The network has one unknown temperature per free particle. Particles exchange
+heat over edges ``q_ij = h_ij (T_j - T_i)``; boundary couplings connect a free
+particle to a fixed temperature (a hot/cold wall, or a particle of the border
+shell). Free particles in connected components without any coupling are
+*floating*: their temperature is undetermined at steady state, so they are
+excluded and reported.
+
+Steady state: ``(L_UU + diag(h_b)) T = sum h_b T_b`` with ``L`` the weighted graph
+Laplacian, solved by a sparse LU factorisation that is reused for every set of
+boundary values. Transient: forward Euler on ``m_i c_i dT_i/dt = b_i - (A T)_i``
+with the Gershgorin-stable step ``dt = f min_i m_i c_i / sum_j h_ij``, stopped by
+Eq. (21) ``|q_out - q_in| / q_in < zeta``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import splu
+
+__all__ = ["HeatNetwork", "TransientRecord", "explicit_step_bound"]
+
+
+@dataclass(frozen=True)
+class TransientRecord:
+    """History of an explicit run.
+
+    Attributes:
+        dt: time step (s).
+        steps: number of steps taken.
+        converged: whether Eq. (21) was met before ``max_steps``.
+        times ((K,) ndarray): sample times (s).
+        heat_in ((K,) ndarray): heat entering from the hot boundary at those times (W).
+        heat_out ((K,) ndarray): heat leaving to the cold boundary (W).
+        snapshot_times ((S,) ndarray): times of the temperature snapshots (s).
+        snapshots ((S, N) ndarray): particle temperatures (K) at those times (NaN: fixed/floating
+            particles are filled by the caller).
+    """
+
+    dt: float
+    steps: int
+    converged: bool
+    times: np.ndarray
+    heat_in: np.ndarray
+    heat_out: np.ndarray
+    snapshot_times: np.ndarray
+    snapshots: np.ndarray = field(repr=False)
+
+
+@njit(cache=True)
+def _euler_chunk(indptr, indices, data, b, dt_over_c, temp, cp, ch, ct, nsteps, zeta, q_in, q_out):  # pragma: no cover
+    n = temp.shape[0]
+    new = np.empty(n)
+    for step in range(nsteps):
+        for r in range(n):
+            s = b[r]
+            for k in range(indptr[r], indptr[r + 1]):
+                s -= data[k] * temp[indices[k]]
+            new[r] = temp[r] + dt_over_c[r] * s
+        for r in range(n):
+            temp[r] = new[r]
+        qi = 0.0
+        qo = 0.0
+        for k in range(cp.shape[0]):
+            f = ch[k] * (ct[k] - temp[cp[k]])
+            if f > 0.0:
+                qi += f
+            else:
+                qo -= f
+        q_in[step] = qi
+        q_out[step] = qo
+        if qi > 0.0 and abs(qo - qi) < zeta * qi:
+            return step + 1, True
+    return nsteps, False
+
+
+def explicit_step_bound(diag: np.ndarray, heat_capacity: np.ndarray) -> float:
+    """Gershgorin bound min_i C_i / sum_j h_ij (s) below which forward Euler is stable."""
+    d = np.asarray(diag)
+    ok = d > 0
+    if not np.any(ok):
+        raise ValueError("the heat network has no conducting contacts")
+    return float(np.min(np.asarray(heat_capacity)[ok] / d[ok]))
+
+
+class HeatNetwork:
+    """A particle heat network with fixed-temperature couplings.
+
+    Args:
+        n: number of particles.
+        edge_i, edge_j ((E,) int): particle pairs exchanging heat (free-free or any; pairs
+            touching a fixed particle must be given as couplings instead).
+        edge_h ((E,) float): conductances (W/K), >= 0 (zeros are dropped).
+        free ((N,) bool): particles whose temperature is unknown.
+        coupling_particle ((B,) int): free particle of each boundary coupling.
+        coupling_h ((B,) float): conductance of each coupling (W/K).
+    """
+
+    def __init__(self, n, edge_i, edge_j, edge_h, free, coupling_particle, coupling_h):
+        edge_i = np.asarray(edge_i, dtype=np.int64)
+        edge_j = np.asarray(edge_j, dtype=np.int64)
+        edge_h = np.asarray(edge_h, dtype=float)
+        free = np.asarray(free, dtype=bool)
+        cp = np.asarray(coupling_particle, dtype=np.int64)
+        ch = np.asarray(coupling_h, dtype=float)
+        keep = (edge_h > 0) & free[edge_i] & free[edge_j]
+        ei, ej, eh = edge_i[keep], edge_j[keep], edge_h[keep]
+        kc = (ch > 0) & free[cp]
+        self._coupling_keep = kc
+        cp_k, ch_k = cp[kc], ch[kc]
+        # floating clusters: components of the free subgraph without a coupling
+        adj = sp.coo_matrix((np.ones(ei.shape[0]), (ei, ej)), shape=(n, n)).tocsr()
+        ncomp, label = connected_components(adj, directed=False)
+        anchored = np.zeros(ncomp, dtype=bool)
+        anchored[label[cp_k]] = True
+        solve = free & anchored[label]
+        self.n = int(n)
+        self.floating = free & ~solve
+        self.solved = solve
+        idx = np.full(n, -1, dtype=np.int64)
+        idx[solve] = np.arange(int(solve.sum()))
+        self.index = idx
+        nu = int(solve.sum())
+        self.n_unknowns = nu
+        ok = solve[ei]  # both ends are in the same component, so both solved
+        ui, uj, uh = idx[ei[ok]], idx[ej[ok]], eh[ok]
+        ok_c = solve[cp_k]
+        self._cp_u = np.ascontiguousarray(idx[cp_k[ok_c]])
+        self._ch_u = np.ascontiguousarray(ch_k[ok_c])
+        self._coupling_used = np.flatnonzero(kc)[ok_c]  # indices into the original coupling list
+        diag = np.zeros(nu)
+        np.add.at(diag, ui, uh)
+        np.add.at(diag, uj, uh)
+        np.add.at(diag, self._cp_u, self._ch_u)
+        self.diag = diag
+        rows = np.concatenate([ui, uj, np.arange(nu)])
+        cols = np.concatenate([uj, ui, np.arange(nu)])
+        vals = np.concatenate([-uh, -uh, diag])
+        self.matrix = sp.csr_matrix((vals, (rows, cols)), shape=(nu, nu))
+        self._lu = None
+
+    def rhs(self, coupling_temperature) -> np.ndarray:
+        """b = sum over couplings of h_b T_b per unknown (W)."""
+        t = np.asarray(coupling_temperature, dtype=float)[self._coupling_used]
+        b = np.zeros(self.n_unknowns)
+        np.add.at(b, self._cp_u, self._ch_u * t)
+        return b
+
+    def factorize(self) -> None:
+        """Sparse LU of the system matrix (done once; reused by every :meth:`solve_steady`)."""
+        if self._lu is None and self.n_unknowns:
+            self._lu = splu(self.matrix.tocsc())
+
+    def solve_steady(self, coupling_temperature) -> np.ndarray:
+        """Steady temperatures of the solved particles, in index order (K)."""
+        if not self.n_unknowns:
+            return np.zeros(0)
+        self.factorize()
+        b = self.rhs(coupling_temperature)
+        t = self._lu.solve(b)
+        # one step of iterative refinement keeps high conductance contrasts accurate
+        r = b - self.matrix @ t
+        t = t + self._lu.solve(r)
+        return t
+
+    def scatter(self, values, fill=np.nan) -> np.ndarray:
+        """(N,) array with ``values`` on the solved particles and ``fill`` elsewhere."""
+        out = np.full(self.n, fill, dtype=float)
+        out[self.solved] = values
+        return out
+
+    def solve_explicit(self, coupling_temperature, heat_capacity, initial, *, zeta: float, dt_factor: float,
+                       max_steps: int, chunk: int = 4096, n_snapshots: int = 6,
+                       samples_per_chunk: int = 64) -> tuple[np.ndarray, TransientRecord]:
+        """Integrate Eq. (8) from ``initial`` until Eq. (21) holds.
+
+        Args:
+            coupling_temperature ((B,) ndarray): fixed temperatures of the couplings (K).
+            heat_capacity ((N,) ndarray): m_i c_i per particle (J/K).
+            initial ((N,) ndarray): initial particle temperatures (K).
+            zeta: Eq. (21) tolerance.
+            dt_factor: fraction of the Gershgorin step bound, in (0, 1].
+            max_steps: step limit.
+
+        Returns:
+            (temperatures of solved particles in index order, TransientRecord).
+        """
+        cap = np.asarray(heat_capacity, dtype=float)[self.solved]
+        dt = dt_factor * explicit_step_bound(self.diag, cap)
+        m = self.matrix
+        indptr = np.ascontiguousarray(m.indptr, dtype=np.int64)
+        indices = np.ascontiguousarray(m.indices, dtype=np.int64)
+        data = np.ascontiguousarray(m.data, dtype=float)
+        b = self.rhs(coupling_temperature)
+        ct = np.ascontiguousarray(np.asarray(coupling_temperature, dtype=float)[self._coupling_used])
+        dt_c = np.ascontiguousarray(dt / cap)
+        temp = np.ascontiguousarray(np.asarray(initial, dtype=float)[self.solved]).copy()
+        qi_buf = np.empty(chunk)
+        qo_buf = np.empty(chunk)
+        times, hin, hout = [0.0], [np.nan], [np.nan]
+        snaps, snap_t = [temp.copy()], [0.0]
+        next_snap = chunk
+        steps, converged = 0, False
+        while steps < max_steps and not converged:
+            nst = min(chunk, max_steps - steps)
+            done, converged = _euler_chunk(indptr, indices, data, b, dt_c, temp, self._cp_u, self._ch_u, ct,
+                                           nst, zeta, qi_buf, qo_buf)
+            stride = max(1, done // samples_per_chunk)
+            sel = np.arange(stride - 1, done, stride)
+            if sel.size == 0 or sel[-1] != done - 1:
+                sel = np.append(sel, done - 1)
+            times.extend(((steps + sel + 1) * dt).tolist())
+            hin.extend(qi_buf[sel].tolist())
+            hout.extend(qo_buf[sel].tolist())
+            steps += int(done)
+            if steps >= next_snap or converged or steps >= max_steps:
+                snaps.append(temp.copy())
+                snap_t.append(steps * dt)
+                next_snap *= 2
+        if len(snaps) > n_snapshots:  # keep first, last and a log-spread of the rest
+            keep = np.unique(np.round(np.geomspace(1, len(snaps) - 1, n_snapshots - 1)).astype(int))
+            keep = np.concatenate([[0], keep])
+            snaps = [snaps[k] for k in keep]
+            snap_t = [snap_t[k] for k in keep]
+        rec = TransientRecord(dt=float(dt), steps=steps, converged=bool(converged), times=np.asarray(times),
+                              heat_in=np.asarray(hin), heat_out=np.asarray(hout), snapshot_times=np.asarray(snap_t),
+                              snapshots=np.asarray(snaps))
+        return temp, rec
