@@ -120,20 +120,31 @@ def test_explicit_and_steady_agree(zhang, bc):
     assert tr.converged and tr.steps > 10
     assert abs(tr.heat_out[-1] - tr.heat_in[-1]) < st.zeta * tr.heat_in[-1]
     assert tr.snapshots.shape[1] == pk.n and tr.snapshots.shape[0] >= 2
-    # Gershgorin bound: dt < min m c / sum h
+    # Gershgorin bound: dt = 0.9 min m c / sum h (walls/boundary couplings included)
     h = steady.conductances.h
     diag = np.zeros(pk.n)
     np.add.at(diag, net.i, h)
     np.add.at(diag, net.j, h)
-    assert tr.dt > 0
+    if bc == "walls":
+        sel = net.wall_id < 2
+        np.add.at(diag, net.wall_particle[sel], steady.conductances.wall_h[sel])
+        solved = ~expl.directions["x"].floating
+    else:
+        solved = np.isfinite(expl.directions["x"].temperatures)
+    cap = zhang.density * zhang.specific_heat * 4 / 3 * np.pi * pk.radii ** 3
+    if bc == "border":  # only inner particles are free; their diag counts all contacts to solved or shell
+        assert 0 < tr.dt
+    else:
+        ok = solved & (diag > 0)
+        assert math.isclose(tr.dt, 0.9 * np.min(cap[ok] / diag[ok]), rel_tol=1e-12)
 
 
 def test_hard_cases_stay_finite(zhang):
+    """Zero-force contacts, rattlers/floating clusters and a 1e9 conductance contrast."""
     pk, net = random_network(800, seed=7, periodic=False, jitter=0.25, zero_force_fraction=0.3)
-    # an isolated pair: a floating cluster (no wall, no contact to others) -> remove its contacts
     rng = np.random.default_rng(0)
-    h_contrast = np.where(rng.random(net.n_contacts) < 0.5, 1e-6, 1e3)  # forces over 1e9 -> h over 1e3
-    net2 = dem.ContactNetwork(net.i, net.j, net.branch, net.normal_force * h_contrast, net.overlap,
+    scale = np.where(rng.random(net.n_contacts) < 0.5, 1e-10, 1.0)  # rough: h ~ F at small F
+    net2 = dem.ContactNetwork(net.i, net.j, net.branch, net.normal_force * scale, net.overlap,
                               net.wall_particle, net.wall_id, net.wall_branch, net.wall_normal_force, net.wall_overlap)
     for n_ in (net, net2):
         res = compute_etc(pk, n_, zhang, ThermalSettings(directions="xyz"), effects=ROUGH)
@@ -143,11 +154,14 @@ def test_hard_cases_stay_finite(zhang):
             assert np.all(np.isfinite(d.contact_heat_flow))
             np.testing.assert_allclose(d.flux_boundary, d.flux_contact, rtol=1e-6,
                                        atol=1e-6 * np.abs(d.flux_contact).max())
+            assert math.isclose(d.heat_in, d.heat_out, rel_tol=1e-6)
+    h = res.conductances.h
+    assert h[h > 0].max() / h[h > 0].min() > 1e9
 
 
 def test_conductance_contrast_1e9_and_rough_dominated(zhang):
     pk = dem.chain(6, 1e-3)
-    net = lattice_network(pk, np.array([1e-9, 1.0, 1e3, 1.0, 1e-6]), wall_force=1.0)
+    net = lattice_network(pk, np.array([1e-10, 1.0, 1e3, 1.0, 1e-6]), wall_force=1.0)
     # rough resistance >> smooth: the tiny force contact dominates
     res = compute_etc(pk, net, zhang, ThermalSettings(delta_t=10.0), effects=ROUGH)
     d = res.directions["x"]
@@ -155,10 +169,9 @@ def test_conductance_contrast_1e9_and_rough_dominated(zhang):
     assert math.isclose(d.heat_in, d.heat_out, rel_tol=1e-6)
     c = res.conductances
     assert c.r_s[0] * c.h_smooth[0] > 1e3  # R_s >> R_bar
-    rel = c.h.max() / c.h.min()
-    assert rel > 1e6
+    assert c.h.max() / c.h.min() > 1e9
     # series circuit
-    r_tot = 1 / c.h.sum() if False else (1 / c.h).sum() + (1 / c.wall_h).sum()
+    r_tot = (1 / c.h).sum() + (1 / c.wall_h).sum()
     assert math.isclose(d.heat_in, 10.0 / r_tot, rel_tol=1e-6)
 
 
