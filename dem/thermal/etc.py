@@ -262,14 +262,16 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
     for a in s.axes:
         g_imp = np.zeros(3)
         g_imp[a] = -s.delta_t / L[a]
-        linear = s.t0 + (X - centre) @ g_imp
+        # solve for relative temperatures T - T0 (Eqs. 24-25): keeps the digits of small
+        # temperature differences across highly conducting contacts
+        linear = (X - centre) @ g_imp
         if border:
             hn = net
             t_fixed = linear[b]
         else:
             hn, sel = nets[a]
             side = contacts.wall_id[sel] - 2 * a
-            t_fixed = np.where(side == 0, s.t0 + 0.5 * s.delta_t, s.t0 - 0.5 * s.delta_t)
+            t_fixed = np.where(side == 0, 0.5 * s.delta_t, -0.5 * s.delta_t)
         if hn.n_unknowns == 0:
             raise ValueError(f"no particle is connected to the boundary along {'xyz'[a]}: the network does not "
                              "conduct (all forces zero?)")
@@ -279,10 +281,10 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
         else:
             # "uniform": the whole assembly starts at the cold temperature (the paper's set-up; starting
             # at T0 would make q_in = q_out by symmetry at t = 0 and meet Eq. (21) at once)
-            init = linear if s.explicit_initial == "linear" else np.full(n, s.t0 - 0.5 * s.delta_t)
+            init = linear if s.explicit_initial == "linear" else np.full(n, -0.5 * s.delta_t)
             t_u, transient = hn.solve_explicit(t_fixed, cap, init, zeta=s.zeta, dt_factor=s.dt_factor,
                                                max_steps=s.max_steps)
-            snaps = np.array([_fill(hn.scatter(sn), border, inner if border else None, linear)
+            snaps = np.array([_fill(hn.scatter(sn), border, inner if border else None, linear) + s.t0
                               for sn in transient.snapshots])
             object.__setattr__(transient, "snapshots", snaps)
         temp = _fill(hn.scatter(t_u), border, inner if border else None, linear)
@@ -309,6 +311,7 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
             flux_b = ((X[contacts.wall_particle] + contacts.wall_branch - x0).T @ qw) / volume
             heat_in, heat_out = float(-qw[qw < 0].sum()), float(qw[qw > 0].sum())
         g = best_fit_gradient(X[solved], temp[solved])
+        temp = temp + s.t0
         k_e = -flux_c[a] / g[a] if g[a] != 0 else math.nan
         results["xyz"[a]] = DirectionResult(a, temp, q, qw, flux_c, flux_b, g, g_imp, float(k_e), heat_in, heat_out,
                                             hn.floating.copy(), transient)
