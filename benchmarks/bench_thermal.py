@@ -1,0 +1,135 @@
+"""Benchmark: ETC tensor of an 18,112-sphere assembly, steady sparse solve vs explicit Eq. (8) integration.
+
+Also: how k_e converges with the border thickness and the RVE size.
+
+Until ``dem.compress`` can make the paper's 18,112-sphere packing, the assembly is a
+STAND-IN: a random geometric graph of 18,112 spheres (d = 6 mm, std 0.25 d, mean
+coordination ~7, gamma-distributed contact forces) from ``dem.thermal.testing.random_network``.
+Give ``--packing FILE`` (a packing .npz with contacts, e.g. from ``granetc pack``) to use a real one.
+
+Usage:
+    PYTHONPATH=$PWD /usr/bin/python3 benchmarks/bench_thermal.py [--quick] [--out FILE.json]
+
+Figures are printed and written as JSON; they are measurements, never asserted.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import dem  # noqa: E402
+from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
+from dem.thermal.testing import random_network  # noqa: E402
+
+
+def _assembly(args):
+    if args.packing:
+        from dem.rve_cli import load_state
+
+        ns = argparse.Namespace(file=args.packing, material="zhang2011")
+        st = load_state(ns)
+        return st["packing"], st["contacts"], f"file {args.packing}"
+    pk, net = random_network(args.n, diameter=6e-3, std=0.25, coordination=7.0, mean_force=3.6, seed=args.seed)
+    return pk, net, "stand-in random geometric graph (dem.thermal.testing.random_network)"
+
+
+def bench_steady_vs_explicit(args, mat):
+    pk, net, source = _assembly(args)
+    print(f"assembly: {pk.n} spheres, {net.n_contacts} contacts, {net.n_wall_contacts} wall contacts; {source}")
+    # warm up the JIT (compile/cache load) on a tiny network so it is not timed
+    wp, wn = random_network(200, seed=1)
+    compute_etc(wp, wn, mat, ThermalSettings(directions="x", solver="explicit", max_steps=10))
+    out = {"n_particles": pk.n, "n_contacts": net.n_contacts, "source": source, "bc": args.bc}
+    st = ThermalSettings(bc=args.bc, directions=args.directions, zeta=1e-4)
+    t = time.perf_counter()
+    steady = compute_etc(pk, net, mat, st)
+    t_steady = time.perf_counter() - t
+    print(f"steady ({args.bc}, {args.directions}): {t_steady:.3f} s  timings {dict(steady.timings)}")
+    print(f"  k_e {dict(steady.k_e)}  eigenvalues {steady.eigenvalues}  floating {steady.n_floating}")
+    out["steady"] = {"seconds": t_steady, "k_e": dict(steady.k_e), "eigenvalues": steady.eigenvalues.tolist(),
+                     "timings": dict(steady.timings)}
+    if args.no_explicit:
+        return out
+    t = time.perf_counter()
+    expl = compute_etc(pk, net, mat, st.replace(solver="explicit", explicit_initial=args.explicit_initial))
+    t_expl = time.perf_counter() - t
+    steps = {k: d.transient.steps for k, d in expl.directions.items()}
+    conv = {k: d.transient.converged for k, d in expl.directions.items()}
+    rel = {k: abs(expl.k_e[k] - steady.k_e[k]) / abs(steady.k_e[k]) for k in steady.k_e}
+    print(f"explicit to zeta = 1e-4 ({args.explicit_initial} start): {t_expl:.1f} s, steps {steps}, converged {conv}")
+    print(f"  dt {next(iter(expl.directions.values())).transient.dt:.4g} s, |k_e explicit - steady| / k_e {rel}")
+    print(f"  ratio explicit / steady = {t_expl / t_steady:.0f}x")
+    out["explicit"] = {"seconds": t_expl, "steps": steps, "converged": conv, "k_e": dict(expl.k_e),
+                       "k_e_rel_diff": rel, "initial": args.explicit_initial}
+    out["ratio_explicit_over_steady"] = t_expl / t_steady
+    return out
+
+
+def bench_border_convergence(args, mat):
+    """k_e (mean eigenvalue) against border thickness and RVE size, border vs walls."""
+    res = {"thickness": [], "size": []}
+    n_big = 4000 if args.quick else 16000
+    seeds = (0, 1) if args.quick else (0, 1, 2)
+    print(f"border thickness (jittered FCC stand-in, ~{n_big} spheres, {len(seeds)} seeds):")
+    nets = [random_network(n_big, seed=s, jitter=0.2, coordination=8.0, force_shape=4.0) for s in seeds]
+    dmean = 4e-3
+    for mult in (0.5, 1.0, 1.5, 2.0, 3.0, 4.0):
+        ks = []
+        for pk, net in nets:
+            r = compute_etc(pk, net, mat, ThermalSettings(bc="border", border_thickness=mult * dmean, directions="xyz"))
+            ks.append(float(np.mean(r.eigenvalues)))
+        print(f"  {mult:4.1f} d: k = {np.mean(ks):.4f} +- {np.std(ks):.4f} W/m/K")
+        res["thickness"].append({"thickness_d": mult, "k_mean": float(np.mean(ks)), "k_std": float(np.std(ks))})
+    print("RVE size (border 2 d vs walls):")
+    for n in ((500, 2000, 4000) if args.quick else (500, 2000, 8000, 16000)):
+        kb, kw = [], []
+        for s in seeds:
+            pk, net = random_network(n, seed=s, jitter=0.2, coordination=8.0, force_shape=4.0)
+            kb.append(float(np.mean(compute_etc(pk, net, mat, ThermalSettings(
+                bc="border", border_thickness=2 * dmean, directions="xyz")).eigenvalues)))
+            kw.append(float(np.mean(compute_etc(pk, net, mat, ThermalSettings(directions="xyz")).eigenvalues)))
+        print(f"  N = {pk.n:6d}: border k = {np.mean(kb):.4f} +- {np.std(kb):.4f}, "
+              f"walls k = {np.mean(kw):.4f} +- {np.std(kw):.4f} W/m/K")
+        res["size"].append({"n": pk.n, "border_mean": float(np.mean(kb)), "border_std": float(np.std(kb)),
+                            "walls_mean": float(np.mean(kw)), "walls_std": float(np.std(kw))})
+    return res
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--n", type=int, default=18112, help="spheres in the stand-in assembly (default: %(default)d)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--packing", help="packing .npz with contacts instead of the stand-in")
+    p.add_argument("--bc", choices=("walls", "border"), default="walls", help="the paper uses walls (default)")
+    p.add_argument("--directions", default="xyz")
+    p.add_argument("--explicit-initial", choices=("uniform", "linear"), default="uniform",
+                   help="uniform = the paper's procedure (default)")
+    p.add_argument("--no-explicit", action="store_true", help="skip the (minutes-long) explicit run")
+    p.add_argument("--quick", action="store_true", help="smaller convergence study")
+    p.add_argument("--out", default="benchmarks/results/bench_thermal.json")
+    args = p.parse_args(argv)
+    mat = dem.get_material("zhang2011")
+    out = {"machine": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version(),
+           "note": "measured on a shared machine; re-measure on an idle one"}
+    out["steady_vs_explicit"] = bench_steady_vs_explicit(args, mat)
+    out["border_convergence"] = bench_border_convergence(args, mat)
+    path = Path(args.out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(out, indent=2))
+    os.replace(tmp, path)
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
