@@ -115,13 +115,15 @@ def main(argv=None) -> int:
                    help="uniform = the paper's procedure (default)")
     p.add_argument("--no-explicit", action="store_true", help="skip the (minutes-long) explicit run")
     p.add_argument("--quick", action="store_true", help="smaller convergence study")
+    p.add_argument("--no-convergence", action="store_true", help="skip the border/size convergence study")
     p.add_argument("--out", default="benchmarks/results/bench_thermal.json")
     args = p.parse_args(argv)
     mat = dem.get_material("zhang2011")
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version(),
            "note": "measured on a shared machine; re-measure on an idle one"}
     out["steady_vs_explicit"] = bench_steady_vs_explicit(args, mat)
-    out["border_convergence"] = bench_border_convergence(args, mat)
+    if not args.no_convergence:
+        out["border_convergence"] = bench_border_convergence(args, mat)
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")

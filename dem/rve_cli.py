@@ -69,6 +69,9 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     t.add_argument("--t0", type=float, default=d.t0, help="reference temperature (K) (default: %(default)g)")
     t.add_argument("--zeta", type=float, default=d.zeta, help="Eq. (21) tolerance, explicit solver (default: %(default)g)")
     t.add_argument("--max-steps", type=int, default=d.max_steps, help="explicit step limit (default: %(default)d)")
+    t.add_argument("--linear-solver", choices=("auto", "direct", "cg"), default=d.linear_solver,
+                   help="steady linear solver: auto (LU up to 4000 unknowns, else IC(0)-CG), direct, cg "
+                        "(default: %(default)s)")
     t.add_argument("--explicit-initial", choices=("uniform", "linear"), default=d.explicit_initial,
                    help="explicit initial field (default: %(default)s)")
     o = p.add_argument_group("output")
@@ -216,7 +219,7 @@ def run(args) -> int:
     settings = ThermalSettings(bc=args.bc, border_thickness=_thickness(args.border_thickness, packing),
                                directions=direction, solver=args.solver, modulus_form=args.modulus_form,
                                zeta=args.zeta, delta_t=args.delta_t, t0=args.t0, max_steps=args.max_steps,
-                               explicit_initial=args.explicit_initial)
+                               explicit_initial=args.explicit_initial, linear_solver=args.linear_solver)
     effects = {"contact-conduction"} | ({"rough-contact"} if args.rough else set())
     res = compute_etc(packing, contacts, st["materials"], settings, effects=effects)
     summary = res.summary()

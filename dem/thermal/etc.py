@@ -103,7 +103,8 @@ class EtcResult:
         n_particles, n_contacts, n_wall_contacts: sizes of the network.
         n_floating: particles excluded as floating in at least one direction.
         n_inner: particles in the averaging region (all solved ones for walls, the inner box for border).
-        bc, solver, modulus_form, border_thickness, effects: how it was computed.
+        bc, solver, modulus_form, border_thickness, effects: how it was computed (``solver`` is
+            ``"explicit"``, ``"steady-direct"`` or ``"steady-cg"``).
         timings (Mapping[str, float]): wall-clock seconds per stage.
         conductances: the per-contact conductances used.
     """
@@ -259,6 +260,12 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
     t_solve = time.perf_counter()
     results: dict[str, DirectionResult] = {}
     floating_any = np.zeros(n, dtype=bool)
+    solver_kw = dict(method=s.linear_solver, tol=s.cg_tol)
+    batch = {}
+    if border and s.solver == "steady":  # one matrix: all directions in one solve
+        fixed = np.array([((X[b] - centre) @ (-s.delta_t / L[a] * np.eye(3)[a])) for a in s.axes])
+        batch = dict(zip(s.axes, net.solve_steady(fixed, **solver_kw)))
+    linear_methods = []
     for a in s.axes:
         g_imp = np.zeros(3)
         g_imp[a] = -s.delta_t / L[a]
@@ -277,7 +284,8 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
                              "conduct (all forces zero?)")
         transient = None
         if s.solver == "steady":
-            t_u = hn.solve_steady(t_fixed)
+            t_u = batch[a] if a in batch else hn.solve_steady(t_fixed, **solver_kw)
+            linear_methods.append(hn.last_method)
         else:
             # "uniform": the whole assembly starts at the cold temperature (the paper's set-up; starting
             # at T0 would make q_in = q_out by symmetry at t = 0 and meet Eq. (21) at once)
@@ -316,6 +324,7 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
         results["xyz"[a]] = DirectionResult(a, temp, q, qw, flux_c, flux_b, g, g_imp, float(k_e), heat_in, heat_out,
                                             hn.floating.copy(), transient)
     timings["solve"] = time.perf_counter() - t_solve
+    solver_name = s.solver if s.solver == "explicit" else f"steady-{'+'.join(sorted(set(linear_methods)))}"
     t_av = time.perf_counter()
     Q = np.array([r.flux_contact for r in results.values()]).T
     G = np.array([r.gradient for r in results.values()]).T
@@ -348,7 +357,7 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
                      k_e=MappingProxyType({k: r.k_e for k, r in results.items()}), fabric=fab,
                      directions=MappingProxyType(results), volume=volume, n_particles=n,
                      n_contacts=contacts.n_contacts, n_wall_contacts=contacts.n_wall_contacts,
-                     n_floating=int(floating_any.sum()), n_inner=n_inner, bc=s.bc, solver=s.solver,
+                     n_floating=int(floating_any.sum()), n_inner=n_inner, bc=s.bc, solver=solver_name,
                      modulus_form=s.modulus_form, border_thickness=thickness, effects=tuple(sorted(eff)),
                      timings=MappingProxyType(timings), conductances=cond)
 

@@ -40,6 +40,9 @@ class ThermalSettings:
         dt_factor: explicit time step as a fraction of the Gershgorin bound
             min_i m_i c_i / sum_j h_ij, in (0, 1].
         max_steps: step limit of the explicit solver; reaching it is reported, not an error.
+        linear_solver: steady solver for the sparse system: ``"auto"`` (direct LU up to 4,000
+            unknowns, else CG preconditioned by incomplete Cholesky IC(0), with LU fallback), ``"direct"`` or ``"cg"``.
+        cg_tol: relative residual of CG.
         explicit_initial: initial field of the explicit solver: ``"uniform"`` (the cold
             temperature T0 - delta_t/2 everywhere, the paper's procedure) or ``"linear"`` (the imposed linear field; converges faster).
     """
@@ -55,6 +58,8 @@ class ThermalSettings:
     dt_factor: float = 0.9
     max_steps: int = 10_000_000
     explicit_initial: str = "uniform"
+    linear_solver: str = "auto"
+    cg_tol: float = 1e-12
 
     def __post_init__(self) -> None:
         def choice(field: str, options) -> None:
@@ -66,6 +71,9 @@ class ThermalSettings:
         choice("solver", SOLVERS)
         choice("modulus_form", MODULUS_FORMS)
         choice("explicit_initial", EXPLICIT_INITIAL)
+        choice("linear_solver", ("auto", "direct", "cg"))
+        if not (isinstance(self.cg_tol, float) and 0 < self.cg_tol < 1e-3):
+            raise ValueError(f"thermal cg_tol must be a float in (0, 1e-3), got {self.cg_tol!r}")
         d = self.directions
         if d == "all":
             object.__setattr__(self, "directions", "xyz")

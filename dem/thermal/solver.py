@@ -79,6 +79,157 @@ def _euler_chunk(indptr, indices, data, b, dt_over_c, temp, cp, ch, ct, nsteps, 
     return nsteps, False
 
 
+@njit(cache=True)
+def _ic0(indptr, indices, data):  # pragma: no cover - compiled
+    """Incomplete Cholesky IC(0) of a symmetric M-matrix (CSR with sorted indices).
+
+    Returns the lower factor in CSR (lptr, lind, lval), diagonal last in each row, and ok=False
+    if a pivot was not positive (the caller then falls back to Jacobi).
+    """
+    n = indptr.shape[0] - 1
+    lptr = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        cnt = 0
+        for e in range(indptr[i], indptr[i + 1]):
+            if indices[e] <= i:
+                cnt += 1
+        lptr[i + 1] = lptr[i] + cnt
+    lind = np.empty(lptr[n], dtype=np.int64)
+    lval = np.empty(lptr[n])
+    for i in range(n):
+        w = lptr[i]
+        for e in range(indptr[i], indptr[i + 1]):
+            if indices[e] <= i:
+                lind[w] = indices[e]
+                lval[w] = data[e]
+                w += 1
+    for i in range(n):
+        for a in range(lptr[i], lptr[i + 1]):
+            k = lind[a]
+            # dot of rows i and k over columns < k (both sorted)
+            s = 0.0
+            pa = lptr[i]
+            pb = lptr[k]
+            while pa < a and pb < lptr[k + 1] - 1:
+                ca = lind[pa]
+                cb = lind[pb]
+                if ca == cb:
+                    s += lval[pa] * lval[pb]
+                    pa += 1
+                    pb += 1
+                elif ca < cb:
+                    pa += 1
+                else:
+                    pb += 1
+            if k < i:
+                lval[a] = (lval[a] - s) / lval[lptr[k + 1] - 1]
+            else:
+                d = lval[a] - s
+                if d <= 0.0:
+                    return lptr, lind, lval, False
+                lval[a] = np.sqrt(d)
+    return lptr, lind, lval, True
+
+
+@njit(cache=True)
+def _ic_apply(lptr, lind, lval, r, z, y):  # pragma: no cover - compiled
+    """z = (L L^T)^-1 r for all columns; y is scratch of r's shape."""
+    n, k = r.shape
+    for i in range(n):
+        for c in range(k):
+            y[i, c] = r[i, c]
+        for a in range(lptr[i], lptr[i + 1] - 1):
+            j = lind[a]
+            v = lval[a]
+            for c in range(k):
+                y[i, c] -= v * y[j, c]
+        dinv = 1.0 / lval[lptr[i + 1] - 1]
+        for c in range(k):
+            y[i, c] *= dinv
+    for i in range(n - 1, -1, -1):
+        dinv = 1.0 / lval[lptr[i + 1] - 1]
+        for c in range(k):
+            y[i, c] *= dinv
+            z[i, c] = y[i, c]
+        for a in range(lptr[i], lptr[i + 1] - 1):
+            j = lind[a]
+            v = lval[a]
+            for c in range(k):
+                y[j, c] -= v * z[i, c]
+
+
+@njit(cache=True)
+def _pcg(indptr, indices, data, lptr, lind, lval, b, x, tol, maxiter):  # pragma: no cover - compiled
+    """Preconditioned CG (preconditioner L L^T) on k right-hand sides at once (columns of b, x).
+
+    Stops a column when ||r|| <= tol ||b||; returns (iterations, all converged).
+    """
+    n, k = b.shape
+    r = np.empty((n, k))
+    q = np.empty((n, k))
+    y = np.empty((n, k))
+    z = np.empty((n, k))
+    for i in range(n):
+        for c in range(k):
+            s = 0.0
+            for e in range(indptr[i], indptr[i + 1]):
+                s += data[e] * x[indices[e], c]
+            r[i, c] = b[i, c] - s
+    _ic_apply(lptr, lind, lval, r, z, y)
+    p = z.copy()
+    rz = np.zeros(k)
+    bn = np.zeros(k)
+    rn = np.zeros(k)
+    for i in range(n):
+        for c in range(k):
+            rz[c] += r[i, c] * z[i, c]
+            bn[c] += b[i, c] * b[i, c]
+            rn[c] += r[i, c] * r[i, c]
+    done = np.zeros(k, dtype=np.bool_)
+    for c in range(k):
+        done[c] = rn[c] <= tol * tol * bn[c]
+    for it in range(maxiter):
+        if np.all(done):
+            return it, True
+        for i in range(n):
+            for c in range(k):
+                q[i, c] = 0.0
+            for e in range(indptr[i], indptr[i + 1]):
+                v = data[e]
+                j = indices[e]
+                for c in range(k):
+                    q[i, c] += v * p[j, c]
+        pq = np.zeros(k)
+        for i in range(n):
+            for c in range(k):
+                pq[c] += p[i, c] * q[i, c]
+        alpha = np.zeros(k)
+        for c in range(k):
+            if not done[c] and pq[c] > 0.0:
+                alpha[c] = rz[c] / pq[c]
+        rn[:] = 0.0
+        for i in range(n):
+            for c in range(k):
+                x[i, c] += alpha[c] * p[i, c]
+                r[i, c] -= alpha[c] * q[i, c]
+                rn[c] += r[i, c] * r[i, c]
+        for c in range(k):
+            if not done[c]:
+                done[c] = rn[c] <= tol * tol * bn[c]
+        _ic_apply(lptr, lind, lval, r, z, y)
+        rz_new = np.zeros(k)
+        for i in range(n):
+            for c in range(k):
+                rz_new[c] += r[i, c] * z[i, c]
+        for i in range(n):
+            for c in range(k):
+                beta = rz_new[c] / rz[c] if rz[c] > 0.0 else 0.0
+                p[i, c] = z[i, c] + beta * p[i, c]
+        for c in range(k):
+            rz[c] = rz_new[c]
+    return maxiter, bool(np.all(done))
+
+
 def explicit_step_bound(diag: np.ndarray, heat_capacity: np.ndarray) -> float:
     """Gershgorin bound min_i C_i / sum_j h_ij (s) below which forward Euler is stable."""
     d = np.asarray(diag)
@@ -143,6 +294,9 @@ class HeatNetwork:
         vals = np.concatenate([-uh, -uh, diag])
         self.matrix = sp.csr_matrix((vals, (rows, cols)), shape=(nu, nu))
         self._lu = None
+        self._ic = None
+        self.last_method = None
+        self.last_iterations = 0
 
     def rhs(self, coupling_temperature) -> np.ndarray:
         """b = sum over couplings of h_b T_b per unknown (W)."""
@@ -160,17 +314,57 @@ class HeatNetwork:
             self._lu = splu(self.matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                             options=dict(SymmetricMode=True))
 
-    def solve_steady(self, coupling_temperature) -> np.ndarray:
-        """Steady temperatures of the solved particles, in index order (K)."""
+    def solve_steady(self, coupling_temperature, *, method: str = "auto", tol: float = 1e-12,
+                     direct_max: int = 4000) -> np.ndarray:
+        """Steady temperatures of the solved particles, in index order (K).
+
+        Args:
+            coupling_temperature: (B,) fixed temperatures, or (k, B) for k right-hand sides
+                (returned as (k, n_unknowns)).
+            method: ``"direct"`` (sparse LU, reused), ``"cg"`` (CG preconditioned by incomplete Cholesky IC(0), all
+                right-hand sides at once, falling back to LU if it does not converge), or
+                ``"auto"``: direct up to ``direct_max`` unknowns, else CG. Sparse LU of 3-D
+                networks fills in badly (a 27^3 cubic lattice: 7e6 factor entries, ~3 s), while IC(0)-CG
+                needs a few dozen to a few hundred iterations there.
+            tol: CG relative residual.
+        """
+        tb = np.atleast_2d(np.asarray(coupling_temperature, dtype=float))
+        many = np.ndim(coupling_temperature) == 2
         if not self.n_unknowns:
-            return np.zeros(0)
-        self.factorize()
-        b = self.rhs(coupling_temperature)
-        t = self._lu.solve(b)
-        # one step of iterative refinement keeps high conductance contrasts accurate
-        r = b - self.matrix @ t
-        t = t + self._lu.solve(r)
-        return t
+            return np.zeros((tb.shape[0], 0)) if many else np.zeros(0)
+        if method not in ("auto", "direct", "cg"):
+            raise ValueError(f"linear solver must be 'auto', 'direct' or 'cg', got {method!r}")
+        b = np.stack([self.rhs(t) for t in tb], axis=1)
+        use_cg = method == "cg" or (method == "auto" and self.n_unknowns > direct_max)
+        x = None
+        self.last_method = "direct"
+        if use_cg:
+            m = self.matrix
+            m.sort_indices()
+            ip = np.ascontiguousarray(m.indptr, dtype=np.int64)
+            ix = np.ascontiguousarray(m.indices, dtype=np.int64)
+            dv = np.ascontiguousarray(m.data, dtype=float)
+            if self._ic is None:
+                lptr, lind, lval, ok_ic = _ic0(ip, ix, dv)
+                if not ok_ic:  # Jacobi: L = sqrt(diag)
+                    lptr = np.arange(self.n_unknowns + 1, dtype=np.int64)
+                    lind = np.arange(self.n_unknowns, dtype=np.int64)
+                    lval = np.sqrt(self.diag)
+                self._ic = (lptr, lind, lval)
+            x = np.zeros_like(b)
+            its, ok = _pcg(ip, ix, dv, *self._ic, np.ascontiguousarray(b), x, tol, 10 * self.n_unknowns + 100)
+            self.last_iterations = int(its)
+            if ok:
+                self.last_method = "cg"
+            else:
+                x = None
+        if x is None:
+            self.factorize()
+            x = np.stack([self._lu.solve(b[:, c]) for c in range(b.shape[1])], axis=1)
+            # one step of iterative refinement keeps high conductance contrasts accurate
+            r = b - self.matrix @ x
+            x = x + np.stack([self._lu.solve(r[:, c]) for c in range(b.shape[1])], axis=1)
+        return x.T if many else x[:, 0]
 
     def scatter(self, values, fill=np.nan) -> np.ndarray:
         """(N,) array with ``values`` on the solved particles and ``fill`` elsewhere."""
