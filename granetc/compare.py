@@ -66,6 +66,9 @@ def _thermal_settings(**kw):
 
 def _hot_wall_heat_flow(etc, axis: int) -> float | None:
     """Heat entering through the hot (lower) wall of the ``axis`` run, from an EtcResult (W)."""
+    dirs = getattr(etc, "directions", None)
+    if dirs and "xyz"[axis] in dirs:
+        return float(dirs["xyz"[axis]].heat_in)
     for name in ("heat_in", "heat_flow_in", "q_in"):
         v = getattr(etc, name, None)
         if v is None:
@@ -128,6 +131,10 @@ def _rve_law(scene, progress: bool) -> dict[str, Any]:
         porosities.append(float(mech["packing"].porosity))
     K = np.mean(tensors, axis=0)
     K = 0.5 * (K + K.T)
+    ev = np.linalg.eigvalsh(K)
+    if not np.all(ev > 0):
+        raise ValueError(f"the mean RVE ETC tensor is not positive definite (eigenvalues "
+                         f"{', '.join(f'{v:.3g}' for v in ev)} W/(m K)): the RVEs are too small; raise compare.rve_n")
     return {"law": ConstantLaw(K), "K": K, "K_spread": np.std(tensors, axis=0, ddof=1) if len(tensors) > 1
             else np.zeros((3, 3)), "rve_porosity": float(np.mean(porosities)), "timings": {"rves": t_rves}}
 

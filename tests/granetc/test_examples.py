@@ -141,13 +141,15 @@ def check_default(tmp_path):
 
 
 def check_random_rve(tmp_path):
-    s, _ = _run(tmp_path, "random_rve", ["packing.n=200"])
+    """1000 random spheres at 1 MPa: an isotropic packing has a nearly isotropic tensor."""
+    s, _ = _run(tmp_path, "random_rve")
     ev = np.linalg.eigvalsh(np.array(s["thermal"]["etc_symmetric"]))
-    assert np.all(ev > 0) and ev.max() / ev.min() < 2.0
+    assert np.all(ev > 0) and ev.max() / ev.min() < 1.3
+    assert s["thermal"]["etc_asymmetry"] < 0.05
 
 
 def check_compare(tmp_path):
-    s, _ = _run(tmp_path, "compare", ["packing.n=300", "compare.rve_n=150", "compare.rve_replicates=1",
+    s, _ = _run(tmp_path, "compare", ["packing.n=600", "compare.rve_n=300", "compare.rve_replicates=1",
                                       "compare.slabs=4", "compare.mesh_cells=8"])
     assert 0 < s["difference"]["max_abs_K"] < 10.0
     assert s["timings"]["dem_only"] > 0 and s["timings"]["multiscale"] > 0
