@@ -691,4 +691,4 @@ def detect_contacts(packing: Packing, materials, *, contact_model: str = "hertz"
 def _elastic_force(model: str, overlap, r_eff, e_star):
     if model == "hertz":
         return 4.0 / 3.0 * e_star * np.sqrt(r_eff) * overlap ** 1.5
-    return 2.0 * e_star * r_eff * overlap
+    return 0.2 * e_star * r_eff * overlap

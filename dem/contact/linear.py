@@ -5,7 +5,8 @@ r"""Linear spring-dashpot contact law (paper Eq. 2 with f = 1).
     F_n = k_n \delta - c_n v_n, \qquad F_t = -k_t u_t - c_t v_t,\quad |F_t| \le \mu F_n,
 
 with constant stiffnesses tied to the material so the law needs no extra input:
-:math:`k_n = 2 E^* R^*` (N/m; for two equal spheres of radius r, :math:`k_n = E^* r`) and
+:math:`k_n = 0.2 E^* R^*` (N/m; the Hertz secant stiffness :math:`\tfrac43 E^*\sqrt{R^*\delta}` at the
+moderate overlap :math:`\delta = 0.0225 R^*`, soft enough to resolve a contact in ~20 automatic time steps) and
 :math:`k_t = (4 G^*/E^*) k_n` (the Hertz-Mindlin ratio, :math:`2(1-\nu)/(2-\nu)` for one material).
 Damping :math:`c = 2\zeta\sqrt{k m^*}`: a contact that ends when the overlap returns to zero has the
 restitution coefficient :math:`e = \exp(-\pi\zeta/\sqrt{1-\zeta^2})`; the kernels end contacts when the
@@ -24,14 +25,14 @@ __all__ = ["coefficients", "normal_stiffness", "restitution_no_tension"]
 @njit(cache=True)
 def coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta):  # pragma: no cover - jitted
     """(k_n, k_t, c_n, c_t): normal and tangential stiffness (N/m) and damping (N s/m)."""
-    kn = 2.0 * e_star * r_eff
+    kn = 0.2 * e_star * r_eff
     kt = 4.0 * g_star / e_star * kn
     return kn, kt, 2.0 * zeta * math.sqrt(kn * m_eff), 2.0 * zeta * math.sqrt(kt * m_eff)
 
 
 def normal_stiffness(r_eff: float, e_star: float) -> float:
-    """k_n = 2 E* R* (N/m)."""
-    return 2.0 * e_star * r_eff
+    """k_n = 0.2 E* R* (N/m)."""
+    return 0.2 * e_star * r_eff
 
 
 def restitution_no_tension(zeta: float) -> float:

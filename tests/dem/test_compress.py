@@ -1,0 +1,108 @@
+"""Compression to a wall stress: exact lattice answers, Love-Weber stress, time step bound, reproducibility."""
+import math
+
+import numpy as np
+import pytest
+
+from dem import (CompressionSettings, compress, critical_time_step, detect_contacts, get_material, random_loose,
+                 rayleigh_wave_speed, simple_cubic)
+from dem.averages import love_weber_stress
+
+MAT = get_material("zhang2011")
+TIGHT = dict(unbalanced_force_tol=1e-7, kinetic_energy_tol=1e-12, stress_tol=1e-7, max_steps=200_000)
+
+
+@pytest.fixture(scope="module")
+def sc_state():
+    p = simple_cubic((3, 3, 3), 1e-3)
+    return compress(p, (MAT,), 2e5, effects=frozenset(), settings=CompressionSettings(**TIGHT))
+
+
+def test_simple_cubic_carries_sigma_d2_per_contact(sc_state):
+    r = sc_state
+    sigma, n = 2e5, 3
+    assert r.converged and r.contacts.n_contacts == 54 and r.contacts.n_wall_contacts == 54
+    L = r.packing.lengths
+    # per column of spheres: the wall force sigma * A / n^2 = sigma * d^2 with d the current lattice spacing
+    for axis in range(3):
+        f_exact = sigma * np.prod(np.delete(L, axis)) / n ** 2
+        along = np.abs(r.contacts.branch[:, axis]) > 1e-4
+        np.testing.assert_allclose(r.contacts.normal_force[along], f_exact, rtol=1e-6)
+        wall = r.contacts.wall_id // 2 == axis
+        np.testing.assert_allclose(r.contacts.wall_normal_force[wall], f_exact, rtol=1e-6)
+    np.testing.assert_allclose(r.contacts.normal_force, sigma * (2e-3) ** 2, rtol=2e-3)  # d = 2 r, overlap ~ 1e-4 d
+    # Hertz overlap of that force
+    e_star = MAT.youngs_modulus / (2 * (1 - MAT.poisson_ratio ** 2))
+    delta = (3 * sigma * 4e-6 / (4 * e_star * math.sqrt(0.5e-3))) ** (2 / 3)
+    np.testing.assert_allclose(r.contacts.overlap, delta, rtol=2e-3)
+
+
+def test_love_weber_stress_of_static_lattice_equals_wall_stress(sc_state):
+    r = sc_state
+    np.testing.assert_allclose(r.stress_tensor, 2e5 * np.eye(3), rtol=0, atol=2e5 * 1e-3)
+    np.testing.assert_allclose(love_weber_stress(r.packing, r.contacts), 2e5 * np.eye(3), atol=2e5 * 1e-3)
+    np.testing.assert_allclose(r.wall_stress, 2e5, rtol=1e-6)
+    assert r.coordination_number == pytest.approx(6.0) and r.n_rattlers == 0
+    np.testing.assert_allclose(r.fabric_tensor, np.eye(3) / 3, atol=1e-9)
+    s = r.summary()
+    assert s["n_particles"] == 27 and s["converged"] and set(s["timings"]) >= {"setup", "time_integration"}
+    # the frozen packing gives the same forces through detect_contacts
+    net = detect_contacts(r.packing, (MAT,))
+    assert net.n_contacts == 54
+    np.testing.assert_allclose(np.sort(net.normal_force), np.sort(r.contacts.normal_force), rtol=1e-5)
+
+
+def test_anisotropic_wall_stress_on_a_lattice_with_a_periodic_axis():
+    p = simple_cubic((3, 3, 3), 1e-3, periodic=(False, True, False))
+    r = compress(p, (MAT,), (1e5, 5e4, 3e5), effects=frozenset(), settings=CompressionSettings(**TIGHT))
+    assert r.converged
+    assert np.isnan(r.target_stress[1]) and np.isnan(r.wall_stress[1])
+    assert r.stress_tensor[0, 0] == pytest.approx(1e5, rel=1e-3)
+    assert r.stress_tensor[2, 2] == pytest.approx(3e5, rel=1e-3)
+    assert r.packing.lengths[1] == pytest.approx(6e-3, rel=1e-12)  # periodic length kept
+
+
+def test_time_step_is_b_rmin_over_rayleigh_speed_and_bound_is_enforced():
+    lam = (0.1631 * MAT.poisson_ratio + 0.8766) * math.sqrt(MAT.shear_modulus / MAT.density)
+    assert rayleigh_wave_speed(MAT) == pytest.approx(lam, rel=1e-14)
+    assert critical_time_step(np.array([2e-3, 1e-3]), (MAT,)) == pytest.approx(1e-3 / lam, rel=1e-14)
+    p = simple_cubic((1, 1, 2), 1e-3)
+    with pytest.raises(ValueError, match=r"stability bound r_min/lambda_R = 3\.\d+e-07 s"):
+        compress(p, (MAT,), 1e5, settings=CompressionSettings(time_step=1e-6))
+    with pytest.raises(ValueError, match="time_step_factor"):
+        CompressionSettings(time_step_factor=1.5)
+
+
+def test_settings_from_mapping_rejects_typos():
+    s = CompressionSettings.from_mapping({"contact_model": "linear", "gravity": [0, 0, -1]})
+    assert s.contact_model == "linear" and s.gravity == (0.0, 0.0, -1.0)
+    with pytest.raises(ValueError, match="did you mean 'max_steps'"):
+        CompressionSettings.from_mapping({"max_step": 10})
+    with pytest.raises(ValueError, match="contact_model"):
+        CompressionSettings(contact_model="hertzian")
+
+
+@pytest.mark.parametrize("stress, word", [(-1.0, "> 0 Pa"), (float("nan"), "> 0 Pa"), ((1, 2), "three numbers")])
+def test_bad_stress_is_rejected(stress, word):
+    with pytest.raises(ValueError, match=word):
+        compress(simple_cubic((1, 1, 1), 1e-3), (MAT,), stress)
+
+
+def test_unknown_material_id_is_rejected():
+    p = simple_cubic((2, 1, 1), 1e-3)
+    p = type(p)(p.positions, p.radii, p.box_lo, p.box_hi, p.periodic, [0, 1])
+    with pytest.raises(ValueError, match="material id 1"):
+        compress(p, (MAT,), 1e5)
+
+
+def test_random_compression_is_reproducible_and_static():
+    p = random_loose(150, 2e-3, seed=5, solid_fraction=0.35)
+    st = CompressionSettings(unbalanced_force_tol=1e-2, kinetic_energy_tol=1e-4, stress_tol=1e-2)
+    a = compress(p, (MAT,), 1e5, effects=frozenset(), settings=st)
+    b = compress(p, (MAT,), 1e5, effects=frozenset(), settings=st)
+    assert a.converged and a.n_steps == b.n_steps
+    assert np.array_equal(a.packing.positions, b.packing.positions)
+    assert a.unbalanced_force_ratio < 1e-2 and a.kinetic_energy_ratio < 1e-4
+    assert 0.55 < a.solid_fraction < 0.68  # frictionless random packing near random close packing
+    assert np.trace(a.stress_tensor) / 3 == pytest.approx(1e5, rel=0.05)
+    assert a.coordination_number > 5.0

@@ -1,0 +1,117 @@
+"""Every kernel against a short NumPy reference on small inputs."""
+import math
+
+import numpy as np
+import pytest
+
+from dem import get_material
+from dem.contact import damping_ratio, effective_moduli
+from dem.kernels import incidence, transfer_history
+
+from dem_test_helpers import engine, unsort
+
+MAT = get_material("zhang2011")
+
+
+def _reference_forces(pos, vel, omg, rad, mass, mat, dt, g):
+    """One step of Eq. (2)-(3), Hertz-Mindlin, zero initial tangential springs, frictionless walls far away."""
+    e, gs = effective_moduli(mat, mat)
+    z = damping_ratio(mat.restitution)
+    n = len(rad)
+    F = mass[:, None] * g[None, :]
+    T = np.zeros((n, 3))
+    for i in range(n):
+        for j in range(i + 1, n):
+            l = pos[j] - pos[i]
+            d = np.linalg.norm(l)
+            delta = rad[i] + rad[j] - d
+            if delta <= 0:
+                continue
+            nn = l / d
+            re = rad[i] * rad[j] / (rad[i] + rad[j])
+            me = mass[i] * mass[j] / (mass[i] + mass[j])
+            sq = math.sqrt(re * delta)
+            kn, kt = 4 / 3 * e * sq, 8 * gs * sq
+            cn = 2 * math.sqrt(5 / 6) * z * math.sqrt(2 * e * sq * me)
+            ct = 2 * math.sqrt(5 / 6) * z * math.sqrt(kt * me)
+            vr = vel[i] - vel[j] + np.cross(rad[i] * omg[i] + rad[j] * omg[j], nn)
+            vn = vr @ nn
+            fn = max(kn * delta + cn * vn, 0.0)
+            vt = vr - vn * nn
+            ft = -kt * (vt * dt) - ct * vt
+            if np.linalg.norm(ft) > mat.friction * fn:
+                ft *= mat.friction * fn / np.linalg.norm(ft)
+            fi = -fn * nn + ft
+            F[i] += fi
+            F[j] -= fi
+            c = np.cross(nn, ft)
+            T[i] += rad[i] * c
+            T[j] += rad[j] * c
+    return F, T
+
+
+def test_force_kernel_matches_numpy_reference():
+    rng = np.random.default_rng(3)
+    n = 40
+    rad = rng.uniform(0.8e-3, 1.6e-3, n)
+    pos = rng.random((n, 3)) * 6e-3
+    vel = rng.normal(0, 0.05, (n, 3))
+    omg = rng.normal(0, 30.0, (n, 3))
+    g = np.array([0.0, 0.0, -9.81])
+    eng = engine(pos, rad, (MAT,), effects=("friction", "gravity"), gravity=tuple(g))
+    eng.vel[:] = vel[eng.order]
+    eng.omg[:] = omg[eng.order]
+    eng.run(1)
+    mass = MAT.density * 4 / 3 * np.pi * rad ** 3
+    F, T = _reference_forces(pos, vel, omg, rad, mass, MAT, eng.dt, g)
+    assert (eng.pfn > 0).sum() > 20
+    scale = np.abs(F).max()
+    np.testing.assert_allclose(unsort(eng, eng.frc), F, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(unsort(eng, eng.trq), T, rtol=0, atol=1e-11 * np.abs(T).max())
+    # semi-implicit Euler: v1 = v0 + F/m dt, x1 = x0 + v1 dt
+    v1 = vel + F / mass[:, None] * eng.dt
+    np.testing.assert_allclose(unsort(eng, eng.vel), v1, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(unsort(eng, eng.pos), pos + v1 * eng.dt, rtol=1e-13, atol=1e-16)
+
+
+def test_incidence_lists_every_pair_on_both_sides():
+    pi = np.array([0, 0, 1, 3], np.int64)
+    pj = np.array([1, 2, 3, 4], np.int64)
+    ptr, idx = incidence(5, pi, pj)
+    rows = [sorted(idx[ptr[p]:ptr[p + 1]].tolist()) for p in range(5)]
+    assert rows == [[0, 1], [-1, 2], [-2], [-3, 3], [-4]]
+
+
+def test_transfer_history_keeps_springs_of_surviving_pairs():
+    old_ptr = np.array([0, 2, 3, 3], np.int64)
+    old_j = np.array([1, 2, 2], np.int64)
+    old_s = np.arange(9, dtype=float).reshape(3, 3)
+    new_ptr = np.array([0, 1, 3, 3], np.int64)
+    new_j = np.array([2, 0 + 2, 2], np.int64)[[0, 1, 2]]
+    new_j = np.array([2, 2, 2], np.int64)  # rows: 0 -> {2}; 1 -> {2, 2 (dummy dup)}
+    new_j = np.array([2, 2], np.int64)
+    new_ptr = np.array([0, 1, 2, 2], np.int64)
+    new_s = np.full((2, 3), -1.0)
+    transfer_history(old_ptr, old_j, old_s, new_ptr, new_j, new_s)
+    np.testing.assert_array_equal(new_s, [old_s[1], old_s[2]])
+    new_j = np.array([0 + 3 - 3 + 1, 2], np.int64)  # 0 -> {1}: old (0,1); 1 -> {2}
+    new_s = np.full((2, 3), -1.0)
+    transfer_history(old_ptr, old_j, old_s, new_ptr, new_j, new_s)
+    np.testing.assert_array_equal(new_s, [old_s[0], old_s[2]])
+    new_s = np.full((1, 3), -1.0)
+    transfer_history(old_ptr, old_j, old_s, np.array([0, 0, 1, 1], np.int64), np.array([3], np.int64), new_s)
+    np.testing.assert_array_equal(new_s, [[0.0, 0.0, 0.0]])  # a new pair starts unstretched
+
+
+def test_tangential_history_survives_a_list_rebuild():
+    r = 1e-3
+    eng = engine([[0, 0, 0], [2 * r - 1e-6, 0, 0]], [r, r], (MAT,), effects=("friction",))
+    v = np.zeros((2, 3))
+    v[1, 1] = 1e-2
+    eng.vel[:] = v[eng.order]
+    eng.run(3)
+    before = eng.shear[eng.pfn > 0].copy()
+    assert np.abs(before).max() > 0
+    eng.rebuild()
+    eng.pfn[:] = np.nan
+    assert np.array_equal(eng.shear, before)
