@@ -174,6 +174,10 @@ def read_lammps_dump(path) -> Packing:
     rows = frame[k + 1:k + 1 + n]
     if len(rows) != n:
         raise ValueError(f"dump file {str(path)!r}: last frame announces {n} atoms but has {len(rows)} lines")
+    for ln_no, r in enumerate(rows):
+        if len(r.split()) != len(cols):
+            raise ValueError(f"dump file {str(path)!r}: atom line {ln_no + 1} of the last frame has "
+                             f"{len(r.split())} values, the header names {len(cols)} columns {cols}")
     try:
         data = np.array([[float(v) for v in r.split()] for r in rows], dtype=float)
     except ValueError as exc:

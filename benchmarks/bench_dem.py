@@ -1,0 +1,122 @@
+"""DEM mechanics benchmarks (prints figures, writes benchmarks/results/bench_dem.json).
+
+1. The paper's section 4.2.1 assembly: 18,112 spheres, d = 6 mm, std 0.25 d, zhang2011, compressed
+   to 100 kPa: seconds to static and particle-steps per second.
+2. Contact detection (cell list + pair list) scaling, N = 5k ... 200k: time per particle.
+3. Time per step per effect set (friction / gravity on and off) on a settled bed.
+
+Reference figure (issue 2): LIGGGHTS 3.8 ~3.6e6 particle-steps/s on one core, 7e6 on two, for a settled
+Hertz bed of 20,000 spheres. Usage: python benchmarks/bench_dem.py [--quick] [--skip-compress]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import dem  # noqa: E402
+from dem.compress import CompressionSettings, _Engine, _mechanics_flags  # noqa: E402
+from dem.neighbours import build_pairs  # noqa: E402
+
+MAT = dem.get_material("zhang2011")
+LIGGGHTS = {"one_core": 3.6e6, "two_cores": 7e6}
+
+
+def bench_compress(n: int, seed: int = 1) -> dict:
+    p = dem.random_loose(n, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=seed)
+    t0 = time.perf_counter()
+    last = [t0]
+
+    def progress(step, info):
+        if time.perf_counter() - last[0] > 10:
+            last[0] = time.perf_counter()
+            print(f"  step {step}: unbalanced {info['unbalanced_force_ratio']:.3g} kinetic "
+                  f"{info['kinetic_energy_ratio']:.3g} stress error {info['stress_error']:.3g}", flush=True)
+
+    r = dem.compress(p, (MAT,), 1e5, settings=CompressionSettings(), progress=progress)
+    wall = time.perf_counter() - t0
+    ps = n * r.n_steps / r.timings["time_integration"]
+    out = {"n_particles": n, "seconds_to_static": wall, "converged": r.converged, "n_steps": r.n_steps,
+           "time_step": r.time_step, "particle_steps_per_s": ps, "summary": r.summary()}
+    print(f"compress {n} spheres to 100 kPa: {wall:.1f} s, {r.n_steps} steps, {ps:.3g} particle-steps/s, "
+          f"phi {r.solid_fraction:.4f}, Z {r.coordination_number:.3f}, converged {r.converged}", flush=True)
+    return out
+
+
+def bench_neighbours(sizes) -> list[dict]:
+    rows = []
+    for n in sizes:
+        p = dem.random_loose(n, 6e-3, solid_fraction=0.35, seed=2)
+        per = np.zeros(3, bool)
+        args = (p.positions, p.radii, p.box_lo, p.lengths, per, 6e-4)
+        build_pairs(*args)
+        reps = max(1, int(2e5 // n))
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            ptr, nbr = build_pairs(*args)
+        dt = (time.perf_counter() - t0) / reps
+        rows.append({"n_particles": n, "seconds_per_build": dt, "ns_per_particle": 1e9 * dt / n,
+                     "n_pairs": int(nbr.shape[0])})
+        print(f"neighbour list N={n:7d}: {dt * 1e3:8.2f} ms/build, {1e9 * dt / n:7.1f} ns/particle", flush=True)
+    return rows
+
+
+def bench_effects(n: int, steps: int) -> list[dict]:
+    """Time per step on a dense frozen random packing (positions from a quick frictionless compression)."""
+    p = dem.random_loose(n, 6e-3, solid_fraction=0.35, seed=3)
+    r = dem.compress(p, (MAT,), 1e5, effects=frozenset(),
+                     settings=CompressionSettings(unbalanced_force_tol=0.05, kinetic_energy_tol=1e-2, stress_tol=0.05))
+    rows = []
+    for eff in ((), ("friction",), ("gravity",), ("friction", "gravity"), ("friction", "rolling-resistance")):
+        for model in ("hertz", "linear"):
+            mech, *_ = _mechanics_flags(eff)
+            eng = _Engine(r.packing, (MAT,), np.full(3, 1e5), mech, CompressionSettings(contact_model=model))
+            eng.run(5)
+            t0 = time.perf_counter()
+            done = 0
+            while done < steps:
+                d, moved = eng.run(steps - done)
+                done += d
+                if moved:
+                    eng.rebuild()
+            dt = time.perf_counter() - t0
+            rows.append({"effects": list(eff), "contact_model": model, "n_particles": n,
+                         "seconds_per_step": dt / steps, "particle_steps_per_s": n * steps / dt})
+            print(f"effects {'+'.join(eff) or 'none':28s} {model:6s}: {dt / steps * 1e3:7.3f} ms/step, "
+                  f"{n * steps / dt:9.3g} particle-steps/s", flush=True)
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true", help="smaller sizes (for a smoke run)")
+    ap.add_argument("--skip-compress", action="store_true")
+    args = ap.parse_args()
+    import numba
+
+    res = {"machine": platform.processor() or platform.machine(), "threads": numba.get_num_threads(),
+           "load_average": os.getloadavg(), "liggghts_reference_particle_steps_per_s": LIGGGHTS}
+    sizes = [5000, 20000] if args.quick else [5000, 20000, 50000, 100000, 200000]
+    res["effects"] = bench_effects(5000 if args.quick else 20000, 200 if args.quick else 1000)
+    res["neighbours"] = bench_neighbours(sizes)
+    if not args.skip_compress:
+        res["compress"] = bench_compress(2000 if args.quick else 18112)
+    out = Path(__file__).resolve().parent / "results" / "bench_dem.json"
+    out.parent.mkdir(exist_ok=True)
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(json.dumps(res, indent=2))
+    os.replace(tmp, out)
+    print(f"LIGGGHTS 3.8 reference: {LIGGGHTS['one_core']:.2g} particle-steps/s (1 core), "
+          f"{LIGGGHTS['two_cores']:.2g} (2 cores); wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

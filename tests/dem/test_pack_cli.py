@@ -1,0 +1,89 @@
+"""granetc pack: JSON summary, output files, frozen states, bad input -> one line + exit 2."""
+import argparse
+import json
+
+import numpy as np
+import pytest
+
+from granetc.cli import main
+from dem import detect_contacts, get_material, simple_cubic
+from dem import pack_cli
+from dem.io import load_packing, save_packing
+
+FAST = ["--no-friction", "--unbalanced-force-tol", "1e-4"]
+
+
+def test_pack_lattice_json_and_npz(tmp_path, capsys):
+    out = tmp_path / "sc.npz"
+    code = main(["pack", "--lattice", "sc", "--cells", "2", "2", "2", "--diameter", "2e-3", "--stress", "1e5",
+                 "--out", str(out), "--json", *FAST])
+    assert code == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["n_particles"] == 8 and s["converged"] and s["n_rattlers"] == 0
+    assert s["coordination_number"] == pytest.approx(6.0)
+    assert np.allclose(np.diag(s["stress_tensor"]), 1e5, rtol=2e-3)
+    for k in ("solid_fraction", "porosity", "unbalanced_force_ratio", "timings"):
+        assert k in s
+    p, net, mats = load_packing(out)
+    assert p.n == 8 and net.n_contacts == 12 and mats[0].name == "zhang2011"
+
+
+def test_frozen_file_with_forces_skips_mechanics(tmp_path, monkeypatch, capsys):
+    p = simple_cubic((2, 2, 2), 1e-3)
+    p = p.with_positions(p.positions * (1 - 1e-5) + 1e-8)
+    mat = get_material("zhang2011")
+    f = tmp_path / "frozen.npz"
+    save_packing(f, p, detect_contacts(p, (mat,), tolerance=1e-6), (mat,))
+
+    def boom(*a, **k):
+        raise AssertionError("compress must not run for a frozen packing")
+
+    monkeypatch.setattr(pack_cli, "compress", boom)
+    parser = argparse.ArgumentParser()
+    pack_cli.add_packing_options(parser)
+    state = pack_cli.state_from_args(parser.parse_args([]), packing_file=f)
+    assert state.frozen and state.n_steps == 0 and state.contacts.n_contacts == 12
+    assert main(["pack", str(f), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["frozen"] is True
+    with pytest.raises(AssertionError, match="must not run"):  # a stress option asks for mechanics
+        pack_cli.state_from_args(parser.parse_args(["--stress", "1e5"]), packing_file=f)
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["--lattice", "sc", "--diameter=-1e-3"], "diameter"),
+    (["--lattice", "sc", "--diameter", "nan"], "diameter"),
+    (["--random", "0"], "N >= 1"),
+    (["--lattice", "sc", "--material", "unobtainium"], "unknown material"),
+    (["--lattice", "sc", "--stress=-5"], "stress"),
+])
+def test_bad_input_is_one_line_and_exit_2(argv, word, capsys):
+    assert main(["pack", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("granetc pack: error:")
+    assert word in err
+
+
+def test_bad_files_are_one_line_and_exit_2(tmp_path, capsys):
+    mat = tmp_path / "m.toml"
+    mat.write_text("densty = 1000\n")
+    dump = tmp_path / "garbage.dump"
+    dump.write_text("\x00\x01 not a dump")
+    tiny = tmp_path / "tiny.dump"
+    tiny.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n0 1e-4\n0 1e-4\n0 1e-4\n"
+                    "ITEM: ATOMS id type x y z radius\n1 1 0 0 0 1e-3\n")
+    neg = tmp_path / "neg.dump"
+    neg.write_text(tiny.read_text().replace("1e-4", "1").replace("0 0 0 1e-3", "0.5 0.5 0.5 -1e-3"))
+    for argv, word in ((["--lattice", "sc", "--material", str(mat)], "did you mean 'density'"),
+                       ([str(dump)], "not a LAMMPS dump"), ([str(tiny)], "smaller than the largest particle"),
+                       ([str(neg)], "radii"), ([str(tmp_path / "missing.dump")], "does not exist")):
+        assert main(["pack", *argv]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and word in err, err
+
+
+def test_help_mentions_the_options(capsys):
+    assert main(["pack", "--help"]) == 0
+    out = capsys.readouterr().out
+    for opt in ("--lattice", "--cells", "--random", "--diameter-std", "--stress-xyz", "--material", "--seed",
+                "--out", "--json", "--periodic", "--contact-model"):
+        assert opt in out
