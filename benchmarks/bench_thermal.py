@@ -33,11 +33,10 @@ from dem.thermal.testing import random_network  # noqa: E402
 
 def _assembly(args):
     if args.packing:
-        from dem.rve_cli import load_state
-
-        ns = argparse.Namespace(file=args.packing, material="zhang2011")
-        st = load_state(ns)
-        return st["packing"], st["contacts"], f"file {args.packing}"
+        pk, net, _ = dem.io.load_packing(args.packing)
+        if net is None:
+            raise SystemExit(f"{args.packing} has no contacts; make it with 'granetc pack ... --stress'")
+        return pk, net, f"file {args.packing}"
     pk, net = random_network(args.n, diameter=6e-3, std=0.25, coordination=7.0, mean_force=3.6, seed=args.seed)
     return pk, net, "stand-in random geometric graph (dem.thermal.testing.random_network)"
 

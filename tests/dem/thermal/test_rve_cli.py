@@ -10,6 +10,7 @@ from dem.thermal.testing import lattice_network
 from thermal_refs import hertz_conductance
 
 
+@pytest.mark.slow  # runs dem.compress (its Numba compile dominates)
 def test_rve_generated_sc_json(capsys, zhang):
     assert main(["rve", "--lattice", "sc", "--cells", "4", "4", "4", "--diameter", "4e-3", "--stress", "1e5",
                  "--json"]) == 0
@@ -17,22 +18,36 @@ def test_rve_generated_sc_json(capsys, zhang):
     for key in ("etc_tensor", "etc_eigenvalues", "etc_asymmetry", "k_e", "stress_tensor", "solid_fraction",
                 "coordination_number", "n_particles", "n_contacts", "n_floating", "solver", "timings"):
         assert key in out, key
-    force = 1e5 * 4e-3 ** 2  # SC: F = sigma d^2
-    k_exp = hertz_conductance(force, 1e-3, zhang) / 4e-3
+    sxx = out["stress_tensor"][0][0]
+    assert math.isclose(sxx, 1e5, rel_tol=1e-2)
+    k_exp = hertz_conductance(sxx * 4e-3 ** 2, 1e-3, zhang) / 4e-3  # SC: F = sigma d^2, k_e = h / d
     assert set(out["k_e"]) == {"x", "y", "z"}
-    assert all(math.isclose(v, k_exp, rel_tol=1e-9) for v in out["k_e"].values())
-    assert math.isclose(out["stress_tensor"][0][0], 1e5, rel_tol=1e-12)
+    assert all(math.isclose(v, k_exp, rel_tol=1e-3) for v in out["k_e"].values())
     assert out["n_particles"] == 64 and out["modulus_form"] == "standard"
+
+
+def test_rve_frozen_file_json_matches_library(tmp_path, capsys, zhang):
+    pk = dem.simple_cubic((4, 4, 4), 2e-3)
+    net = lattice_network(pk, 1e5 * 4e-3 ** 2)  # SC under 1e5 Pa: F = sigma d^2
+    f = tmp_path / "sc.npz"
+    dem.io.save_packing(f, pk, net, (zhang,))
+    assert main(["rve", str(f), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("etc_tensor", "etc_eigenvalues", "etc_asymmetry", "k_e", "stress_tensor", "solid_fraction",
+                "coordination_number", "n_particles", "n_contacts", "n_floating", "solver", "timings"):
+        assert key in out, key
+    k_exp = hertz_conductance(1e5 * 4e-3 ** 2, 1e-3, zhang) / 4e-3
+    assert all(math.isclose(v, k_exp, rel_tol=1e-9) for v in out["k_e"].values())
+    np.testing.assert_allclose(out["etc_eigenvalues"], k_exp, rtol=1e-9)
+    assert math.isclose(out["stress_tensor"][0][0], 1e5, rel_tol=1e-9)
+    assert out["packing_source"] == "file (frozen forces)"
 
 
 def test_rve_file_border_exports(tmp_path, capsys, zhang):
     pk = dem.simple_cubic((6, 6, 6), 1e-3)
     net = lattice_network(pk, 2.0)
     f = tmp_path / "pk.npz"
-    np.savez(f, positions=pk.positions, radii=pk.radii, box_lo=pk.box_lo, box_hi=pk.box_hi,
-             periodic=pk.periodic, i=net.i, j=net.j, branch=net.branch, normal_force=net.normal_force,
-             wall_particle=net.wall_particle, wall_id=net.wall_id, wall_branch=net.wall_branch,
-             wall_normal_force=net.wall_normal_force)
+    dem.io.save_packing(f, pk, net, (zhang,))
     exp, vtu, png = tmp_path / "net.npz", tmp_path / "t.vtu", tmp_path / "fig"
     assert main(["rve", str(f), "--bc", "border", "--border-thickness", "1d", "--direction", "y", "--rough",
                  "--json", "--export-network", str(exp), "--vtu", str(vtu), "--plot", str(png)]) == 0
