@@ -7,6 +7,7 @@ See docs/thermal.md for the derivation of which volume and which contacts enter.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -294,7 +295,7 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
                                                max_steps=s.max_steps)
             snaps = np.array([_fill(hn.scatter(sn), border, inner if border else None, linear) + s.t0
                               for sn in transient.snapshots])
-            object.__setattr__(transient, "snapshots", snaps)
+            transient = dataclasses.replace(transient, snapshots=snaps)
         temp = _fill(hn.scatter(t_u), border, inner if border else None, linear)
         floating_any |= hn.floating
         tq = np.where(np.isnan(temp), 0.0, temp)

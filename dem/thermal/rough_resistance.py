@@ -142,7 +142,6 @@ class ContactRoughness:
     wall_slope: np.ndarray
 
     def __post_init__(self) -> None:
-        m = np.asarray(self.eta).shape[0] if np.ndim(self.eta) else None
         for pre in ("", "wall_"):
             eta = np.asarray(getattr(self, pre + "eta"), dtype=float)
             n = eta.shape[0]
@@ -154,7 +153,6 @@ class ContactRoughness:
             rough = eta > 0
             if np.any(getattr(self, pre + "slope")[rough] <= 0) or np.any(getattr(self, pre + "c1")[rough] <= 0):
                 raise ValueError(f"rough contacts need {pre}slope > 0 and {pre}c1 > 0 Pa")
-        del m
 
     @property
     def n_contacts(self) -> int:
@@ -203,7 +201,7 @@ class ContactRoughness:
         if mid.max(initial=0) >= len(mats):
             raise ValueError(f"packing uses material id {int(mid.max())} but only {len(mats)} material(s) given")
 
-        def combine(a, b, c1a, c2a, c1b, c2b, ea, eb, sa, sb):
+        def combine(c1a, c2a, c1b, c2b, ea, eb, sa, sb):
             eta = np.sqrt(ea ** 2 + eb ** 2)
             s = np.sqrt(sa ** 2 + sb ** 2)
             soft_a = c1a <= c1b
@@ -213,7 +211,7 @@ class ContactRoughness:
             return c1, c2, eta, s
 
         mi, mj = mid[contacts.i], mid[contacts.j]
-        c1, c2, eta, s = combine(mi, mj, c1_m[mi], c2_m[mi], c1_m[mj], c2_m[mj], eta_m[mi], eta_m[mj],
+        c1, c2, eta, s = combine(c1_m[mi], c2_m[mi], c1_m[mj], c2_m[mj], eta_m[mi], eta_m[mj],
                                  s_m[mi], s_m[mj])
         mw = mid[contacts.wall_particle]
         if wall_material is None:
@@ -225,5 +223,5 @@ class ContactRoughness:
             wc1, wc2 = np.full(w, wcoef[0]), np.full(w, wcoef[1])
             weta = np.full(w, wm.roughness)
             ws = np.full(w, _surface_slope(wm) if wm.roughness > 0 else 0.0)
-        wall = combine(mw, mw, c1_m[mw], c2_m[mw], wc1, wc2, eta_m[mw], weta, s_m[mw], ws)
+        wall = combine(c1_m[mw], c2_m[mw], wc1, wc2, eta_m[mw], weta, s_m[mw], ws)
         return cls(c1, c2, eta, s, *wall)

@@ -38,8 +38,9 @@ class TransientRecord:
         heat_in ((K,) ndarray): heat entering from the hot boundary at those times (W).
         heat_out ((K,) ndarray): heat leaving to the cold boundary (W).
         snapshot_times ((S,) ndarray): times of the temperature snapshots (s).
-        snapshots ((S, N) ndarray): particle temperatures (K) at those times (NaN: fixed/floating
-            particles are filled by the caller).
+        snapshots ((S, N) ndarray): particle temperatures (K) at those times; from
+            ``HeatNetwork.solve_explicit`` in solved-particle order, from ``compute_etc`` scattered to
+            all N particles (NaN for floating ones, imposed values on the border shell).
     """
 
     dt: float
