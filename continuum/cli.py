@@ -58,7 +58,26 @@ def _override(cfg: Any, args: argparse.Namespace) -> Any:
 
 
 def run_bed(args: argparse.Namespace) -> int:
-    """``granetc bed``: solve and print a short report (or the JSON summary with --json)."""
+    """``granetc bed``: solve and print a short report (or the JSON summary with --json).
+
+    Under MPI an error on one rank aborts all ranks (after the one-line message), so mpirun
+    never hangs on a rank that gave up.
+    """
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    if comm.size == 1:
+        return _run_bed(args)
+    try:
+        return _run_bed(args)
+    except Exception as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"granetc bed: error (rank {comm.rank}): {msg}", file=sys.stderr, flush=True)
+        comm.Abort(2)
+        return 2
+
+
+def _run_bed(args: argparse.Namespace) -> int:
     from . import load_config
     from .output import summary_json
     from .solver import solve_steady, solve_transient

@@ -202,11 +202,12 @@ def _bounds(msh: Any) -> tuple[np.ndarray, np.ndarray]:
     from mpi4py import MPI
 
     x = msh.geometry.x
-    lo = x.min(axis=0) if x.size else np.full(3, np.inf)
-    up = x.max(axis=0) if x.size else np.full(3, -np.inf)
-    lo = msh.comm.allreduce(lo, op=MPI.MIN)
-    up = msh.comm.allreduce(up, op=MPI.MAX)
-    return np.asarray(lo, float), np.asarray(up, float)
+    lo_loc = np.ascontiguousarray(x.min(axis=0) if x.size else np.full(3, np.inf), dtype=np.float64)
+    up_loc = np.ascontiguousarray(x.max(axis=0) if x.size else np.full(3, -np.inf), dtype=np.float64)
+    lo, up = np.empty(3), np.empty(3)
+    msh.comm.Allreduce(lo_loc, lo, op=MPI.MIN)
+    msh.comm.Allreduce(up_loc, up, op=MPI.MAX)
+    return lo, up
 
 
 def build_mesh(geometry: Geometry, comm: Any = None) -> MeshData:
