@@ -222,3 +222,19 @@ def gmsh_initialize() -> Any:
     else:
         gmsh.initialize()
     return gmsh
+
+
+def exterior_facets(msh: Any) -> np.ndarray:
+    """Local indices of exterior facets (``exterior_facet_indices(topology)``, 0.5 and 0.9)."""
+    from dolfinx import mesh
+
+    tdim = msh.topology.dim
+    msh.topology.create_connectivity(tdim - 1, tdim)
+    return np.asarray(mesh.exterior_facet_indices(msh.topology), dtype=np.int32)
+
+
+def entity_midpoints(msh: Any, dim: int, entities: np.ndarray) -> np.ndarray:
+    """(N, 3) midpoints of mesh entities (m)."""
+    from dolfinx import mesh
+
+    return np.asarray(mesh.compute_midpoints(msh, dim, np.asarray(entities, dtype=np.int32))).reshape(-1, 3)

@@ -183,19 +183,17 @@ def _load_file(gmsh: Any, path: str, mesh_size: float | None) -> tuple[Any, int]
 
 
 def _tag_box_facets(msh: Any, lower: np.ndarray, upper: np.ndarray, names: dict[str, int], dim: int) -> Any:
-    """Facet tags of a builtin box/interval by coordinate planes."""
+    """Facet tags of a builtin box/interval: exterior facets classified by their midpoints (one pass)."""
     pairs = [("xmin", "xmax"), ("ymin", "ymax"), ("bottom", "top")][:dim]
-    tol = 1e-10 * float(np.max(upper - lower))
-    idx, val = [], []
-    for axis, (lo_name, hi_name) in enumerate(pairs):
-        for name, plane in ((lo_name, lower[axis]), (hi_name, upper[axis])):
-            f = _compat.locate_boundary_facets(msh, lambda x, a=axis, p=plane: np.abs(x[a] - p) < tol)
-            idx.append(f)
-            val.append(np.full(f.size, names[name], np.int32))
-    indices = np.concatenate(idx)
-    values = np.concatenate(val)
-    indices, first = np.unique(indices, return_index=True)  # an edge facet keeps its first tag
-    return _compat.meshtags(msh, dim - 1, indices, values[first])
+    tol = 1e-8 * float(np.max(upper - lower))
+    facets = _compat.exterior_facets(msh)
+    mid = _compat.entity_midpoints(msh, dim - 1, facets)
+    values = np.zeros(facets.size, np.int32)
+    for axis, (lo_name, hi_name) in enumerate(pairs):  # an edge facet cannot lie on two planes
+        values[(values == 0) & (np.abs(mid[:, axis] - lower[axis]) < tol)] = names[lo_name]
+        values[(values == 0) & (np.abs(mid[:, axis] - upper[axis]) < tol)] = names[hi_name]
+    keep = values > 0
+    return _compat.meshtags(msh, dim - 1, facets[keep], values[keep])
 
 
 def _bounds(msh: Any) -> tuple[np.ndarray, np.ndarray]:

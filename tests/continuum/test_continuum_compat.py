@@ -184,3 +184,15 @@ def test_gmsh_initialize_twice():
     gmsh = _compat.gmsh_initialize()
     gmsh = _compat.gmsh_initialize()  # must not raise on a live session
     gmsh.finalize()
+
+
+def test_exterior_facets_and_midpoints(box):
+    from mpi4py import MPI
+
+    f = _compat.exterior_facets(box)
+    mid = _compat.entity_midpoints(box, 2, f)
+    # every exterior facet midpoint lies on one of the six faces of [0,1]x[0,2]x[0,3]
+    on = np.isclose(mid, 0.0) | np.isclose(mid, [1.0, 2.0, 3.0])
+    assert mid.shape == (f.size, 3) and np.all(on.any(axis=1))
+    n_owned = f[f < box.topology.index_map(2).size_local].size
+    assert MPI.COMM_WORLD.allreduce(n_owned, op=MPI.SUM) == 2 * 2 * (2 * 2 + 2 * 2 + 2 * 2)
