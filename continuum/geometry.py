@@ -220,6 +220,10 @@ def build_mesh(geometry: Geometry, comm: Any = None) -> MeshData:
                                                                              height=g.height, mesh_size=h), 3))
     elif g.kind == "file":
         msh, ct, ft, names = _gmsh_to_mesh(comm, lambda gm: _load_file(gm, str(g.path), g.mesh_size))
+        if not names:  # no facet groups (e.g. a volume-only meshio file): one "boundary" tag
+            facets = _compat.exterior_facets(msh)
+            ft = _compat.meshtags(msh, msh.topology.dim - 1, facets, np.ones(facets.size, np.int32))
+            names = {"boundary": 1}
     else:
         dim = g.dim
         lo = np.zeros(3)

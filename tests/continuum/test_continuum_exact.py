@@ -224,3 +224,23 @@ def test_transient_first_fourier_mode_order(scheme, order):
     r = rate(errs, [1 / 5, 1 / 10, 1 / 20])
     assert np.all(np.abs(r - order) < 0.15), r
     assert max(bal) < 1e-6
+
+
+def test_law_file_from_upscale(tmp_path):
+    """A law file written by upscale feeds the solver (guarded error where load_law is missing)."""
+    import json
+
+    import upscale.laws as laws
+
+    K = np.diag([2.0, 2.0, 2.0])
+    path = tmp_path / "law.json"
+    path.write_text(json.dumps(laws.ConstantLaw(K).to_dict()))
+    cfg = slab(3, bcs=[dirichlet("xmin", 300.0), dirichlet("xmax", 310.0)])
+    cfg = cfg.replace(material=Material(law=str(path)))
+    if not hasattr(laws, "load_law"):
+        with pytest.raises(ValueError, match="load_law is not available"):
+            solve_steady(cfg, write=False)
+        return
+    res = solve_steady(cfg, write=False)
+    assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(2.0 * 10.0, rel=1e-9)
+    assert res.summary["law"]["form"] == "constant"
