@@ -43,6 +43,7 @@ def test_cli_example_outputs(tmp_path):
     d = tmp_path / "serial"
     assert (d / "bed.xdmf").exists() and (d / "bed.h5").exists() and (d / "bed_profiles.png").exists()
     assert json.loads((d / "bed_summary.json").read_text())["max_T"] == s["max_T"]
+    assert main(["bed", "--help"]) == 0
     assert main(["bed", str(tmp_path / "missing.toml")]) == 2
     bad = tmp_path / "bad.toml"
     bad.write_text('kind = "bed"\n[geometry]\nradus = 1.0\n')

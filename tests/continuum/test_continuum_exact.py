@@ -244,3 +244,14 @@ def test_law_file_from_upscale(tmp_path):
     res = solve_steady(cfg, write=False)
     assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(2.0 * 10.0, rel=1e-9)
     assert res.summary["law"]["form"] == "constant"
+
+
+@pytest.mark.parametrize("pc,max_it,fallback", [("gamg", 2000, False), ("jacobi", 1, True), ("lu", 1, False)])
+def test_preconditioners_and_direct_fallback(pc, max_it, fallback):
+    k, Q = 1.0, 100.0
+    cfg = slab(16, k=k, bcs=[dirichlet("xmin", 0.0), dirichlet("xmax", 0.0)], source=Q)
+    cfg = cfg.replace(solver=SolverSettings(pc=pc, max_iterations=max_it))
+    s = solve_steady(cfg, write=False).summary
+    assert s["solver"]["fallback_used"] is fallback
+    assert s["max_T"] == pytest.approx(Q / (8 * k), rel=1e-9)  # P1 is nodally exact in 1-D
+    assert s["solver"]["relative_residual"] < 1e-10
