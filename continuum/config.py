@@ -255,12 +255,16 @@ class Material(_FromMapping):
         density: bulk density rho (kg/m^3), for rho c dT/dt.
         heat_capacity: specific heat c (J/(kg K)).
         conductivity_space: where K is evaluated: "DG0" (cell midpoints) or "DG1".
+        clamp_to_validity: clip stress and porosity into ``law.validity`` before calling the law
+            (the clipped fraction is reported); False passes them through, and a law that
+            refuses out-of-range queries then stops the run with its message.
     """
 
     law: Any = dataclasses.field(default_factory=lambda: {"form": "constant", "k": 1.0})
     density: float = 1600.0
     heat_capacity: float = 800.0
     conductivity_space: str = "DG0"
+    clamp_to_validity: bool = False
 
     def __post_init__(self) -> None:
         _positive("material.density", self.density, "kg/m^3")

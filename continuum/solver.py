@@ -137,15 +137,23 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any) -> tupl
         phi = porosity(config.porosity, x, info)
         if np.any(phi < 0) or np.any(phi >= 1):
             raise ValueError(f"porosity field leaves [0, 1): range {phi.min():.4g} .. {phi.max():.4g}")
+        diag.update(stress=s, porosity=phi)
+        validity = getattr(law, "validity", None) or {}
+        if config.material.clamp_to_validity:
+            if "stress" in validity:
+                s = np.clip(s, *validity["stress"])
+            if "porosity" in validity:
+                phi = np.clip(phi, *validity["porosity"])
         K = conductivity_values(law, s, phi, gdim)
         eig = np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, 1, 2))) if K.size else np.ones((0, gdim))
         if eig.size and eig.min() <= 0:
             raise ValueError("the law gives a conductivity tensor that is not positive definite")
-        diag.update(stress=s, porosity=phi, k=np.trace(K, axis1=1, axis2=2) / gdim)
+        diag.update(k=np.trace(K, axis1=1, axis2=2) / gdim)
         return K.reshape(K.shape[0], gdim * gdim).T.copy()
 
     _compat.interpolate_callable(Kf, values)
     out = _field_ranges(msh.comm, diag, getattr(law, "validity", None))
+    out["clamped_to_validity"] = bool(config.material.clamp_to_validity)
     return Kf, out
 
 

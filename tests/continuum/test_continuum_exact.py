@@ -255,3 +255,44 @@ def test_preconditioners_and_direct_fallback(pc, max_it, fallback):
     assert s["solver"]["fallback_used"] is fallback
     assert s["max_T"] == pytest.approx(Q / (8 * k), rel=1e-9)  # P1 is nodally exact in 1-D
     assert s["solver"]["relative_residual"] < 1e-10
+
+
+def test_clamp_to_validity_clips_before_the_law():
+    """Porosity above the law's range is clipped to its upper bound when asked (k then uses 0.405)."""
+    law = PowerLaw(phi_max=0.405)
+
+    class Strict(PowerLaw):
+        def K(self, s, phi):
+            if np.any(np.asarray(phi) > self.phi_max):
+                raise ValueError("porosity outside the law's range")
+            return super().K(s, phi)
+
+    base = BedConfig(geometry=Geometry(kind="interval", lower=(0.0,), upper=(1.0,), cells=(4,)),
+                     stress=StressField(kind="uniform", value=1e3), porosity=PorosityField(kind="uniform", value=0.5),
+                     bcs=(dirichlet("xmin", 300.0), dirichlet("xmax", 301.0)), output=NO_OUTPUT)
+    strict = Strict(phi_max=0.405)
+    with pytest.raises(ValueError, match="outside the law's range"):
+        solve_steady(base.replace(material=Material(law=strict)), write=False)
+    res = solve_steady(base.replace(material=Material(law=strict, clamp_to_validity=True)), write=False)
+    k_clipped = float(law.k_scalar(1e3, 0.405))
+    assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(k_clipped * 1.0, rel=1e-9)
+    assert res.summary["outside_validity_fraction"] == 1.0 and res.summary["clamped_to_validity"]
+
+
+def test_upscale_power_law_inline_table():
+    """The real upscale PowerLaw, given inline as its to_dict() table, k = C sigma^m A."""
+    import upscale.laws as laws
+
+    if not hasattr(laws, "law_from_dict") or "power" not in getattr(laws, "LAW_FORMS", {}):
+        pytest.skip("upscale power law not merged yet")
+    C, m, sigma = 0.02, 0.3, 5e4
+    table = {"form": "power", "params": [{"label": "b0", "porosity": 0.4, "porosity_range": [0.35, 0.45], "C": C,
+                                          "m": m, "A": [1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
+                                          "stress_range": [1e3, 1e6]}]}
+    law = laws.law_from_dict(table)
+    k = float(law.k(sigma, 0.4))
+    cfg = slab(4, bcs=[dirichlet("xmin", 300.0), dirichlet("xmax", 310.0)])
+    cfg = cfg.replace(material=Material(law=table), stress=StressField(kind="uniform", value=sigma))
+    res = solve_steady(cfg, write=False)
+    assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(10.0 * k, rel=1e-9)
+    assert k == pytest.approx(C * sigma**m, rel=1e-12)  # A = identity: k = C sigma^m
