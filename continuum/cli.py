@@ -108,3 +108,29 @@ def _run_bed(args: argparse.Namespace) -> int:
             print(f"wrote {name}: {path}")
     sys.stdout.flush()
     return 0
+
+
+def main(argv: "list[str] | None" = None) -> int:
+    """``python -m continuum bed ...``: the bed command without the other packages' subcommands.
+
+    Same behaviour as ``granetc bed`` (one-line errors, exit code 2).
+    """
+    import logging
+    import os
+
+    parser = argparse.ArgumentParser(prog="python -m continuum", description="granetc continuum commands")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    add_subcommands(sub)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, OSError) as exc:
+        if os.environ.get("GRANETC_DEBUG"):
+            raise
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"granetc {args.command}: error: {msg}", file=sys.stderr)
+        return 2

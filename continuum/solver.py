@@ -363,10 +363,21 @@ def _one(mesh_data: MeshData) -> Any:
     return fem.Constant(mesh_data.mesh, np.float64(1.0))
 
 
-def _energy_error(flows: dict[str, float], source_W: float, storage_W: float) -> float:
+def _energy_error(flows: dict[str, float], source_W: float, storage_W: float, natural_W: float = 0.0) -> float:
+    """|heat out + storage - source| relative to the largest term, or to the natural heat scale
+    k (T_max - T_min) V^((d-2)/d) when every term is tiny (a bed in equilibrium)."""
     out = sum(flows.values())
     scale = max(abs(source_W), abs(storage_W), sum(abs(v) for v in flows.values()), 1e-300)
+    if scale < 1e-9 * natural_W:
+        scale = natural_W
     return abs(out + storage_W - source_W) / scale
+
+
+def _natural_heat(summary: dict[str, Any], volume: float, tdim: int) -> float:
+    """k_max * max(T range, 1 K) * V^((d-2)/d) (W; W/m^2 in 1-D)."""
+    k_hi = float(summary.get("k_range", [1.0, 1.0])[1])
+    dT = max(float(summary["max_T"] - summary["min_T"]), 1.0)
+    return k_hi * dT * volume ** ((tdim - 2.0) / tdim)
 
 
 def _common_summary(config: BedConfig, mesh_data: MeshData, T: Any, law: Any, kinfo: dict[str, Any],
@@ -454,8 +465,10 @@ def solve_steady(config: BedConfig, comm: Any = None, write: bool = True) -> Ste
         flows = heat_flows(mesh_data, V, lambda w: _residual(T, w, K, Q, bnd, msh), T, bnd)
         source_W = _scalar(Q * ufl.dx(domain=msh), comm)
     summary = _common_summary(config, mesh_data, T, law, kinfo, V, timer)
+    natural = _natural_heat(summary, _scalar(_one(mesh_data) * ufl.dx(domain=msh), comm), msh.topology.dim)
     summary.update(kind="steady", heat_flow_W=flows, source_W=source_W, storage_W=0.0,
-                   energy_balance_error=_energy_error(flows, source_W, 0.0), solver=sinfo.to_dict(),
+                   energy_imbalance_W=sum(flows.values()) - source_W,
+                   energy_balance_error=_energy_error(flows, source_W, 0.0, natural), solver=sinfo.to_dict(),
                    solver_iterations=sinfo.iterations)
     ksp.destroy()
     A.destroy()
@@ -555,7 +568,9 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
     summary = _common_summary(config, mesh_data, Tn, law, kinfo, V, timer)
     summary.update(kind="transient", scheme=ts.scheme, dt=ts.dt, n_steps=ts.n_steps, t_end=t,
                    heat_flow_W=flows, source_W=source_W, storage_W=storage_W,
-                   energy_balance_error=_energy_error(flows, source_W, storage_W),
+                   energy_imbalance_W=sum(flows.values()) + storage_W - source_W,
+                   energy_balance_error=_energy_error(flows, source_W, storage_W,
+                                                      _natural_heat(summary, vol, msh.topology.dim)),
                    solver=sinfo.to_dict() if sinfo else {}, solver_iterations=int(sum(iters)),
                    mean_step_time_s=float(np.mean(step_times)), max_iterations_per_step=int(max(iters)))
     if ksp is not None:

@@ -1,4 +1,8 @@
-"""``granetc bed``: the example scene through the CLI, serial and on 2 MPI ranks."""
+"""``granetc bed``: the example scene through the CLI, serial and on 2 MPI ranks.
+
+The subprocesses run ``python -m continuum bed`` (the same command without the other packages'
+subcommands), so these tests do not depend on the rest of the dispatcher.
+"""
 from __future__ import annotations
 
 import json
@@ -26,12 +30,12 @@ def _run(cmd, tmp_path):
 
 
 def _bed(tmp_path, name, extra=()):
-    return [sys.executable, "-m", "granetc", "bed", EXAMPLE, "--out", str(tmp_path / name), "--json",
+    return [sys.executable, "-m", "continuum", "bed", EXAMPLE, "--out", str(tmp_path / name), "--json",
             "--mesh-size", "0.008", *extra]
 
 
 def test_cli_example_outputs(tmp_path):
-    from granetc.cli import main
+    from continuum.cli import main
 
     out = _run(_bed(tmp_path, "serial"), tmp_path)
     s = json.loads(out.stdout)

@@ -296,3 +296,11 @@ def test_upscale_power_law_inline_table():
     res = solve_steady(cfg, write=False)
     assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(10.0 * k, rel=1e-9)
     assert k == pytest.approx(C * sigma**m, rel=1e-12)  # A = identity: k = C sigma^m
+
+
+def test_energy_balance_in_equilibrium_uses_natural_scale():
+    """No source and equal wall temperatures: every flow is ~0 and the error stays small (not 1)."""
+    s = solve_steady(slab(6, bcs=[dirichlet("xmin", 350.0), dirichlet("xmax", 350.0)]), write=False).summary
+    assert s["max_T"] == pytest.approx(350.0, rel=1e-12)
+    assert s["energy_balance_error"] < 1e-6
+    assert abs(s["energy_imbalance_W"]) < 1e-8
