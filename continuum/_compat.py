@@ -238,3 +238,28 @@ def entity_midpoints(msh: Any, dim: int, entities: np.ndarray) -> np.ndarray:
     from dolfinx import mesh
 
     return np.asarray(mesh.compute_midpoints(msh, dim, np.asarray(entities, dtype=np.int32))).reshape(-1, 3)
+
+
+def assemble_matrix(a_form: Any, bcs: list[Any]) -> Any:
+    """Assembled PETSc matrix with Dirichlet rows/columns (``fem.petsc.assemble_matrix``, 0.5-0.10)."""
+    _, fem_petsc = petsc_modules()
+    A = fem_petsc.assemble_matrix(a_form, bcs=bcs)
+    A.assemble()
+    return A
+
+
+def create_vector(L_form: Any) -> Any:
+    """PETSc vector for a linear form: ``create_vector(L)`` (0.5-0.9) or ``create_vector(V)`` (0.10+)."""
+    _, fem_petsc = petsc_modules()
+    try:
+        return fem_petsc.create_vector(L_form)
+    except (TypeError, AttributeError):  # pragma: no cover - dolfinx >= 0.10 takes the function space(s)
+        return fem_petsc.create_vector(L_form.function_spaces[0])
+
+
+def assemble_vector_into(b: Any, L_form: Any) -> None:
+    """Zero ``b`` and assemble ``L_form`` into it."""
+    _, fem_petsc = petsc_modules()
+    with b.localForm() as loc:
+        loc.set(0.0)
+    fem_petsc.assemble_vector(b, L_form)

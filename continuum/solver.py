@@ -313,18 +313,11 @@ def _make_ksp(A: Any, ksp_type: str, pc_type: str, settings: Any, comm: Any) -> 
 
 
 def _assemble_system(a_form: Any, L_form: Any, dirichlet: list[Any]) -> tuple[Any, Any]:
-    _, fem_petsc = _compat.petsc_modules()
-    A = fem_petsc.assemble_matrix(a_form, bcs=dirichlet)
-    A.assemble()
-    b = fem_petsc.create_vector(L_form)
-    return A, b
+    return _compat.assemble_matrix(a_form, dirichlet), _compat.create_vector(L_form)
 
 
 def _assemble_rhs(b: Any, a_form: Any, L_form: Any, dirichlet: list[Any]) -> None:
-    _, fem_petsc = _compat.petsc_modules()
-    with b.localForm() as loc:
-        loc.set(0.0)
-    fem_petsc.assemble_vector(b, L_form)
+    _compat.assemble_vector_into(b, L_form)
     _compat.apply_lifting(b, a_form, dirichlet)
     _compat.ghost_update_reverse_add(b)
     _compat.set_bc(b, dirichlet)
