@@ -1,4 +1,67 @@
-"""Constitutive laws K(sigma, phi) built from ETC tables."""
-from ._base import ConductivityLaw, ConstantLaw
+"""Constitutive laws K(sigma, phi) built from ETC tables.
 
-__all__ = ["ConductivityLaw", "ConstantLaw"]
+Forms (the registry :data:`LAW_FORMS`):
+
+- ``constant``: a fixed tensor (:class:`ConstantLaw`);
+- ``interp``: PCHIP in log sigma, linear in porosity, exact at the grid (:class:`InterpLaw`);
+- ``power``: k = C sigma^m per porosity branch (:class:`PowerLaw`);
+- ``series``: the paper's Eq. (55), 1/k = G0 + n G1, n = d_ref/d (:class:`SeriesLaw`).
+
+Every law has ``K(stress, porosity) -> (..., 3, 3)`` (W/(m K), vectorised),
+``k`` (isotropic part), ``validity``, ``to_dict``; table-fitted laws also
+``quality``, ``save(path)`` and ``fit(table, select, ...)``. ``load_law(path)``
+reads any of them back. Importing this package imports neither dem nor dolfinx.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Mapping
+
+from ._base import ConductivityLaw, ConstantLaw
+from ._branches import LawRangeWarning
+from .interp import InterpLaw
+from .power import PowerLaw
+from .series import SeriesLaw
+
+__all__ = ["ConductivityLaw", "ConstantLaw", "InterpLaw", "PowerLaw", "SeriesLaw", "LawRangeWarning",
+           "LAW_FORMS", "FIT_FORMS", "load_law", "law_from_dict", "fit_law"]
+
+#: form name -> law class (each has from_dict)
+LAW_FORMS: dict[str, type] = {"constant": ConstantLaw, "interp": InterpLaw, "power": PowerLaw, "series": SeriesLaw}
+#: forms that can be fitted to a table
+FIT_FORMS: dict[str, type] = {"interp": InterpLaw, "power": PowerLaw, "series": SeriesLaw}
+
+
+def law_from_dict(d: Mapping[str, Any]) -> Any:
+    """A law from its ``to_dict()`` form."""
+    form = d.get("form")
+    if form not in LAW_FORMS:
+        raise ValueError(f"unknown law form {form!r}; forms: {', '.join(LAW_FORMS)}")
+    return LAW_FORMS[form].from_dict(d)
+
+
+def load_law(path: str | os.PathLike) -> Any:
+    """Read a law saved with ``law.save(path)`` (JSON)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"law file {str(p)!r} does not exist")
+    try:
+        d = json.loads(p.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"law file {str(p)!r} is not valid JSON: {exc}") from None
+    if not isinstance(d, dict) or "form" not in d:
+        raise ValueError(f"{str(p)!r} is not a granetc law file (no 'form' key)")
+    return law_from_dict(d)
+
+
+def fit_law(table: Any, form: str, select: Mapping[str, Any] | None = None, **options: Any) -> Any:
+    """Fit ``form`` (interp, power, series) to ``table`` (an EtcTable or a path to one)."""
+    if form not in FIT_FORMS:
+        raise ValueError(f"unknown law form {form!r}; fit forms: {', '.join(FIT_FORMS)}")
+    if isinstance(table, (str, os.PathLike)):
+        from ..table import load_table
+
+        table = load_table(table)
+    return FIT_FORMS[form].fit(table, select, **options)

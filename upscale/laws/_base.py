@@ -66,3 +66,9 @@ class ConstantLaw:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "ConstantLaw":
         return cls(d["tensor"])
+
+    def save(self, path: str) -> None:
+        """Write as JSON (atomically); read back with ``upscale.laws.load_law``."""
+        from ._branches import atomic_save_json
+
+        atomic_save_json(path, self.to_dict())

@@ -1,0 +1,54 @@
+"""Slicing an ETC table into the branches a law is fitted to."""
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+__all__ = ["slice_table", "STRESS_VARIABLES", "table_source"]
+
+#: which stress the law is a function of
+STRESS_VARIABLES = {
+    "target": "target_stress",      # the servo target of the sweep grid (exact, log-spaced)
+    "measured": "mean_stress_mean",  # the measured mean normal stress |tr sigma|/3 (replicate mean)
+}
+
+
+def table_source(table: Any, selection: Mapping[str, Any], stress_variable: str) -> dict[str, Any]:
+    pv = getattr(table, "provenance", {}) or {}
+    sw = pv.get("sweep", {})
+    return {"sweep": sw.get("name"), "fingerprint": sw.get("fingerprint"), "table_created": pv.get("created"),
+            "selection": {k: (v if isinstance(v, (str, int, float)) else str(v)) for k, v in selection.items()},
+            "stress_variable": stress_variable}
+
+
+def slice_table(table: Any, selection: Mapping[str, Any] | None, *, keep: tuple[str, ...],
+                stress_variable: str = "target") -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Rows of ``table`` for one slice in which only ``keep`` axes (and stress) vary.
+
+    Returns:
+        (mask, columns): the boolean row mask and the point columns restricted to it,
+        plus ``"sigma"`` (the chosen stress variable, Pa).
+
+    Raises:
+        ValueError: another axis has several values and ``selection`` does not fix it,
+            or the selection leaves no finished point.
+    """
+    if stress_variable not in STRESS_VARIABLES:
+        raise ValueError(f"stress_variable must be one of {', '.join(STRESS_VARIABLES)}, got {stress_variable!r}")
+    selection = dict(selection or {})
+    mask = table.mask(**selection)
+    fixed = {k.removesuffix("_index") for k in selection}
+    for ax in table.varying_axes():
+        if ax in keep or ax in fixed:
+            continue
+        vals = sorted({str(v) for v in np.asarray(table.points[ax])[mask]})
+        if len(vals) > 1:
+            raise ValueError(f"the table has several {ax} values ({', '.join(vals)}); choose one with "
+                             f"--select {ax}=VALUE")
+    mask &= np.asarray(table.points["n_replicates"]) > 0
+    if not np.any(mask):
+        raise ValueError("no finished grid point in this selection of the table")
+    cols = {k: np.asarray(v)[mask] for k, v in table.points.items()}
+    cols["sigma"] = np.asarray(table.points[STRESS_VARIABLES[stress_variable]], dtype=float)[mask]
+    return mask, cols

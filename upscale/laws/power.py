@@ -1,0 +1,185 @@
+"""Power law per porosity branch: k = C sigma^m, K = k A.
+
+.. math::  k_b(\\sigma) = C_b\\, \\sigma^{m_b}, \\qquad K_b = k_b\\, A_b
+
+fitted per branch ``b`` (packing protocol) by least squares of ``log k`` on
+``log sigma`` (sigma in Pa, C in W/(m K) at 1 Pa). ``A_b`` (trace 3) is the mean
+normalised tensor K/k of the branch. Smooth Hertzian contacts give
+``m = 1/3`` exactly on a lattice (``a ∝ F^(1/3)``, Eq. 14); random packings a
+little more (the coordination number grows with stress); rough contacts more,
+towards 1 at low stress (Eq. 16, ``R_s ∝ 1/F``).
+
+Across branches, ``log C``, ``m`` and ``A`` are interpolated linearly in the
+branch's mean porosity; valid between the lowest and highest branch porosity
+(one branch: its porosity range widened by ``porosity_tolerance``) and within
+the fitted stress range.
+
+Fit quality per branch: ``r2`` (of log k), ``residuals`` (log k - fit),
+``m_stderr`` (standard error of the slope), and ``m_replicates`` /
+``m_replicate_std``: the exponent fitted to each replicate ladder separately,
+whose spread is the honest uncertainty of ``m``.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any, Mapping
+
+import numpy as np
+
+from ._branches import LawRangeWarning, sym6, unsym6
+from ._fit import slice_table, table_source
+from ._tabulated import TabulatedLaw
+
+__all__ = ["PowerLaw", "fit_power"]
+
+
+def fit_power(sigma: np.ndarray, k: np.ndarray) -> dict[str, Any]:
+    """Least-squares fit of ``log k = log C + m log sigma``; returns C, m, r2, residuals, m_stderr."""
+    x = np.log(np.asarray(sigma, dtype=float))
+    y = np.log(np.asarray(k, dtype=float))
+    if x.size < 2 or np.ptp(x) == 0:
+        raise ValueError("a power-law fit needs at least two distinct stresses")
+    if not np.all(np.isfinite(y)):
+        raise ValueError("a power-law fit needs k > 0 at every stress")
+    A = np.column_stack([np.ones_like(x), x])
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    res = y - A @ coef
+    ss_tot = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res ** 2)) / ss_tot if ss_tot > 0 else 1.0
+    dof = x.size - 2
+    stderr = math.sqrt(float(np.sum(res ** 2)) / dof / float(np.sum((x - x.mean()) ** 2))) if dof > 0 else 0.0
+    return {"C": float(math.exp(coef[0])), "m": float(coef[1]), "r2": r2, "residuals": res.tolist(),
+            "m_stderr": stderr}
+
+
+class PowerLaw(TabulatedLaw):
+    """k = C sigma^m per porosity branch (see the module docstring).
+
+    Args:
+        params: per branch ``{"label", "porosity", "porosity_range", "C", "m", "A" (6 comps), "stress_range"}``.
+        porosity_tolerance: see the module docstring.
+    """
+
+    form = "power"
+
+    def __init__(self, params: list[dict[str, Any]], porosity_tolerance: float = 0.0, **kw: Any) -> None:
+        super().__init__(**kw)
+        if not params:
+            raise ValueError("a power law needs at least one branch")
+        self.params = sorted((dict(p) for p in params), key=lambda p: p["porosity"])
+        self.porosity_tolerance = float(porosity_tolerance)
+        self._phi = np.array([p["porosity"] for p in self.params], dtype=float)
+        self._logC = np.log(np.array([p["C"] for p in self.params], dtype=float))
+        self._m = np.array([p["m"] for p in self.params], dtype=float)
+        self._A = np.array([p["A"] for p in self.params], dtype=float).reshape(-1, 6)
+        if np.any(np.diff(self._phi) <= 0) and len(self._phi) > 1:
+            raise ValueError("power-law branches must have distinct mean porosities")
+        self._srange = (max(p["stress_range"][0] for p in self.params),
+                        min(p["stress_range"][1] for p in self.params))
+        if len(self.params) == 1:
+            pr = self.params[0]["porosity_range"]
+            self._prange = (pr[0] - self.porosity_tolerance, pr[1] + self.porosity_tolerance)
+        else:
+            self._prange = (float(self._phi[0]), float(self._phi[-1]))
+
+    @property
+    def exponents(self) -> dict[str, float]:
+        """Stress exponent m per branch label."""
+        return {p["label"]: p["m"] for p in self.params}
+
+    @classmethod
+    def fit(cls, table: Any, select: Mapping[str, Any] | None = None, *, stress_variable: str = "target",
+            porosity_tolerance: float = 0.0, clamp: bool = False) -> "PowerLaw":
+        """Fit per packing branch of one slice of ``table``."""
+        mask, c = slice_table(table, select, keep=("packing",), stress_variable=stress_variable)
+        rows = np.flatnonzero(mask)
+        params, quality = [], {}
+        for label in dict.fromkeys(c["packing"].tolist()):
+            m = c["packing"] == label
+            sig, k = c["sigma"][m], c["k_mean"][m]
+            f = fit_power(sig, k)
+            A = np.mean(c["K_mean"][m] / k[:, None, None], axis=0)
+            # exponent of each replicate ladder on its own: the spread of m
+            rv = table.rves
+            in_branch = np.isin(rv["point"], rows[m])
+            m_rep = []
+            for lad in dict.fromkeys(np.asarray(rv["ladder"])[in_branch].tolist()):
+                sel = in_branch & (np.asarray(rv["ladder"]) == lad)
+                if stress_variable == "target":
+                    s_r = np.asarray(table.points["target_stress"])[rv["point"][sel]]
+                else:
+                    s_r = rv["mean_stress"][sel]
+                if np.unique(s_r).size >= 2:
+                    m_rep.append(fit_power(s_r, rv["k"][sel])["m"])
+            q = {"r2": f["r2"], "residuals": f["residuals"], "m_stderr": f["m_stderr"], "m_replicates": m_rep,
+                 "m_replicate_mean": float(np.mean(m_rep)) if m_rep else float("nan"),
+                 "m_replicate_std": float(np.std(m_rep, ddof=1)) if len(m_rep) > 1 else float("nan"),
+                 "n_points": int(m.sum())}
+            quality[str(label)] = q
+            params.append({"label": str(label), "porosity": float(np.mean(c["porosity_mean"][m])),
+                           "porosity_range": [float(np.min(c["porosity_mean"][m])),
+                                              float(np.max(c["porosity_mean"][m]))],
+                           "C": f["C"], "m": f["m"], "A": sym6(A).tolist(),
+                           "stress_range": [float(sig.min()), float(sig.max())]})
+        return cls(params, porosity_tolerance, clamp=clamp, source=table_source(table, select or {}, stress_variable),
+                   quality=quality)
+
+    def _values(self, stress, porosity, clamp, **kw):
+        if kw:
+            raise TypeError(f"unexpected arguments {sorted(kw)}")
+        shape = np.broadcast(stress, porosity).shape
+        s = np.broadcast_to(stress, shape).reshape(-1)
+        p = np.broadcast_to(porosity, shape).reshape(-1)
+        if not (np.all(np.isfinite(s)) and np.all(np.isfinite(p))):
+            raise ValueError("power law: stress and porosity must be finite")
+        for name, v, (lo, hi), unit in (("stress", s, self._srange, " Pa"), ("porosity", p, self._prange, "")):
+            bad = (v < lo) | (v > hi)
+            if np.any(bad):
+                msg = (f"power law: {name} {v[bad][0]:g}{unit} is outside the validity range "
+                       f"[{lo:g}, {hi:g}]{unit} ({int(bad.sum())} of {v.size} points)")
+                if not clamp:
+                    raise ValueError(msg + "; pass clamp=True to clamp with a warning")
+                warnings.warn(msg + "; clamped", LawRangeWarning, stacklevel=3)
+                v = np.clip(v, lo, hi)
+                if name == "stress":
+                    s = v
+                else:
+                    p = v
+        if len(self._phi) == 1:
+            logC = np.full(s.shape, self._logC[0])
+            m = np.full(s.shape, self._m[0])
+            A = np.broadcast_to(self._A[0], s.shape + (6,))
+        else:
+            j = np.clip(np.searchsorted(self._phi, p, side="right") - 1, 0, len(self._phi) - 2)
+            w = ((p - self._phi[j]) / (self._phi[j + 1] - self._phi[j]))[:, None]
+            logC = ((1 - w) * self._logC[j, None] + w * self._logC[j + 1, None])[:, 0]
+            m = ((1 - w) * self._m[j, None] + w * self._m[j + 1, None])[:, 0]
+            A = (1 - w) * self._A[j] + w * self._A[j + 1]
+        k = np.exp(logC + m * np.log(s))
+        return unsym6(k[:, None] * A).reshape(shape + (3, 3))
+
+    @property
+    def validity(self) -> dict[str, tuple[float, float]]:
+        return {"stress": self._srange, "porosity": self._prange}
+
+    def to_dict(self) -> dict[str, Any]:
+        d = self._base_dict()
+        d["params"] = self.params
+        d["porosity_tolerance"] = self.porosity_tolerance
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "PowerLaw":
+        return cls(d["params"], d.get("porosity_tolerance", 0.0), clamp=d.get("clamp", False),
+                   source=d.get("source"), quality=d.get("quality"))
+
+    def describe(self) -> str:
+        lines = [super().describe()]
+        for p in self.params:
+            q = self.quality.get(p["label"], {})
+            lines.append(f"  {p['label']}: phi {p['porosity']:.4f}, k = {p['C']:.6g} sigma^{p['m']:.6f}"
+                         f"  (R^2 {q.get('r2', float('nan')):.6f}, m per replicate "
+                         f"{q.get('m_replicate_mean', float('nan')):.4f} ± {q.get('m_replicate_std', float('nan')):.2g})")
+        return "\n".join(lines)
+

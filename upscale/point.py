@@ -1,0 +1,97 @@
+"""The DEM point function: one packing compressed through a stress ladder, the ETC at every rung.
+
+``dem`` is imported inside the function, so importing :mod:`upscale` never pulls
+in the DEM (nor compiles anything).
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+__all__ = ["dem_ladder", "resolve_material"]
+
+
+def resolve_material(spec: str | Mapping[str, Any]):  # -> dem.Material
+    """A ``dem.Material`` from a preset name, a TOML/JSON path or a table of fields."""
+    import dem
+
+    if isinstance(spec, str):
+        return dem.load_material(spec)
+    return dem.Material.from_mapping(spec)
+
+
+def _materials(task: Mapping[str, Any]):
+    mat = resolve_material(task["material"])
+    if task.get("roughness") is not None:
+        mat = mat.replace(roughness=float(task["roughness"]))
+    if task.get("hardness") is not None:
+        mat = mat.replace(vickers_microhardness=float(task["hardness"]), brinell_hardness=None)
+    fr = task["packing"].get("friction")
+    mech = mat if fr is None else mat.replace(friction=float(fr))
+    return mech, mat
+
+
+def _packing(task: Mapping[str, Any]):
+    import dem
+
+    pk = task["packing"]
+    periodic = tuple(bool(x) for x in task["periodic"])
+    d = float(task["diameter"])
+    if pk["kind"] == "random":
+        kw: dict[str, Any] = {}
+        if pk.get("solid_fraction") is not None:
+            kw["solid_fraction"] = float(pk["solid_fraction"])
+        return dem.random_loose(int(task["n_particles"]), d, diameter_std=float(task["diameter_std"]),
+                                aspect=tuple(task["aspect"]), periodic=periodic, seed=int(task["seed"]), **kw)
+    return dem.LATTICES[pk["kind"]](tuple(task["cells"]), 0.5 * d, periodic=periodic)
+
+
+def _compressive_mean(stress_tensor: np.ndarray) -> float:
+    """Mean normal stress, compressive positive (Pa), whatever the sign convention of the tensor."""
+    p = float(np.trace(stress_tensor)) / 3.0
+    return abs(p)
+
+
+def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None], skip: set[int]) -> None:
+    """Compress one packing through ``task["stress"]`` (ascending) and compute the ETC at each rung.
+
+    Rungs in ``skip`` are compressed (the next rung continues from their state)
+    but not solved thermally nor recorded.
+    """
+    import dem
+    import dem.thermal as thermal
+
+    mech_mat, mat = _materials(task)
+    packing = _packing(task)
+    csettings = dem.CompressionSettings.from_mapping(task.get("compression") or {})
+    tsettings = thermal.ThermalSettings.from_mapping(task.get("thermal") or {})
+    mech_effects = frozenset(task["mechanics_effects"])
+    thermal_effects = frozenset(task["thermal_effects"])
+    todo = [k for k in range(len(task["stress"])) if k not in skip]
+    if not todo:
+        return
+    for rung, sigma in enumerate(task["stress"]):
+        if rung > max(todo):
+            break
+        t0 = time.perf_counter()
+        res = dem.compress(packing, (mech_mat,), float(sigma), effects=mech_effects, settings=csettings)
+        t1 = time.perf_counter()
+        packing = res.packing
+        if rung in skip:
+            continue
+        etc = thermal.compute_etc(res.packing, res.contacts, (mat,), tsettings, effects=thermal_effects)
+        t2 = time.perf_counter()
+        st = np.asarray(res.stress_tensor, dtype=float)
+        K = np.asarray(etc.tensor, dtype=float)
+        on_record({
+            "rung": rung, "target_stress": float(sigma),
+            "stress_tensor": st.tolist(), "mean_stress": _compressive_mean(st),
+            "solid_fraction": float(res.solid_fraction), "porosity": float(res.porosity),
+            "coordination_number": float(res.coordination_number), "n_rattlers": int(res.n_rattlers),
+            "n_particles": int(res.packing.n), "n_floating": int(etc.n_floating),
+            "K": K.tolist(), "k_e": {str(k): float(v) for k, v in dict(etc.k_e).items()},
+            "asymmetry": float(etc.asymmetry),
+            "timings": {"compress": t1 - t0, "thermal": t2 - t1},
+        })

@@ -1,0 +1,140 @@
+"""The sweep output directory: a manifest plus one JSON file per finished RVE.
+
+Layout of ``OUT/``::
+
+    sweep.json                 manifest: spec, fingerprint, ladders with seeds, versions
+    rves/<ladder>-s<k>.json    one record per finished RVE (rung k of a stress ladder)
+    rves/<ladder>.failed.json  the error and traceback of a failed ladder (rungs before it are kept)
+    table.h5                   the ETC table built from the records (upscale.table)
+
+Every file is written atomically (temporary file in the same directory, then
+``os.replace``), so a crash or Ctrl-C leaves either the old or the new file,
+never a partial one. Re-running a sweep into the same directory skips the RVEs
+that have a record and retries failed ladders.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import re
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable
+
+__all__ = ["atomic_write_text", "atomic_write_json", "SweepStore", "STORE_FORMAT"]
+
+STORE_FORMAT = "granetc-sweep-store"
+STORE_VERSION = 1
+_RECORD_RE = re.compile(r"^[^.].*-s\d+\.json$")
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (tmp file in the same dir, fsync, ``os.replace``)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def atomic_write_json(path: str | os.PathLike, data: Any) -> None:
+    atomic_write_text(path, json.dumps(data, indent=1, sort_keys=True, allow_nan=True) + "\n")
+
+
+def now_utc() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+
+
+class SweepStore:
+    """Access to a sweep output directory (see the module docstring for the layout)."""
+
+    def __init__(self, root: str | os.PathLike) -> None:
+        self.root = Path(root)
+        self.rves = self.root / "rves"
+        self.manifest_path = self.root / "sweep.json"
+
+    # ---------------------------------------------------------------- manifest
+    def open(self, manifest: dict[str, Any]) -> None:
+        """Create the directory or check that it holds the same sweep (same fingerprint)."""
+        if self.root.exists() and not self.root.is_dir():
+            raise ValueError(f"output {str(self.root)!r} exists and is not a directory")
+        self.rves.mkdir(parents=True, exist_ok=True)
+        if self.manifest_path.exists():
+            old = self.read_manifest()
+            if old.get("fingerprint") != manifest["fingerprint"]:
+                raise ValueError(
+                    f"output directory {str(self.root)!r} holds a different sweep (fingerprint "
+                    f"{old.get('fingerprint')} != {manifest['fingerprint']}); use another --out or delete it")
+        else:
+            atomic_write_json(self.manifest_path, manifest)
+        for stale in self.rves.glob(".*.tmp"):  # left by a kill between mkstemp and os.replace
+            try:
+                stale.unlink()
+            except OSError:
+                pass
+
+    def read_manifest(self) -> dict[str, Any]:
+        if not self.manifest_path.is_file():
+            raise ValueError(f"{str(self.root)!r} is not a sweep output directory (no sweep.json)")
+        try:
+            m = json.loads(self.manifest_path.read_text())
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{str(self.manifest_path)!r} is not valid JSON: {exc}") from None
+        if m.get("format") != STORE_FORMAT:
+            raise ValueError(f"{str(self.manifest_path)!r} is not a granetc sweep manifest")
+        return m
+
+    # ---------------------------------------------------------------- records
+    def record_path(self, ladder_key: str, rung: int) -> Path:
+        return self.rves / f"{ladder_key}-s{rung}.json"
+
+    def failure_path(self, ladder_key: str) -> Path:
+        return self.rves / f"{ladder_key}.failed.json"
+
+    def done_rungs(self, ladder_key: str, n_rungs: int) -> list[int]:
+        return [k for k in range(n_rungs) if self.record_path(ladder_key, k).is_file()]
+
+    def write_record(self, record: dict[str, Any]) -> None:
+        atomic_write_json(self.record_path(record["ladder"], record["rung"]), record)
+
+    def write_failure(self, failure: dict[str, Any]) -> None:
+        atomic_write_json(self.failure_path(failure["ladder"]), failure)
+
+    def clear_failure(self, ladder_key: str) -> None:
+        try:
+            self.failure_path(ladder_key).unlink()
+        except FileNotFoundError:
+            pass
+
+    def records(self) -> list[dict[str, Any]]:
+        """All finished RVE records, sorted by (ladder, rung)."""
+        out = []
+        for p in sorted(self.rves.glob("*.json")):
+            if _RECORD_RE.match(p.name):
+                out.append(json.loads(p.read_text()))
+        out.sort(key=lambda r: (r["ladder"], r["rung"]))
+        return out
+
+    def failures(self) -> list[dict[str, Any]]:
+        return [json.loads(p.read_text()) for p in sorted(self.rves.glob("*.failed.json"))]
+
+    def count_records(self) -> int:
+        try:
+            return sum(1 for e in os.scandir(self.rves) if _RECORD_RE.match(e.name))
+        except FileNotFoundError:
+            return 0
+
+
+def iter_json(paths: Iterable[Path]) -> Iterable[dict[str, Any]]:
+    for p in paths:
+        yield json.loads(Path(p).read_text())

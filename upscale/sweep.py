@@ -1,0 +1,305 @@
+"""Run a sweep: dispatch stress ladders to a ``concurrent.futures`` executor, store every RVE at once.
+
+Executors (``executor=``):
+
+- ``"local"`` (default): ``ProcessPoolExecutor(workers)`` with the ``spawn`` start
+  method (safe with Numba's thread pools); each worker gets
+  ``threads_per_worker`` Numba threads.
+- ``"mpi"``: ``mpi4py.futures.MPIPoolExecutor``. Launch with
+  ``mpiexec -n N python -m mpi4py.futures -m granetc sweep ... --executor mpi``
+  (rank 0 runs granetc, the other N-1 ranks are the workers).
+- ``"serial"``: in this process, no pool (debugging, profiling, tiny sweeps).
+
+The unit of work is :func:`run_task`, a module-level function of a plain dict
+(picklable for both pools). Workers write their records into the output
+directory themselves (atomically), so a finished RVE is on disk the moment it is
+done, whatever happens to the parent afterwards.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import logging
+import multiprocessing
+import os
+import platform
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from .progress import ProgressBar
+from .spec import SweepSpec
+from .store import SweepStore, now_utc
+
+__all__ = ["run_sweep", "run_task", "SweepReport", "POINT_FUNCTIONS", "EXECUTORS", "versions"]
+
+logger = logging.getLogger(__name__)
+
+EXECUTORS = ("local", "mpi", "serial")
+
+
+def _dem_point(task, on_record, skip):
+    from .point import dem_ladder
+
+    return dem_ladder(task, on_record, skip)
+
+
+def _synthetic_point(task, on_record, skip):
+    from .synthetic import synthetic_ladder
+
+    return synthetic_ladder(task, on_record, skip)
+
+
+#: point-function registry: name -> fn(task, on_record, skip). Module-level so workers resolve it by name.
+POINT_FUNCTIONS: dict[str, Callable[..., None]] = {"dem": _dem_point, "synthetic": _synthetic_point}
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python and the packages that shape the results."""
+    out = {"python": platform.python_version()}
+    for name in ("granetc", "numpy", "scipy", "numba", "h5py"):
+        try:
+            mod = __import__(name)
+            out[name] = str(getattr(mod, "__version__", "?"))
+        except Exception:  # pragma: no cover - optional package missing
+            out[name] = "missing"
+    return out
+
+
+def _ladder_fields(task: Mapping[str, Any]) -> dict[str, Any]:
+    return {"ladder": task["key"], "index": list(task["index"]), "replicate": task["replicate"],
+            "seed": task["seed"]}
+
+
+def run_task(task: dict[str, Any]) -> dict[str, Any]:
+    """Run one stress ladder in a worker; write each RVE record (or the failure) into ``task["out_dir"]``.
+
+    Returns a small summary dict: ``{"key", "ok", "written", "error", "elapsed"}``.
+    An exception inside the point function is caught and recorded with its
+    traceback; ``KeyboardInterrupt``/``SystemExit`` are not (an interrupted RVE is
+    simply not done).
+    """
+    t0 = time.perf_counter()
+    store = SweepStore(task["out_dir"])
+    n = len(task["stress"])
+    skip = set(store.done_rungs(task["key"], n))
+    written: list[int] = []
+    base = _ladder_fields(task)
+
+    def on_record(rec: dict[str, Any]) -> None:
+        full = dict(base)
+        full.update(rec)
+        full["date"] = now_utc()
+        store.write_record(full)
+        written.append(int(rec["rung"]))
+
+    try:
+        POINT_FUNCTIONS[task["point"]](task, on_record, skip)
+    except Exception as exc:
+        done = skip | set(written)
+        rung = next((k for k in range(n) if k not in done), n - 1)
+        err = f"{type(exc).__name__}: {exc}"
+        failure = dict(base)
+        failure.update({"rung": rung, "target_stress": task["stress"][rung], "error": err,
+                        "traceback": traceback.format_exc(), "date": now_utc(), "host": platform.node(),
+                        "task": {k: v for k, v in task.items() if k != "out_dir"}})
+        store.write_failure(failure)
+        return {"key": task["key"], "ok": False, "written": written, "error": err,
+                "elapsed": time.perf_counter() - t0}
+    store.clear_failure(task["key"])
+    return {"key": task["key"], "ok": True, "written": written, "error": None, "elapsed": time.perf_counter() - t0}
+
+
+def _init_worker(threads: int) -> None:
+    """Limit Numba threads per worker so workers x threads matches the cores."""
+    os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    if "numba" in sys.modules:  # pragma: no cover - spawn children have not imported numba yet
+        try:
+            sys.modules["numba"].set_num_threads(threads)
+        except Exception:
+            pass
+
+
+class _SerialExecutor(cf.Executor):
+    """Runs each task at submit time in this process (no pool)."""
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+        f: cf.Future = cf.Future()
+        try:
+            f.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: B902 - surfaced through the future, like a pool
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            f.set_exception(exc)
+        return f
+
+
+def make_executor(executor: str, workers: int | None, threads_per_worker: int | None) -> cf.Executor:
+    """The ``concurrent.futures`` executor named ``executor`` (see the module docstring)."""
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if executor == "serial":
+        return _SerialExecutor()
+    if executor == "mpi":
+        try:
+            from mpi4py.futures import MPIPoolExecutor
+        except ImportError as exc:  # pragma: no cover - mpi4py is a Debian package here
+            raise ValueError(f"--executor mpi needs mpi4py ({exc}); install python3-mpi4py") from None
+        return MPIPoolExecutor(max_workers=workers)
+    n = workers or os.cpu_count() or 1
+    threads = threads_per_worker or max(1, (os.cpu_count() or 1) // n)
+    return cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+                                  initializer=_init_worker, initargs=(threads,))
+
+
+@dataclass
+class SweepReport:
+    """What a (possibly resumed) sweep did.
+
+    Attributes:
+        out_dir: the output directory.
+        n_rves: RVEs in the sweep.
+        n_done: RVEs with a record at the end (including ones from earlier runs).
+        n_skipped: RVEs already done before this run.
+        n_failed: RVEs without a record because their ladder failed (see ``failures``).
+        failures: ``[{"ladder", "rung", "error"}]``.
+        table: path of the table file written, or None.
+        elapsed: wall time of this run (s).
+    """
+
+    out_dir: Path
+    n_rves: int
+    n_done: int
+    n_skipped: int
+    n_failed: int
+    failures: list[dict[str, Any]] = field(default_factory=list)
+    table: Path | None = None
+    elapsed: float = 0.0
+
+    def summary(self) -> dict[str, Any]:
+        return {"out_dir": str(self.out_dir), "n_rves": self.n_rves, "n_done": self.n_done,
+                "n_skipped": self.n_skipped, "n_failed": self.n_failed,
+                "failures": [{k: f[k] for k in ("ladder", "rung", "error")} for f in self.failures],
+                "table": None if self.table is None else str(self.table), "elapsed_s": self.elapsed}
+
+
+def _check_dem_settings(spec: SweepSpec) -> None:
+    """Validate the DEM/thermal tables before any worker starts (point = "dem" only)."""
+    import dem
+    import dem.thermal as thermal
+
+    dem.CompressionSettings.from_mapping(spec.compression)
+    thermal.ThermalSettings.from_mapping(spec.thermal)
+    dem.validate_effects(spec.mechanics_effects)
+    dem.validate_effects(spec.thermal_effects)
+    from .point import resolve_material
+
+    for m in spec.material:
+        resolve_material(m)
+
+
+def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *, workers: int | None = None,
+              executor: str = "local", threads_per_worker: int | None = None, progress: bool = True,
+              retry_failed: bool = True, build_table: bool = True, max_ladders: int | None = None) -> SweepReport:
+    """Run (or resume) ``spec`` into ``out_dir`` and build ``out_dir/table.h5``.
+
+    Args:
+        spec: the sweep (a :class:`SweepSpec` or its mapping).
+        out_dir: output directory; created, or resumed if it holds the same sweep.
+        workers: worker processes (local) or MPI workers; default: all cores.
+        executor: ``"local"``, ``"mpi"`` or ``"serial"``.
+        threads_per_worker: Numba threads per local worker (default cores // workers).
+        progress: draw the progress bar on stderr.
+        retry_failed: re-run ladders that failed in an earlier run (default); False skips them.
+        build_table: write ``table.h5`` at the end.
+        max_ladders: stop submitting after this many ladders (to test resumption).
+
+    Returns:
+        a :class:`SweepReport`.
+
+    Raises:
+        ValueError: an invalid spec, or ``out_dir`` holding a different sweep.
+        KeyboardInterrupt: after cancelling pending work; the store stays consistent.
+    """
+    t_start = time.perf_counter()
+    if not isinstance(spec, SweepSpec):
+        spec = SweepSpec.from_mapping(spec)
+    if spec.point == "dem":
+        _check_dem_settings(spec)
+    out = Path(out_dir).resolve()
+    store = SweepStore(out)
+    ladders = spec.ladders()
+    manifest = {"format": "granetc-sweep-store", "version": 1, "fingerprint": spec.fingerprint(),
+                "spec": spec.to_dict(), "created": now_utc(), "versions": versions(),
+                "ladders": [{"key": L.key, "index": list(L.index), "replicate": L.replicate, "seed": L.seed}
+                            for L in ladders]}
+    store.open(manifest)
+    n_rungs = len(spec.stress)
+    failed_before = {f["ladder"] for f in store.failures()}
+    pending = []
+    n_skipped = 0
+    for L in ladders:
+        done = len(store.done_rungs(L.key, n_rungs))
+        n_skipped += done
+        if done < n_rungs and (retry_failed or L.key not in failed_before):
+            pending.append(L)
+    if max_ladders is not None:
+        pending = pending[:max_ladders]
+    total = spec.n_rves
+    bar = ProgressBar(total, initial=n_skipped, label=spec.name, enabled=progress)
+    failures: dict[str, dict[str, Any]] = {}
+    if pending:
+        logger.info("sweep %s: %d of %d ladders to run (%d RVEs done before)", spec.name, len(pending),
+                    len(ladders), n_skipped)
+        ex = make_executor(executor, workers, threads_per_worker)
+        futures: dict[cf.Future, str] = {}
+        try:
+            for L in pending:
+                futures[ex.submit(run_task, spec.task(L, str(out)))] = L.key
+                if executor == "serial":
+                    bar.update(store.count_records(), len(failures))
+            remaining = set(futures)
+            while remaining:
+                finished, remaining = cf.wait(remaining, timeout=0.5, return_when=cf.FIRST_COMPLETED)
+                for f in finished:
+                    key = futures[f]
+                    try:
+                        res = f.result()
+                    except Exception as exc:  # the worker itself died (e.g. killed, out of memory)
+                        err = f"{type(exc).__name__}: {exc}"
+                        rung = next((k for k in range(n_rungs) if not store.record_path(key, k).is_file()), 0)
+                        rec = {"ladder": key, "rung": rung, "error": err, "traceback": traceback.format_exc(),
+                               "date": now_utc()}
+                        store.write_failure(rec)
+                        res = {"key": key, "ok": False, "error": err}
+                    if not res["ok"]:
+                        failures[key] = {"ladder": key, "error": res["error"]}
+                        logger.warning("ladder %s failed: %s", key, res["error"])
+                n_failed_rves = sum(n_rungs - len(store.done_rungs(k, n_rungs)) for k in failures)
+                bar.update(store.count_records(), n_failed_rves)
+        except KeyboardInterrupt:
+            bar.close()
+            for f in futures:
+                f.cancel()
+            ex.shutdown(wait=False, cancel_futures=True)
+            raise
+        ex.shutdown(wait=True)
+    bar.update(store.count_records(), force=True)
+    bar.close()
+    all_fail = store.failures()
+    n_done = store.count_records()
+    n_failed = sum(n_rungs - len(store.done_rungs(f["ladder"], n_rungs)) for f in all_fail)
+    report = SweepReport(out, total, n_done, n_skipped, n_failed,
+                         [{"ladder": f["ladder"], "rung": f["rung"], "error": f["error"]} for f in all_fail])
+    if build_table:
+        from .table import build_table as _build, save_table
+
+        table = _build(store)
+        report.table = out / "table.h5"
+        save_table(table, report.table)
+    report.elapsed = time.perf_counter() - t_start
+    return report
