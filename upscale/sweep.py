@@ -58,13 +58,17 @@ POINT_FUNCTIONS: dict[str, Callable[..., None]] = {"dem": _dem_point, "synthetic
 
 def versions() -> dict[str, str]:
     """Versions of Python and the packages that shape the results."""
+    from importlib import metadata
+
     out = {"python": platform.python_version()}
-    for name in ("granetc", "numpy", "scipy", "numba", "h5py"):
+    for name in ("granetc", "numpy", "scipy", "numba", "h5py", "mpi4py"):
         try:
-            mod = __import__(name)
-            out[name] = str(getattr(mod, "__version__", "?"))
-        except Exception:  # pragma: no cover - optional package missing
-            out[name] = "missing"
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            try:  # Debian packages without dist metadata
+                out[name] = str(getattr(__import__(name), "__version__", "?"))
+            except ImportError:
+                out[name] = "not installed"
     return out
 
 
@@ -149,6 +153,17 @@ def make_executor(executor: str, workers: int | None, threads_per_worker: int | 
             from mpi4py.futures import MPIPoolExecutor
         except ImportError as exc:  # pragma: no cover - mpi4py is a Debian package here
             raise ValueError(f"--executor mpi needs mpi4py ({exc}); install python3-mpi4py") from None
+        from mpi4py import MPI
+        from mpi4py.futures import _lib
+
+        if getattr(_lib, "SharedPool", None) is None:
+            # Not under the mpi4py.futures launcher. Dynamic process spawning
+            # (MPI_Comm_spawn) hangs instead of failing with Open MPI when it is
+            # not available, so we do not attempt it.
+            how = ("every rank would run the whole sweep" if MPI.COMM_WORLD.Get_size() > 1
+                   else "dynamic process spawning is not used")
+            raise ValueError(f"--executor mpi must be started with the mpi4py.futures launcher ({how}): "
+                             "mpiexec -n N python -m mpi4py.futures -m granetc sweep ... --executor mpi")
         return MPIPoolExecutor(max_workers=workers)
     n = workers or os.cpu_count() or 1
     threads = threads_per_worker or max(1, (os.cpu_count() or 1) // n)

@@ -129,9 +129,11 @@ class SeriesLaw(TabulatedLaw):
     def _values(self, stress, porosity, clamp, diameter=None, **kw):
         if kw:
             raise TypeError(f"unexpected arguments {sorted(kw)}")
-        v = self.branches.evaluate(stress, porosity, clamp=clamp, what="series law")
         d = np.asarray(self.diameter if diameter is None else diameter, dtype=float)
-        d = self._check_d(np.broadcast_to(d, v.shape[:-1]).astype(float), clamp)
+        shape = np.broadcast(stress, porosity, d).shape
+        d = self._check_d(np.broadcast_to(d, shape).astype(float), clamp)
+        v = self.branches.evaluate(np.broadcast_to(stress, shape), np.broadcast_to(porosity, shape), clamp=clamp,
+                                   what="series law")
         n = self.reference_diameter / d
         k = 1.0 / (v[..., 0] + n * v[..., 1])
         return unsym6(k[..., None] * v[..., 2:])
