@@ -48,8 +48,15 @@ def _packing(task: Mapping[str, Any]):
     return dem.LATTICES[pk["kind"]](tuple(task["cells"]), 0.5 * d, periodic=periodic)
 
 
+def thermal_mapping(thermal: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The sweep's thermal table with the sweep default ``directions = "xyz"`` (the full tensor)."""
+    d = dict(thermal or {})
+    d.setdefault("directions", "xyz")
+    return d
+
+
 def _compressive_mean(stress_tensor: np.ndarray) -> float:
-    """Mean normal stress, compressive positive (Pa), whatever the sign convention of the tensor."""
+    """Mean normal stress |tr(sigma)|/3 (Pa); dem reports compressive stress as positive."""
     p = float(np.trace(stress_tensor)) / 3.0
     return abs(p)
 
@@ -66,7 +73,8 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
     mech_mat, mat = _materials(task)
     packing = _packing(task)
     csettings = dem.CompressionSettings.from_mapping(task.get("compression") or {})
-    tsettings = thermal.ThermalSettings.from_mapping(task.get("thermal") or {})
+    tsettings = thermal.ThermalSettings.from_mapping(thermal_mapping(task.get("thermal")))
+    measured = list(tsettings.axes)
     mech_effects = frozenset(task["mechanics_effects"])
     thermal_effects = frozenset(task["thermal_effects"])
     todo = [k for k in range(len(task["stress"])) if k not in skip]
@@ -84,7 +92,10 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
         etc = thermal.compute_etc(res.packing, res.contacts, (mat,), tsettings, effects=thermal_effects)
         t2 = time.perf_counter()
         st = np.asarray(res.stress_tensor, dtype=float)
-        K = np.asarray(etc.tensor, dtype=float)
+        K = np.asarray(etc.tensor, dtype=float).copy()
+        # with fewer than three gradients only the measured columns of K mean anything
+        unmeasured = [a for a in range(3) if a not in measured]
+        K[:, unmeasured] = np.nan
         on_record({
             "rung": rung, "target_stress": float(sigma),
             "stress_tensor": st.tolist(), "mean_stress": _compressive_mean(st),

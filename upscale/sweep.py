@@ -208,7 +208,9 @@ def _check_dem_settings(spec: SweepSpec) -> None:
     import dem.thermal as thermal
 
     dem.CompressionSettings.from_mapping(spec.compression)
-    thermal.ThermalSettings.from_mapping(spec.thermal)
+    from .point import thermal_mapping
+
+    thermal.ThermalSettings.from_mapping(thermal_mapping(spec.thermal))
     dem.validate_effects(spec.mechanics_effects)
     dem.validate_effects(spec.thermal_effects)
     from .point import resolve_material

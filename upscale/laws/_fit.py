@@ -14,12 +14,16 @@ STRESS_VARIABLES = {
 }
 
 
-def table_source(table: Any, selection: Mapping[str, Any], stress_variable: str) -> dict[str, Any]:
+def table_source(table: Any, selection: Mapping[str, Any], stress_variable: str,
+                 cols: Mapping[str, Any] | None = None) -> dict[str, Any]:
     pv = getattr(table, "provenance", {}) or {}
     sw = pv.get("sweep", {})
     return {"sweep": sw.get("name"), "fingerprint": sw.get("fingerprint"), "table_created": pv.get("created"),
             "selection": {k: (v if isinstance(v, (str, int, float)) else str(v)) for k, v in selection.items()},
-            "stress_variable": stress_variable}
+            "stress_variable": stress_variable,
+            "tensor": ("full" if cols is None or bool(np.all(cols["tensor_complete"])) else
+                       f"isotropic k I at {int(np.sum(~cols['tensor_complete']))} point(s) whose K was incomplete "
+                       "(fewer than three thermal directions)")}
 
 
 def slice_table(table: Any, selection: Mapping[str, Any] | None, *, keep: tuple[str, ...],
@@ -50,5 +54,12 @@ def slice_table(table: Any, selection: Mapping[str, Any] | None, *, keep: tuple[
     if not np.any(mask):
         raise ValueError("no finished grid point in this selection of the table")
     cols = {k: np.asarray(v)[mask] for k, v in table.points.items()}
+    # directions not computed leave NaN columns in K: fall back to an isotropic tensor k I there
+    K = np.array(cols["K_mean"], dtype=float)
+    incomplete = ~np.all(np.isfinite(K.reshape(len(K), 9)), axis=1)
+    if np.any(incomplete):
+        K[incomplete] = cols["k_mean"][incomplete, None, None] * np.eye(3)
+    cols["K_mean"] = K
+    cols["tensor_complete"] = ~incomplete
     cols["sigma"] = np.asarray(table.points[STRESS_VARIABLES[stress_variable]], dtype=float)[mask]
     return mask, cols

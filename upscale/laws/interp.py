@@ -58,7 +58,7 @@ class InterpLaw(TabulatedLaw):
             branches.append(Branch(str(label), c["sigma"][m][order], c["porosity_mean"][m][order],
                                    sym6(c["K_mean"][m][order])))
         return cls(BranchSet(branches, porosity_tolerance), clamp=clamp,
-                   source=table_source(table, select or {}, stress_variable))
+                   source=table_source(table, select or {}, stress_variable, c))
 
     def _values(self, stress, porosity, clamp, **kw):
         if kw:

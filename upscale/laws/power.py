@@ -122,7 +122,7 @@ class PowerLaw(TabulatedLaw):
                                               float(np.max(c["porosity_mean"][m]))],
                            "C": f["C"], "m": f["m"], "A": sym6(A).tolist(),
                            "stress_range": [float(sig.min()), float(sig.max())]})
-        return cls(params, porosity_tolerance, clamp=clamp, source=table_source(table, select or {}, stress_variable),
+        return cls(params, porosity_tolerance, clamp=clamp, source=table_source(table, select or {}, stress_variable, c),
                    quality=quality)
 
     def _values(self, stress, porosity, clamp, **kw):

@@ -117,7 +117,7 @@ class SeriesLaw(TabulatedLaw):
                                    np.array([r[2] for r in rows])))
             quality[str(label)] = qb
         return cls(BranchSet(branches, porosity_tolerance), d_ref, (float(dvals.min()), float(dvals.max())),
-                   diameter, clamp=clamp, source=table_source(table, select or {}, stress_variable),
+                   diameter, clamp=clamp, source=table_source(table, select or {}, stress_variable, c),
                    quality=quality)
 
     def coefficients(self, stress, porosity, *, clamp: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
