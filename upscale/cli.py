@@ -56,7 +56,33 @@ def _floats(text: str, name: str) -> list[float]:
 
 
 # ------------------------------------------------------------------------------------------- commands
+def _sigterm_as_interrupt():
+    """Batch schedulers stop jobs with SIGTERM: treat it like Ctrl-C (cancel pending work, exit 130).
+
+    Returns the previous handler (or None when not in the main thread)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def _raise(signum, frame):
+        raise KeyboardInterrupt
+    return signal.signal(signal.SIGTERM, _raise)
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    import signal
+
+    previous = _sigterm_as_interrupt()
+    try:
+        return _run_sweep_cmd(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run_sweep_cmd(args: argparse.Namespace) -> int:
     from .sweep import run_sweep
 
     spec = read_sweep_file(args.scene)

@@ -104,5 +104,6 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
             "n_particles": int(res.packing.n), "n_floating": int(etc.n_floating),
             "K": K.tolist(), "k_e": {str(k): float(v) for k, v in dict(etc.k_e).items()},
             "asymmetry": float(etc.asymmetry),
+            "converged": bool(getattr(res, "converged", True)), "n_steps": int(getattr(res, "n_steps", 0)),
             "timings": {"compress": t1 - t0, "thermal": t2 - t1},
         })

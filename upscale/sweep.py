@@ -247,6 +247,10 @@ def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *
         spec = SweepSpec.from_mapping(spec)
     if spec.point == "dem":
         _check_dem_settings(spec)
+    lattices = [p.label for p in spec.packing if p.kind != "random"]
+    if lattices and spec.replicates > 1:
+        logger.warning("packing %s: lattices are deterministic, so their %d replicates are identical RVEs",
+                       ", ".join(lattices), spec.replicates)
     out = Path(out_dir).resolve()
     store = SweepStore(out)
     ladders = spec.ladders()

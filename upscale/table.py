@@ -66,6 +66,8 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "ladder": ("", "ladder key in the sweep store"),
     "replicate": ("1", "replicate number"),
     "seed": ("1", "packing seed (upscale.spec.ladder_seed)"),
+    "converged": ("1", "1 if the compression reached the static tolerances, 0 if max_steps ran out"),
+    "n_unconverged": ("1", "replicates whose compression did not reach the static tolerances"),
     "time_compress": ("s", "wall time of the compression step"),
     "time_thermal": ("s", "wall time of the thermal solve"),
 }
@@ -224,7 +226,7 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
         "stress": np.full((R, 3, 3), np.nan), "mean_stress": np.full(R, np.nan),
         "solid_fraction": np.full(R, np.nan), "porosity": np.full(R, np.nan), "coordination": np.full(R, np.nan),
         "n_rattlers": np.zeros(R), "n_floating": np.zeros(R), "n_particles": np.zeros(R, dtype=np.int64),
-        "asymmetry": np.full(R, np.nan), "time_compress": np.full(R, np.nan), "time_thermal": np.full(R, np.nan),
+        "asymmetry": np.full(R, np.nan), "converged": np.ones(R, dtype=np.int64), "time_compress": np.full(R, np.nan), "time_thermal": np.full(R, np.nan),
     }
     for r, rec in enumerate(records):
         rv["point"][r] = point_of[(int(rec["rung"]),) + tuple(int(i) for i in rec["index"])]
@@ -246,6 +248,7 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
         rv["n_floating"][r] = float(rec.get("n_floating", 0))
         rv["n_particles"][r] = int(rec.get("n_particles", 0))
         rv["asymmetry"][r] = float(rec.get("asymmetry", np.nan))
+        rv["converged"][r] = int(bool(rec.get("converged", True)))
         t = rec.get("timings", {})
         rv["time_compress"][r] = float(t.get("compress", np.nan))
         rv["time_thermal"][r] = float(t.get("thermal", np.nan))
@@ -269,6 +272,7 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
             if not store.record_path(L["key"], s).is_file():
                 n_failed[point_of[(s,) + tuple(L["index"])]] += 1
     pt["n_failed"] = n_failed
+    pt["n_unconverged"] = np.bincount(rv["point"], weights=1 - rv["converged"], minlength=P).astype(np.int64)
     pt["n_missing"] = spec.replicates - pt["n_replicates"] - n_failed
     order = np.argsort(rv["point"], kind="stable")
     groups = np.split(order, np.cumsum(np.bincount(rv["point"], minlength=P))[:-1])
