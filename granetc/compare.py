@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["run_compare", "slab_average", "fit_law_from_sweep", "save_law"]
+__all__ = ["run_compare", "slab_average"]
 
 
 def slab_average(coord: np.ndarray, values: np.ndarray, lo: float, hi: float, n: int,
@@ -246,27 +246,3 @@ def run_compare(scene, out: Path, progress: bool = False) -> dict[str, Any]:
         + ("" if q_rel is None else f"; heat flow differs by {100 * q_rel:+.1f} %"),
     ]
     return {**summary, "files": files, "report": report}
-
-
-def fit_law_from_sweep(sweep_dir: Path, form: str):
-    """Fit a law of ``form`` to the table a sweep wrote; returns (law, fit report dict)."""
-    import upscale
-
-    fit = getattr(upscale, "fit_law", None)
-    if fit is None:
-        raise ValueError("law fitting (upscale.fit_law) is not available yet in this build")
-    out = fit(Path(sweep_dir), form=form)
-    if isinstance(out, tuple):
-        return out[0], out[1]
-    report = out.fit_report() if callable(getattr(out, "fit_report", None)) else getattr(out, "fit", {})
-    return out, report
-
-
-def save_law(law, path: Path) -> None:
-    save = getattr(law, "save", None)
-    if callable(save):
-        save(path)
-        return
-    import upscale.laws as laws
-
-    getattr(laws, "save_law")(law, path)

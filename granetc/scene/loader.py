@@ -296,7 +296,7 @@ def scene_from_mapping(data: Mapping[str, Any], *, name: str = "scene", base_dir
     for section in ("compression", "thermal"):
         if section in data and data[section] != {}:  # an empty table means the package defaults
             kw[section] = _from_mapping(section, data[section])
-    if kind in ("rve",) and "contact-conduction" in effects:
+    if kind in ("rve", "sweep") and "contact-conduction" in effects:
         _check_settings(data, "thermal", kw.get("thermal") or factory("thermal").from_mapping({}), effects)
     if kind == "sweep" and "sweep" in data:
         from .runner import sweep_spec

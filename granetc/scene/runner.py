@@ -411,21 +411,26 @@ def _run_sweep(scene: Scene, out: Path, progress: bool) -> dict[str, Any]:
     spec = sweep_spec(scene)
     run_sweep = _attr(up, "run_sweep", "sweeps (upscale.run_sweep)")
     t0 = time.perf_counter()
-    sweep_out = run_sweep(spec, out / "sweep")
+    rep = run_sweep(spec, out / "sweep", progress=progress)
     t_sweep = time.perf_counter() - t0
-    res: dict[str, Any] = {"sweep": _summary(sweep_out) if sweep_out is not None else {},
-                           "timings": {"sweep": t_sweep}, "report": [], "files": ["sweep/"]}
+    s = _summary(rep)
+    res: dict[str, Any] = {"sweep": s, "timings": {"sweep": t_sweep}, "files": ["sweep/"],
+                           "report": [f"sweep: {s.get('n_done')} of {s.get('n_rves')} RVEs done "
+                                      f"({s.get('n_failed')} failed), table {s.get('table')}"]}
     law_spec = scene.law
     if law_spec is not None:
-        from .. import compare as _cmp
-
+        if rep.table is None:
+            raise ValueError("the sweep wrote no table (every RVE failed?); no law to fit")
         t1 = time.perf_counter()
-        law, fit = _cmp.fit_law_from_sweep(out / "sweep", law_spec.form)
-        _cmp.save_law(law, out / law_spec.file)
+        law = _attr(up, "fit_law", "law fitting (upscale.fit_law)")(rep.table, law_spec.form)
+        _atomic(out / law_spec.file, lambda p: law.save(p))
         res["timings"]["law_fit"] = time.perf_counter() - t1
-        res["law"] = {"form": law_spec.form, "file": law_spec.file, "fit": _plain(fit)}
+        quality = _plain(getattr(law, "quality", {}))
+        res["law"] = {"form": law_spec.form, "file": law_spec.file, "quality": quality,
+                      "validity": _plain(dict(law.validity))}
         res["files"].append(law_spec.file)
-        res["report"].append(f"law {law_spec.form}: {json.dumps(_plain(fit), default=str)[:200]}")
+        describe = getattr(law, "describe", None)
+        res["report"] += describe().splitlines() if callable(describe) else [f"law {law_spec.form} fitted"]
     return res
 
 

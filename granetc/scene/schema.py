@@ -324,7 +324,7 @@ class LawSpec:
     """Which law to fit to a sweep's table (``granetc law fit`` options).
 
     Attributes:
-        form: ``interp``, ``power``, ``series`` or ``constant`` (mean tensor of the table).
+        form: ``interp``, ``power`` or ``series`` (``upscale.fit_law`` forms).
         file: file name of the saved law, inside the output directory.
     """
 
@@ -332,7 +332,7 @@ class LawSpec:
     file: str = "law.json"
 
     def __post_init__(self) -> None:
-        forms = ("interp", "power", "series", "constant")
+        forms = ("interp", "power", "series")
         if self.form not in forms:
             raise ValueError(f"form {self.form!r} is not one of {', '.join(forms)}{suggest(self.form, forms)}")
 

@@ -156,8 +156,12 @@ def check_compare(tmp_path):
 
 
 def check_sweep(tmp_path):
-    s, out = _run(tmp_path, "sweep", ["sweep.n_particles=120", "sweep.replicates=1"])
-    assert (out / s["law"]["file"]).is_file()
+    """Smooth random packings: K ~ sigma^m with m at or a little above 1/3 (Hertz, issue 4)."""
+    s, out = _run(tmp_path, "sweep")
+    assert s["sweep"]["n_failed"] == 0
+    law = json.loads((out / s["law"]["file"]).read_text())
+    m = [p["m"] for p in law["params"]]
+    assert all(0.32 < v < 0.45 for v in m), m
 
 
 def check_bed_reactor(tmp_path):
