@@ -29,7 +29,7 @@ def _toml_value(v) -> str | None:
     return None
 
 
-def _commented_fields(section: str) -> str:
+def _commented_fields(section: str, skip: tuple[str, ...] = ()) -> str:
     """``# key = default`` lines for a package dataclass, or a note that it has not landed."""
     module, name = FACTORIES[section]
     try:
@@ -38,6 +38,8 @@ def _commented_fields(section: str) -> str:
         return f"# (keys: the fields of {module}.{name}; not available in this build)\n"
     lines = []
     for f in dataclasses.fields(cls):
+        if f.name in skip:
+            continue
         if f.default is not dataclasses.MISSING:
             default = f.default
         elif f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
@@ -125,18 +127,64 @@ effects = ["friction", "contact-conduction"]
 
 {_MATERIAL}
 [sweep]
-{_commented_fields("sweep")}
+stress = {{ min = 1.0e4, max = 1.0e6, num = 3 }}   # Pa, log-spaced
+n_particles = 300
+replicates = 2
+{_commented_fields("sweep", skip=("stress", "n_particles", "replicates", "mechanics_effects", "thermal_effects",
+                                  "material", "compression", "thermal"))}
+# (mechanics_effects, thermal_effects, material, compression, thermal come from the scene's effects and tables)
+
+[thermal]
+bc = "border"           # border regions; bc = "walls" needs effect "wall-conduction"
+directions = "xyz"
+
 [law]
-form = "power"          # interp | power | series | constant
+form = "power"          # interp | power | series
 file = "law.json"
 
 {_OUTPUT}"""
     if kind == "bed":
-        return head + f"""kind = "bed"
-# effects: "transient", "heat-source". Every other key is a field of continuum.BedConfig;
-# see examples/bed_reactor.toml for a full reactor tube.
+        return head + """kind = "bed"
+# effects: "transient" (needs [time]) and "heat-source" (needs [source]). Every table is a part of
+# continuum.BedConfig (docs/continuum.md); examples/bed_reactor.toml is a full reactor tube.
 effects = []
-{_commented_fields("bed")}"""
+
+[geometry]
+kind = "box"                 # cylinder | box | interval | file
+lower = [0.0, 0.0, 0.0]      # m
+upper = [0.1, 0.02, 0.02]    # m
+cells = [20, 4, 4]
+
+[material]
+law = { form = "constant", k = 0.5 }   # W/(m K); or a law file from a sweep (law.json)
+
+[stress]
+kind = "uniform"
+value = 1.0e5                # Pa
+
+[porosity]
+kind = "uniform"
+value = 0.4
+
+[[bc]]
+tag = "xmin"
+kind = "dirichlet"
+temperature = 283.0          # K
+
+[[bc]]
+tag = "xmax"
+kind = "dirichlet"
+temperature = 273.0          # K
+
+# [source]                   # needs effect "heat-source"
+# value = 1.0e4              # W/m^3
+# [time]                     # needs effect "transient"
+# dt = 1.0                   # s
+# t_end = 60.0
+
+[output]
+directory = "out_bed"
+"""
     return head + f"""kind = "compare"
 # A DEM bed between a hot and a cold wall vs the continuum solution with a law fitted from RVEs
 effects = ["friction", "contact-conduction", "wall-conduction"]
