@@ -10,7 +10,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import importlib
-import json
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -380,8 +379,3 @@ def _bed_scene(data: dict[str, Any], effects: frozenset[str], name: str, base_di
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ValueError(f"bed scene: {msg}") from None
     return Scene(kind="bed", effects=effects, name=name, base_dir=base_dir, data=data, bed=bed)
-
-
-def dumps_scene(scene: Scene) -> str:
-    """The scene's data as JSON (for summaries)."""
-    return json.dumps(scene.data, sort_keys=True, default=str)
