@@ -132,6 +132,16 @@ class EtcResult:
     timings: Mapping[str, float]
     conductances: ContactConductances = field(repr=False)
 
+    @property
+    def heat_in(self) -> dict:
+        """Heat entering from the hot side per direction (W)."""
+        return {k: r.heat_in for k, r in self.directions.items()}
+
+    @property
+    def heat_out(self) -> dict:
+        """Heat leaving to the cold side per direction (W)."""
+        return {k: r.heat_out for k, r in self.directions.items()}
+
     def summary(self) -> dict:
         """JSON-ready dict of the results (no per-particle arrays)."""
         def lst(a):
@@ -146,7 +156,8 @@ class EtcResult:
             "n_wall_contacts": self.n_wall_contacts, "n_floating": self.n_floating, "n_inner": self.n_inner,
             "bc": self.bc, "solver": self.solver, "modulus_form": self.modulus_form,
             "border_thickness": self.border_thickness, "effects": list(self.effects),
-            "timings": dict(self.timings), "directions": {},
+            "timings": dict(self.timings), "heat_in": {k: _f(v) for k, v in self.heat_in.items()},
+            "heat_out": {k: _f(v) for k, v in self.heat_out.items()}, "directions": {},
         }
         for name, r in self.directions.items():
             dd = {"k_e": _f(r.k_e), "flux_contact": lst(r.flux_contact), "flux_boundary": lst(r.flux_boundary),
