@@ -47,12 +47,13 @@ def bench_steady_vs_explicit(args, mat):
     # warm up the JIT (compile/cache load) on a tiny network so it is not timed
     wp, wn = random_network(200, seed=1)
     compute_etc(wp, wn, mat, ThermalSettings(directions="x", solver="explicit", max_steps=10))
-    out = {"n_particles": pk.n, "n_contacts": net.n_contacts, "source": source, "bc": args.bc}
-    st = ThermalSettings(bc=args.bc, directions=args.directions, zeta=1e-4)
+    out = {"n_particles": pk.n, "n_contacts": net.n_contacts, "source": source, "bc": args.bc,
+           "linear_solver": args.linear_solver}
+    st = ThermalSettings(bc=args.bc, directions=args.directions, zeta=1e-4, linear_solver=args.linear_solver)
     t = time.perf_counter()
     steady = compute_etc(pk, net, mat, st)
     t_steady = time.perf_counter() - t
-    print(f"steady ({args.bc}, {args.directions}): {t_steady:.3f} s  timings {dict(steady.timings)}")
+    print(f"steady ({args.bc}, {args.directions}, {steady.solver}): {t_steady:.3f} s  timings {dict(steady.timings)}")
     print(f"  k_e {dict(steady.k_e)}  eigenvalues {steady.eigenvalues}  floating {steady.n_floating}")
     out["steady"] = {"seconds": t_steady, "k_e": dict(steady.k_e), "eigenvalues": steady.eigenvalues.tolist(),
                      "timings": dict(steady.timings)}
@@ -112,6 +113,7 @@ def main(argv=None) -> int:
     p.add_argument("--directions", default="xyz")
     p.add_argument("--explicit-initial", choices=("uniform", "linear"), default="uniform",
                    help="uniform = the paper's procedure (default)")
+    p.add_argument("--linear-solver", choices=("auto", "direct", "cg"), default="auto")
     p.add_argument("--no-explicit", action="store_true", help="skip the (minutes-long) explicit run")
     p.add_argument("--quick", action="store_true", help="smaller convergence study")
     p.add_argument("--no-convergence", action="store_true", help="skip the border/size convergence study")
