@@ -42,7 +42,7 @@ from upscale.table import load_table  # noqa: E402
 def _spec(args, n: int, stress, replicates: int, name: str) -> SweepSpec:
     d = {"name": name, "stress": list(stress), "n_particles": n, "replicates": replicates,
          "packing": [{"kind": "random", "friction": args.friction}], "seed": args.seed,
-         "thermal": {"directions": args.directions}}
+         "thermal": {"directions": args.directions}, "compression": {"max_steps": args.max_steps}}
     if args.synthetic:
         d.update(point="synthetic", synthetic={"noise": 0.05 / np.sqrt(n / 500.0), "sleep": 0.01})
     return SweepSpec.from_mapping(d)
@@ -62,7 +62,7 @@ def throughput(args, work: Path) -> dict:
            "rves_per_minute": per_min, "warmup_s": warm,
            "time_compress_s_mean": float(np.nanmean(t.rves["time_compress"])),
            "time_thermal_s_mean": float(np.nanmean(t.rves["time_thermal"])),
-           "k_mean": t.points["k_mean"].tolist(), "k_std": t.points["k_std"].tolist(),
+           "n_unconverged": int(t.points["n_unconverged"].sum()), "k_mean": t.points["k_mean"].tolist(), "k_std": t.points["k_std"].tolist(),
            "porosity_mean": t.points["porosity_mean"].tolist(),
            "coordination_mean": t.points["coordination_mean"].tolist()}
     print(f"throughput: {rep.n_done} RVEs (N={args.n}, {len(args.stress)} stresses x {args.replicates} replicates) "
@@ -94,7 +94,8 @@ def spread_vs_size(args, work: Path) -> list[dict]:
         row = {"n_particles": n, "replicates": int(len(k)), "k_mean": mean, "k_std": std, "cv": std / mean,
                "sem": std / np.sqrt(len(k)), "porosity_mean": float(np.mean(t.rves["porosity"])),
                "coordination_mean": float(np.mean(t.rves["coordination"])),
-               "wall_s": rep.elapsed, "core_s_per_rve": per_rve, "n_failed": rep.n_failed}
+               "wall_s": rep.elapsed, "core_s_per_rve": per_rve, "n_failed": rep.n_failed,
+               "n_unconverged": int(t.points["n_unconverged"].sum())}
         rows.append(row)
         print(f"spread: N={n:6d}  k = {mean:.4g} ± {std:.2g} W/(m K)  CV {row['cv']:.3%}  "
               f"({len(k)} replicates, {per_rve:.1f} core-s per RVE)")
@@ -116,6 +117,8 @@ def main(argv=None) -> int:
     ap.add_argument("--size-replicates", type=int, default=4)
     ap.add_argument("--budget", type=float, default=1800.0, help="seconds for the size study")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-steps", type=int, default=500_000,
+                    help="compression step limit per stress (an unconverged RVE is kept and flagged)")
     ap.add_argument("--synthetic", action="store_true", help="synthetic RVEs: checks the harness, no DEM")
     ap.add_argument("--quick", action="store_true", help="small: N=200, sizes 200,500, 2 replicates")
     ap.add_argument("--skip-throughput", action="store_true")

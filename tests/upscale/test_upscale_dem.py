@@ -70,13 +70,21 @@ def test_sc_lattice_rough_contacts_raise_m_towards_one_at_low_stress(tmp_path):
 @pytest.mark.slow
 def test_random_smooth_packings_m_at_or_a_little_above_one_third(tmp_path):
     t = _sweep(tmp_path, "rnd-smooth", stress=[1e5, 1e6, 1e7], packing=[{"kind": "random", "friction": 0.3}],
-               n_particles=150, replicates=3, mechanics_effects=["friction"])
-    law = PowerLaw.fit(t)
-    q = law.quality["random-mu0.3"]
-    m_rep = np.array(q["m_replicates"])
+               n_particles=150, replicates=4, mechanics_effects=["friction"], compression={"max_steps": 300_000})
+    rv = t.rves
+    m_rep = []
+    for lad in dict.fromkeys(rv["ladder"].tolist()):
+        sel = rv["ladder"] == lad
+        if sel.sum() == 3 and np.all(rv["converged"][sel] == 1):  # static at every stress
+            m_rep.append(fit_power(t.points["target_stress"][rv["point"][sel]], rv["k"][sel])["m"])
+    m_rep = np.array(m_rep)
+    assert len(m_rep) >= 2, "fewer than two replicate ladders reached a static state"
     sem = m_rep.std(ddof=1) / math.sqrt(len(m_rep))
-    print(f"random smooth: m = {law.exponents['random-mu0.3']:.4f}, per replicate {m_rep.round(4).tolist()}")
+    print(f"random smooth (N=150, mu=0.3): m per converged replicate {m_rep.round(4).tolist()}, "
+          f"mean {m_rep.mean():.4f} ± {m_rep.std(ddof=1):.2g} (std); coordination "
+          f"{t.points['coordination_mean'].round(3).tolist()}")
     # the coordination number grows with stress, so m >= 1/3 (within the replicate spread) ...
-    assert m_rep.mean() >= 1.0 / 3.0 - 3 * sem - 1e-3
-    # ... but only a little: far below the rough-contact values
-    assert m_rep.mean() < 0.6
+    assert np.all(np.diff(t.points["coordination_mean"]) > 0)
+    assert m_rep.mean() >= 1.0 / 3.0 - 3 * sem
+    # ... but only a little: well below the rough-contact values
+    assert m_rep.mean() < 0.5

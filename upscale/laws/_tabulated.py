@@ -64,6 +64,11 @@ class TabulatedLaw:
                 "validity": {k: list(v) for k, v in self.validity.items()},
                 "units": {"stress": "Pa", "porosity": "1", "K": "W/(m K)"}}
 
+    def fit_report(self) -> dict[str, Any]:
+        """Form, validity, fit quality and source as plain data (JSON-ready)."""
+        return {"form": self.form, "validity": {k: list(v) for k, v in self.validity.items()},
+                "quality": self.quality, "source": self.source}
+
     def save(self, path: str | os.PathLike) -> None:
         """Write the law as JSON (atomically); read it back with ``upscale.laws.load_law``."""
         atomic_save_json(path, self.to_dict())
