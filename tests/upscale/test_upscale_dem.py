@@ -33,13 +33,15 @@ def test_sc_lattice_smooth_contacts_give_m_one_third(tmp_path):
     t = _sweep(tmp_path, "sc-smooth", stress=[1e5, 1e6, 1e7], packing=["sc"], n_particles=27)
     law = PowerLaw.fit(t)
     m = law.exponents["sc"]
-    # Hertz: every conductance 2 k a with a ∝ (F r)^(1/3) and F = sigma x (cell face) -> k ∝ sigma^(1/3)
-    # exactly, up to the change of the cell size under load (finite strain, O(overlap/d)); bound the
-    # deviation by the measured linear strain between the lowest and the highest stress.
+    # Hertz: every conductance is 2 k a with a ∝ (F r)^(1/3) and F = sigma x (cell face), so
+    # k ∝ sigma^(1/3) a_cell^(-1/3): exactly 1/3 up to the shrinking of the cell under load (finite
+    # strain, O(overlap/d)) and the servo's stress tolerance (1e-3). Bound the deviation by a third of the
+    # measured linear strain between the lowest and highest stress plus 5e-4 for the stress tolerance.
     sf = t.points["solid_fraction_mean"]
     strain = (sf.max() / sf.min()) ** (1.0 / 3.0) - 1.0
+    print(f"SC smooth: m = {m:.6f} (1/3 + {m - 1 / 3:.2e}), linear strain 0.1-10 MPa {strain:.2e}")
     assert 0 < strain < 0.02
-    assert abs(m - 1.0 / 3.0) <= strain, (m, strain)
+    assert abs(m - 1.0 / 3.0) <= strain / 3.0 + 5e-4, (m, strain)
     assert law.quality["sc"]["r2"] > 1 - 1e-6
     # the lattice is isotropic: K = k I
     K = t.points["K_mean"]
