@@ -126,6 +126,14 @@ def test_out_of_range_raises_or_clamps_with_warning(make_table):
         warnings.simplefilter("ignore", LawRangeWarning)
         edge = law.K(1e7, np.clip(0.35, *law.validity["porosity"]), clamp=True)
     assert np.all(np.isfinite(K)) and np.allclose(K, edge)
+    # clip() moves queries into the stress-dependent band; the law then accepts them without warning
+    s_c, p_c = law.clip([2e7, 1e5, 3e3], [0.35, 0.9, 0.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert law.K(s_c, p_c).shape == (3, 3, 3)
+    with pytest.warns(LawRangeWarning):
+        clamped = law.K([2e7, 1e5, 3e3], [0.35, 0.9, 0.0], clamp=True)
+    np.testing.assert_array_equal(law.K(s_c, p_c), clamped)
     p = PowerLaw.fit(make_table())
     with pytest.raises(ValueError, match="power law: stress 1 Pa is outside"):
         p.k(1.0, p.params[0]["porosity"])

@@ -206,6 +206,21 @@ class BranchSet:
             out[on1] = Ys[rows, j + 1, 1:][on1]
         return out.reshape(shape + (self.n_values,))
 
+    def porosity_band(self, stress: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """(lowest, highest) porosity accepted at each stress (Pa, inside the stress range)."""
+        s = np.asarray(stress, dtype=float)
+        if len(self.branches) == 1:
+            return np.full(s.shape, self.porosity_range[0]), np.full(s.shape, self.porosity_range[1])
+        P = np.stack([c(np.log(s.reshape(-1)))[:, 0] for c in self.curves], axis=1)
+        return P.min(axis=1).reshape(s.shape), P.max(axis=1).reshape(s.shape)
+
+    def clip(self, stress: ArrayLike, porosity: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Stress and porosity moved into the validity region (no warning), broadcast together."""
+        s, p = np.broadcast_arrays(np.asarray(stress, dtype=float), np.asarray(porosity, dtype=float))
+        s = np.clip(s, *self.stress_range)
+        lo, hi = self.porosity_band(s)
+        return s, np.clip(p, lo, hi)
+
     def to_dict(self) -> dict[str, Any]:
         return {"branches": [b.to_dict() for b in self.branches], "porosity_tolerance": self.porosity_tolerance}
 

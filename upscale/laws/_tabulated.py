@@ -51,8 +51,22 @@ class TabulatedLaw:
         """Isotropic part trace(K)/3 (...) in W/(m K)."""
         return np.trace(self.K(stress, porosity, clamp=clamp, **kw), axis1=-2, axis2=-1) / 3.0
 
+    def clip(self, stress: ArrayLike, porosity: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """(stress, porosity) moved into the validity region, silently.
+
+        Use this (not ``validity["porosity"]``) to clamp by hand: for the interp and series
+        laws the accepted porosity band depends on the stress.
+        """
+        branches = getattr(self, "branches", None)
+        if branches is not None:
+            return branches.clip(stress, porosity)
+        v = self.validity
+        s, p = np.broadcast_arrays(np.asarray(stress, dtype=float), np.asarray(porosity, dtype=float))
+        return np.clip(s, *v["stress"]), np.clip(p, *v["porosity"])
+
     @property
     def validity(self) -> dict[str, tuple[float, float]]:
+        """{"stress": (min, max) Pa, "porosity": (min, max) over all stresses, ...}."""
         raise NotImplementedError
 
     def to_dict(self) -> dict[str, Any]:
