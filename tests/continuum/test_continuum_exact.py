@@ -304,3 +304,20 @@ def test_energy_balance_in_equilibrium_uses_natural_scale():
     assert s["max_T"] == pytest.approx(350.0, rel=1e-12)
     assert s["energy_balance_error"] < 1e-6
     assert abs(s["energy_imbalance_W"]) < 1e-8
+
+
+def test_cylinder_p1_convergence_rate():
+    """Tube with wall temperature and uniform source: P1 L2 error vs T_w + Q(R^2 - r^2)/(4k) at rate ~2."""
+    R, H, k, Q, Tw = 0.05, 0.02, 0.4, 2.0e4, 350.0
+    errs, hs = [], []
+    for h in (R / 4, R / 8, R / 16):
+        cfg = BedConfig(geometry=Geometry(kind="cylinder", radius=R, height=H, mesh_size=h),
+                        material=Material(law={"form": "constant", "k": k}), bcs=(dirichlet("wall", Tw),),
+                        source=Source(value=Q), output=NO_OUTPUT)
+        res = solve_steady(cfg, write=False)
+        errs.append(l2_error(res.temperature, lambda x: Tw + Q * (R**2 - x[0] ** 2 - x[1] ** 2) / (4 * k)))
+        hs.append(h)
+        assert res.summary["energy_balance_error"] < 1e-6
+    r = rate(errs, hs)
+    print("cylinder P1 L2 rates", r)
+    assert abs(r[-1] - 2.0) < 0.3 and r[-1] > r[0] - 0.1, r  # unstructured meshes: asymptotic rate at the end
