@@ -65,3 +65,10 @@ def test_mpi_two_ranks_equal_serial(tmp_path):
         assert p[key] == pytest.approx(serial[key], rel=1e-8), key
     for tag, q in serial["heat_flow_W"].items():
         assert p["heat_flow_W"][tag] == pytest.approx(q, rel=1e-8, abs=1e-8 * serial["source_W"]), tag
+
+
+def test_dispatcher_registers_bed(capsys):
+    from granetc.cli import main
+
+    assert main(["bed", "--help"]) == 0
+    assert "--mesh-size" in capsys.readouterr().out
