@@ -139,7 +139,10 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any) -> tupl
             raise ValueError(f"porosity field leaves [0, 1): range {phi.min():.4g} .. {phi.max():.4g}")
         diag.update(stress=s, porosity=phi)
         validity = getattr(law, "validity", None) or {}
-        if config.material.clamp_to_validity:
+        if config.material.clamp_to_validity and callable(getattr(law, "clip", None)):
+            # tabulated laws have a stress-dependent porosity band: only the law knows it
+            s, phi = law.clip(s, phi)
+        elif config.material.clamp_to_validity:
             if "stress" in validity:
                 s = np.clip(s, *validity["stress"])
             if "porosity" in validity:

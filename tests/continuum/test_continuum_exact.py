@@ -321,3 +321,22 @@ def test_cylinder_p1_convergence_rate():
     r = rate(errs, hs)
     print("cylinder P1 L2 rates", r)
     assert abs(r[-1] - 2.0) < 0.3 and r[-1] > r[0] - 0.1, r  # unstructured meshes: asymptotic rate at the end
+
+
+def test_clamp_uses_the_laws_own_clip():
+    """A law with clip() (stress-dependent validity band) is clipped by itself, not by validity boxes."""
+    calls = []
+
+    class Banded(PowerLaw):
+        def clip(self, s, phi):
+            calls.append(True)
+            return np.asarray(s), np.minimum(np.asarray(phi), 0.3)
+
+    law = PowerLaw(phi_max=0.3)
+    cfg = BedConfig(geometry=Geometry(kind="interval", lower=(0.0,), upper=(1.0,), cells=(4,)),
+                    stress=StressField(kind="uniform", value=1e3), porosity=PorosityField(kind="uniform", value=0.5),
+                    bcs=(dirichlet("xmin", 300.0), dirichlet("xmax", 301.0)), output=NO_OUTPUT,
+                    material=Material(law=Banded(phi_max=0.9), clamp_to_validity=True))
+    res = solve_steady(cfg, write=False)
+    assert calls
+    assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(float(law.k_scalar(1e3, 0.3)), rel=1e-9)
