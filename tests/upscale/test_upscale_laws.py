@@ -183,3 +183,14 @@ def test_load_law_errors(tmp_path):
     (tmp_path / "x.json").write_text('{"form": "spline"}')
     with pytest.raises(ValueError, match="unknown law form 'spline'"):
         load_law(tmp_path / "x.json")
+
+
+def test_power_law_of_one_replicate_saves_undefined_spread_as_null(make_table, tmp_path):
+    """One replicate has no exponent spread: it is saved as null and shown as n/a, not refused as NaN."""
+    law = PowerLaw.fit(make_table(replicates=1))
+    assert any(not np.isfinite(q["m_replicate_std"]) for q in law.quality.values())
+    law.save(tmp_path / "law.json")
+    back = load_law(tmp_path / "law.json")
+    assert all(q["m_replicate_std"] is None for q in back.quality.values())
+    assert "n/a" in back.describe()
+    np.testing.assert_array_equal(back.exponents["random-mu0"], law.exponents["random-mu0"])

@@ -232,4 +232,15 @@ class BranchSet:
 def atomic_save_json(path: str | os.PathLike, data: dict[str, Any]) -> None:
     from ..store import atomic_write_text
 
-    atomic_write_text(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
+    atomic_write_text(path, json.dumps(_finite_or_null(data), indent=1, allow_nan=False) + "\n")
+
+
+def _finite_or_null(obj: Any) -> Any:
+    """NaN/inf (an undefined fit statistic, e.g. the spread of one replicate) become JSON null."""
+    if isinstance(obj, float):
+        return obj if np.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite_or_null(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite_or_null(v) for v in obj]
+    return obj

@@ -178,8 +178,12 @@ class PowerLaw(TabulatedLaw):
         lines = [super().describe()]
         for p in self.params:
             q = self.quality.get(p["label"], {})
+            def num(key: str, fmt: str) -> str:
+                v = q.get(key)
+                return "n/a" if v is None or not np.isfinite(v) else format(v, fmt)
+
             lines.append(f"  {p['label']}: phi {p['porosity']:.4f}, k = {p['C']:.6g} sigma^{p['m']:.6f}"
-                         f"  (R^2 {q.get('r2', float('nan')):.6f}, m per replicate "
-                         f"{q.get('m_replicate_mean', float('nan')):.4f} ± {q.get('m_replicate_std', float('nan')):.2g})")
+                         f"  (R^2 {num('r2', '.6f')}, m per replicate "
+                         f"{num('m_replicate_mean', '.4f')} ± {num('m_replicate_std', '.2g')})")
         return "\n".join(lines)
 
