@@ -8,9 +8,10 @@ STAMP := $(VENV)/.granetc-installed
 DEB_PACKAGES := python3-dolfinx python3-numba python3-gmsh python3-meshio \
   python3-scipy python3-pytest python3-matplotlib python3-venv python3-pip \
   python3-h5py python3-mpi4py python3-hypothesis python3-petsc4py
-PYTEST_ARGS ?=
+PYTEST_ARGS ?= -m "not slow"
+MPI_ENV := OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
-.PHONY: setup demo test test-all bench clean
+.PHONY: setup demo test test-slow bench clean
 
 setup: $(STAMP)
 
@@ -28,7 +29,10 @@ demo: setup
 	$(VENV)/bin/granetc run examples/default.toml
 
 test: setup
-	OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 $(PY) -m pytest -q $(PYTEST_ARGS)
+	$(MPI_ENV) $(PY) -m pytest -q $(PYTEST_ARGS)
+
+test-slow: setup
+	$(MPI_ENV) $(PY) -m pytest -q -m slow
 
 bench: setup
 	$(PY) benchmarks/run_all.py
