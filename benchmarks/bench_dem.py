@@ -30,7 +30,7 @@ MAT = dem.get_material("zhang2011")
 LIGGGHTS = {"one_core": 3.6e6, "two_cores": 7e6}
 
 
-def bench_compress(n: int, seed: int = 1) -> dict:
+def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000) -> dict:
     p = dem.random_loose(n, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=seed)
     t0 = time.perf_counter()
     last = [t0]
@@ -41,10 +41,12 @@ def bench_compress(n: int, seed: int = 1) -> dict:
             print(f"  step {step}: unbalanced {info['unbalanced_force_ratio']:.3g} kinetic "
                   f"{info['kinetic_energy_ratio']:.3g} stress error {info['stress_error']:.3g}", flush=True)
 
-    r = dem.compress(p, (MAT,), 1e5, settings=CompressionSettings(), progress=progress)
+    c0 = time.process_time()
+    r = dem.compress(p, (MAT,), 1e5, settings=CompressionSettings(max_steps=max_steps), progress=progress)
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     ps = n * r.n_steps / r.timings["time_integration"]
-    out = {"n_particles": n, "seconds_to_static": wall, "converged": r.converged, "n_steps": r.n_steps,
+    out = {"n_particles": n, "seconds_to_static": wall, "cpu_seconds": cpu, "converged": r.converged, "n_steps": r.n_steps,
            "time_step": r.time_step, "particle_steps_per_s": ps, "summary": r.summary()}
     print(f"compress {n} spheres to 100 kPa: {wall:.1f} s, {r.n_steps} steps, {ps:.3g} particle-steps/s, "
           f"phi {r.solid_fraction:.4f}, Z {r.coordination_number:.3f}, converged {r.converged}", flush=True)
@@ -69,29 +71,42 @@ def bench_neighbours(sizes) -> list[dict]:
     return rows
 
 
+def _dense_bed(n_target: int):
+    """An FCC bed of ~n_target spheres (r = 3 mm, radii jittered -2 %), squeezed so every sphere touches its
+    12 neighbours: a conservative stand-in for a settled bed (a random bed has ~6 contacts per sphere)."""
+    c = max(2, round((n_target / 4) ** (1 / 3)))
+    p = dem.fcc((c, c, c), 3e-3)
+    rng = np.random.default_rng(0)
+    rad = p.radii * (1 - 0.02 * rng.random(p.n))
+    pos = p.positions * (1 - 0.01)
+    return dem.Packing(pos, rad, p.box_lo - 1e-3, p.box_hi + 1e-3)
+
+
 def bench_effects(n: int, steps: int) -> list[dict]:
-    """Time per step on a dense frozen random packing (positions from a quick frictionless compression)."""
-    p = dem.random_loose(n, 6e-3, solid_fraction=0.35, seed=3)
-    r = dem.compress(p, (MAT,), 1e5, effects=frozenset(),
-                     settings=CompressionSettings(unbalanced_force_tol=0.05, kinetic_energy_tol=1e-2, stress_tol=0.05))
+    """Wall-clock and CPU time per step for each effect set on a dense bed (walls fixed, no list rebuilds)."""
+    bed = _dense_bed(n)
     rows = []
-    for eff in ((), ("friction",), ("gravity",), ("friction", "gravity"), ("friction", "rolling-resistance")):
-        for model in ("hertz", "linear"):
-            mech, *_ = _mechanics_flags(eff)
-            eng = _Engine(r.packing, (MAT,), np.full(3, 1e5), mech, CompressionSettings(contact_model=model))
-            eng.run(5)
-            t0 = time.perf_counter()
-            done = 0
-            while done < steps:
-                d, moved = eng.run(steps - done)
-                done += d
-                if moved:
-                    eng.rebuild()
-            dt = time.perf_counter() - t0
-            rows.append({"effects": list(eff), "contact_model": model, "n_particles": n,
-                         "seconds_per_step": dt / steps, "particle_steps_per_s": n * steps / dt})
-            print(f"effects {'+'.join(eff) or 'none':28s} {model:6s}: {dt / steps * 1e3:7.3f} ms/step, "
-                  f"{n * steps / dt:9.3g} particle-steps/s", flush=True)
+    for eff, model in (((), "hertz"), (("friction",), "hertz"), (("gravity",), "hertz"),
+                       (("friction", "gravity"), "hertz"), (("friction",), "linear")):
+        mech, *_ = _mechanics_flags(eff)
+        eng = _Engine(bed, (MAT,), np.full(3, 1e5), mech, CompressionSettings(contact_model=model))
+        eng.wall_mode[:] = 2
+        eng.run(2)
+        t0, c0 = time.perf_counter(), time.process_time()
+        done = 0
+        while done < steps:
+            d, moved = eng.run(steps - done)
+            done += d
+            if moved:
+                eng.rebuild()
+        dt, dc = time.perf_counter() - t0, time.process_time() - c0
+        nc = int((eng.pfn > 0).sum())
+        rows.append({"effects": list(eff), "contact_model": model, "n_particles": bed.n, "contacts": nc,
+                     "seconds_per_step": dt / steps, "particle_steps_per_s": bed.n * steps / dt,
+                     "particle_steps_per_cpu_s": bed.n * steps / dc})
+        print(f"effects {'+'.join(eff) or 'none':18s} {model:6s} N={bed.n} ({nc / bed.n * 2:.1f} contacts/sphere): "
+              f"{dt / steps * 1e3:7.3f} ms/step, {bed.n * steps / dt:9.3g} particle-steps/s, "
+              f"{bed.n * steps / dc:9.3g} per CPU-s", flush=True)
     return rows
 
 
@@ -99,17 +114,25 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="smaller sizes (for a smoke run)")
     ap.add_argument("--skip-compress", action="store_true")
+    ap.add_argument("--only", choices=("compress", "neighbours", "effects"), default=None)
+    ap.add_argument("--threads", type=int, default=None, help="Numba threads")
+    ap.add_argument("--max-steps", type=int, default=2_000_000, help="cap of the 18k compression")
     args = ap.parse_args()
     import numba
 
+    if args.threads:
+        numba.set_num_threads(args.threads)
     res = {"machine": platform.processor() or platform.machine(), "threads": numba.get_num_threads(),
            "load_average": os.getloadavg(), "liggghts_reference_particle_steps_per_s": LIGGGHTS}
     sizes = [5000, 20000] if args.quick else [5000, 20000, 50000, 100000, 200000]
-    res["effects"] = bench_effects(5000 if args.quick else 20000, 200 if args.quick else 1000)
-    res["neighbours"] = bench_neighbours(sizes)
-    if not args.skip_compress:
-        res["compress"] = bench_compress(2000 if args.quick else 18112)
-    out = Path(__file__).resolve().parent / "results" / "bench_dem.json"
+    if args.only in (None, "effects"):
+        res["effects"] = bench_effects(5000 if args.quick else 20000, 100 if args.quick else 500)
+    if args.only in (None, "neighbours"):
+        res["neighbours"] = bench_neighbours(sizes)
+    if args.only in (None, "compress") and not args.skip_compress:
+        res["compress"] = bench_compress(2000 if args.quick else 18112, max_steps=args.max_steps)
+    name = "bench_dem" + (f"_{args.only}" if args.only else "") + (f"_t{args.threads}" if args.threads else "")
+    out = Path(__file__).resolve().parent / "results" / f"{name}.json"
     out.parent.mkdir(exist_ok=True)
     tmp = out.with_suffix(".tmp")
     tmp.write_text(json.dumps(res, indent=2))

@@ -64,8 +64,8 @@ class CompressionSettings:
         time_step: fixed time step (s); None = automatic. Above the bound r_min/lambda_R it is an error.
         max_steps: give up (result.converged = False) after this many steps.
         unbalanced_force_tol: static when mean |net force| / mean |contact force| is below this (-).
-        kinetic_energy_tol: static when the kinetic energy of the particles in contact / sum_c f_n delta
-            is below this (-).
+        kinetic_energy_tol: static when the kinetic energy of the non-rattlers (>= 2 contacts)
+            / sum_c f_n delta is below this (-).
         stress_tol: static when every servo wall's stress is within this relative error of its target (-).
         check_interval: steps between convergence checks (and progress calls).
         local_damping: Cundall's non-viscous local damping coefficient alpha on particles (-), in [0, 1):
@@ -88,7 +88,7 @@ class CompressionSettings:
     """
 
     contact_model: str = "hertz"
-    time_step_factor: float = 0.5
+    time_step_factor: float = 0.7
     time_step: float | None = None
     max_steps: int = 2_000_000
     unbalanced_force_tol: float = 1e-3
@@ -179,8 +179,9 @@ class CompressionResult:
         fabric_tensor ((3, 3) ndarray): <n (x) n> (-).
         unbalanced_force_ratio: mean |net force| / mean |contact force| at the end (-).
         kinetic_energy: translational + rotational kinetic energy at the end (J).
-        kinetic_energy_ratio: kinetic energy of the particles that touch something / sum_c f_n delta (-);
-            free rattlers (no contact) are left out, their motion cannot load the skeleton.
+        kinetic_energy_ratio: kinetic energy of the particles with >= 2 force-carrying contacts
+            / sum_c f_n delta (-); rattlers (0 or 1 contact) are left out, their motion (often a spin
+            that no torque stops) cannot load the skeleton.
         converged: all tolerances met.
         n_steps: time steps taken. time_step: dt (s).
         target_stress ((3,) ndarray): target stress per axis (Pa); NaN on axes without walls.

@@ -11,7 +11,7 @@ from .packing import Packing
 __all__ = ["random_loose", "truncated_normal_diameters", "LOOSE_SOLID_FRACTION"]
 
 #: default solid fraction of ``random_loose`` (-): loose enough for fast random placement
-LOOSE_SOLID_FRACTION = 0.30
+LOOSE_SOLID_FRACTION = 0.35
 
 
 def truncated_normal_diameters(n: int, diameter: float, diameter_std: float, rng: np.random.Generator) -> np.ndarray:

@@ -393,12 +393,12 @@ def make_advance(hertz: bool, friction: bool, gravity: bool, rolling: bool, para
 @njit(cache=True, parallel=True)
 def diagnostics(frc, vel, omg, mass, inv_inertia, pf, pfn, pov, wfn, wov, inc_ptr, inc_idx, wp):  # pragma: no cover
     """Convergence measures: (sum |F_i| (N), kinetic energy of all particles (J), kinetic energy of the
-    particles that touch something (J), sum |f_c| (N), n_contacts, sum f_n delta (J))."""
+    particles with >= 2 force-carrying contacts (J), sum |f_c| (N), n_contacts, sum f_n delta (J))."""
     n = frc.shape[0]
-    touch = np.zeros(n, np.bool_)
+    touch = np.zeros(n, np.int64)
     for e in range(wfn.shape[0]):
         if wfn[e] > 0.0:
-            touch[wp[e]] = True
+            touch[wp[e]] += 1
     sf = 0.0
     ke = 0.0
     kec = 0.0
@@ -413,9 +413,8 @@ def diagnostics(frc, vel, omg, mass, inv_inertia, pf, pfn, pov, wfn, wov, inc_pt
             if k < 0:
                 k = -k - 1
             if pfn[k] > 0.0:
-                t = True
-                break
-        if t:
+                t += 1
+        if t >= 2:
             kec += e_p
     sc = 0.0
     nc = 0

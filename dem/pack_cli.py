@@ -32,7 +32,7 @@ def add_packing_options(parser: argparse.ArgumentParser) -> None:
                    help="standard deviation of random diameters as a fraction of --diameter, normal distribution "
                         "truncated at +-2 std [default: 0.25]")
     g.add_argument("--solid-fraction", type=float, metavar="PHI", default=None,
-                   help="solid fraction of the loose random packing before compression [default: 0.30]")
+                   help="solid fraction of the loose random packing before compression [default: 0.35]")
     g.add_argument("--periodic", default="", metavar="AXES",
                    help="periodic axes, e.g. 'xy' (no walls there; stress is applied on the other axes) [default: none]")
     g.add_argument("--seed", type=int, default=0, help="random seed of --random [default: 0]")

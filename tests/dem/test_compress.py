@@ -95,14 +95,25 @@ def test_unknown_material_id_is_rejected():
         compress(p, (MAT,), 1e5)
 
 
-def test_random_compression_is_reproducible_and_static():
-    p = random_loose(150, 2e-3, seed=5, solid_fraction=0.35)
-    st = CompressionSettings(unbalanced_force_tol=1e-2, kinetic_energy_tol=1e-4, stress_tol=1e-2)
+def test_random_compression_is_reproducible():
+    p = random_loose(120, 2e-3, seed=5)
+    st = CompressionSettings(max_steps=1500)
     a = compress(p, (MAT,), 1e5, effects=frozenset(), settings=st)
     b = compress(p, (MAT,), 1e5, effects=frozenset(), settings=st)
-    assert a.converged and a.n_steps == b.n_steps
+    assert a.n_steps == b.n_steps == 1500 and not a.converged
     assert np.array_equal(a.packing.positions, b.packing.positions)
-    assert a.unbalanced_force_ratio < 1e-2 and a.kinetic_energy_ratio < 1e-4
-    assert 0.55 < a.solid_fraction < 0.68  # frictionless random packing near random close packing
-    assert np.trace(a.stress_tensor) / 3 == pytest.approx(1e5, rel=0.05)
-    assert a.coordination_number > 5.0
+    assert np.array_equal(a.contacts.normal_force, b.contacts.normal_force)
+    assert a.contacts.n_contacts > 0
+
+
+@pytest.mark.slow
+def test_random_frictional_compression_reaches_static_state():
+    p = random_loose(300, 2e-3, seed=5)
+    a = compress(p, (MAT,), 1e5, settings=CompressionSettings(unbalanced_force_tol=5e-3, kinetic_energy_tol=1e-4,
+                                                                 stress_tol=5e-3))
+    assert a.converged and a.unbalanced_force_ratio < 5e-3 and a.kinetic_energy_ratio < 1e-4
+    assert 0.55 < a.solid_fraction < 0.66
+    np.testing.assert_allclose(a.wall_stress, 1e5, rtol=5e-3)
+    # frictionless walls: Love-Weber stress equals the wall stress at equilibrium
+    np.testing.assert_allclose(np.diag(a.stress_tensor), 1e5, rtol=2e-2)
+    assert 3.5 < a.coordination_number < 6.5
