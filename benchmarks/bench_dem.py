@@ -72,14 +72,15 @@ def bench_neighbours(sizes) -> list[dict]:
 
 
 def _dense_bed(n_target: int):
-    """An FCC bed of ~n_target spheres (r = 3 mm, radii jittered -2 %), squeezed so every sphere touches its
-    12 neighbours: a conservative stand-in for a settled bed (a random bed has ~6 contacts per sphere)."""
+    """An FCC bed of ~n_target spheres (r = 3 mm, radii jittered -0.5 %) squeezed uniformly by 1 % between
+    walls, so every sphere touches its 12 neighbours: a conservative stand-in for a settled bed (a random
+    bed has ~6 contacts per sphere, and fewer candidate pairs)."""
     c = max(2, round((n_target / 4) ** (1 / 3)))
     p = dem.fcc((c, c, c), 3e-3)
     rng = np.random.default_rng(0)
-    rad = p.radii * (1 - 0.02 * rng.random(p.n))
+    rad = p.radii * (1 - 0.005 * rng.random(p.n))
     pos = p.positions * (1 - 0.01)
-    return dem.Packing(pos, rad, p.box_lo - 1e-3, p.box_hi + 1e-3)
+    return dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
 
 
 def bench_effects(n: int, steps: int) -> list[dict]:
