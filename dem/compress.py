@@ -298,8 +298,9 @@ def _stress_vector(stress) -> np.ndarray:
         s = np.repeat(s, 3)
     if s.shape != (3,):
         raise ValueError(f"stress must be a number or three numbers (sx, sy, sz) in Pa, got {stress!r}")
-    if not np.all(np.isfinite(s)) or np.any(s <= 0):
-        raise ValueError(f"target stress must be finite and > 0 Pa (compressive positive), got {s.tolist()}")
+    if not np.all(np.isfinite(s)) or np.any(s < 0) or not np.any(s > 0):
+        raise ValueError(f"target stress must be finite and > 0 Pa (compressive positive; 0 on an axis holds its "
+                         f"walls fixed), got {s.tolist()}")
     return s
 
 
@@ -401,6 +402,8 @@ class _Engine:
                 self.wall_pos[w] = packing.box_hi[a] if side else packing.box_lo[a]
                 self.wall_mode[w] = 1
                 self.wall_mass[w] = settings.wall_mass_factor * rho_mean * max(phi, 0.3) * area * dmean
+            if self.target[a] == 0.0:  # zero target stress: walls of this axis stay where they are
+                self.wall_mode[2 * a] = self.wall_mode[2 * a + 1] = 2
             if g[a] != 0.0:  # the wall gravity pushes towards is fixed
                 self.wall_mode[2 * a + (0 if g[a] < 0 else 1)] = 2
         # time step
@@ -514,7 +517,7 @@ class _Engine:
         ker = kec / work if work > 0 else math.inf
         err = 0.0
         for w in range(6):
-            if self.wall_mode[w] == 1:
+            if self.wall_mode[w] == 1 and self.target[w // 2] > 0:
                 a = w // 2
                 area = float(np.prod(np.delete(self.length, a)))
                 err = max(err, abs(self.wall_force[w] / area - self.target[a]) / self.target[a])
@@ -556,7 +559,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             non-periodic axes, periodic axes keep their length.
         materials: tuple of ``Material`` indexed by ``packing.material_ids`` (a single Material is accepted).
         stress: target stress (Pa), compressive positive: a number (isotropic) or (sx, sy, sz).
-            Applied by the walls of non-periodic axes.
+            Applied by the walls of non-periodic axes; 0 on an axis keeps its walls fixed.
         effects: effect names (``dem.effects``); the mechanics use ``friction``, ``gravity`` and
             ``rolling-resistance``, others are ignored here. Without ``friction`` the contacts are frictionless.
         settings: numerical settings (default ``CompressionSettings()``).

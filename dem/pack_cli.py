@@ -166,7 +166,10 @@ def state_from_args(args: argparse.Namespace, packing_file=None, *, progress=Non
                              f"{len(materials)} materials are known")
     if contacts is not None and stress is None:
         return frozen_state(packing, contacts, materials, contact_model=args.contact_model)
-    return compress(packing, materials, 1e5 if stress is None else stress, effects=_effects(args),
+    stress = 1e5 if stress is None else stress
+    if getattr(args, "lattice", None) == "chain" and packing_file is None and not isinstance(stress, tuple):
+        stress = (stress, 0.0, 0.0)  # a chain is loaded along its axis; lateral walls stay put
+    return compress(packing, materials, stress, effects=_effects(args),
                     settings=_settings(args), progress=progress)
 
 

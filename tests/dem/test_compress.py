@@ -62,6 +62,18 @@ def test_anisotropic_wall_stress_on_a_lattice_with_a_periodic_axis():
     assert r.packing.lengths[1] == pytest.approx(6e-3, rel=1e-12)  # periodic length kept
 
 
+def test_chain_under_axial_stress_carries_sigma_area_per_contact():
+    from dem import chain
+
+    p = chain(11, 1e-3)
+    r = compress(p, (MAT,), (1e5, 0.0, 0.0), effects=frozenset(), settings=CompressionSettings(**TIGHT))
+    assert r.converged and r.contacts.n_contacts == 10
+    f = 1e5 * 3e-3 * 3e-3  # lateral walls fixed at +-1.5 r
+    np.testing.assert_allclose(r.contacts.normal_force, f, rtol=1e-6)
+    np.testing.assert_allclose(r.contacts.wall_normal_force, f, rtol=1e-6)
+    assert r.packing.lengths[1] == pytest.approx(3e-3)
+
+
 def test_time_step_is_b_rmin_over_rayleigh_speed_and_bound_is_enforced():
     lam = (0.1631 * MAT.poisson_ratio + 0.8766) * math.sqrt(MAT.shear_modulus / MAT.density)
     assert rayleigh_wave_speed(MAT) == pytest.approx(lam, rel=1e-14)
@@ -82,7 +94,8 @@ def test_settings_from_mapping_rejects_typos():
         CompressionSettings(contact_model="hertzian")
 
 
-@pytest.mark.parametrize("stress, word", [(-1.0, "> 0 Pa"), (float("nan"), "> 0 Pa"), ((1, 2), "three numbers")])
+@pytest.mark.parametrize("stress, word", [(-1.0, "> 0 Pa"), (float("nan"), "> 0 Pa"), ((1, 2), "three numbers"),
+                                          ((0, 0, 0), "> 0 Pa"), ((1e5, -1, 0), "> 0 Pa")])
 def test_bad_stress_is_rejected(stress, word):
     with pytest.raises(ValueError, match=word):
         compress(simple_cubic((1, 1, 1), 1e-3), (MAT,), stress)
