@@ -240,7 +240,7 @@ class CompressionResult:
             "target_stress": [num(v) for v in self.target_stress],
             "wall_stress": [num(v) for v in self.wall_stress],
             "fabric_tensor": [[float(v) for v in row] for row in self.fabric_tensor],
-            "unbalanced_force_ratio": float(self.unbalanced_force_ratio),
+            "unbalanced_force_ratio": num(self.unbalanced_force_ratio),
             "kinetic_energy": float(self.kinetic_energy),
             "kinetic_energy_ratio": float(self.kinetic_energy_ratio),
             "converged": bool(self.converged),

@@ -114,3 +114,26 @@ def test_sliding_sphere_reaches_coulomb_limit_then_rolls_at_five_sevenths():
             eng.rebuild()
     assert eng.vel[0, 0] == pytest.approx(5 / 7 * v0, rel=2e-3)
     assert eng.omg[0, 1] * r == pytest.approx(eng.vel[0, 0], rel=2e-3)
+
+
+def test_rolling_resistance_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g():
+    """Pure rolling on a wall with a rolling-resistance torque mu_r r F_n: a = -(5/7) mu_r g."""
+    mu_r, g, r, v0 = 0.02, 9.81, 2e-3, 0.05
+    mat = MAT.replace(restitution=0.3, rolling_friction=mu_r)
+    m = MAT.density * 4 / 3 * math.pi * r ** 3
+    e_wall = MAT.youngs_modulus / (2 * (1 - MAT.poisson_ratio ** 2))
+    d0 = hertz.overlap_for_force(m * g, r, e_wall)
+    box = 0.1
+    eng = engine([[0, 0, -box + r - d0]], [r], (mat,), effects=("friction", "gravity", "rolling-resistance"),
+                 box=box, wall_friction=0.5, gravity=(0.0, 0.0, -g))
+    eng.vel[0, 0] = v0
+    eng.omg[0, 1] = v0 / r  # rolling in +x: omega along +y
+    t = 0.1 * v0 / (5 / 7 * mu_r * g)
+    n_steps = int(t / eng.dt)
+    while n_steps > 0:
+        done, moved = eng.run(min(n_steps, 20000))
+        n_steps -= done
+        if moved:
+            eng.rebuild()
+    t = int(t / eng.dt) * eng.dt
+    assert eng.vel[0, 0] == pytest.approx(v0 - 5 / 7 * mu_r * g * t, rel=2e-3)
