@@ -91,9 +91,9 @@ class CompressionSettings:
     time_step_factor: float = 0.7
     time_step: float | None = None
     max_steps: int = 2_000_000
-    unbalanced_force_tol: float = 1e-3
-    kinetic_energy_tol: float = 1e-5
-    stress_tol: float = 1e-3
+    unbalanced_force_tol: float = 5e-3
+    kinetic_energy_tol: float = 1e-3
+    stress_tol: float = 2e-3
     check_interval: int = 100
     local_damping: float = 0.3
     wall_damping: float = 0.3

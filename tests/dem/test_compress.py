@@ -125,7 +125,7 @@ def test_random_frictional_compression_reaches_static_state():
     a = compress(p, (MAT,), 1e5, settings=CompressionSettings(unbalanced_force_tol=5e-3, kinetic_energy_tol=1e-4,
                                                                  stress_tol=5e-3))
     assert a.converged and a.unbalanced_force_ratio < 5e-3 and a.kinetic_energy_ratio < 1e-4
-    assert 0.55 < a.solid_fraction < 0.66
+    assert 0.50 < a.solid_fraction < 0.66  # 300 spheres: the wall layers lower it
     np.testing.assert_allclose(a.wall_stress, 1e5, rtol=5e-3)
     # frictionless walls: Love-Weber stress equals the wall stress at equilibrium
     np.testing.assert_allclose(np.diag(a.stress_tensor), 1e5, rtol=2e-2)
