@@ -50,7 +50,8 @@ def _reference_forces(pos, vel, omg, rad, mass, mat, dt, g):
     return F, T
 
 
-def test_force_kernel_matches_numpy_reference():
+@pytest.mark.parametrize("parallel", [False, True])
+def test_force_kernel_matches_numpy_reference(parallel):
     rng = np.random.default_rng(3)
     n = 40
     rad = rng.uniform(0.8e-3, 1.6e-3, n)
@@ -58,7 +59,8 @@ def test_force_kernel_matches_numpy_reference():
     vel = rng.normal(0, 0.05, (n, 3))
     omg = rng.normal(0, 30.0, (n, 3))
     g = np.array([0.0, 0.0, -9.81])
-    eng = engine(pos, rad, (MAT,), effects=("friction", "gravity"), gravity=tuple(g))
+    eng = engine(pos, rad, (MAT,), effects=("friction", "gravity"), gravity=tuple(g),
+                 parallel_min_particles=1 if parallel else 10**9)
     eng.vel[:] = vel[eng.order]
     eng.omg[:] = omg[eng.order]
     eng.run(1)
