@@ -589,6 +589,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     old_threads = numba.get_num_threads()
     if settings.threads is not None:
         numba.set_num_threads(min(settings.threads, numba.config.NUMBA_NUM_THREADS))
+    elif packing.n < settings.parallel_min_particles:
+        numba.set_num_threads(1)  # small packings: thread hand-offs in the list builds cost more than they gain
     try:
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
