@@ -119,7 +119,6 @@ def test_random_compression_is_reproducible():
     assert a.contacts.n_contacts > 0
 
 
-@pytest.mark.slow
 def test_random_frictional_compression_reaches_static_state():
     p = random_loose(300, 2e-3, seed=5)
     a = compress(p, (MAT,), 1e5, settings=CompressionSettings(unbalanced_force_tol=5e-3, kinetic_energy_tol=1e-4,
