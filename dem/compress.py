@@ -189,8 +189,9 @@ class CompressionResult:
         contact_forces ((M, 3) ndarray): full force that i exerts on j for each contact (N).
         wall_contact_forces ((W, 3) ndarray): full force each sphere exerts on its wall (N).
         contact_model, effects: what was simulated.
-        timings: wall-clock seconds per stage.
+        timings: wall-clock seconds per stage (setup, time_integration, neighbour_lists, averages, total).
         frozen: True when no mechanics ran (imported packing with known forces).
+        n_neighbour_builds: Verlet list builds.
     """
 
     packing: Packing
@@ -215,6 +216,7 @@ class CompressionResult:
     effects: frozenset = frozenset()
     timings: dict = field(default_factory=dict)
     frozen: bool = False
+    n_neighbour_builds: int = 0
 
     @property
     def mean_stress(self) -> float:
@@ -247,6 +249,7 @@ class CompressionResult:
             "frozen": bool(self.frozen),
             "n_steps": int(self.n_steps),
             "time_step": float(self.time_step),
+            "n_neighbour_builds": int(self.n_neighbour_builds),
             "contact_model": self.contact_model,
             "effects": sorted(self.effects),
             "box_lo": [float(v) for v in self.packing.box_lo],
@@ -627,8 +630,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
                            st["kinetic_energy_ratio"], st["stress_error"])
         res = _result(eng, st, materials, mech, settings, converged, steps, timings)
         res.timings["total"] = time.perf_counter() - t_start
-        res.timings["n_rebuilds"] = float(eng.n_rebuilds)
-        return res
+        return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds))
     finally:
         numba.set_num_threads(old_threads)
 
