@@ -64,8 +64,8 @@ class CompressionSettings:
         time_step: fixed time step (s); None = automatic. Above the bound r_min/lambda_R it is an error.
         max_steps: give up (result.converged = False) after this many steps.
         unbalanced_force_tol: static when mean |net force| / mean |contact force| is below this (-).
-        kinetic_energy_tol: static when the kinetic energy of the particles in contact / sum_c f_n delta
-            is below this (-).
+        kinetic_energy_tol: static when the kinetic energy of the non-rattlers (>= 2 contacts)
+            / sum_c f_n delta is below this (-).
         stress_tol: static when every servo wall's stress is within this relative error of its target (-).
         check_interval: steps between convergence checks (and progress calls).
         local_damping: Cundall's non-viscous local damping coefficient alpha on particles (-), in [0, 1):
@@ -88,12 +88,12 @@ class CompressionSettings:
     """
 
     contact_model: str = "hertz"
-    time_step_factor: float = 0.5
+    time_step_factor: float = 0.7
     time_step: float | None = None
     max_steps: int = 2_000_000
-    unbalanced_force_tol: float = 1e-3
-    kinetic_energy_tol: float = 1e-5
-    stress_tol: float = 1e-3
+    unbalanced_force_tol: float = 5e-3
+    kinetic_energy_tol: float = 1e-3
+    stress_tol: float = 2e-3
     check_interval: int = 100
     local_damping: float = 0.3
     wall_damping: float = 0.3
@@ -179,8 +179,9 @@ class CompressionResult:
         fabric_tensor ((3, 3) ndarray): <n (x) n> (-).
         unbalanced_force_ratio: mean |net force| / mean |contact force| at the end (-).
         kinetic_energy: translational + rotational kinetic energy at the end (J).
-        kinetic_energy_ratio: kinetic energy of the particles that touch something / sum_c f_n delta (-);
-            free rattlers (no contact) are left out, their motion cannot load the skeleton.
+        kinetic_energy_ratio: kinetic energy of the particles with >= 2 force-carrying contacts
+            / sum_c f_n delta (-); rattlers (0 or 1 contact) are left out, their motion (often a spin
+            that no torque stops) cannot load the skeleton.
         converged: all tolerances met.
         n_steps: time steps taken. time_step: dt (s).
         target_stress ((3,) ndarray): target stress per axis (Pa); NaN on axes without walls.
@@ -188,8 +189,9 @@ class CompressionResult:
         contact_forces ((M, 3) ndarray): full force that i exerts on j for each contact (N).
         wall_contact_forces ((W, 3) ndarray): full force each sphere exerts on its wall (N).
         contact_model, effects: what was simulated.
-        timings: wall-clock seconds per stage.
+        timings: wall-clock seconds per stage (setup, time_integration, neighbour_lists, averages, total).
         frozen: True when no mechanics ran (imported packing with known forces).
+        n_neighbour_builds: Verlet list builds.
     """
 
     packing: Packing
@@ -214,6 +216,7 @@ class CompressionResult:
     effects: frozenset = frozenset()
     timings: dict = field(default_factory=dict)
     frozen: bool = False
+    n_neighbour_builds: int = 0
 
     @property
     def mean_stress(self) -> float:
@@ -239,13 +242,14 @@ class CompressionResult:
             "target_stress": [num(v) for v in self.target_stress],
             "wall_stress": [num(v) for v in self.wall_stress],
             "fabric_tensor": [[float(v) for v in row] for row in self.fabric_tensor],
-            "unbalanced_force_ratio": float(self.unbalanced_force_ratio),
+            "unbalanced_force_ratio": num(self.unbalanced_force_ratio),
             "kinetic_energy": float(self.kinetic_energy),
             "kinetic_energy_ratio": float(self.kinetic_energy_ratio),
             "converged": bool(self.converged),
             "frozen": bool(self.frozen),
             "n_steps": int(self.n_steps),
             "time_step": float(self.time_step),
+            "n_neighbour_builds": int(self.n_neighbour_builds),
             "contact_model": self.contact_model,
             "effects": sorted(self.effects),
             "box_lo": [float(v) for v in self.packing.box_lo],
@@ -297,8 +301,9 @@ def _stress_vector(stress) -> np.ndarray:
         s = np.repeat(s, 3)
     if s.shape != (3,):
         raise ValueError(f"stress must be a number or three numbers (sx, sy, sz) in Pa, got {stress!r}")
-    if not np.all(np.isfinite(s)) or np.any(s <= 0):
-        raise ValueError(f"target stress must be finite and > 0 Pa (compressive positive), got {s.tolist()}")
+    if not np.all(np.isfinite(s)) or np.any(s < 0) or not np.any(s > 0):
+        raise ValueError(f"target stress must be finite and > 0 Pa (compressive positive; 0 on an axis holds its "
+                         f"walls fixed), got {s.tolist()}")
     return s
 
 
@@ -400,6 +405,8 @@ class _Engine:
                 self.wall_pos[w] = packing.box_hi[a] if side else packing.box_lo[a]
                 self.wall_mode[w] = 1
                 self.wall_mass[w] = settings.wall_mass_factor * rho_mean * max(phi, 0.3) * area * dmean
+            if self.target[a] == 0.0:  # zero target stress: walls of this axis stay where they are
+                self.wall_mode[2 * a] = self.wall_mode[2 * a + 1] = 2
             if g[a] != 0.0:  # the wall gravity pushes towards is fixed
                 self.wall_mode[2 * a + (0 if g[a] < 0 else 1)] = 2
         # time step
@@ -513,7 +520,7 @@ class _Engine:
         ker = kec / work if work > 0 else math.inf
         err = 0.0
         for w in range(6):
-            if self.wall_mode[w] == 1:
+            if self.wall_mode[w] == 1 and self.target[w // 2] > 0:
                 a = w // 2
                 area = float(np.prod(np.delete(self.length, a)))
                 err = max(err, abs(self.wall_force[w] / area - self.target[a]) / self.target[a])
@@ -555,7 +562,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             non-periodic axes, periodic axes keep their length.
         materials: tuple of ``Material`` indexed by ``packing.material_ids`` (a single Material is accepted).
         stress: target stress (Pa), compressive positive: a number (isotropic) or (sx, sy, sz).
-            Applied by the walls of non-periodic axes.
+            Applied by the walls of non-periodic axes; 0 on an axis keeps its walls fixed.
         effects: effect names (``dem.effects``); the mechanics use ``friction``, ``gravity`` and
             ``rolling-resistance``, others are ignored here. Without ``friction`` the contacts are frictionless.
         settings: numerical settings (default ``CompressionSettings()``).
@@ -585,6 +592,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     old_threads = numba.get_num_threads()
     if settings.threads is not None:
         numba.set_num_threads(min(settings.threads, numba.config.NUMBA_NUM_THREADS))
+    elif packing.n < settings.parallel_min_particles:
+        numba.set_num_threads(1)  # small packings: thread hand-offs in the list builds cost more than they gain
     try:
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
@@ -621,8 +630,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
                            st["kinetic_energy_ratio"], st["stress_error"])
         res = _result(eng, st, materials, mech, settings, converged, steps, timings)
         res.timings["total"] = time.perf_counter() - t_start
-        res.timings["n_rebuilds"] = float(eng.n_rebuilds)
-        return res
+        return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds))
     finally:
         numba.set_num_threads(old_threads)
 

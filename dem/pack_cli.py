@@ -32,7 +32,7 @@ def add_packing_options(parser: argparse.ArgumentParser) -> None:
                    help="standard deviation of random diameters as a fraction of --diameter, normal distribution "
                         "truncated at +-2 std [default: 0.25]")
     g.add_argument("--solid-fraction", type=float, metavar="PHI", default=None,
-                   help="solid fraction of the loose random packing before compression [default: 0.30]")
+                   help="solid fraction of the loose random packing before compression [default: 0.35]")
     g.add_argument("--periodic", default="", metavar="AXES",
                    help="periodic axes, e.g. 'xy' (no walls there; stress is applied on the other axes) [default: none]")
     g.add_argument("--seed", type=int, default=0, help="random seed of --random [default: 0]")
@@ -166,7 +166,10 @@ def state_from_args(args: argparse.Namespace, packing_file=None, *, progress=Non
                              f"{len(materials)} materials are known")
     if contacts is not None and stress is None:
         return frozen_state(packing, contacts, materials, contact_model=args.contact_model)
-    return compress(packing, materials, 1e5 if stress is None else stress, effects=_effects(args),
+    stress = 1e5 if stress is None else stress
+    if getattr(args, "lattice", None) == "chain" and packing_file is None and not isinstance(stress, tuple):
+        stress = (stress, 0.0, 0.0)  # a chain is loaded along its axis; lateral walls stay put
+    return compress(packing, materials, stress, effects=_effects(args),
                     settings=_settings(args), progress=progress)
 
 

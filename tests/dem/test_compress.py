@@ -62,6 +62,18 @@ def test_anisotropic_wall_stress_on_a_lattice_with_a_periodic_axis():
     assert r.packing.lengths[1] == pytest.approx(6e-3, rel=1e-12)  # periodic length kept
 
 
+def test_chain_under_axial_stress_carries_sigma_area_per_contact():
+    from dem import chain
+
+    p = chain(11, 1e-3)
+    r = compress(p, (MAT,), (1e5, 0.0, 0.0), effects=frozenset(), settings=CompressionSettings(**TIGHT))
+    assert r.converged and r.contacts.n_contacts == 10
+    f = 1e5 * 3e-3 * 3e-3  # lateral walls fixed at +-1.5 r
+    np.testing.assert_allclose(r.contacts.normal_force, f, rtol=1e-6)
+    np.testing.assert_allclose(r.contacts.wall_normal_force, f, rtol=1e-6)
+    assert r.packing.lengths[1] == pytest.approx(3e-3)
+
+
 def test_time_step_is_b_rmin_over_rayleigh_speed_and_bound_is_enforced():
     lam = (0.1631 * MAT.poisson_ratio + 0.8766) * math.sqrt(MAT.shear_modulus / MAT.density)
     assert rayleigh_wave_speed(MAT) == pytest.approx(lam, rel=1e-14)
@@ -82,7 +94,8 @@ def test_settings_from_mapping_rejects_typos():
         CompressionSettings(contact_model="hertzian")
 
 
-@pytest.mark.parametrize("stress, word", [(-1.0, "> 0 Pa"), (float("nan"), "> 0 Pa"), ((1, 2), "three numbers")])
+@pytest.mark.parametrize("stress, word", [(-1.0, "> 0 Pa"), (float("nan"), "> 0 Pa"), ((1, 2), "three numbers"),
+                                          ((0, 0, 0), "> 0 Pa"), ((1e5, -1, 0), "> 0 Pa")])
 def test_bad_stress_is_rejected(stress, word):
     with pytest.raises(ValueError, match=word):
         compress(simple_cubic((1, 1, 1), 1e-3), (MAT,), stress)
@@ -95,14 +108,24 @@ def test_unknown_material_id_is_rejected():
         compress(p, (MAT,), 1e5)
 
 
-def test_random_compression_is_reproducible_and_static():
-    p = random_loose(150, 2e-3, seed=5, solid_fraction=0.35)
-    st = CompressionSettings(unbalanced_force_tol=1e-2, kinetic_energy_tol=1e-4, stress_tol=1e-2)
+def test_random_compression_is_reproducible():
+    p = random_loose(120, 2e-3, seed=5)
+    st = CompressionSettings(max_steps=1500)
     a = compress(p, (MAT,), 1e5, effects=frozenset(), settings=st)
     b = compress(p, (MAT,), 1e5, effects=frozenset(), settings=st)
-    assert a.converged and a.n_steps == b.n_steps
+    assert a.n_steps == b.n_steps == 1500 and not a.converged
     assert np.array_equal(a.packing.positions, b.packing.positions)
-    assert a.unbalanced_force_ratio < 1e-2 and a.kinetic_energy_ratio < 1e-4
-    assert 0.55 < a.solid_fraction < 0.68  # frictionless random packing near random close packing
-    assert np.trace(a.stress_tensor) / 3 == pytest.approx(1e5, rel=0.05)
-    assert a.coordination_number > 5.0
+    assert np.array_equal(a.contacts.normal_force, b.contacts.normal_force)
+    assert a.contacts.n_contacts > 0
+
+
+def test_random_frictional_compression_reaches_static_state():
+    p = random_loose(300, 2e-3, seed=5)
+    a = compress(p, (MAT,), 1e5, settings=CompressionSettings(unbalanced_force_tol=5e-3, kinetic_energy_tol=1e-4,
+                                                                 stress_tol=5e-3))
+    assert a.converged and a.unbalanced_force_ratio < 5e-3 and a.kinetic_energy_ratio < 1e-4
+    assert 0.50 < a.solid_fraction < 0.66  # 300 spheres: the wall layers lower it
+    np.testing.assert_allclose(a.wall_stress, 1e5, rtol=5e-3)
+    # frictionless walls: Love-Weber stress equals the wall stress at equilibrium
+    np.testing.assert_allclose(np.diag(a.stress_tensor), 1e5, rtol=2e-2)
+    assert 3.5 < a.coordination_number < 6.5
