@@ -256,6 +256,7 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
         s_clip = _shell_crossing(X[p], d, ilo, ihi)
         cross_point = X[p] + s_clip[:, None] * d
         net = HeatNetwork(n, ci[both], cj[both], cond.h[both], inner, p, cond.h[kc])
+        _require_3d_span(X[net.solved], thickness)
         nets = {a: net for a in s.axes}
     else:
         volume = packing.volume
@@ -372,6 +373,20 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
                      n_floating=int(floating_any.sum()), n_inner=n_inner, bc=s.bc, solver=solver_name,
                      modulus_form=s.modulus_form, border_thickness=thickness, effects=tuple(sorted(eff)),
                      timings=MappingProxyType(timings), conductances=cond)
+
+
+def _require_3d_span(x: np.ndarray, thickness: float) -> None:
+    """The best-fit gradient needs inner particles that span three dimensions.
+
+    Three inner particles (or any coplanar set) leave sum x (x) x singular, and the fitted gradient
+    along the missing axis, hence K, is rounding noise (seen: eigenvalues of 1e16 W/(m K)).
+    """
+    xc = x - x.mean(axis=0) if x.shape[0] else x
+    w = np.linalg.eigvalsh(xc.T @ xc) if x.shape[0] >= 4 else np.zeros(3)
+    if w[-1] <= 0 or w[0] < 1e-8 * w[-1]:
+        raise ValueError(f"the border region (thickness {thickness:g} m) leaves {x.shape[0]} connected inner "
+                         "particle(s) that do not span three dimensions, so the temperature gradient is "
+                         "undefined; use a larger RVE or a thinner border_thickness")
 
 
 def _fill(temp, border, inner, linear):

@@ -130,8 +130,11 @@ def check_table2(tmp_path):
 
 
 def check_default(tmp_path):
-    """The demo scene (150 spheres here): a positive, nearly symmetric ETC tensor; all outputs written."""
-    s, out = _run(tmp_path, "default", ["packing.n=150"])
+    """The demo scene as `make demo` runs it: a positive, nearly symmetric ETC tensor; all outputs written.
+
+    (150 spheres with a 2 d border left 3 inner spheres on another platform: too few for a gradient.)
+    """
+    s, out = _run(tmp_path, "default")
     K = np.array(s["etc_tensor"])
     ev = np.linalg.eigvalsh(0.5 * (K + K.T))
     assert np.all(ev > 0)

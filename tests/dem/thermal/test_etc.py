@@ -208,3 +208,20 @@ def test_cg_and_direct_solvers_agree(zhang, bc):
     np.testing.assert_allclose(cg.tensor, direct.tensor, rtol=1e-8, atol=1e-8 * np.abs(direct.tensor).max())
     for d in cg.directions.values():
         np.testing.assert_allclose(d.flux_boundary, d.flux_contact, rtol=1e-8, atol=1e-8 * np.abs(d.flux_contact).max())
+
+
+def test_border_with_a_degenerate_inner_region_is_refused(zhang):
+    """A 4x4x3 SC lattice with a border one diameter thick leaves one coplanar layer of 2x2 inner spheres:
+    the gradient normal to it does not exist.
+
+    (Without the check, such RVEs gave ETC eigenvalues of 1e16 W/(m K) instead of an error.)
+    """
+    p = dem.simple_cubic((4, 4, 3), 1e-3)
+    net = lattice_network(p, 1.0)
+    with pytest.raises(ValueError, match="4 connected inner particle.*do not span three dimensions"):
+        compute_etc(p, net, zhang, ThermalSettings(bc="border", border_thickness=2e-3, directions="xyz"))
+    # a 4x4x4 lattice with the same border keeps 2x2x2 inner spheres: fine, and exact (k = h/d)
+    p4 = dem.simple_cubic((4, 4, 4), 1e-3)
+    r = compute_etc(p4, lattice_network(p4, 1.0), zhang, ThermalSettings(bc="border", border_thickness=2e-3,
+                                                                          directions="xyz"))
+    np.testing.assert_allclose(np.diag(r.tensor), r.k_e["x"], rtol=1e-9)
