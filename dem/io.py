@@ -49,10 +49,15 @@ _CONTACT_KEYS = {"contact_i": "i", "contact_j": "j", "contact_branch": "branch",
                  "wall_normal_force": "wall_normal_force", "wall_overlap": "wall_overlap"}
 
 
-def _atomic_write(path: Path, write) -> None:
+def atomic_write(path, write) -> Path:
+    """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it onto ``path``.
+
+    A crash or Ctrl-C leaves either the old file or the new one, never a half-written one.
+    The temporary name keeps the suffix, so writers that pick a format from it still work.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp" + path.suffix, dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
     os.close(fd)
     try:
         write(tmp)
@@ -61,6 +66,7 @@ def _atomic_write(path: Path, write) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return path
 
 
 def save_packing(path, packing: Packing, contacts: ContactNetwork | None = None,
@@ -84,7 +90,7 @@ def save_packing(path, packing: Packing, contacts: ContactNetwork | None = None,
         with open(tmp, "wb") as f:
             np.savez_compressed(f, **data)
 
-    _atomic_write(path, write)
+    atomic_write(path, write)
 
 
 def load_packing(path) -> tuple[Packing, ContactNetwork | None, tuple[Material, ...] | None]:
@@ -230,4 +236,4 @@ def write_vtu(path, packing: Packing, point_data: dict | None = None) -> None:
             raise ValueError(f"point_data {k!r} has {v.shape[0]} values for {packing.n} particles")
         pd[k] = v
     mesh = meshio.Mesh(packing.positions, [("vertex", np.arange(packing.n).reshape(-1, 1))], point_data=pd)
-    _atomic_write(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))
+    atomic_write(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))

@@ -20,24 +20,25 @@ import os
 import re
 import tempfile
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
-__all__ = ["atomic_write_text", "atomic_write_json", "SweepStore", "STORE_FORMAT"]
+__all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "SweepStore", "STORE_FORMAT"]
 
 STORE_FORMAT = "granetc-sweep-store"
 STORE_VERSION = 1
 _RECORD_RE = re.compile(r"^[^.].*-s\d+\.json$")
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (tmp file in the same dir, fsync, ``os.replace``)."""
+def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
+    """Call ``write(tmp)`` on a temporary file in ``path``'s directory, then ``os.replace`` it onto ``path``.
+
+    A crash, Ctrl-C or SIGTERM leaves the old file or the new one, never a half-written one.
+    """
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -45,6 +46,18 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
         except OSError:
             pass
         raise
+    return path
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` atomically, fsynced before the rename."""
+    def write(tmp: str) -> None:
+        with open(tmp, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+
+    atomic_write(path, write)
 
 
 def atomic_write_json(path: str | os.PathLike, data: Any) -> None:

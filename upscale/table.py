@@ -21,14 +21,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
-from .store import SweepStore, now_utc
+from .store import SweepStore, atomic_write, now_utc
 
 __all__ = ["EtcTable", "build_table", "save_table", "load_table", "format_table", "TABLE_FORMAT", "AXES"]
 
@@ -317,10 +316,7 @@ def save_table(table: EtcTable, path: str | os.PathLike) -> Path:
     """Write ``table`` to an HDF5 file atomically (tmp file + ``os.replace``)."""
     import h5py
 
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    def write(tmp: str) -> None:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = TABLE_FORMAT
             f.attrs["format_version"] = TABLE_VERSION
@@ -331,14 +327,8 @@ def save_table(table: EtcTable, path: str | os.PathLike) -> Path:
             _write_columns(f.create_group("axes"), table.axes)
             _write_columns(f.create_group("points"), table.points)
             _write_columns(f.create_group("rves"), table.rves)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-    return path
+
+    return atomic_write(path, write)
 
 
 def load_table(path: str | os.PathLike) -> EtcTable:

@@ -1,28 +1,13 @@
 """Writing a thermal RVE result: network .npz, ParaView .vtu, PNG plots (all writes atomic)."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from ..io import atomic_write
+
 __all__ = ["export_network", "write_vtu", "plot_result"]
-
-
-def _atomic(path, write, suffix):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def _direction(result, direction):
@@ -62,7 +47,7 @@ def export_network(path, packing, contacts, result, direction: str | None = None
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, **arrays)
 
-    return _atomic(path, write, ".npz")
+    return atomic_write(path, write)
 
 
 def write_vtu(path, packing, contacts, result, direction: str | None = None) -> Path:
@@ -94,7 +79,7 @@ def write_vtu(path, packing, contacts, result, direction: str | None = None) -> 
                  "normal_force": [zero_v, contacts.normal_force],
                  "temperature": [r.temperatures, nan_l]}
     mesh = meshio.Mesh(pts, cells, point_data={"temperature": temp, "radius": rad}, cell_data=cell_data)
-    return _atomic(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"), ".vtu")
+    return atomic_write(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))
 
 
 def plot_result(prefix, packing, contacts, result, direction: str | None = None, *, slab: float | None = None):
@@ -127,7 +112,7 @@ def plot_result(prefix, packing, contacts, result, direction: str | None = None,
     ax.legend(loc="best")
     fig.tight_layout()
     p1 = Path(f"{prefix}_profile.png")
-    _atomic(p1, lambda tmp: fig.savefig(tmp, dpi=120, format="png"), ".png")
+    atomic_write(p1, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     plt.close(fig)
     # network: project on the plane (a, b) within a slab normal to the third axis
     b = (a + 1) % 3
@@ -148,6 +133,6 @@ def plot_result(prefix, packing, contacts, result, direction: str | None = None,
     ax.set_title(f"heat-flow network, gradient along {d} (width ~ heat flow)")
     fig.tight_layout()
     p2 = Path(f"{prefix}_network.png")
-    _atomic(p2, lambda tmp: fig.savefig(tmp, dpi=120, format="png"), ".png")
+    atomic_write(p2, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     plt.close(fig)
     return p1, p2

@@ -30,13 +30,14 @@ def _sweep(tmp_path, name, **kw):
 
 
 def test_sc_lattice_smooth_contacts_give_m_one_third(tmp_path):
-    t = _sweep(tmp_path, "sc-smooth", stress=[1e5, 1e6, 1e7], packing=["sc"], n_particles=27)
+    t = _sweep(tmp_path, "sc-smooth", stress=[1e5, 1e6, 1e7], packing=["sc"], n_particles=27,
+               compression={"stress_tol": 1e-6, "unbalanced_force_tol": 1e-6})
     law = PowerLaw.fit(t)
     m = law.exponents["sc"]
     # Hertz: every conductance is 2 k a with a ∝ (F r)^(1/3) and F = sigma x (cell face), so
     # k ∝ sigma^(1/3) a_cell^(-1/3): exactly 1/3 up to the shrinking of the cell under load (finite
-    # strain, O(overlap/d)) and the servo's stress tolerance (1e-3). Bound the deviation by a third of the
-    # measured linear strain between the lowest and highest stress plus 5e-4 for the stress tolerance.
+    # strain, O(overlap/d)) and the servo's stress tolerance. Bound the deviation by a third of the
+    # measured linear strain between the lowest and highest stress plus 5e-4 (the servo holds 1e-6 here).
     sf = t.points["solid_fraction_mean"]
     strain = (sf.max() / sf.min()) ** (1.0 / 3.0) - 1.0
     print(f"SC smooth: m = {m:.6f} (1/3 + {m - 1 / 3:.2e}), linear strain 0.1-10 MPa {strain:.2e}")
@@ -51,8 +52,11 @@ def test_sc_lattice_smooth_contacts_give_m_one_third(tmp_path):
 
 def test_sc_lattice_rough_contacts_raise_m_towards_one_at_low_stress(tmp_path):
     # rough and hard enough that R_s (Eq. 16, ∝ 1/F) dominates the Hertz resistance (∝ F^(-1/3)) at 1 kPa
+    # the fit below is against the target stress, so the servo must hold it far tighter than the
+    # default stress_tol (2e-3; R_s ∝ 1/F passes a stress error straight into k)
     t = _sweep(tmp_path, "sc-rough", stress=[1e3, 1e4, 1e5], packing=["sc"], n_particles=27,
-               roughness=[1e-6], hardness=[2e9], thermal_effects=["contact-conduction", "rough-contact"])
+               roughness=[1e-6], hardness=[2e9], thermal_effects=["contact-conduction", "rough-contact"],
+               compression={"stress_tol": 1e-6, "unbalanced_force_tol": 1e-6})
     s, k = t.points["target_stress"], t.points["k_mean"]
     m_low = fit_power(s[:2], k[:2])["m"]
     m_high = fit_power(s[1:], k[1:])["m"]
