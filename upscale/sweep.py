@@ -140,6 +140,24 @@ class _SerialExecutor(cf.Executor):
         return f
 
 
+def _under_mpi4py_futures_launcher() -> bool:
+    """True when run by ``python -m mpi4py.futures`` (which installs a shared worker pool).
+
+    mpi4py has no public test for it; the pool lives in ``mpi4py.futures._lib`` (3.x, Debian 12)
+    or ``mpi4py.futures._core`` (4.x, Debian 13).
+    """
+    import importlib
+
+    for name in ("mpi4py.futures._lib", "mpi4py.futures._core"):
+        try:
+            mod = importlib.import_module(name)
+        except ImportError:
+            continue
+        if getattr(mod, "SharedPool", None) is not None:
+            return True
+    return False
+
+
 def make_executor(executor: str, workers: int | None, threads_per_worker: int | None) -> cf.Executor:
     """The ``concurrent.futures`` executor named ``executor`` (see the module docstring)."""
     if executor not in EXECUTORS:
@@ -154,9 +172,8 @@ def make_executor(executor: str, workers: int | None, threads_per_worker: int | 
         except ImportError as exc:  # pragma: no cover - mpi4py is a Debian package here
             raise ValueError(f"--executor mpi needs mpi4py ({exc}); install python3-mpi4py") from None
         from mpi4py import MPI
-        from mpi4py.futures import _lib
 
-        if getattr(_lib, "SharedPool", None) is None:
+        if not _under_mpi4py_futures_launcher():
             # Not under the mpi4py.futures launcher. Dynamic process spawning
             # (MPI_Comm_spawn) hangs instead of failing with Open MPI when it is
             # not available, so we do not attempt it.
