@@ -79,7 +79,7 @@ def test_cli_sweep_show_plot_fit_eval(tmp_path, capsys):
 
     py = load_law(law)
     br = py.branches.branches[0]  # evaluate on branch 0 at its second stress
-    s, phi = br.stress[1], br.porosity[1]
+    s, phi = float(br.stress[1]), float(br.porosity[1])  # plain floats: numpy 2 reprs np.float64(...)
     rc = main(["law", "eval", str(law), "--stress", f"{s!r}", "--porosity", f"{phi!r}", "--diameter", "4e-3",
                "--json"])
     assert rc == 0, capsys.readouterr().err
