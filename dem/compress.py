@@ -97,10 +97,10 @@ class CompressionSettings:
     check_interval: int = 100
     local_damping: float = 0.3
     wall_damping: float = 0.3
-    wall_mass_factor: float = 1.0
+    wall_mass_factor: float = 0.2
     servo_gain: float = 1.0
     max_wall_speed: float | None = None
-    wall_speed_factor: float = 1e-3
+    wall_speed_factor: float = 3e-3
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
     skin: float | None = None
     skin_factor: float = 0.1
