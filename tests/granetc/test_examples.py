@@ -138,7 +138,9 @@ def check_default(tmp_path):
     K = np.array(s["etc_tensor"])
     ev = np.linalg.eigvalsh(0.5 * (K + K.T))
     assert np.all(ev > 0)
-    assert s["thermal"]["etc_asymmetry"] < 0.2
+    # 2000 isotropically compressed spheres: eigenvalues within 25 % of each other, nearly symmetric
+    assert ev.max() / ev.min() < 1.25, ev
+    assert s["thermal"]["etc_asymmetry"] < 0.02
     for f in ("summary.json", "temperature.png", "packing.vtu", "packing.npz"):
         assert (out / f).is_file(), f
 
