@@ -24,6 +24,7 @@ import numpy as np
 
 from . import averages
 from .contact import CONTACT_MODELS, pair_tables
+from ._mapping import reject_unknown_keys
 from .effects import validate_effects
 from .materials import Material
 from .network import ContactNetwork
@@ -40,14 +41,7 @@ MECHANICS_EFFECTS = frozenset({"gravity", "friction", "rolling-resistance"})
 
 
 def _from_mapping(cls, d: Mapping[str, Any]):
-    valid = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(d) - valid)
-    if unknown:
-        hints = []
-        for k in unknown:
-            close = difflib.get_close_matches(k, valid, n=1)
-            hints.append(f"{k!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
-        raise ValueError(f"unknown {cls.__name__} key(s): {', '.join(hints)}; valid keys: {', '.join(sorted(valid))}")
+    reject_unknown_keys(d, cls, cls.__name__)
     d = dict(d)
     if "gravity" in d:
         d["gravity"] = tuple(float(x) for x in d["gravity"])

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
+from ._mapping import reject_unknown_keys
+
 __all__ = ["Material", "MATERIALS", "get_material", "load_material"]
 
 
@@ -117,16 +119,7 @@ class Material:
         preset = d.pop("preset", None)
         if preset is not None:
             base = get_material(preset)
-        valid = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(d) - valid)
-        if unknown:
-            import difflib
-
-            hints = []
-            for k in unknown:
-                close = difflib.get_close_matches(k, valid, n=1)
-                hints.append(f"{k!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
-            raise ValueError(f"unknown material key(s): {', '.join(hints)}; valid keys: {', '.join(sorted(valid))}")
+        reject_unknown_keys(d, cls, "material")
         if base is not None:
             return dataclasses.replace(base, **d)
         return cls(**d)

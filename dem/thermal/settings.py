@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+from .._mapping import reject_unknown_keys
 from .smooth_conductance import MODULUS_FORMS
 
 __all__ = ["ThermalSettings", "BOUNDARY_CONDITIONS", "SOLVERS", "EXPLICIT_INITIAL"]
@@ -111,12 +111,5 @@ class ThermalSettings:
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any]) -> "ThermalSettings":
         """Build from a TOML/JSON table; unknown keys are an error with a "did you mean" hint."""
-        valid = [f.name for f in dataclasses.fields(cls)]
-        unknown = sorted(set(d) - set(valid))
-        if unknown:
-            hints = []
-            for k in unknown:
-                close = difflib.get_close_matches(k, valid, n=1)
-                hints.append(f"{k!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
-            raise ValueError(f"unknown thermal key(s): {', '.join(hints)}; valid keys: {', '.join(valid)}")
+        reject_unknown_keys(d, cls, "thermal")
         return cls(**dict(d))
