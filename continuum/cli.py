@@ -115,22 +115,9 @@ def main(argv: "list[str] | None" = None) -> int:
 
     Same behaviour as ``granetc bed`` (one-line errors, exit code 2).
     """
-    import logging
-    import os
+    from granetc.cli import run  # the dispatcher's error handling; granetc imports nothing at import time
 
     parser = argparse.ArgumentParser(prog="python -m continuum", description="granetc continuum commands")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     add_subcommands(sub)
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return int(exc.code or 0)
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    try:
-        return int(args.func(args) or 0)
-    except (ValueError, OSError) as exc:
-        if os.environ.get("GRANETC_DEBUG"):
-            raise
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"granetc {args.command}: error: {msg}", file=sys.stderr)
-        return 2
+    return run(parser, argv)

@@ -30,14 +30,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``granetc``; returns the exit code (2 for user errors, with one line on stderr)."""
-    parser = build_parser()
+def run(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> int:
+    """Parse ``argv`` and run the chosen subcommand's ``func(args)``.
+
+    Returns the exit code: argparse's for --help and usage errors, 2 for user errors (ValueError,
+    OSError) with one line on stderr, 130 on Ctrl-C. Shared by ``granetc`` and ``python -m continuum``.
+    """
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
         return int(exc.code or 0)
-    level = logging.WARNING - 10 * min(args.verbose, 2)
+    level = logging.WARNING - 10 * min(getattr(args, "verbose", 0), 2)
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     try:
         return int(args.func(args) or 0)
@@ -50,3 +53,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("granetc: interrupted", file=sys.stderr)
         return 130
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``granetc``; returns the exit code (2 for user errors, with one line on stderr)."""
+    return run(build_parser(), argv)
