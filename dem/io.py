@@ -49,6 +49,12 @@ _CONTACT_KEYS = {"contact_i": "i", "contact_j": "j", "contact_branch": "branch",
                  "wall_normal_force": "wall_normal_force", "wall_overlap": "wall_overlap"}
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path, write) -> Path:
     """Call ``write(tmp)`` on a temporary file beside ``path``, then rename it onto ``path``.
 
@@ -61,6 +67,8 @@ def atomic_write(path, write) -> Path:
     os.close(fd)
     try:
         write(tmp)
+        # mkstemp makes 0600 files; data files should get the mode any other file gets (umask)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

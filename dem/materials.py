@@ -33,7 +33,6 @@ class Material:
             the ``rolling-resistance`` effect.
         conductivity: solid thermal conductivity k (W/m/K).
         specific_heat: specific heat capacity c (J/kg/K).
-        expansion: linear thermal expansion coefficient beta (1/K).
         roughness: RMS surface roughness eta of one surface (m), used only by
             the ``rough-contact`` effect (Eq. 16).
         slope: RMS surface slope s of one surface (-); None means Eq. (17),
@@ -53,7 +52,6 @@ class Material:
     rolling_friction: float = 0.0
     conductivity: float = 1.0e2
     specific_heat: float = 8.0e2
-    expansion: float = 0.0
     roughness: float = 0.13e-6
     slope: float | None = None
     vickers_microhardness: float | None = 2.3e8
@@ -77,8 +75,6 @@ class Material:
         nonneg("friction", "(-)")
         nonneg("rolling_friction", "(-)")
         nonneg("roughness", "m")
-        if not (isinstance(self.expansion, (int, float)) and math.isfinite(self.expansion)):
-            raise ValueError(f"material {self.name!r}: expansion must be a finite number (1/K), got {self.expansion!r}")
         if not (-1.0 < self.poisson_ratio < 0.5):
             raise ValueError(f"material {self.name!r}: poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio!r}")
         if not (0.0 < self.restitution <= 1.0):

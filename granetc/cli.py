@@ -10,8 +10,9 @@ from typing import Sequence
 
 from . import __version__
 
-#: each module has add_subcommands(subparsers); order is the --help order
-SUBCOMMAND_MODULES = ("granetc.scene_cli", "dem.cli", "upscale.cli", "continuum.cli")
+#: each module has add_subcommands(subparsers); order is the --help order. The packages below granetc
+#: (dem, upscale, continuum) never import it: this layer calls down.
+SUBCOMMAND_MODULES = ("granetc.scene_cli", "upscale.cli")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,7 +35,7 @@ def run(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> i
     """Parse ``argv`` and run the chosen subcommand's ``func(args)``.
 
     Returns the exit code: argparse's for --help and usage errors, 2 for user errors (ValueError,
-    OSError) with one line on stderr, 130 on Ctrl-C. Shared by ``granetc`` and ``python -m continuum``.
+    OSError) with one line on stderr, 130 on Ctrl-C.
     """
     try:
         args = parser.parse_args(argv)

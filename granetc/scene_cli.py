@@ -1,10 +1,15 @@
-"""``granetc run SCENE.toml`` and ``granetc scene check|new`` (registered by granetc.cli)."""
+"""The ``granetc`` commands: ``run SCENE.toml``, ``scene check|new``, and one thin command per kind.
+
+``granetc KIND ...`` builds, from its options, the same mapping a kind = KIND TOML file holds, then
+validates and runs it exactly as ``granetc run`` does (:func:`granetc.scene.core.execute`), so the two
+front doors share defaults, errors and results.
+"""
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
+import textwrap
 from pathlib import Path
 
 #: the built-in default scene (``make demo``; ``granetc run`` without a file)
@@ -30,30 +35,58 @@ def _scene_path(args) -> Path:
     return DEFAULT_SCENE
 
 
-def _run(args) -> int:
-    from .scene import load_scene, run_scene
-    from .scene.describe import describe
+def _progress(args) -> bool:
+    return bool(getattr(args, "progress", False)) or (not args.json and sys.stderr.isatty())
 
-    scene = load_scene(_scene_path(args), args.overrides)
-    if args.out:
-        import dataclasses
 
-        scene = dataclasses.replace(scene, output=dataclasses.replace(scene.output, dir=args.out))
-    if not args.json:
-        print(describe(scene), file=sys.stderr)
-    summary = run_scene(scene, progress=not args.json and sys.stderr.isatty())
+def _print(scene, summary: dict, args, out: Path | None) -> None:
+    if summary.get("rank", 0) != 0:
+        return
     if args.json:
-        print(json.dumps(summary, indent=2, default=float))
+        print(json.dumps(summary, indent=2))
     else:
         for line in summary.get("report", []):
             print(line)
-        print(f"wrote {scene.out_dir}/")
-    return 0
+        if out is not None:
+            print(f"wrote {out}/")
+        for f in summary.get("files", []):
+            if out is None:
+                print(f"wrote {f}")
+    if summary.get("status", "ok") != "ok":
+        print(f"WARNING: {summary['status']}", file=sys.stderr)
+    sys.stdout.flush()
+
+
+def _run(args) -> int:
+    from .scene import describe, execute, load_scene
+    from .scene.core import Scene
+
+    scene: Scene = load_scene(_scene_path(args), args.overrides)
+    if args.out:
+        from .scene.schema import OutputSpec
+
+        if scene.kind == "bed":
+            import dataclasses
+
+            bed = scene.bed.replace(output=dataclasses.replace(scene.bed.output, directory=args.out))
+            scene = scene.with_sections(bed=bed)
+        else:
+            scene = scene.with_sections(output=OutputSpec(**{**_fields(scene.output), "dir": args.out}))
+    if not args.json:
+        print(describe(scene), file=sys.stderr)
+    summary, _ = execute(scene, "default", progress=_progress(args))
+    _print(scene, summary, args, scene.out_dir)
+    return 0 if summary.get("status", "ok") == "ok" else 1
+
+
+def _fields(obj) -> dict:
+    import dataclasses
+
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
 
 
 def _check(args) -> int:
-    from .scene import load_scene
-    from .scene.describe import describe, plan
+    from .scene import describe, load_scene, plan
 
     scene = load_scene(_scene_path(args), args.overrides)
     if args.json:
@@ -65,6 +98,7 @@ def _check(args) -> int:
 
 
 def _new(args) -> int:
+    from .scene.files import write_text
     from .scene.templates import template
 
     text = template(args.kind)
@@ -74,18 +108,32 @@ def _new(args) -> int:
     out = Path(args.out)
     if out.exists() and not args.force:
         raise ValueError(f"{str(out)!r} exists; use --force to overwrite it")
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, out)
+    write_text(out, text)
     print(f"wrote {out} (check it with: granetc scene check {out})")
     return 0
 
 
-def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    """Register ``run`` and ``scene``; each sets ``func(args) -> int``."""
-    from .scene.schema import KINDS
+def _kind_command(module):
+    def run(args) -> int:
+        from .scene import describe, execute, scene_from_mapping
 
-    kinds = "; ".join(f"{k}: {v}" for k, v in KINDS.items())
+        data, name, base_dir = module.scene_from_args(args)
+        scene = scene_from_mapping(data, name=name, base_dir=base_dir)
+        out = scene.out_dir if module.CLI_OUT_DIR else None
+        if not args.json and out is not None:
+            print(describe(scene), file=sys.stderr)
+        summary, state = execute(scene, out, progress=_progress(args))
+        code = module.finish_cli(scene, summary, state, args)
+        _print(scene, summary, args, out)
+        return code
+    return run
+
+
+def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
+    """Register ``run``, ``scene`` and one command per kind; each sets ``func(args) -> int``."""
+    from .kinds import KINDS
+
+    kinds = "; ".join(f"{k}: {m.SUMMARY}" for k, m in KINDS.items())
     p = sub.add_parser("run", help="run a scene file (any kind)",
                        description="Validate and run a scene (TOML). Kinds: " + kinds + ". "
                                    "Without a file, runs the built-in default scene (make demo).")
@@ -110,3 +158,9 @@ def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     n.add_argument("-o", "--out", default=None, metavar="FILE", help="write here instead of stdout")
     n.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     n.set_defaults(func=_new)
+
+    for name, module in KINDS.items():
+        k = sub.add_parser(name, help=module.SUMMARY, description=textwrap.fill(module.DESCRIPTION, 100),
+                           epilog=module.EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        module.add_arguments(k)
+        k.set_defaults(func=_kind_command(module))

@@ -1,4 +1,7 @@
-"""CLI subcommands (registered by granetc.cli): ``sweep``, ``table show|plot``, ``law fit|eval|show``."""
+"""CLI subcommands (registered by granetc.cli): ``table show|plot|build``, ``law fit|eval|show``.
+
+Sweeps run through ``granetc sweep`` (a scene kind, granetc/kinds/sweep.py).
+"""
 from __future__ import annotations
 
 import argparse
@@ -56,52 +59,6 @@ def _floats(text: str, name: str) -> list[float]:
 
 
 # ------------------------------------------------------------------------------------------- commands
-def _sigterm_as_interrupt():
-    """Batch schedulers stop jobs with SIGTERM: treat it like Ctrl-C (cancel pending work, exit 130).
-
-    Returns the previous handler (or None when not in the main thread)."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return None
-
-    def _raise(signum, frame):
-        raise KeyboardInterrupt
-    return signal.signal(signal.SIGTERM, _raise)
-
-
-def _cmd_sweep(args: argparse.Namespace) -> int:
-    import signal
-
-    previous = _sigterm_as_interrupt()
-    try:
-        return _run_sweep_cmd(args)
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
-
-
-def _run_sweep_cmd(args: argparse.Namespace) -> int:
-    from .sweep import run_sweep
-
-    spec = read_sweep_file(args.scene)
-    if args.replicates is not None:
-        spec = spec.replace(replicates=args.replicates)
-    report = run_sweep(spec, args.out, workers=args.workers, executor=args.executor,
-                       threads_per_worker=args.threads_per_worker, progress=not args.no_progress,
-                       retry_failed=not args.no_retry_failed)
-    if args.json:
-        print(json.dumps(report.summary(), indent=1))
-    else:
-        print(f"sweep {spec.name!r}: {report.n_done}/{report.n_rves} RVEs done "
-              f"({report.n_skipped} from earlier runs), {report.n_failed} failed, {report.elapsed:.1f} s; "
-              f"table {report.table}")
-        for f in report.failures:
-            print(f"  failed: {f['ladder']} at stress rung {f['rung']}: {f['error']}")
-    return 1 if report.n_failed else 0
-
-
 def _cmd_table_show(args: argparse.Namespace) -> int:
     from .table import format_table, load_table
 
@@ -211,28 +168,6 @@ def _cmd_law_show(args: argparse.Namespace) -> int:
 # ------------------------------------------------------------------------------------------- parser
 def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
     """Register this module's subcommands; each sets ``func(args) -> int``."""
-    from .sweep import EXECUTORS
-
-    ps = sub.add_parser(
-        "sweep", help="run a grid of RVEs (resumable) and write the ETC table",
-        description="Run every RVE of a sweep (stress x packing x diameter x material x roughness x hardness x "
-                    "replicates) through a concurrent.futures executor. Each finished RVE is written at once "
-                    "into OUT/rves/; re-running skips finished RVEs and retries failed ones. The table is "
-                    "OUT/table.h5. MPI: mpiexec -n N python -m mpi4py.futures -m granetc sweep S.toml --out D "
-                    "--executor mpi (N-1 workers).")
-    ps.add_argument("scene", help="TOML file with a [sweep] table (or the sweep keys at top level)")
-    ps.add_argument("--out", required=True, help="output directory (created or resumed)")
-    ps.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
-    ps.add_argument("--executor", choices=EXECUTORS, default="local",
-                    help="local process pool (default), mpi4py.futures, or serial in this process")
-    ps.add_argument("--threads-per-worker", type=int, default=None,
-                    help="Numba threads per local worker (default: cores // workers)")
-    ps.add_argument("--replicates", type=int, default=None, help="override the sweep's replicates")
-    ps.add_argument("--no-retry-failed", action="store_true", help="do not retry ladders that failed before")
-    ps.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    ps.add_argument("--json", action="store_true", help="print a JSON summary")
-    ps.set_defaults(func=_cmd_sweep)
-
     pt = sub.add_parser("table", help="show, plot or rebuild an ETC table",
                         description="Inspect an ETC table (HDF5) written by 'granetc sweep'.")
     tsub = pt.add_subparsers(dest="table_command", metavar="ACTION", required=True)

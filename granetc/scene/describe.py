@@ -1,92 +1,68 @@
-"""What a scene will compute: active kernels/effects and the arrays that will exist (``granetc scene check``)."""
+"""What a scene will compute (``granetc scene check``): derived from the effect registry and the kind."""
 from __future__ import annotations
 
-from .loader import Scene
+from dem.effects import EFFECTS, LAYERS
+
+from .core import Scene
 
 __all__ = ["describe", "plan"]
 
 
-def _attr(obj, names, default):
-    for n in names:
-        v = getattr(obj, n, None)
-        if v is not None:
-            return v
-    return default
+def _layer_effects(scene: Scene, layer: str) -> list[str]:
+    return sorted(e for e in scene.effects if layer in EFFECTS[e].layers)
 
 
 def plan(scene: Scene) -> dict:
-    """A machine-readable plan: which stages run, which kernels and arrays each uses."""
-    e = scene.effects
-    out: dict = {"kind": scene.kind, "effects": sorted(e)}
-    if scene.kind == "bed":
-        out["mechanics"] = None
-        out["thermal"] = None
-        out["continuum"] = {"transient": "transient" in e, "heat_source": "heat-source" in e}
-        out["arrays"] = ["mesh", "temperature (P1)", "conductivity tensor K"]
-        return out
-    arrays = ["positions (N,3)", "radii (N,)"]
-    if scene.frozen:
-        out["mechanics"] = None
-        arrays.append("contact normal forces (from the file)")
-    else:
-        model = str(_attr(scene.compression, ("contact_model", "model", "normal_model"), "hertz"))
-        kernels = [model]
-        if "friction" in e:
-            kernels.append("friction")
-        if "rolling-resistance" in e:
-            kernels.append("rolling-resistance")
-        if "gravity" in e:
-            kernels.append("gravity")
-        out["mechanics"] = kernels
-        arrays += ["velocities (N,3)", "angular velocities (N,3)", "forces (N,3)", "torques (N,3)",
-                   "wall positions/velocities"]
-        if "friction" in e:
-            arrays.append("tangential spring history (per contact)")
-    if "contact-conduction" in e:
-        th = ["smooth conductance h = 2 k a"]
-        if "rough-contact" in e:
-            pairs = scene.packing.rough_pairs if scene.packing is not None else None
-            th.append("Bahrami rough resistance in series" + (f" on pairs {[list(p) for p in pairs]}"
-                                                               if pairs else " on every contact"))
-        if "wall-conduction" in e:
-            th.append("wall conductance")
-        if "thermal-expansion" in e:
-            th.append("thermal expansion")
-        if "heat-source" in e:
-            th.append("heat source")
-        out["thermal"] = th
-        out["thermal_solver"] = str(_attr(scene.thermal, ("solver",), "steady"))
-        arrays += ["temperatures (N,)", "conductances (per contact)"]
-        if "wall-conduction" in e:
-            arrays.append("wall temperatures (6,)")
-        if "rough-contact" in e:
-            arrays.append("rough-contact flags/resistances (per contact)")
-        if "thermal-expansion" in e:
-            arrays.append("reference radii (N,)")
-    else:
-        out["thermal"] = None
+    """A machine-readable plan: which layers run, with which effects, kernels and arrays."""
+    from ..kinds import KINDS
+
+    module = KINDS[scene.kind]
+    layers = {layer for e in module.EFFECTS for layer in EFFECTS[e].layers}
+    out: dict = {"kind": scene.kind, "effects": sorted(scene.effects)}
+    arrays: list[str] = []
+    frozen = bool(scene.sections.get("frozen", False))
+    if "mechanics" in layers:
+        if frozen:
+            out["mechanics"] = None
+            arrays += ["positions (N,3)", "radii (N,)", "contact normal forces (from the file)"]
+        else:
+            compression = scene.sections.get("compression")
+            out["mechanics"] = [compression.contact_model if compression is not None else "hertz",
+                                *_layer_effects(scene, "mechanics")]
+            arrays += ["positions (N,3)", "radii (N,)", "velocities (N,3)", "angular velocities (N,3)",
+                       "forces (N,3)", "torques (N,3)", "wall positions/velocities"]
+            if "friction" in scene.effects:
+                arrays.append("tangential spring history (per contact)")
+    if "thermal" in layers:
+        thermal = _layer_effects(scene, "thermal")
+        out["thermal"] = thermal or None
+        if thermal:
+            settings = scene.sections.get("thermal")
+            out["thermal_solver"] = settings.solver if settings is not None else "steady"
+            arrays += ["temperatures (N,)", "conductances (per contact)"]
+            packing = scene.sections.get("packing")
+            pairs = packing.rough_pairs if packing is not None else None
+            if "rough-contact" in scene.effects and pairs:
+                out["rough_pairs"] = [list(p) for p in pairs]
     out["arrays"] = arrays
-    if scene.kind == "compare":
-        out["continuum"] = {"transient": False, "heat_source": False}
+    out.update(module.plan(scene))
     if scene.cases:
         out["cases"] = [{"name": c.name, **{k: v for k, v in plan(c).items() if k in ("mechanics", "thermal")}}
                         for c in scene.cases]
     return out
 
 
-def _line(p: dict) -> list[str]:
+def _lines(p: dict) -> list[str]:
     lines = []
-    if p.get("mechanics") is None and p["kind"] != "bed":
-        lines.append("mechanics: skipped (frozen packing: contact forces come from the file)")
-    elif p.get("mechanics"):
-        lines.append("mechanics: " + " + ".join(p["mechanics"])
-                     + ("" if "friction" in p["mechanics"] else " (frictionless)"))
-    if p["kind"] != "bed":
-        if p.get("thermal"):
-            t = p["thermal"]
-            lines.append("thermal: " + " + ".join(t)
-                         + ("" if any(x.startswith("Bahrami") for x in t) else " (no roughness term)")
-                         + f"; {p.get('thermal_solver', 'steady')} solver")
+    if "mechanics" in p:
+        if p["mechanics"] is None:
+            lines.append("mechanics: skipped (frozen packing: contact forces come from the file)")
+        else:
+            lines.append("mechanics: " + " + ".join(p["mechanics"])
+                         + ("" if "friction" in p["mechanics"] else " (frictionless)"))
+    if "thermal" in p:
+        if p["thermal"]:
+            lines.append("thermal: " + " + ".join(p["thermal"]) + f"; {p.get('thermal_solver', 'steady')} solver")
         else:
             lines.append("thermal: off (no thermal state is allocated)")
     return lines
@@ -98,14 +74,16 @@ def describe(scene: Scene) -> str:
     lines = [f"scene {scene.name!r}: kind = {scene.kind}; effects = [{', '.join(p['effects'])}]"]
     if scene.cases:
         for c in p["cases"]:
-            sub = _line({"kind": scene.kind, **c, "thermal_solver": p.get("thermal_solver", "steady")})
-            lines.append(f"case {c['name']!r}: " + "; ".join(sub))
+            lines.append(f"case {c['name']!r}: " + " | ".join(_lines({**c, "thermal_solver": p.get("thermal_solver")})))
     else:
-        lines += _line(p)
+        lines += _lines(p)
     if "continuum" in p:
         c = p["continuum"]
-        lines.append("continuum: " + ("transient" if c["transient"] else "steady") + " heat conduction"
-                     + (" + heat source" if c["heat_source"] else ""))
-    lines.append("arrays: " + ", ".join(p["arrays"]))
+        lines.append(f"continuum ({LAYERS['continuum']}): " + ("transient" if c["transient"] else "steady")
+                     + " heat conduction" + (" + heat source" if c["heat_source"] else ""))
+    if "sweep" in p:
+        lines.append(f"sweep: {p['sweep']['n_rves']} RVEs ({p['sweep']['point']} points)")
+    if p["arrays"]:
+        lines.append("arrays: " + ", ".join(p["arrays"]))
     lines.append(f"output: {scene.out_dir}/")
     return "\n".join(lines)

@@ -1,11 +1,11 @@
-"""The scene schema: kinds, sections, the scene-owned parameter objects, and which effect uses which key.
+"""The scene schema shared by the kinds: specs owned by the scene layer and the section builders.
 
-A scene is one TOML file. Its top level holds ``kind`` and ``effects``; every
-other top-level table is a *section* that maps one-to-one onto a parameter
-dataclass: physics sections onto the packages' own dataclasses (through their
-``from_mapping``), and the three scene-owned sections (``packing``, ``loading``,
-``output``) onto the small frozen dataclasses below. The scene layer defines no
-physics parameters of its own.
+A scene is one TOML file. Its top level holds ``kind`` and ``effects``; every other top-level
+table is a *section* that maps one-to-one onto a parameter dataclass: physics sections onto the
+packages' own dataclasses (through their ``from_mapping``), and the scene-owned sections
+(``packing``, ``loading``, ``output``, ``law``) onto the small frozen dataclasses below. Which
+sections a kind takes is the kind module's business (:mod:`granetc.kinds`); which parameters an
+effect reads is the effect registry's (:mod:`dem.effects`). The scene layer defines no physics.
 
 Units are SI throughout: m, Pa, K, W, s.
 """
@@ -17,72 +17,17 @@ import math
 import types
 import typing
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Mapping
 
 __all__ = [
-    "KINDS", "SECTIONS", "PARAM_EFFECTS", "SECTION_EFFECTS", "EFFECT_NEEDS", "KIND_NEEDS", "KIND_EFFECTS", "CONDITIONAL_KEYS", "SETTING_EFFECTS",
-    "PackingSpec", "LoadingSpec", "OutputSpec", "CompareSpec", "LawSpec",
-    "build_dataclass", "suggest", "unknown_key_error",
+    "TOP_KEYS", "CONDITIONAL_KEYS", "DEFAULT_DIAMETER", "DEFAULT_STRESS",
+    "PackingSpec", "LoadingSpec", "OutputSpec", "LawSpec",
+    "build_dataclass", "suggest", "unknown_key_error", "package_section", "build_material",
 ]
-
-#: kind -> what it does (``granetc scene new --help`` prints these)
-KINDS: dict[str, str] = {
-    "pack": "generate (or import) a packing and compress it to a target stress",
-    "rve": "the ETC tensor (or the scalar k_e) of one RVE; [[cases]] runs a small study",
-    "sweep": "many RVEs over a grid of stresses/...; tabulate and fit a law K(stress, porosity)",
-    "bed": "bed-scale heat conduction (dolfinx) with a conductivity law",
-    "compare": "a DEM-only bed vs the multiscale answer (RVE law + continuum) of the same box",
-}
-
-#: kind -> sections allowed at the top level (besides kind, effects, title, description)
-SECTIONS: dict[str, tuple[str, ...]] = {
-    "pack": ("material", "packing", "loading", "compression", "output"),
-    "rve": ("material", "packing", "loading", "compression", "thermal", "output", "cases"),
-    "sweep": ("material", "compression", "thermal", "sweep", "law", "output"),
-    "bed": (),  # a bed scene is handed whole to continuum.BedConfig.from_mapping
-    "compare": ("material", "packing", "loading", "compression", "thermal", "compare", "law", "output"),
-}
 
 #: top-level keys every kind accepts
 TOP_KEYS = ("kind", "effects", "title", "description")
-
-#: (section, key) -> the effect that uses it. Giving the key without the effect is an error.
-PARAM_EFFECTS: dict[tuple[str, str], str] = {
-    ("material", "friction"): "friction",
-    ("material", "rolling_friction"): "rolling-resistance",
-    ("material", "conductivity"): "contact-conduction",
-    ("material", "specific_heat"): "contact-conduction",
-    ("material", "expansion"): "thermal-expansion",
-    ("material", "roughness"): "rough-contact",
-    ("material", "slope"): "rough-contact",
-    ("material", "vickers_microhardness"): "rough-contact",
-    ("material", "brinell_hardness"): "rough-contact",
-    ("compression", "gravity"): "gravity",
-    ("packing", "rough_pairs"): "rough-contact",
-}
-
-#: sections that only make sense with an effect on (the whole table is "a parameter" of that effect)
-SECTION_EFFECTS: dict[str, str] = {
-    "thermal": "contact-conduction",
-}
-
-#: effect -> (section, key, why) that must be given when the effect is on
-EFFECT_NEEDS: dict[str, tuple[tuple[str, str, str], ...]] = {
-    "gravity": (("compression", "gravity", "the gravity vector (m/s^2), e.g. gravity = [0.0, 0.0, -9.81]"),),
-    "thermal-expansion": (("material", "expansion", "the linear expansion coefficient beta (1/K)"),),
-}
-
-#: kind -> effects its packages implement (anything else named in a scene of that kind is an error)
-KIND_EFFECTS: dict[str, frozenset[str]] = {
-    "pack": frozenset({"gravity", "friction", "rolling-resistance"}),
-    "rve": frozenset({"gravity", "friction", "rolling-resistance", "contact-conduction", "rough-contact",
-                      "wall-conduction", "transient"}),
-    "sweep": frozenset({"gravity", "friction", "rolling-resistance", "contact-conduction", "rough-contact",
-                        "wall-conduction", "transient"}),
-    "compare": frozenset({"gravity", "friction", "rolling-resistance", "contact-conduction", "rough-contact",
-                          "wall-conduction"}),
-    "bed": frozenset({"transient", "heat-source"}),
-}
 
 #: (section, key) used only when another key of the same section has a value: (key, value)
 CONDITIONAL_KEYS: dict[tuple[str, str], tuple[str, str]] = {
@@ -91,20 +36,14 @@ CONDITIONAL_KEYS: dict[tuple[str, str], tuple[str, str]] = {
     ("thermal", "dt_factor"): ("solver", "explicit"),
     ("thermal", "max_steps"): ("solver", "explicit"),
     ("thermal", "explicit_initial"): ("solver", "explicit"),
+    ("thermal", "linear_solver"): ("solver", "steady"),
+    ("thermal", "cg_tol"): ("solver", "steady"),
 }
 
-#: (section, key, value) -> the effect that setting means; on <=> that setting (for kinds with the section)
-SETTING_EFFECTS: dict[tuple[str, str, str], str] = {
-    ("thermal", "bc", "walls"): "wall-conduction",
-    ("thermal", "solver", "explicit"): "transient",
-}
-
-#: kind -> effects it cannot run without
-KIND_NEEDS: dict[str, tuple[str, ...]] = {
-    "rve": ("contact-conduction",),
-    "sweep": ("contact-conduction",),
-    "compare": ("contact-conduction", "wall-conduction"),
-}
+#: sphere diameter (m) of generated packings when [packing].diameter is not given
+DEFAULT_DIAMETER = 6e-3
+#: target compressive stress (Pa) when [loading].stress is not given and the packing is compressed
+DEFAULT_STRESS = 1e5
 
 
 def suggest(name: str, valid) -> str:
@@ -216,7 +155,7 @@ class PackingSpec:
             compressed), or ``file`` (imported; see ``file``).
         n: number of spheres (chain, random).
         cells: lattice sites/unit cells (nx, ny, nz) (sc, bcc, fcc).
-        diameter: (mean) sphere diameter (m).
+        diameter: (mean) sphere diameter (m); default ``DEFAULT_DIAMETER`` (6 mm).
         diameter_std: standard deviation of the diameters as a fraction of ``diameter`` (-), random only;
             the normal distribution is truncated.
         solid_fraction: solid fraction of the loose random packing before compression (-).
@@ -253,8 +192,8 @@ class PackingSpec:
                 users = [g for g, keys in GENERATOR_KEYS.items() if f.name in keys]
                 raise ValueError(f"key {f.name!r} is not used by lattice = {self.lattice!r} "
                                  f"(only by {', '.join(users)}); remove it")
-        need = {"chain": ("n", "diameter"), "sc": ("cells", "diameter"), "bcc": ("cells", "diameter"),
-                "fcc": ("cells", "diameter"), "random": ("n", "diameter"), "file": ("file",)}[self.lattice]
+        need = {"chain": ("n",), "sc": ("cells",), "bcc": ("cells",), "fcc": ("cells",), "random": ("n",),
+                "file": ("file",)}[self.lattice]
         for k in need:
             if getattr(self, k) is None:
                 raise ValueError(f"lattice = {self.lattice!r} needs {k!r}")
@@ -282,7 +221,8 @@ class LoadingSpec:
     """Mechanical loading (the ``stress`` argument of ``dem.compress``; gravity is [compression].gravity).
 
     Attributes:
-        stress: target compressive wall stress (Pa): one number (isotropic) or [sx, sy, sz].
+        stress: target compressive wall stress (Pa): one number (isotropic) or [sx, sy, sz]; default
+            ``DEFAULT_STRESS`` (1e5 Pa). A chain is loaded along its axis only.
     """
 
     stress: float | tuple[float, float, float] | None = None
@@ -294,10 +234,10 @@ class LoadingSpec:
                     raise ValueError(f"stress must be > 0 Pa (compressive positive), got {s!r}")
 
     @property
-    def stress_xyz(self) -> tuple[float, float, float] | None:
-        if self.stress is None:
-            return None
-        return self.stress if isinstance(self.stress, tuple) else (self.stress,) * 3
+    def stress_xyz(self) -> tuple[float, float, float]:
+        """(sx, sy, sz) in Pa; ``DEFAULT_STRESS`` on every axis when not given."""
+        s = DEFAULT_STRESS if self.stress is None else self.stress
+        return s if isinstance(s, tuple) else (s,) * 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -337,39 +277,34 @@ class LawSpec:
             raise ValueError(f"form {self.form!r} is not one of {', '.join(forms)}{suggest(self.form, forms)}")
 
 
-@dataclass(frozen=True, slots=True)
-class CompareSpec:
-    """The multiscale vs DEM-only comparison: a DEM bed between a hot and a cold wall, and RVEs.
+def _first_line(exc: Exception) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
-    The DEM bed is the ``[packing]`` (random) compressed to ``[loading].stress``; the RVEs are smaller
-    random packings of the same material at the same stress, with border-region averages.
 
-    Attributes:
-        axis: heat-flow axis (0 = x) between the hot and the cold wall.
-        hot_temperature: hot wall temperature (K).
-        cold_temperature: cold wall temperature (K).
-        slabs: number of slabs along ``axis`` in which particle temperatures are averaged.
-        rve_n: spheres per RVE.
-        rve_replicates: number of RVEs (different seeds) averaged into the law.
-        mesh_cells: continuum cells along ``axis`` (the box is meshed with hexahedra/tetrahedra).
-    """
+def package_section(section: str, cls, table: Any):
+    """A package's parameter object from its TOML table through ``cls.from_mapping`` (errors name the section)."""
+    if not isinstance(table, Mapping):
+        raise ValueError(f"[{section}] must be a table, got {type(table).__name__}")
+    try:
+        return cls.from_mapping(dict(table))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"[{section}] {_first_line(exc)}") from None
 
-    axis: int = 0
-    hot_temperature: float = 283.0
-    cold_temperature: float = 273.0
-    slabs: int = 10
-    rve_n: int = 500
-    rve_replicates: int = 2
-    mesh_cells: int = 20
 
-    def __post_init__(self) -> None:
-        if self.axis not in (0, 1, 2):
-            raise ValueError(f"axis must be 0, 1 or 2, got {self.axis}")
-        _finite_positive("hot_temperature", self.hot_temperature, "K")
-        _finite_positive("cold_temperature", self.cold_temperature, "K")
-        if self.hot_temperature <= self.cold_temperature:
-            raise ValueError(f"hot_temperature ({self.hot_temperature} K) must exceed cold_temperature "
-                             f"({self.cold_temperature} K)")
-        for k in ("slabs", "rve_n", "rve_replicates", "mesh_cells"):
-            if getattr(self, k) < 1:
-                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)}")
+def build_material(value: Any, base_dir: Path):
+    """``[material]``: a preset name, a .toml/.json file (relative to the scene), or an inline table."""
+    from dem.materials import Material, load_material
+
+    if isinstance(value, str):
+        p = Path(value)
+        if p.suffix.lower() in (".toml", ".json") and not p.is_absolute():
+            value = str(base_dir / p)
+        return load_material(value)
+    if not isinstance(value, Mapping):
+        raise ValueError(f"[material] must be a preset name (e.g. \"zhang2011\"), a file, or a table; "
+                         f"got {type(value).__name__}")
+    table = dict(value)
+    try:
+        return Material.from_mapping(table, base=None if "preset" in table else Material(name="zhang2011"))
+    except TypeError as exc:
+        raise ValueError(f"[material] {exc}") from None

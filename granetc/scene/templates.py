@@ -1,19 +1,30 @@
 """Commented scene templates (``granetc scene new KIND``); ``granetc scene check`` accepts every one.
 
-Package-owned sections are listed from the dataclass fields themselves (commented out, with their
-defaults), so the template cannot drift from the code.
+Each kind module writes its own template from the snippets here. Package-owned sections are listed
+from the dataclass fields themselves (commented out, with their defaults), so a template cannot
+drift from the code.
 """
 from __future__ import annotations
 
 import dataclasses
-import importlib
 
-from .loader import FACTORIES
-from .schema import KINDS
+__all__ = ["template", "commented_fields", "MATERIAL", "OUTPUT"]
 
-__all__ = ["template", "TEMPLATE_KINDS"]
 
-TEMPLATE_KINDS = tuple(KINDS)
+def _section_class(section: str):
+    if section == "compression":
+        from dem import CompressionSettings
+
+        return CompressionSettings
+    if section == "thermal":
+        from dem.thermal import ThermalSettings
+
+        return ThermalSettings
+    if section == "sweep":
+        from upscale import SweepSpec
+
+        return SweepSpec
+    raise ValueError(f"no package dataclass for section [{section}]")
 
 
 def _toml_value(v) -> str | None:
@@ -29,13 +40,9 @@ def _toml_value(v) -> str | None:
     return None
 
 
-def _commented_fields(section: str, skip: tuple[str, ...] = ()) -> str:
-    """``# key = default`` lines for a package dataclass, or a note that it has not landed."""
-    module, name = FACTORIES[section]
-    try:
-        cls = getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError):
-        return f"# (keys: the fields of {module}.{name}; not available in this build)\n"
+def commented_fields(section: str, skip: tuple[str, ...] = ()) -> str:
+    """``# key = default`` lines for the package dataclass of ``section``."""
+    cls = _section_class(section)
     lines = []
     for f in dataclasses.fields(cls):
         if f.name in skip:
@@ -48,18 +55,18 @@ def _commented_fields(section: str, skip: tuple[str, ...] = ()) -> str:
             default = None
         v = _toml_value(default)
         lines.append(f"# {f.name} = {v}" if v is not None else f"# {f.name} = ...")
-    return f"# keys = fields of {module}.{name} (defaults shown)\n" + "\n".join(lines) + "\n"
+    return f"# keys = fields of {cls.__module__}.{cls.__name__} (defaults shown)\n" + "\n".join(lines) + "\n"
 
 
-_MATERIAL = """\
+MATERIAL = """\
 # Material: a preset by name, a .toml/.json file, or an inline table starting from a preset.
 # zhang2011 is the paper's Table 1. Inline keys that belong to an effect (friction, roughness,
-# conductivity, expansion, ...) are an error unless that effect is on.
+# conductivity, ...) are an error unless that effect is on.
 [material]
 preset = "zhang2011"
 """
 
-_OUTPUT = """\
+OUTPUT = """\
 [output]
 # dir = "out_NAME"      # default: out_<scene file name>
 json = true             # summary.json
@@ -70,144 +77,11 @@ vtu = true              # ParaView files
 
 def template(kind: str) -> str:
     """A commented scene of this kind that ``granetc scene check`` accepts."""
+    from ..kinds import KINDS
+    from .schema import suggest
+
     if kind not in KINDS:
-        from .schema import suggest
-
         raise ValueError(f"unknown kind {kind!r}{suggest(kind, KINDS)}; valid kinds: {', '.join(KINDS)}")
-    head = f"# granetc scene: kind = {kind}: {KINDS[kind]}.\n# Units are SI (m, Pa, K, W, s). Check with: granetc scene check FILE; run with: granetc run FILE\n\n"
-    if kind == "pack":
-        return head + f"""kind = "pack"
-# effects from the registry (granetc scene check lists them): gravity, friction, rolling-resistance, ...
-effects = ["friction"]
-
-{_MATERIAL}
-[packing]
-lattice = "random"      # chain | sc | bcc | fcc | random | file
-n = 500                 # number of spheres
-diameter = 4.0e-3       # mean diameter (m)
-diameter_std = 0.25     # std of the diameter as a fraction of it (normal, truncated)
-seed = 1
-
-[loading]
-stress = 1.0e5          # target compressive wall stress (Pa); or [sx, sy, sz]
-
-[compression]
-{_commented_fields("compression")}
-{_OUTPUT}"""
-    if kind == "rve":
-        return head + f"""kind = "rve"
-# contact-conduction is what an RVE's ETC needs; wall-conduction goes with [thermal] bc = "walls" (the
-# default); add "rough-contact" for Bahrami's rough-surface resistance
-effects = ["friction", "contact-conduction", "wall-conduction"]
-
-{_MATERIAL}
-[packing]
-lattice = "random"      # chain | sc | bcc | fcc | random | file (a .npz with forces is frozen: no mechanics)
-n = 500
-diameter = 4.0e-3       # m
-diameter_std = 0.25
-seed = 1
-
-[loading]
-stress = 1.0e5          # Pa
-
-[compression]
-{_commented_fields("compression")}
-[thermal]
-{_commented_fields("thermal")}
-# A study: [[cases]] tables override any of the above per case, e.g.
-# [[cases]]
-# name = "rough"
-# effects = ["friction", "contact-conduction", "rough-contact"]
-
-{_OUTPUT}"""
-    if kind == "sweep":
-        return head + f"""kind = "sweep"
-effects = ["friction", "contact-conduction"]
-
-{_MATERIAL}
-[sweep]
-stress = {{ min = 1.0e4, max = 1.0e6, num = 3 }}   # Pa, log-spaced
-n_particles = 300
-replicates = 2
-{_commented_fields("sweep", skip=("stress", "n_particles", "replicates", "mechanics_effects", "thermal_effects",
-                                  "material", "compression", "thermal"))}
-# (mechanics_effects, thermal_effects, material, compression, thermal come from the scene's effects and tables)
-
-[thermal]
-bc = "border"           # border regions; bc = "walls" needs effect "wall-conduction"
-directions = "xyz"
-
-[law]
-form = "power"          # interp | power | series
-file = "law.json"
-
-{_OUTPUT}"""
-    if kind == "bed":
-        return head + """kind = "bed"
-# effects: "transient" (needs [time]) and "heat-source" (needs [source]). Every table is a part of
-# continuum.BedConfig (docs/continuum.md); examples/bed_reactor.toml is a full reactor tube.
-effects = []
-
-[geometry]
-kind = "box"                 # cylinder | box | interval | file
-lower = [0.0, 0.0, 0.0]      # m
-upper = [0.1, 0.02, 0.02]    # m
-cells = [20, 4, 4]
-
-[material]
-law = { form = "constant", k = 0.5 }   # W/(m K); or a law file from a sweep (law.json)
-
-[stress]
-kind = "uniform"
-value = 1.0e5                # Pa
-
-[porosity]
-kind = "uniform"
-value = 0.4
-
-[[bc]]
-tag = "xmin"
-kind = "dirichlet"
-temperature = 283.0          # K
-
-[[bc]]
-tag = "xmax"
-kind = "dirichlet"
-temperature = 273.0          # K
-
-# [source]                   # needs effect "heat-source"
-# value = 1.0e4              # W/m^3
-# [time]                     # needs effect "transient"
-# dt = 1.0                   # s
-# t_end = 60.0
-
-[output]
-directory = "out_bed"
-"""
-    return head + f"""kind = "compare"
-# A DEM bed between a hot and a cold wall vs the continuum solution with a law fitted from RVEs
-effects = ["friction", "contact-conduction", "wall-conduction"]
-
-{_MATERIAL}
-[packing]
-lattice = "random"      # the DEM bed
-n = 2000
-diameter = 4.0e-3       # m
-diameter_std = 0.25
-aspect = [2.0, 1.0, 1.0]
-seed = 1
-
-[loading]
-stress = 1.0e5          # Pa, the same for the bed and the RVEs
-
-[compare]
-axis = 0                # heat flows along x, hot wall at x-lo
-hot_temperature = 283.0 # K
-cold_temperature = 273.0
-slabs = 8               # DEM particle temperatures averaged in slabs along axis
-rve_n = 400             # spheres per RVE
-rve_replicates = 2      # RVEs averaged into the law
-mesh_cells = 16         # continuum cells along axis
-
-{_OUTPUT}"""
+    head = (f"# granetc scene: kind = {kind}: {KINDS[kind].SUMMARY}.\n# Units are SI (m, Pa, K, W, s). "
+            "Check with: granetc scene check FILE; run with: granetc run FILE\n\n")
+    return head + KINDS[kind].template()

@@ -10,7 +10,7 @@ def test_zhang2011_is_table1():
     m = get_material("zhang2011")
     assert (m.density, m.youngs_modulus, m.poisson_ratio) == (2.7e3, 6.89e10, 0.23)
     assert (m.conductivity, m.specific_heat, m.friction) == (1.0e2, 8.0e2, 0.5)
-    assert (m.vickers_microhardness, m.roughness, m.expansion) == (2.3e8, 0.13e-6, 0.0)
+    assert (m.vickers_microhardness, m.roughness) == (2.3e8, 0.13e-6)
 
 
 @pytest.mark.parametrize("kw, word", [({"youngs_modulus": -1e9}, "youngs_modulus"),

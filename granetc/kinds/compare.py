@@ -15,20 +15,99 @@ The same box of spheres is solved twice:
 
 Reported: slab temperatures of both, their max/RMS difference (K), the heat flow through the
 hot wall of both (W) and its relative difference, and the wall-clock time of each path (s).
-Without dolfinx the continuum step uses the exact 1-D solution of the same problem (a linear
-profile with K_aa, ``continuum: "analytic-1d"`` in the summary).
+The continuum step needs dolfinx.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
+from dataclasses import dataclass
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["run_compare", "slab_average"]
+from dem.effects import effects_of_layers
+
+from ..scene import stages
+from ..scene.files import save_figure
+from ..scene.options import add_common_arguments, overrides
+from ..scene.schema import _finite_positive, build_dataclass
+from ..scene.templates import MATERIAL, OUTPUT
+
+__all__ = ["CompareSpec", "slab_average"]
+
+NAME = "compare"
+SUMMARY = "a DEM-only bed vs the multiscale answer (RVE law + continuum) of the same box"
+SECTIONS = ("material", "packing", "loading", "compression", "thermal", "compare", "output")
+#: a steady comparison: the explicit (transient) RVE solver is not part of it
+EFFECTS = effects_of_layers("mechanics", "thermal") - {"transient"}
+#: the ``granetc compare`` command writes the scene's output directory (else only what its options ask for)
+CLI_OUT_DIR = True
+NEEDS = ("contact-conduction", "wall-conduction")
+
+
+@dataclass(frozen=True, slots=True)
+class CompareSpec:
+    """The multiscale vs DEM-only comparison: a DEM bed between a hot and a cold wall, and RVEs.
+
+    The DEM bed is the ``[packing]`` (random) compressed to ``[loading].stress``; the RVEs are smaller
+    random packings of the same material at the same stress, with border-region averages.
+
+    Attributes:
+        axis: heat-flow axis (0 = x) between the hot and the cold wall.
+        hot_temperature: hot wall temperature (K).
+        cold_temperature: cold wall temperature (K).
+        slabs: number of slabs along ``axis`` in which particle temperatures are averaged.
+        rve_n: spheres per RVE.
+        rve_replicates: number of RVEs (different seeds) averaged into the law.
+        mesh_cells: continuum cells along ``axis`` (the box is meshed with hexahedra/tetrahedra).
+    """
+
+    axis: int = 0
+    hot_temperature: float = 283.0
+    cold_temperature: float = 273.0
+    slabs: int = 10
+    rve_n: int = 500
+    rve_replicates: int = 2
+    mesh_cells: int = 20
+
+    def __post_init__(self) -> None:
+        if self.axis not in (0, 1, 2):
+            raise ValueError(f"axis must be 0, 1 or 2, got {self.axis}")
+        _finite_positive("hot_temperature", self.hot_temperature, "K")
+        _finite_positive("cold_temperature", self.cold_temperature, "K")
+        if self.hot_temperature <= self.cold_temperature:
+            raise ValueError(f"hot_temperature ({self.hot_temperature} K) must exceed cold_temperature "
+                             f"({self.cold_temperature} K)")
+        for k in ("slabs", "rve_n", "rve_replicates", "mesh_cells"):
+            if getattr(self, k) < 1:
+                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)}")
+
+
+def build(data, effects, *, name, base_dir) -> dict:
+    from ..scene.core import check_effect_parameters
+
+    check_effect_parameters(NAME, data, effects, NEEDS)
+    out = stages.mechanics_sections(data, effects, base_dir, NAME)
+    if out["packing"].lattice != "random":
+        raise ValueError("kind = 'compare' needs [packing].lattice = \"random\" (the DEM bed)")
+    if out["packing"].rough_pairs is not None:
+        raise ValueError("[packing].rough_pairs is only used by kind = 'rve'")
+    thermal = dict(data.get("thermal") or {})
+    for key in ("bc", "directions", "delta_t", "t0"):
+        if key in thermal:
+            raise ValueError(f"[thermal].{key} is set by the comparison itself (walls along [compare].axis for the "
+                             "bed, border regions in three directions for the RVEs); remove it")
+    out["thermal_table"] = thermal
+    stages.thermal_section({"thermal": {**thermal, "bc": "border"}}, effects - {"wall-conduction"})
+    out["compare"] = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
+    return out
+
+
+def default_out_dir(scene):
+    return scene.output.dir
 
 
 def slab_average(coord: np.ndarray, values: np.ndarray, lo: float, hi: float, n: int,
@@ -64,68 +143,37 @@ def _thermal_settings(**kw):
     return ThermalSettings.from_mapping(kw)
 
 
-def _hot_wall_heat_flow(etc, axis: int) -> float | None:
-    """Heat entering through the hot (lower) wall of the ``axis`` run, from an EtcResult (W)."""
-    dirs = getattr(etc, "directions", None)
-    if dirs and "xyz"[axis] in dirs:
-        return float(dirs["xyz"[axis]].heat_in)
-    for name in ("heat_in", "heat_flow_in", "q_in"):
-        v = getattr(etc, name, None)
-        if v is None:
-            continue
-        if isinstance(v, dict):
-            v = v.get("xyz"[axis], next(iter(v.values())))
-        v = np.asarray(v, dtype=float)
-        return float(v.reshape(-1)[axis] if v.size == 3 else v.reshape(-1)[0])
-    s = etc.summary() if callable(getattr(etc, "summary", None)) else {}
-    for name in ("heat_in", "heat_flow_in", "q_in"):
-        if name in s:
-            v = s[name]
-            if isinstance(v, dict):
-                v = v.get("xyz"[axis], next(iter(v.values())))
-            return float(np.asarray(v).reshape(-1)[axis] if np.size(v) == 3 else np.asarray(v).reshape(-1)[0])
-    return None
-
-
 def _dem_bed(scene, progress: bool) -> dict[str, Any]:
-    from .scene import runner
-
     cmp = scene.compare
     t0 = time.perf_counter()
-    mech = runner.mechanics(scene, progress)
+    mech = stages.mechanics(scene, progress)
     t_mech = time.perf_counter() - t0
     dt = cmp.hot_temperature - cmp.cold_temperature
-    th = dataclasses.replace(scene, thermal=_thermal_settings(
-        **{**(scene.data.get("thermal") or {}), "bc": "walls", "directions": "xyz"[cmp.axis], "delta_t": dt,
-           "t0": 0.5 * (cmp.hot_temperature + cmp.cold_temperature)}))
-    etc, t_th = runner.thermal(th, mech["packing"], mech["contacts"])
-    temps = runner._temperatures(etc, cmp.axis)
-    if temps is None:
-        raise ValueError("dem.thermal's result has no particle temperatures; cannot average slabs")
+    settings = _thermal_settings(**{**scene.thermal_table, "bc": "walls", "directions": "xyz"[cmp.axis],
+                                    "delta_t": dt, "t0": 0.5 * (cmp.hot_temperature + cmp.cold_temperature)})
+    etc, t_th = stages.thermal(scene, mech, settings)
+    temps = np.asarray(etc.directions["xyz"[cmp.axis]].temperatures, dtype=float)
     p = mech["packing"]
     lo, hi = float(p.box_lo[cmp.axis]), float(p.box_hi[cmp.axis])
     centres, xs, tslab = slab_average(p.positions[:, cmp.axis], temps, lo, hi, cmp.slabs, p.radii ** 3)
     return {"packing": p, "etc": etc, "centres": centres, "x": xs, "T": tslab, "temps": temps,
-            "heat_in": _hot_wall_heat_flow(etc, cmp.axis), "k_e": float(dict(etc.k_e)["xyz"[cmp.axis]]),
+            "heat_in": float(etc.directions["xyz"[cmp.axis]].heat_in), "k_e": float(dict(etc.k_e)["xyz"[cmp.axis]]),
             "mechanics": mech["summary"], "timings": {"dem_mechanics": t_mech, "dem_thermal": t_th}}
 
 
 def _rve_law(scene, progress: bool) -> dict[str, Any]:
     from upscale.laws import ConstantLaw
 
-    from .scene import runner
-
     cmp = scene.compare
     tensors, porosities, t_rves = [], [], 0.0
-    th_table = {k: v for k, v in (scene.data.get("thermal") or {}).items() if k not in ("bc", "directions")}
+    settings = _thermal_settings(**{**scene.thermal_table, "bc": "border", "directions": "xyz"})
     for rep in range(cmp.rve_replicates):
         pk = dataclasses.replace(scene.packing, n=cmp.rve_n, aspect=None,
                                  seed=(scene.packing.seed or 0) + 1000 + rep)
-        rve = dataclasses.replace(scene, packing=pk, thermal=_thermal_settings(
-            **{**th_table, "bc": "border", "directions": "xyz"}))
+        rve = scene.with_sections(packing=pk)
         t0 = time.perf_counter()
-        mech = runner.mechanics(rve, progress)
-        etc, _ = runner.thermal(rve, mech["packing"], mech["contacts"])
+        mech = stages.mechanics(rve, progress)
+        etc, _ = stages.thermal(rve, mech, settings)
         t_rves += time.perf_counter() - t0
         tensors.append(np.asarray(etc.tensor, dtype=float))
         porosities.append(float(mech["packing"].porosity))
@@ -139,7 +187,7 @@ def _rve_law(scene, progress: bool) -> dict[str, Any]:
             else np.zeros((3, 3)), "rve_porosity": float(np.mean(porosities)), "timings": {"rves": t_rves}}
 
 
-def _continuum(scene, law, packing, x_samples: np.ndarray) -> dict[str, Any]:
+def _continuum(scene, law, packing, x_samples: np.ndarray, out: Path | None) -> dict[str, Any]:
     """Continuum solve of the bed's box; T sampled at ``x_samples`` along the axis; heat in (W)."""
     cmp = scene.compare
     a = cmp.axis
@@ -148,14 +196,8 @@ def _continuum(scene, law, packing, x_samples: np.ndarray) -> dict[str, Any]:
     length = float(hi[a] - lo[a])
     dT = cmp.hot_temperature - cmp.cold_temperature
     t0 = time.perf_counter()
-    try:
-        import dolfinx  # noqa: F401
-        from continuum import BedConfig, solve_steady
-    except ImportError:
-        kaa = float(law.K(1.0, 0.5)[a, a])
-        T = cmp.hot_temperature - dT * (np.asarray(x_samples) - lo[a]) / length
-        return {"T": T, "heat_in": kaa * area * dT / length, "method": "analytic-1d",
-                "timings": {"continuum": time.perf_counter() - t0}}
+    from continuum import BedConfig, solve_steady
+
     tags = (("xmin", "xmax"), ("ymin", "ymax"), ("bottom", "top"))[a]
     cells = [2, 2, 2]
     cells[a] = cmp.mesh_cells
@@ -167,8 +209,8 @@ def _continuum(scene, law, packing, x_samples: np.ndarray) -> dict[str, Any]:
         "porosity": {"kind": "uniform", "value": float(packing.porosity)},
         "bc": [{"tag": tags[0], "kind": "dirichlet", "temperature": cmp.hot_temperature},
                {"tag": tags[1], "kind": "dirichlet", "temperature": cmp.cold_temperature}],
-        "output": {"directory": str(scene.out_dir / "continuum"), "xdmf": scene.output.vtu,
-                   "plots": False, "summary": True},
+        "output": {"directory": str((out or Path(".")) / "continuum"), "xdmf": out is not None and scene.output.vtu,
+                   "plots": False, "summary": out is not None},
     })
     sol = solve_steady(cfg)
     V = sol.temperature.function_space
@@ -177,9 +219,8 @@ def _continuum(scene, law, packing, x_samples: np.ndarray) -> dict[str, Any]:
     xs = np.round(xyz[:, a], 12)
     ux, inv = np.unique(xs, return_inverse=True)
     prof = np.bincount(inv, weights=vals) / np.bincount(inv)
-    flows = sol.summary.get("heat_flow_W", sol.summary.get("heat_flows", {}))
-    q_hot = flows.get(tags[0]) if isinstance(flows, dict) else None
-    return {"T": np.interp(x_samples, ux, prof), "heat_in": None if q_hot is None else -float(q_hot),
+    q_hot = sol.summary["heat_flow_W"][tags[0]]
+    return {"T": np.interp(x_samples, ux, prof), "heat_in": -float(q_hot),
             "method": "dolfinx", "summary": sol.summary, "timings": {"continuum": time.perf_counter() - t0}}
 
 
@@ -189,8 +230,6 @@ def _plot(path: Path, name: str, dem: dict, cont: dict, t_dem: float, t_ms: floa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .scene.runner import _atomic
-
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     ax.plot(dem["x"] * 1e3, dem["T"], "o", label=f"DEM-only slabs ({t_dem:.1f} s)")
     ax.plot(dem["x"] * 1e3, cont["T"], "-", label=f"multiscale: RVE law + continuum ({t_ms:.1f} s)")
@@ -199,11 +238,10 @@ def _plot(path: Path, name: str, dem: dict, cont: dict, t_dem: float, t_ms: floa
     ax.set_title(name)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    _atomic(path, lambda p: fig.savefig(p, dpi=120))
-    plt.close(fig)
+    save_figure(fig, path)
 
 
-def run_compare(scene, out: Path, progress: bool = False) -> dict[str, Any]:
+def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:
     """Run a ``kind = "compare"`` scene (see the module docstring); returns its summary."""
     t0 = time.perf_counter()
     dem = _dem_bed(scene, progress)
@@ -211,7 +249,7 @@ def run_compare(scene, out: Path, progress: bool = False) -> dict[str, Any]:
     t1 = time.perf_counter()
     law = _rve_law(scene, progress)
     x = np.where(np.isfinite(dem["x"]), dem["x"], dem["centres"])
-    cont = _continuum(scene, law["law"], dem["packing"], x)
+    cont = _continuum(scene, law["law"], dem["packing"], x, out)
     t_ms = time.perf_counter() - t1
     diff = np.asarray(cont["T"]) - np.asarray(dem["T"])
     ok = np.isfinite(diff)
@@ -233,7 +271,7 @@ def run_compare(scene, out: Path, progress: bool = False) -> dict[str, Any]:
         "timings": {**dem["timings"], **law["timings"], **cont["timings"], "dem_only": t_dem, "multiscale": t_ms},
     }
     files = []
-    if scene.output.png:
+    if out is not None and scene.output.png:
         _plot(out / "compare.png", scene.name, dem, cont, t_dem, t_ms)
         files.append("compare.png")
     report = [
@@ -246,3 +284,62 @@ def run_compare(scene, out: Path, progress: bool = False) -> dict[str, Any]:
         + ("" if q_rel is None else f"; heat flow differs by {100 * q_rel:+.1f} %"),
     ]
     return {**summary, "files": files, "report": report}
+
+
+def plan(scene) -> dict[str, Any]:
+    return {"continuum": {"transient": False, "heat_source": False}}
+
+
+def template() -> str:
+    return f"""kind = "compare"
+# A DEM bed between a hot and a cold wall vs the continuum solution with a law fitted from RVEs
+effects = ["friction", "contact-conduction", "wall-conduction"]
+
+{MATERIAL}
+[packing]
+lattice = "random"      # the DEM bed
+n = 2000
+diameter = 4.0e-3       # m
+diameter_std = 0.25
+aspect = [2.0, 1.0, 1.0]
+seed = 1
+
+[loading]
+stress = 1.0e5          # Pa, the same for the bed and the RVEs
+
+[compare]
+axis = 0                # heat flows along x, hot wall at x-lo
+hot_temperature = 283.0 # K
+cold_temperature = 273.0
+slabs = 8               # DEM particle temperatures averaged in slabs along axis
+rve_n = 400             # spheres per RVE
+rve_replicates = 2      # RVEs averaged into the law
+mesh_cells = 16         # continuum cells along axis
+
+{OUTPUT}"""
+
+
+# ------------------------------------------------------------------------------------------- CLI
+DESCRIPTION = ("Run a multiscale vs DEM-only comparison scene (kind = \"compare\"): the same bed by the DEM network and "
+               "by an RVE law in the continuum solver, with the difference and the time each took. Same as granetc run.")
+EPILOG = "example: granetc compare examples/compare.toml --out out_compare --json"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("scene", help="compare scene TOML file (kind = \"compare\")")
+    p.add_argument("--out", metavar="DIR", help="output directory [default: [output].dir, else out_<scene name>]")
+    add_common_arguments(p)
+
+
+def scene_from_args(args):
+    from ..scene.core import read_toml
+
+    path = Path(args.scene)
+    data = read_toml(path)
+    if args.out:
+        data["output"] = {**dict(data.get("output") or {}), "dir": args.out}
+    return overrides(data, args), path.stem, path.resolve().parent
+
+
+def finish_cli(scene, result: dict[str, Any], state: dict[str, Any], args) -> int:
+    return 0

@@ -1,14 +1,13 @@
 """granetc pack: JSON summary, output files, frozen states, bad input -> one line + exit 2."""
-import argparse
 import json
 
 import numpy as np
 import pytest
 
-from granetc.cli import main
+import dem
 from dem import detect_contacts, get_material, simple_cubic
-from dem import pack_cli
 from dem.io import load_packing, save_packing
+from granetc.cli import main
 
 FAST = ["--no-friction", "--unbalanced-force-tol", "1e-4"]
 
@@ -19,48 +18,58 @@ def test_pack_lattice_json_and_npz(tmp_path, capsys):
                  "--out", str(out), "--json", *FAST])
     assert code == 0
     s = json.loads(capsys.readouterr().out)
-    assert s["n_particles"] == 8 and s["converged"] and s["n_rattlers"] == 0
-    assert s["coordination_number"] == pytest.approx(6.0)
-    assert np.allclose(np.diag(s["stress_tensor"]), 1e5, rtol=2e-3)
-    for k in ("solid_fraction", "porosity", "unbalanced_force_ratio", "timings"):
-        assert k in s
+    m = s["mechanics"]
+    assert m["n_particles"] == 8 and m["converged"] and m["n_rattlers"] == 0 and s["status"] == "ok"
+    assert m["coordination_number"] == pytest.approx(6.0)
+    assert np.allclose(np.diag(m["stress_tensor"]), 1e5, rtol=2e-3)
+    assert s["plan"]["mechanics"] == ["hertz"] and s["plan"]["effects"] == []
+    for k in ("solid_fraction", "porosity", "unbalanced_force_ratio"):
+        assert k in m
+    assert "total" in s["timings"] and str(out) in s["files"]
     p, net, mats = load_packing(out)
     assert p.n == 8 and net.n_contacts == 12 and mats[0].name == "zhang2011"
 
 
-def test_frozen_file_with_forces_skips_mechanics(tmp_path, monkeypatch, capsys):
+def _frozen_file(tmp_path):
     p = simple_cubic((2, 2, 2), 1e-3)
     p = p.with_positions(p.positions * (1 - 1e-5) + 1e-8)
     mat = get_material("zhang2011")
     f = tmp_path / "frozen.npz"
     save_packing(f, p, detect_contacts(p, (mat,), tolerance=1e-6), (mat,))
+    return f
+
+
+def test_frozen_file_with_forces_skips_mechanics(tmp_path, monkeypatch, capsys):
+    f = _frozen_file(tmp_path)
 
     def boom(*a, **k):
         raise AssertionError("compress must not run for a frozen packing")
 
-    monkeypatch.setattr(pack_cli, "compress", boom)
-    parser = argparse.ArgumentParser()
-    pack_cli.add_packing_options(parser)
-    state = pack_cli.state_from_args(parser.parse_args([]), packing_file=f)
-    assert state.frozen and state.n_steps == 0 and state.contacts.n_contacts == 12
+    monkeypatch.setattr(dem, "compress", boom)  # the stages call dem.compress
     assert main(["pack", str(f), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["frozen"] is True
+    s = json.loads(capsys.readouterr().out)
+    assert s["mechanics"]["frozen"] is True and s["mechanics"]["n_steps"] == 0 and s["plan"]["mechanics"] is None
+    assert s["mechanics"]["n_contacts"] == 12
     with pytest.raises(AssertionError, match="must not run"):  # a stress option asks for mechanics
-        pack_cli.state_from_args(parser.parse_args(["--stress", "1e5"]), packing_file=f)
+        main(["pack", str(f), "--stress", "1e5"])
 
 
 @pytest.mark.parametrize("argv, word", [
     (["--lattice", "sc", "--diameter=-1e-3"], "diameter"),
     (["--lattice", "sc", "--diameter", "nan"], "diameter"),
-    (["--random", "0"], "N >= 1"),
+    (["--random", "0"], "n must be >= 1"),
     (["--lattice", "sc", "--material", "unobtainium"], "unknown material"),
     (["--lattice", "sc", "--stress=-5"], "stress"),
+    (["--lattice", "sc", "--seed", "3"], "not used by lattice = 'sc'"),
+    (["--lattice", "sc", "--contact-model", "hooke"], "contact_model"),
+    (["--lattice", "sc", "--periodic", "xq"], "--periodic"),
+    (["--lattice", "sc", "--out", "p.txt"], "--out must end in .npz or .vtu"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, word, capsys):
     assert main(["pack", *argv]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and err.startswith("granetc pack: error:")
-    assert word in err
+    assert len(err.splitlines()) == 1 and err.startswith("granetc pack: error:"), err
+    assert word in err, err
 
 
 def test_bad_files_are_one_line_and_exit_2(tmp_path, capsys):
@@ -85,5 +94,5 @@ def test_help_mentions_the_options(capsys):
     assert main(["pack", "--help"]) == 0
     out = capsys.readouterr().out
     for opt in ("--lattice", "--cells", "--random", "--diameter-std", "--stress-xyz", "--material", "--seed",
-                "--out", "--json", "--periodic", "--contact-model"):
+                "--out", "--json", "--periodic", "--contact-model", "--set"):
         assert opt in out

@@ -1,0 +1,139 @@
+"""Kind ``pack``: generate (or import) a packing and compress it to a target stress."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dem.effects import effects_of_layers
+
+from ..scene import stages
+from ..scene.options import add_common_arguments, add_packing_arguments, overrides, packing_scene
+from ..scene.templates import MATERIAL, OUTPUT, commented_fields
+
+NAME = "pack"
+SUMMARY = "generate (or import) a packing and compress it to a target stress"
+SECTIONS = ("material", "packing", "loading", "compression", "output")
+EFFECTS = effects_of_layers("mechanics")
+#: the ``granetc pack`` command writes the scene's output directory (else only what its options ask for)
+CLI_OUT_DIR = False
+
+
+def build(data, effects, *, name, base_dir) -> dict:
+    from ..scene.core import check_effect_parameters
+
+    check_effect_parameters(NAME, data, effects)
+    out = stages.mechanics_sections(data, effects, base_dir, NAME)
+    if out["packing"].rough_pairs is not None:
+        raise ValueError("[packing].rough_pairs is only used by kind = 'rve'")
+    return out
+
+
+def default_out_dir(scene):
+    return scene.output.dir
+
+
+def mechanics_report(s: dict[str, Any]) -> list[str]:
+    """Lines about a packing's mechanical state (pack and rve)."""
+    st = np.asarray(s["stress_tensor"])
+    lines = [f"{s['n_particles']} spheres, {s['n_contacts']} contacts ({s['packing_source']}); solid fraction "
+             f"{s['solid_fraction']:.4f} (porosity {s['porosity']:.4f}); coordination number "
+             f"{s['coordination_number']:.3f} ({s['n_rattlers']} rattlers)",
+             f"stress (Pa): xx {st[0, 0]:.5g} yy {st[1, 1]:.5g} zz {st[2, 2]:.5g}"]
+    if not s["frozen"]:
+        lines[-1] += (f"; unbalanced force ratio {s['unbalanced_force_ratio']:.3g}; "
+                      f"{'static' if s['converged'] else 'NOT static'} after {s['n_steps']} steps of "
+                      f"{s['time_step']:.3g} s")
+    return lines
+
+
+def status(mech_summary: dict[str, Any]) -> str:
+    return "ok" if mech_summary["converged"] else "not static"
+
+
+def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:
+    mech = stages.mechanics(scene, progress)
+    res: dict[str, Any] = {"mechanics": mech["summary"], "timings": mech["timings"],
+                           "report": mechanics_report(mech["summary"]), "status": status(mech["summary"])}
+    if out is not None:
+        fn = _sum_normal_force(mech["packing"].n, mech["contacts"])
+        res["files"] = stages.write_packing_files(scene, out, mech["packing"], mech["contacts"], mech["materials"],
+                                                  {"sum_normal_force": fn})
+    res["_state"] = mech
+    return res
+
+
+def _sum_normal_force(n: int, contacts) -> np.ndarray:
+    fn = np.bincount(contacts.i, weights=contacts.normal_force, minlength=n)
+    return fn + np.bincount(contacts.j, weights=contacts.normal_force, minlength=n)
+
+
+def plan(scene) -> dict[str, Any]:
+    return {}
+
+
+def template() -> str:
+    return f"""kind = "pack"
+# effects (granetc scene check lists them): gravity, friction, rolling-resistance
+effects = ["friction"]
+
+{MATERIAL}
+[packing]
+lattice = "random"      # chain | sc | bcc | fcc | random | file
+n = 500                 # number of spheres
+diameter = 4.0e-3       # mean diameter (m); default 6e-3
+diameter_std = 0.25     # std of the diameter as a fraction of it (normal, truncated)
+seed = 1
+
+[loading]
+stress = 1.0e5          # target compressive wall stress (Pa), default 1e5; or [sx, sy, sz]
+
+[compression]
+{commented_fields("compression")}
+{OUTPUT}"""
+
+
+# ------------------------------------------------------------------------------------------- CLI
+DESCRIPTION = ("Build a packing (a lattice, random polydisperse spheres, or a file: granetc .npz or a LAMMPS/LIGGGHTS "
+               "dump), compress it with servo walls to a target stress until static, and report solid fraction, "
+               "coordination number and the Love-Weber stress. The options build the same scene a kind = \"pack\" "
+               "TOML file holds (granetc run). SI units.")
+EPILOG = ("examples: granetc pack --lattice sc --cells 4 4 4 --diameter 2e-3 --stress 1e6 --json\n"
+          "          granetc pack --random 2000 --stress 1e5 --out bed.npz")
+
+
+def add_arguments(p) -> None:
+    p.add_argument("file", nargs="?", default=None,
+                   help="packing to start from: a granetc .npz file or a LAMMPS/LIGGGHTS text dump")
+    add_packing_arguments(p)
+    p.add_argument("--out", metavar="FILE", help="write the final packing: .npz (with contacts) or .vtu (ParaView)")
+    add_common_arguments(p)
+
+
+def scene_from_args(args):
+    if args.out is not None and Path(args.out).suffix.lower() not in (".npz", ".vtu"):
+        raise ValueError(f"--out must end in .npz or .vtu, got {args.out!r}")
+    return overrides(packing_scene(args, NAME), args), NAME, Path.cwd()
+
+
+def finish_cli(scene, result: dict[str, Any], state: dict[str, Any], args) -> int:
+    state = state["_state"]
+    if args.out is not None:
+        out = Path(args.out)
+        import dem.io
+
+        if out.suffix.lower() == ".npz":
+            dem.io.save_packing(out, state["packing"], state["contacts"], tuple(state["materials"]))
+        else:
+            dem.io.write_vtu(out, state["packing"], {"sum_normal_force": _sum_normal_force(state["packing"].n,
+                                                                                           state["contacts"])})
+        result["files"].append(str(out))
+    return 0 if result["status"] == "ok" else 1
+
+
+def warn_not_static(result) -> None:
+    if result.get("status") not in (None, "ok"):
+        print(f"WARNING: {result['status']}: the packing did not reach a static state; see the convergence "
+              "figures above", file=sys.stderr)
