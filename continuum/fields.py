@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
 import numpy as np
+from upscale.laws import ConstantLaw, law_from_dict, load_law
 
 from .config import Geometry, PorosityField, StressField
 
@@ -218,45 +219,20 @@ def porosity(field: PorosityField, x: np.ndarray, info: GeometryInfo) -> np.ndar
 def resolve_law(spec: Any) -> Any:
     """Turn a material.law spec into an object with ``K(stress, porosity)``.
 
-    Accepts a law object, a 3x3 nested list or a number (constant), an inline table
-    (``{form = "constant", k = ...}`` or ``tensor = [[...]]``; other forms go to
-    ``upscale.laws.load_law``/``from_dict`` when available) or a law file path.
+    Accepts a law object, a 3x3 nested list or a number (constant), an inline table (any
+    ``upscale.laws.law_from_dict`` form; ``form`` defaults to "constant", which takes ``k`` or
+    ``tensor`` in W/(m K)) or a law file path (``upscale.laws.load_law``).
     """
-    from upscale.laws import ConstantLaw
-
-    if hasattr(spec, "K") and callable(spec.K):
+    if hasattr(spec, "K") and callable(spec.K):  # any object with K(stress, porosity)
         return spec
     if isinstance(spec, (int, float)) and not isinstance(spec, bool):
         return ConstantLaw(float(spec))
     if isinstance(spec, (list, tuple)):
         return ConstantLaw(np.asarray(spec, dtype=np.float64))
     if isinstance(spec, Mapping):
-        form = spec.get("form", "constant")
-        if form == "constant":
-            unknown = set(spec) - {"form", "k", "tensor"}
-            if unknown:
-                raise ValueError(f"constant law takes k or tensor (W/(m K)), not {', '.join(sorted(unknown))}")
-            if ("k" in spec) == ("tensor" in spec):
-                raise ValueError("constant law needs exactly one of k (scalar) or tensor (3x3), in W/(m K)")
-            return ConstantLaw(spec["k"] if "k" in spec else spec["tensor"])
-        import upscale.laws as laws
-
-        loader = getattr(laws, "law_from_dict", None) or getattr(laws, "from_dict", None)
-        if loader is None:
-            raise ValueError(f"law form '{form}' needs upscale.laws.law_from_dict/from_dict, which this "
-                             f"installation does not have; use form = 'constant' or a law file")
-        return loader(dict(spec))
+        return law_from_dict({"form": "constant", **spec})
     if isinstance(spec, (str, os.PathLike)):
-        path = os.fspath(spec)
-        if not os.path.exists(path):
-            raise ValueError(f"law file not found: {path}")
-        import upscale.laws as laws
-
-        load_law = getattr(laws, "load_law", None)
-        if load_law is None:
-            raise ValueError(f"cannot read law file {path}: upscale.laws.load_law is not available in this "
-                             f"installation (merge the upscale laws) -- use an inline law table instead")
-        return load_law(path)
+        return load_law(spec)
     raise ValueError(f"material.law must be a law object, file path, table or 3x3 tensor, got {type(spec).__name__}")
 
 

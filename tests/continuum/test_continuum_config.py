@@ -146,5 +146,12 @@ def test_resolve_law_forms(tmp_path):
     assert resolve_law(law) is law
     with pytest.raises(ValueError, match="exactly one of k"):
         resolve_law({"form": "constant"})
-    with pytest.raises(ValueError, match="law file not found"):
+    with pytest.raises(ValueError, match="does not exist"):
         resolve_law(str(tmp_path / "missing.json"))
+    with pytest.raises(ValueError, match=r"unknown constant law key\(s\): 'kk' \(did you mean 'k'\?\)"):
+        resolve_law({"kk": 1.0})
+    # every other form goes to upscale.laws.law_from_dict, a law file to upscale.laws.load_law
+    with pytest.raises(ValueError, match="unknown law form 'spline'"):
+        resolve_law({"form": "spline"})
+    ConstantLaw(np.diag([1.0, 2.0, 3.0])).save(tmp_path / "law.json")
+    assert np.allclose(resolve_law(str(tmp_path / "law.json")).K(1e5, 0.4), np.diag([1.0, 2.0, 3.0]))

@@ -227,20 +227,13 @@ def test_transient_first_fourier_mode_order(scheme, order):
 
 
 def test_law_file_from_upscale(tmp_path):
-    """A law file written by upscale feeds the solver (guarded error where load_law is missing)."""
-    import json
-
+    """A law file saved by upscale (``law.save``) feeds the solver through ``upscale.laws.load_law``."""
     import upscale.laws as laws
 
-    K = np.diag([2.0, 2.0, 2.0])
     path = tmp_path / "law.json"
-    path.write_text(json.dumps(laws.ConstantLaw(K).to_dict()))
+    laws.ConstantLaw(np.diag([2.0, 2.0, 2.0])).save(path)
     cfg = slab(3, bcs=[dirichlet("xmin", 300.0), dirichlet("xmax", 310.0)])
     cfg = cfg.replace(material=Material(law=str(path)))
-    if not hasattr(laws, "load_law"):
-        with pytest.raises(ValueError, match="load_law is not available"):
-            solve_steady(cfg, write=False)
-        return
     res = solve_steady(cfg, write=False)
     assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(2.0 * 10.0, rel=1e-9)
     assert res.summary["law"]["form"] == "constant"
@@ -283,8 +276,6 @@ def test_upscale_power_law_inline_table():
     """The real upscale PowerLaw, given inline as its to_dict() table, k = C sigma^m A."""
     import upscale.laws as laws
 
-    if not hasattr(laws, "law_from_dict") or "power" not in getattr(laws, "LAW_FORMS", {}):
-        pytest.skip("upscale power law not merged yet")
     C, m, sigma = 0.02, 0.3, 5e4
     table = {"form": "power", "params": [{"label": "b0", "porosity": 0.4, "porosity_range": [0.35, 0.45], "C": C,
                                           "m": m, "A": [1.0, 1.0, 1.0, 0.0, 0.0, 0.0],

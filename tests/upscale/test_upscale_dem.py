@@ -1,7 +1,4 @@
-"""Sweeps of real DEM RVEs: the stress exponent of the ETC (Hertz: a ∝ F^(1/3); Eq. 16: R_s ∝ 1/F).
-
-Run once ``dem.compress`` and ``dem.thermal`` are present; skipped otherwise.
-"""
+"""Sweeps of real DEM RVEs: the stress exponent of the ETC (Hertz: a ∝ F^(1/3); Eq. 16: R_s ∝ 1/F)."""
 from __future__ import annotations
 
 import math
@@ -9,15 +6,10 @@ import math
 import numpy as np
 import pytest
 
-dem = pytest.importorskip("dem")
-if not (hasattr(dem, "compress") and hasattr(dem, "random_loose")):
-    pytest.skip("dem.compress / dem.random_loose have not landed yet", allow_module_level=True)
-pytest.importorskip("dem.thermal")
-
-from upscale.laws import PowerLaw  # noqa: E402
-from upscale.laws.power import fit_power  # noqa: E402
-from upscale.sweep import run_sweep  # noqa: E402
-from upscale.table import load_table  # noqa: E402
+from upscale.laws import PowerLaw
+from upscale.laws.power import fit_power
+from upscale.sweep import run_sweep
+from upscale.table import load_table
 
 
 def _sweep(tmp_path, name, **kw):

@@ -1,10 +1,12 @@
 """The interface every conductivity law satisfies; continuum sees only this."""
 from __future__ import annotations
 
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Mapping, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from .._mapping import check_keys
 
 __all__ = ["ConductivityLaw", "ConstantLaw"]
 
@@ -64,8 +66,12 @@ class ConstantLaw:
         return {"form": self.form, "tensor": self.tensor.tolist()}
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "ConstantLaw":
-        return cls(d["tensor"])
+    def from_dict(cls, d: Mapping[str, Any]) -> "ConstantLaw":
+        """From ``{"form": "constant", "tensor": [[...]]}`` (``to_dict``) or ``{"k": scalar}`` (W/(m K))."""
+        check_keys("constant law", d, ("form", "k", "tensor"))
+        if ("k" in d) == ("tensor" in d):
+            raise ValueError("constant law needs exactly one of k (scalar) or tensor (3x3), in W/(m K)")
+        return cls(d["k"] if "k" in d else d["tensor"])
 
     def save(self, path: str) -> None:
         """Write as JSON (atomically); read back with ``upscale.laws.load_law``."""
