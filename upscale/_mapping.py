@@ -1,13 +1,14 @@
-"""Small helpers shared by the parameter dataclasses: strict ``from_mapping`` and JSON canonicalisation."""
+"""Small helpers of upscale: the unknown-key check of every ``from_mapping``, the JSON plainifier and canonical JSON."""
 from __future__ import annotations
 
 import dataclasses
 import difflib
 import hashlib
 import json
+import math
 from typing import Any, Iterable, Mapping
 
-__all__ = ["check_keys", "canonical_json", "stable_hash"]
+__all__ = ["check_keys", "dataclass_keys", "plain", "canonical_json", "stable_hash"]
 
 
 def check_keys(what: str, d: Mapping[str, Any], valid: Iterable[str]) -> None:
@@ -28,23 +29,28 @@ def dataclass_keys(cls: type) -> list[str]:
     return [f.name for f in dataclasses.fields(cls)]
 
 
-def _plain(x: Any) -> Any:
+def plain(x: Any, *, nan_as_null: bool = False) -> Any:
+    """Plain JSON data from dataclasses, mappings, sequences, sets and numpy values (the one
+    plainifier of upscale). ``nan_as_null``: NaN and inf become None (JSON null), for files
+    that must be strict JSON."""
     if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+        return {f.name: plain(getattr(x, f.name), nan_as_null=nan_as_null) for f in dataclasses.fields(x)}
     if isinstance(x, Mapping):
-        return {str(k): _plain(v) for k, v in x.items()}
+        return {str(k): plain(v, nan_as_null=nan_as_null) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_plain(v) for v in x]
+        return [plain(v, nan_as_null=nan_as_null) for v in x]
     if isinstance(x, (frozenset, set)):
-        return sorted(_plain(v) for v in x)
-    if hasattr(x, "tolist"):
-        return x.tolist()
+        return sorted(plain(v, nan_as_null=nan_as_null) for v in x)
+    if hasattr(x, "tolist"):  # numpy arrays and scalars
+        return plain(x.tolist(), nan_as_null=nan_as_null)
+    if nan_as_null and isinstance(x, float) and not math.isfinite(x):
+        return None
     return x
 
 
 def canonical_json(x: Any) -> str:
     """Deterministic JSON text of plain data / dataclasses (sorted keys, repr floats)."""
-    return json.dumps(_plain(x), sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return json.dumps(plain(x), sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
 def stable_hash(x: Any, n: int = 16) -> str:

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .store import atomic_write
 from .table import EtcTable
 
 __all__ = ["plot_table"]
@@ -117,9 +118,7 @@ def plot_table(table: EtcTable, out: str | os.PathLike, *, component: str = "k")
         ax.grid(True, alpha=0.3)
     name = table.provenance.get("sweep", {}).get("name", "")
     fig.suptitle(f"granetc ETC table {name!r}: mean ± std over replicates", fontsize=10)
-    out = Path(out)
-    tmp = out.with_name(f".{out.name}.tmp.png")
-    fig.savefig(tmp, dpi=120)
-    plt.close(fig)
-    os.replace(tmp, out)
-    return out
+    try:
+        return atomic_write(out, lambda tmp: fig.savefig(tmp, dpi=120))
+    finally:
+        plt.close(fig)

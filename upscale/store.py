@@ -18,9 +18,11 @@ import datetime as _dt
 import json
 import os
 import re
-import tempfile
+import secrets
 from pathlib import Path
 from typing import Any, Callable, Iterable
+
+from ._mapping import plain
 
 __all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "SweepStore", "STORE_FORMAT"]
 
@@ -29,16 +31,34 @@ STORE_VERSION = 1
 _RECORD_RE = re.compile(r"^[^.].*-s\d+\.json$")
 
 
+def _new_temp_file(path: Path) -> Path:
+    """An empty new file beside ``path`` (same directory, so ``os.replace`` is atomic).
+
+    Created with mode 0666 minus the umask, as ``open(path, "w")`` would (0644 with the usual
+    umask 022); ``tempfile.mkstemp`` would leave the finished file 0600. The name keeps the
+    suffix of ``path``, so writers that pick a format from it (matplotlib) still work.
+    """
+    for _ in range(100):
+        tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp{path.suffix}")
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        except FileExistsError:
+            continue
+        return tmp
+    raise FileExistsError(f"cannot create a temporary file beside {str(path)!r}")
+
+
 def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     """Call ``write(tmp)`` on a temporary file in ``path``'s directory, then ``os.replace`` it onto ``path``.
 
     A crash, Ctrl-C or SIGTERM leaves the old file or the new one, never a half-written one.
+    The directory is created if needed; the file ends with the umask's mode (0644 with umask 022).
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _new_temp_file(path)
     try:
-        write(tmp)
+        write(str(tmp))
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -49,7 +69,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     return path
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     """Write ``text`` to ``path`` atomically, fsynced before the rename."""
     def write(tmp: str) -> None:
         with open(tmp, "w") as fh:
@@ -57,11 +77,19 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
             fh.flush()
             os.fsync(fh.fileno())
 
-    atomic_write(path, write)
+    return atomic_write(path, write)
 
 
-def atomic_write_json(path: str | os.PathLike, data: Any) -> None:
-    atomic_write_text(path, json.dumps(data, indent=1, sort_keys=True, allow_nan=True) + "\n")
+def atomic_write_json(path: str | os.PathLike, data: Any, *, nan_as_null: bool = False,
+                      sort_keys: bool = True) -> Path:
+    """Write ``data`` (made plain by :func:`upscale._mapping.plain`) as indented JSON, atomically.
+
+    ``nan_as_null``: NaN/inf become null and the file is strict JSON (law files); otherwise
+    they are written as ``NaN``/``Infinity`` (sweep records, which Python reads back).
+    """
+    text = json.dumps(plain(data, nan_as_null=nan_as_null), indent=1, sort_keys=sort_keys,
+                      allow_nan=not nan_as_null)
+    return atomic_write_text(path, text + "\n")
 
 
 def now_utc() -> str:
@@ -90,7 +118,7 @@ class SweepStore:
                     f"{old.get('fingerprint')} != {manifest['fingerprint']}); use another --out or delete it")
         else:
             atomic_write_json(self.manifest_path, manifest)
-        for stale in self.rves.glob(".*.tmp"):  # left by a kill between mkstemp and os.replace
+        for stale in self.rves.glob(".*.tmp*"):  # left by a kill between creating and renaming a temp file
             try:
                 stale.unlink()
             except OSError:

@@ -7,6 +7,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._mapping import check_keys
+from ..store import atomic_write_json
 
 __all__ = ["ConductivityLaw", "ConstantLaw"]
 
@@ -75,6 +76,4 @@ class ConstantLaw:
 
     def save(self, path: str) -> None:
         """Write as JSON (atomically); read back with ``upscale.laws.load_law``."""
-        from ._branches import atomic_save_json
-
-        atomic_save_json(path, self.to_dict())
+        atomic_write_json(path, self.to_dict(), nan_as_null=True, sort_keys=False)

@@ -8,9 +8,7 @@ stress brackets the query. Everything is vectorised over query points.
 """
 from __future__ import annotations
 
-import json
 import math
-import os
 import warnings
 from dataclasses import dataclass
 from typing import Any, Sequence
@@ -18,7 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["Branch", "BranchSet", "sym6", "unsym6", "LawRangeWarning", "atomic_save_json"]
+__all__ = ["Branch", "BranchSet", "sym6", "unsym6", "LawRangeWarning"]
 
 _IU = (np.array([0, 1, 2, 0, 0, 1]), np.array([0, 1, 2, 1, 2, 2]))
 
@@ -227,20 +225,3 @@ class BranchSet:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "BranchSet":
         return cls([Branch.from_dict(b) for b in d["branches"]], float(d.get("porosity_tolerance", 0.0)))
-
-
-def atomic_save_json(path: str | os.PathLike, data: dict[str, Any]) -> None:
-    from ..store import atomic_write_text
-
-    atomic_write_text(path, json.dumps(_finite_or_null(data), indent=1, allow_nan=False) + "\n")
-
-
-def _finite_or_null(obj: Any) -> Any:
-    """NaN/inf (an undefined fit statistic, e.g. the spread of one replicate) become JSON null."""
-    if isinstance(obj, float):
-        return obj if np.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite_or_null(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite_or_null(v) for v in obj]
-    return obj

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._branches import atomic_save_json
+from ..store import atomic_write_json
 
 __all__ = ["TabulatedLaw", "LAW_FILE_FORMAT"]
 
@@ -85,7 +85,7 @@ class TabulatedLaw:
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the law as JSON (atomically); read it back with ``upscale.laws.load_law``."""
-        atomic_save_json(path, self.to_dict())
+        atomic_write_json(path, self.to_dict(), nan_as_null=True, sort_keys=False)
 
     def describe(self) -> str:
         """A few lines: form, validity, fit quality."""
