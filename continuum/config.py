@@ -26,13 +26,14 @@ STRESS_MEASURES = ("mean", "vertical", "horizontal", "max", "min")
 Value = float | str  # a number or an expression in x, y, z, r (see continuum.fields)
 
 
-def _reject_unknown(cls: type, d: Mapping[str, Any], extra: Sequence[str] = ()) -> None:
-    names = [f.name for f in dataclasses.fields(cls)] + list(extra)
+def _reject_unknown(where: str, d: Mapping[str, Any], names: Sequence[str]) -> None:
+    """The unknown-key check of continuum: ValueError on the first key of ``d`` not in ``names``,
+    with a "did you mean" hint (or the valid keys when nothing is close)."""
     for key in d:
         if key not in names:
-            hint = difflib.get_close_matches(key, names, n=1)
+            hint = difflib.get_close_matches(str(key), list(names), n=1)
             tip = f"; did you mean '{hint[0]}'?" if hint else f"; valid keys: {', '.join(names)}"
-            raise ValueError(f"unknown key '{key}' in [{cls.__name__}]{tip}")
+            raise ValueError(f"unknown key '{key}' in {where}{tip}")
 
 
 def _check_choice(what: str, value: str, choices: Sequence[str]) -> None:
@@ -63,7 +64,7 @@ class _FromMapping:
     def from_mapping(cls, d: Mapping[str, Any]) -> Any:
         if not isinstance(d, Mapping):
             raise ValueError(f"[{cls.__name__}] must be a table, got {type(d).__name__}")
-        _reject_unknown(cls, d)
+        _reject_unknown(f"[{cls.__name__}]", d, [f.name for f in dataclasses.fields(cls)])
         kw = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items()}
         return cls(**kw)
 
@@ -468,12 +469,7 @@ class BedConfig:
         """Build from a scene mapping; relative law/mesh paths are resolved against ``base_dir``."""
         if not isinstance(d, Mapping):
             raise ValueError("a bed scene must be a table")
-        allowed = list(cls._TABLES) + ["bc", "kind", "name"]
-        for key in d:
-            if key not in allowed:
-                hint = difflib.get_close_matches(key, allowed, n=1)
-                tip = f"; did you mean '{hint[0]}'?" if hint else f"; valid tables: {', '.join(allowed)}"
-                raise ValueError(f"unknown key '{key}' in bed scene{tip}")
+        _reject_unknown("bed scene", d, list(cls._TABLES) + ["bc", "kind", "name"])
         if d.get("kind", "bed") != "bed":
             raise ValueError(f"scene kind must be 'bed' for the continuum solver, got '{d['kind']}'")
         kw: dict[str, Any] = {}

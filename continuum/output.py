@@ -3,30 +3,54 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
-from typing import Any
+import secrets
+from typing import Any, Callable
 
 import numpy as np
 
 from . import _compat
 
 __all__ = ["write_outputs", "write_summary", "write_xdmf", "profiles", "plot_profiles", "TransientWriter",
-           "atomic_write_text"]
+           "atomic_write", "atomic_write_text"]
 
 
-def atomic_write_text(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file and ``os.replace``."""
+def atomic_write(path: str, write: Callable[[str], None]) -> str:
+    """Call ``write(tmp)`` on a new file beside ``path``, then ``os.replace`` it onto ``path``.
+
+    The one atomic writer of continuum: a crash leaves the old file or the new one, never a
+    partial one. The temporary file is created with mode 0666 minus the umask, as ``open``
+    would (so the result is 0644 with umask 022, not ``tempfile.mkstemp``'s 0600), and keeps
+    the suffix of ``path`` (matplotlib picks the format from it).
+    """
     d = os.path.dirname(os.path.abspath(path))
     os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp_", suffix=os.path.basename(path))
+    base, suffix = os.path.basename(path), os.path.splitext(path)[1]
+    for _ in range(100):
+        tmp = os.path.join(d, f".{base}.{secrets.token_hex(4)}.tmp{suffix}")
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            break
+        except FileExistsError:
+            continue
+    else:
+        raise FileExistsError(f"cannot create a temporary file beside {path}")
     try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return path
+
+
+def atomic_write_text(path: str, text: str) -> str:
+    """Write ``text`` to ``path`` atomically (see :func:`atomic_write`)."""
+    def write(tmp: str) -> None:
+        with open(tmp, "w") as f:
+            f.write(text)
+
+    return atomic_write(path, write)
 
 
 def _outpath(config: Any, suffix: str) -> str:
@@ -145,12 +169,10 @@ def plot_profiles(prof: dict[str, np.ndarray], path: str, title: str = "") -> st
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    try:
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110))
+    finally:
+        plt.close(fig)
 
 
 def write_outputs(result: Any, xdmf: bool | None = None) -> dict[str, str]:
@@ -175,6 +197,7 @@ def write_outputs(result: Any, xdmf: bool | None = None) -> dict[str, str]:
 
 
 def _jsonable(obj: Any) -> Any:
+    """Plain JSON data from dicts, sequences and numpy values (the one plainifier of continuum)."""
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
