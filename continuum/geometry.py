@@ -59,8 +59,6 @@ def cylinder_model(model: Any, *, radius: float, height: float, mesh_size: float
     Physical groups: volume "bed" (1); surfaces "bottom" (1, z = 0), "top" (2, z = height),
     "wall" (3). Returns the model with a generated 3-D mesh of size ``mesh_size`` (m).
     """
-    import gmsh
-
     model.add("bed_cylinder")
     vol = model.occ.addCylinder(0.0, 0.0, 0.0, 0.0, 0.0, height, radius)
     model.occ.synchronize()
@@ -73,21 +71,11 @@ def cylinder_model(model: Any, *, radius: float, height: float, mesh_size: float
             groups["top"].append(tag)
         else:
             groups["wall"].append(tag)
-    model.addPhysicalGroup(3, [vol], 1)
-    model.setPhysicalName(3, 1, "bed")
-    for name, tags in groups.items():
-        model.addPhysicalGroup(2, tags, CYLINDER_TAGS[name])
-        model.setPhysicalName(2, CYLINDER_TAGS[name], name)
-    gmsh.option.setNumber("Mesh.CharacteristicLengthMax", mesh_size)
-    gmsh.option.setNumber("Mesh.CharacteristicLengthMin", 0.5 * mesh_size)
-    model.mesh.generate(3)
-    return model
+    return _tag_and_mesh(model, vol, groups, CYLINDER_TAGS, mesh_size)
 
 
 def box_model(model: Any, *, lower: Any, upper: Any, mesh_size: float) -> Any:
     """Box ``lower`` .. ``upper`` (m); surfaces xmin, xmax, ymin, ymax, bottom (z min), top (z max)."""
-    import gmsh
-
     lo, up = np.asarray(lower, float), np.asarray(upper, float)
     model.add("bed_box")
     vol = model.occ.addBox(*lo, *(up - lo))
@@ -102,11 +90,19 @@ def box_model(model: Any, *, lower: Any, upper: Any, mesh_size: float) -> Any:
                 groups[names[axis][0]].append(tag)
             elif abs(c[axis] - up[axis]) < tol:
                 groups[names[axis][1]].append(tag)
+    return _tag_and_mesh(model, vol, groups, BOX_TAGS, mesh_size)
+
+
+def _tag_and_mesh(model: Any, vol: int, groups: dict[str, list[int]], tag_ids: dict[str, int],
+                  mesh_size: float) -> Any:
+    """Physical groups (volume "bed" = 1, the named surfaces) and a 3-D mesh of size ``mesh_size`` (m)."""
+    import gmsh
+
     model.addPhysicalGroup(3, [vol], 1)
     model.setPhysicalName(3, 1, "bed")
     for name, tags in groups.items():
-        model.addPhysicalGroup(2, tags, BOX_TAGS[name])
-        model.setPhysicalName(2, BOX_TAGS[name], name)
+        model.addPhysicalGroup(2, tags, tag_ids[name])
+        model.setPhysicalName(2, tag_ids[name], name)
     gmsh.option.setNumber("Mesh.CharacteristicLengthMax", mesh_size)
     gmsh.option.setNumber("Mesh.CharacteristicLengthMin", 0.5 * mesh_size)
     model.mesh.generate(3)
