@@ -16,13 +16,31 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["Branch", "BranchSet", "sym6", "unsym6", "LawRangeWarning"]
+__all__ = ["Branch", "BranchSet", "sym6", "unsym6", "LawRangeWarning", "check_range"]
 
 _IU = (np.array([0, 1, 2, 0, 0, 1]), np.array([0, 1, 2, 1, 2, 2]))
 
 
 class LawRangeWarning(UserWarning):
     """A query outside a law's validity range was clamped (``clamp=True``)."""
+
+
+def check_range(v: np.ndarray, lo: float, hi: float, *, what: str, unit: str = "", clamp: bool,
+                tol: float = 0.0, hint: str = "", stacklevel: int = 3) -> np.ndarray:
+    """``v`` if every value lies in [lo - tol, hi + tol]; else a ValueError naming the first one
+    outside, or with ``clamp`` a :class:`LawRangeWarning` and ``v`` clipped to [lo, hi]. NaN is outside.
+
+    ``what`` names the quantity ("power law: stress"), ``unit`` follows the numbers (" Pa").
+    """
+    bad = ~((v >= lo - tol) & (v <= hi + tol))
+    if not np.any(bad):
+        return v
+    msg = (f"{what} {v[bad].reshape(-1)[0]:g}{unit} is outside the validity range [{lo:g}, {hi:g}]{unit} "
+           f"({int(bad.sum())} of {v.size} points)")
+    if not clamp:
+        raise ValueError(msg + "; pass clamp=True to clamp with a warning" + hint)
+    warnings.warn(msg + "; clamped", LawRangeWarning, stacklevel=stacklevel)
+    return np.clip(v, lo, hi)
 
 
 def sym6(K: np.ndarray) -> np.ndarray:
@@ -155,15 +173,8 @@ class BranchSet:
         p = np.broadcast_to(p, shape).reshape(-1).copy()
         if not (np.all(np.isfinite(s)) and np.all(np.isfinite(p))):
             raise ValueError(f"{what}: stress and porosity must be finite")
-        lo, hi = self.stress_range
-        bad = (s < lo) | (s > hi)
-        if np.any(bad):
-            msg = (f"{what}: stress {s[bad][0]:g} Pa is outside the validity range [{lo:g}, {hi:g}] Pa "
-                   f"({int(bad.sum())} of {s.size} points)")
-            if not clamp:
-                raise ValueError(msg + "; pass clamp=True to clamp with a warning, or extend the sweep")
-            warnings.warn(msg + "; clamped", LawRangeWarning, stacklevel=3)
-            s = np.clip(s, lo, hi)
+        s = check_range(s, *self.stress_range, what=f"{what}: stress", unit=" Pa", clamp=clamp,
+                        hint=", or extend the sweep", stacklevel=4)
         ls = np.log(s)
         Y = np.stack([c(ls) for c in self.curves], axis=1)  # (Q, B, 1 + n_values)
         if len(self.branches) == 1:

@@ -1,17 +1,27 @@
-"""Slicing an ETC table into the branches a law is fitted to."""
+"""Slicing an ETC table into the branches a law is fitted to, and the straight-line fit the laws share."""
 from __future__ import annotations
 
 from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["slice_table", "STRESS_VARIABLES", "table_source"]
+__all__ = ["slice_table", "STRESS_VARIABLES", "table_source", "line_fit"]
 
 #: which stress the law is a function of
 STRESS_VARIABLES = {
     "target": "target_stress",      # the servo target of the sweep grid (exact, log-spaced)
     "measured": "mean_stress_mean",  # the measured mean normal stress |tr sigma|/3 (replicate mean)
 }
+
+
+def line_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, np.ndarray, float]:
+    """Least squares ``y = a + b x``: (a, b, residuals y - a - b x, R^2; 1 when y is constant)."""
+    A = np.column_stack([np.ones_like(x), x])
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    res = y - A @ coef
+    ss_tot = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res ** 2)) / ss_tot if ss_tot > 0 else 1.0
+    return float(coef[0]), float(coef[1]), res, r2
 
 
 def table_source(table: Any, selection: Mapping[str, Any], stress_variable: str,

@@ -22,13 +22,12 @@ whose spread is the honest uncertainty of ``m``.
 from __future__ import annotations
 
 import math
-import warnings
 from typing import Any, Mapping
 
 import numpy as np
 
-from ._branches import LawRangeWarning, sym6, unsym6
-from ._fit import slice_table, table_source
+from ._branches import check_range, sym6, unsym6
+from ._fit import line_fit, slice_table, table_source
 from ._tabulated import TabulatedLaw
 
 __all__ = ["PowerLaw", "fit_power"]
@@ -42,15 +41,10 @@ def fit_power(sigma: np.ndarray, k: np.ndarray) -> dict[str, Any]:
         raise ValueError("a power-law fit needs at least two distinct stresses")
     if not np.all(np.isfinite(y)):
         raise ValueError("a power-law fit needs k > 0 at every stress")
-    A = np.column_stack([np.ones_like(x), x])
-    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
-    res = y - A @ coef
-    ss_tot = float(np.sum((y - y.mean()) ** 2))
-    r2 = 1.0 - float(np.sum(res ** 2)) / ss_tot if ss_tot > 0 else 1.0
+    log_c, m, res, r2 = line_fit(x, y)
     dof = x.size - 2
     stderr = math.sqrt(float(np.sum(res ** 2)) / dof / float(np.sum((x - x.mean()) ** 2))) if dof > 0 else 0.0
-    return {"C": float(math.exp(coef[0])), "m": float(coef[1]), "r2": r2, "residuals": res.tolist(),
-            "m_stderr": stderr}
+    return {"C": math.exp(log_c), "m": m, "r2": r2, "residuals": res.tolist(), "m_stderr": stderr}
 
 
 class PowerLaw(TabulatedLaw):
@@ -133,19 +127,8 @@ class PowerLaw(TabulatedLaw):
         p = np.broadcast_to(porosity, shape).reshape(-1)
         if not (np.all(np.isfinite(s)) and np.all(np.isfinite(p))):
             raise ValueError("power law: stress and porosity must be finite")
-        for name, v, (lo, hi), unit in (("stress", s, self._srange, " Pa"), ("porosity", p, self._prange, "")):
-            bad = (v < lo) | (v > hi)
-            if np.any(bad):
-                msg = (f"power law: {name} {v[bad][0]:g}{unit} is outside the validity range "
-                       f"[{lo:g}, {hi:g}]{unit} ({int(bad.sum())} of {v.size} points)")
-                if not clamp:
-                    raise ValueError(msg + "; pass clamp=True to clamp with a warning")
-                warnings.warn(msg + "; clamped", LawRangeWarning, stacklevel=3)
-                v = np.clip(v, lo, hi)
-                if name == "stress":
-                    s = v
-                else:
-                    p = v
+        s = check_range(s, *self._srange, what="power law: stress", unit=" Pa", clamp=clamp, stacklevel=4)
+        p = check_range(p, *self._prange, what="power law: porosity", clamp=clamp, stacklevel=4)
         if len(self._phi) == 1:
             logC = np.full(s.shape, self._logC[0])
             m = np.full(s.shape, self._m[0])

@@ -22,13 +22,12 @@ diameters. Fit quality per (branch, stress): ``r2`` of 1/k and relative residual
 from __future__ import annotations
 
 import math
-import warnings
 from typing import Any, Mapping
 
 import numpy as np
 
-from ._branches import Branch, BranchSet, LawRangeWarning, sym6, unsym6
-from ._fit import slice_table, table_source
+from ._branches import Branch, BranchSet, check_range, sym6, unsym6
+from ._fit import line_fit, slice_table, table_source
 from ._tabulated import TabulatedLaw
 
 __all__ = ["SeriesLaw", "fit_series"]
@@ -40,14 +39,9 @@ def fit_series(n: np.ndarray, k: np.ndarray) -> dict[str, Any]:
     y = 1.0 / np.asarray(k, dtype=float)
     if n.size < 2 or np.ptp(n) == 0:
         raise ValueError("a series-law fit needs at least two distinct diameters at each stress")
-    A = np.column_stack([np.ones_like(n), n])
-    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
-    res = y - A @ coef
-    ss_tot = float(np.sum((y - y.mean()) ** 2))
-    r2 = 1.0 - float(np.sum(res ** 2)) / ss_tot if ss_tot > 0 else 1.0
-    k_fit = 1.0 / (A @ coef)
-    return {"G0": float(coef[0]), "G1": float(coef[1]), "r2": r2,
-            "residuals": ((np.asarray(k) - k_fit) / k_fit).tolist()}
+    g0, g1, _, r2 = line_fit(n, y)
+    k_fit = 1.0 / (g0 + g1 * n)
+    return {"G0": g0, "G1": g1, "r2": r2, "residuals": ((np.asarray(k) - k_fit) / k_fit).tolist()}
 
 
 class SeriesLaw(TabulatedLaw):
@@ -77,16 +71,8 @@ class SeriesLaw(TabulatedLaw):
 
     def _check_d(self, d: np.ndarray, clamp: bool) -> np.ndarray:
         lo, hi = self.diameter_range
-        tol = 1e-12 * hi
-        bad = (d < lo - tol) | (d > hi + tol) | ~np.isfinite(d)
-        if np.any(bad):
-            msg = (f"series law: diameter {d[bad].reshape(-1)[0]:g} m is outside the validity range "
-                   f"[{lo:g}, {hi:g}] m")
-            if not clamp:
-                raise ValueError(msg + "; pass clamp=True to clamp with a warning")
-            warnings.warn(msg + "; clamped", LawRangeWarning, stacklevel=4)
-            d = np.clip(d, lo, hi)
-        return d
+        return check_range(d, lo, hi, what="series law: diameter", unit=" m", clamp=clamp, tol=1e-12 * hi,
+                           stacklevel=5)
 
     @classmethod
     def fit(cls, table: Any, select: Mapping[str, Any] | None = None, *, stress_variable: str = "target",
