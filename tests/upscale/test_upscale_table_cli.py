@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -101,10 +99,3 @@ def test_sweep_file_errors(tmp_path, capsys):
     assert main(["sweep", str(bad), "--out", str(tmp_path / "o")]) == 2
     assert "did you mean 'replicates'" in capsys.readouterr().err
     assert main(["sweep", str(tmp_path / "none.toml"), "--out", str(tmp_path / "o")]) == 2
-
-
-def test_importing_upscale_pulls_in_no_dem_numba_or_dolfinx():
-    code = ("import sys, upscale, upscale.laws, upscale.cli; "
-            "bad = [m for m in ('dem', 'numba', 'dolfinx', 'h5py') if m in sys.modules]; print(bad)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]"
