@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..store import atomic_write_json
+from ._branches import BranchSet
 
 __all__ = ["TabulatedLaw", "LAW_FILE_FORMAT"]
 
@@ -28,6 +29,8 @@ class TabulatedLaw:
     """
 
     form = "?"
+    #: the porosity branches of the interp and series laws (None for the power law)
+    branches: BranchSet | None = None
 
     def __init__(self, *, clamp: bool = False, source: dict[str, Any] | None = None,
                  quality: dict[str, Any] | None = None) -> None:
@@ -57,9 +60,8 @@ class TabulatedLaw:
         Use this (not ``validity["porosity"]``) to clamp by hand: for the interp and series
         laws the accepted porosity band depends on the stress.
         """
-        branches = getattr(self, "branches", None)
-        if branches is not None:
-            return branches.clip(stress, porosity)
+        if self.branches is not None:
+            return self.branches.clip(stress, porosity)
         v = self.validity
         s, p = np.broadcast_arrays(np.asarray(stress, dtype=float), np.asarray(porosity, dtype=float))
         return np.clip(s, *v["stress"]), np.clip(p, *v["porosity"])
