@@ -33,7 +33,7 @@ def plan(scene: Scene) -> dict:
                        "forces (N,3)", "torques (N,3)", "wall positions/velocities"]
             if "friction" in scene.effects:
                 arrays.append("tangential spring history (per contact)")
-    if "thermal" in layers:
+    if layers & {"mechanics", "thermal"}:  # a DEM kind: say whether any heat is computed
         thermal = _layer_effects(scene, "thermal")
         out["thermal"] = thermal or None
         if thermal:

@@ -1,8 +1,4 @@
-"""``granetc bed``: the example scene through the CLI, serial and on 2 MPI ranks.
-
-The subprocesses run ``python -m continuum bed`` (the same command without the other packages'
-subcommands), so these tests do not depend on the rest of the dispatcher.
-"""
+"""``granetc bed``: the example scene through the CLI, serial and on 2 MPI ranks (``python -m granetc bed``)."""
 from __future__ import annotations
 
 import json
@@ -30,15 +26,17 @@ def _run(cmd, tmp_path):
 
 
 def _bed(tmp_path, name, extra=()):
-    return [sys.executable, "-m", "continuum", "bed", EXAMPLE, "--out", str(tmp_path / name), "--json",
+    return [sys.executable, "-m", "granetc", "bed", EXAMPLE, "--out", str(tmp_path / name), "--json",
             "--mesh-size", "0.008", *extra]
 
 
 def test_cli_example_outputs(tmp_path):
-    from continuum.cli import main
+    from granetc.cli import main
 
     out = _run(_bed(tmp_path, "serial"), tmp_path)
     s = json.loads(out.stdout)
+    assert s["kind"] == "bed" and s["plan"]["continuum"]["heat_source"]
+    s = s["bed"]
     for key in ("max_T", "min_T", "heat_flow_W", "energy_balance_error", "n_dofs", "solver_iterations", "timings"):
         assert key in s
     assert s["min_T"] >= 450.0 - 1e-9 and s["max_T"] > 500.0  # heated by the reaction above the 500 K wall
@@ -47,6 +45,7 @@ def test_cli_example_outputs(tmp_path):
     d = tmp_path / "serial"
     assert (d / "bed.xdmf").exists() and (d / "bed.h5").exists() and (d / "bed_profiles.png").exists()
     assert json.loads((d / "bed_summary.json").read_text())["max_T"] == s["max_T"]
+    assert json.loads((d / "summary.json").read_text())["bed"]["max_T"] == s["max_T"]
     assert main(["bed", "--help"]) == 0
     assert main(["bed", str(tmp_path / "missing.toml")]) == 2
     bad = tmp_path / "bad.toml"
@@ -57,9 +56,9 @@ def test_cli_example_outputs(tmp_path):
 @pytest.mark.mpi
 @requires_mpirun
 def test_mpi_two_ranks_equal_serial(tmp_path):
-    serial = json.loads(_run(_bed(tmp_path, "s1", ["--no-xdmf", "--no-plots"]), tmp_path).stdout)
+    serial = json.loads(_run(_bed(tmp_path, "s1", ["--no-xdmf", "--no-plots"]), tmp_path).stdout)["bed"]
     par = _run(["mpirun", "-n", "2", *_bed(tmp_path, "s2", ["--no-xdmf", "--no-plots"])], tmp_path)
-    p = json.loads(par.stdout)
+    p = json.loads(par.stdout)["bed"]
     assert p["n_ranks"] == 2 and serial["n_ranks"] == 1 and p["n_dofs"] == serial["n_dofs"]
     for key in ("max_T", "min_T", "source_W"):
         assert p[key] == pytest.approx(serial[key], rel=1e-8), key

@@ -16,13 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("dem.thermal")
-dem = pytest.importorskip("dem")
-if not hasattr(dem, "compress"):
-    pytest.skip("dem.compress has not landed", allow_module_level=True)
-io = pytest.importorskip("dem.io")
-
-from granetc.scene import load_scene, run_scene  # noqa: E402
+import dem
+import dem.io as io
+from granetc.scene import load_scene, run_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -86,13 +82,15 @@ def test_frozen_packing_never_calls_mechanics(tmp_path, monkeypatch):
 
 def test_frozen_packing_rejects_mechanics_inputs(tmp_path):
     _frozen_sc(tmp_path)
-    for extra, what in (("[loading]\nstress = 1e5\n", "[loading].stress is unused"),
-                        ("[compression]\nmax_steps = 10\n", "[compression] is unused")):
-        with pytest.raises(ValueError, match=r"frozen packing") as exc:
-            load_scene(_rve_scene(tmp_path, ["contact-conduction", "wall-conduction"], extra))
-        assert what in str(exc.value)
+    with pytest.raises(ValueError, match=r"frozen packing") as exc:
+        load_scene(_rve_scene(tmp_path, ["contact-conduction", "wall-conduction"], "[compression]\nmax_steps = 10\n"))
+    assert "[compression] is unused" in str(exc.value)
     with pytest.raises(ValueError, match="effect 'friction' is unused"):
         load_scene(_rve_scene(tmp_path, ["friction", "contact-conduction", "wall-conduction"]))
+    # a stress asks for mechanics: the file is re-compressed, not used frozen
+    again = load_scene(_rve_scene(tmp_path, ["friction", "contact-conduction", "wall-conduction"],
+                                  "[loading]\nstress = 1e5\n"))
+    assert not again.frozen
 
 
 def test_smooth_scene_never_evaluates_the_roughness_kernel(tmp_path, monkeypatch):

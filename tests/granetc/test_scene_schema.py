@@ -8,7 +8,7 @@ import pytest
 
 from granetc.cli import main
 from granetc.scene import load_scene, scene_from_mapping
-from granetc.scene.loader import apply_overrides, parse_override
+from granetc.scene.core import apply_overrides, parse_override
 from granetc.scene.templates import template
 
 PACK = """\
@@ -34,17 +34,6 @@ stress = 1e5
 """
 
 
-def _needs(module):
-    try:
-        __import__(module)
-    except ImportError:
-        return True
-    return False
-
-
-needs_thermal = pytest.mark.skipif(_needs("dem.thermal"), reason="dem.thermal has not landed")
-
-
 def _check(tmp_path, capsys, text):
     p = tmp_path / "s.toml"
     p.write_text(textwrap.dedent(text))
@@ -65,16 +54,21 @@ BAD = {
     "wrong type in a material": (PACK + '[material]\ndensity = "heavy"\n', "density must be a finite number"),
     "negative stress": (PACK.replace("stress = 1e5", "stress = -1e5"), "stress must be > 0 Pa"),
     "negative stress component": (PACK.replace("stress = 1e5", "stress = [1e5, -1.0, 1e5]"), "stress must be > 0 Pa"),
-    "effect needing a missing parameter": (PACK.replace('["friction"]', '["friction", "gravity"]'),
-                                           "effect 'gravity' needs [compression].gravity"),
     "effect needing another effect": (PACK.replace('["friction"]', '["rough-contact"]'),
                                       "needs effect 'contact-conduction'"),
     "rough-contact with zero roughness": (
         RVE.replace('"wall-conduction"]', '"wall-conduction", "rough-contact"]')
         + "[material]\nroughness = 0.0\n", "effect 'rough-contact' needs [material].roughness > 0"),
     "an effect this kind does not implement": (
-        RVE.replace('"wall-conduction"]', '"wall-conduction", "thermal-expansion"]'),
-        "effect 'thermal-expansion' is not used by kind = 'rve'"),
+        RVE.replace('"wall-conduction"]', '"wall-conduction", "heat-source"]'),
+        "effect 'heat-source' is not used by kind = 'rve'"),
+    "an effect nothing implements": (RVE.replace('"wall-conduction"]', '"wall-conduction", "thermal-expansion"]'),
+                                     "unknown effect 'thermal-expansion'"),
+    "border thickness with walls": (RVE + "[thermal]\nborder_thickness = 1e-3\n",
+                                    "[thermal].border_thickness is used only with bc = 'border'"),
+    "mechanics effect on a frozen packing": (
+        'kind = "pack"\neffects = ["friction"]\n[packing]\nlattice = "file"\nfile = "FROZEN"\n',
+        "effect 'friction' is unused"),
     "walls bc without wall-conduction": (RVE.replace(', "wall-conduction"]', ']')
                                          + "[thermal]\nbc = \"walls\"\n", "needs effect 'wall-conduction'"),
     "explicit-only key with the steady solver": (RVE + "[thermal]\nzeta = 1e-5\n",
@@ -97,7 +91,7 @@ BAD = {
                                                      "'cells' is not used by lattice = 'random'"),
     "rve without conduction": (RVE.replace('["contact-conduction", "wall-conduction"]', "[]"),
                                "kind = 'rve' needs effect 'contact-conduction'"),
-    "missing stress": (PACK.replace("stress = 1e5", ""), "needs [loading].stress"),
+    "an empty stress table": (PACK.replace("stress = 1e5", "stress = []"), "[loading].stress must be"),
     "missing kind": (PACK.replace('kind = "pack"', ""), "scene has no 'kind'"),
     "effects not a list": (PACK.replace('["friction"]', '"friction"'), "effects must be a list"),
     "duplicate effect": (PACK.replace('["friction"]', '["friction", "friction"]'), "listed twice"),
@@ -113,8 +107,13 @@ BAD["unknown material preset"] = ('material = "zhang2012"\n' + PACK, "unknown ma
 @pytest.mark.parametrize("case", sorted(BAD), ids=lambda c: c.replace(" ", "-"))
 def test_bad_scene_fails_check_with_one_line(tmp_path, capsys, case):
     text, fragment = BAD[case]
-    if ("thermal" in case or "kind = \"rve\"" in text) and _needs("dem.thermal"):
-        pytest.skip("dem.thermal has not landed")
+    if "FROZEN" in text:
+        import dem
+        from dem.thermal.testing import lattice_network
+
+        pk = dem.simple_cubic((2, 2, 2), 1e-3)
+        dem.io.save_packing(tmp_path / "frozen.npz", pk, lattice_network(pk, 1.0))
+        text = text.replace("FROZEN", "frozen.npz")
     rc, out, err = _check(tmp_path, capsys, text)
     assert rc == 2, (case, out, err)
     lines = err.strip().splitlines()
@@ -131,22 +130,22 @@ def test_good_scene_check_reports_kernels(tmp_path, capsys):
     assert "tangential spring history" in out
 
 
-@needs_thermal
-def test_smooth_rve_check_says_no_roughness_term(tmp_path, capsys):
+def test_smooth_rve_check_names_only_the_smooth_paths(tmp_path, capsys):
     rc, out, err = _check(tmp_path, capsys, RVE)
     assert rc == 0, err
     assert "mechanics: hertz (frictionless)" in out
-    assert "thermal: smooth conductance h = 2 k a + wall conductance (no roughness term); steady solver" in out
-    assert "tangential spring history" not in out
+    assert "thermal: contact-conduction + wall-conduction; steady solver" in out
+    assert "tangential spring history" not in out and "rough" not in out
 
 
-@needs_thermal
-def test_rough_rve_check_names_the_rough_pairs(tmp_path, capsys):
+def test_rough_rve_plan_names_the_rough_pairs(tmp_path, capsys):
     text = RVE.replace('"wall-conduction"]', '"wall-conduction", "rough-contact"]') \
         .replace("diameter = 4e-3", "diameter = 4e-3\nrough_pairs = [[0, 1]]")
-    rc, out, err = _check(tmp_path, capsys, text)
-    assert rc == 0, err
-    assert "Bahrami rough resistance in series on pairs [[0, 1]]" in out
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    assert main(["scene", "check", str(p), "--json"]) == 0
+    plan = json.loads(capsys.readouterr().out)
+    assert "rough-contact" in plan["thermal"] and plan["rough_pairs"] == [[0, 1]]
 
 
 def test_check_json_plan(tmp_path, capsys):
@@ -155,6 +154,11 @@ def test_check_json_plan(tmp_path, capsys):
     assert main(["scene", "check", str(p), "--json"]) == 0
     plan = json.loads(capsys.readouterr().out)
     assert plan["ok"] and plan["thermal"] is None and plan["mechanics"] == ["hertz", "friction"]
+
+
+def test_defaults_are_those_of_the_specs():
+    s = scene_from_mapping({"kind": "pack", "packing": {"lattice": "sc", "cells": [2, 2, 2]}})
+    assert s.loading.stress_xyz == (1e5, 1e5, 1e5) and s.packing.diameter is None and s.effects == frozenset()
 
 
 def test_inline_material_overrides_preset():
@@ -178,7 +182,6 @@ def test_overrides_are_toml_values(tmp_path):
         parse_override("packing.n")
 
 
-@needs_thermal
 def test_cases_validate_each_case():
     data = {"kind": "rve", "effects": ["contact-conduction", "wall-conduction"],
             "packing": {"lattice": "sc", "cells": [2, 2, 2], "diameter": 8e-3}, "loading": {"stress": 1e5},
@@ -200,8 +203,6 @@ def test_template_is_accepted_by_check(tmp_path, capsys, kind):
     capsys.readouterr()
     rc = main(["scene", "check", str(p)])
     err = capsys.readouterr().err
-    if rc != 0 and "not available yet" in err:
-        pytest.skip(f"the package behind kind {kind!r} has not landed: {err.strip()}")
     assert rc == 0, err
     assert main(["scene", "new", kind, "-o", str(p)]) == 2  # no silent overwrite
     assert "exists" in capsys.readouterr().err
