@@ -19,7 +19,7 @@ EXAMPLE = os.path.join(ROOT, "examples", "bed_reactor.toml")
 
 
 def test_import_does_not_pull_dolfinx():
-    code = "import sys, continuum, continuum.cli; print(any(m in sys.modules for m in ('dolfinx','gmsh','petsc4py','mpi4py')))"
+    code = "import sys, continuum, continuum.config, continuum.fields; print(any(m in sys.modules for m in ('dolfinx','gmsh','petsc4py','mpi4py')))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
                          env=dict(os.environ, PYTHONPATH=ROOT), check=True)
     assert out.stdout.strip() == "False"

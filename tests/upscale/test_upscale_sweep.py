@@ -93,7 +93,8 @@ def test_process_pool_matches_serial(tmp_path, synthetic_spec):
 
 def test_ctrl_c_leaves_a_consistent_store_and_rerun_completes(tmp_path, synthetic_spec):
     """SIGINT to the whole process group (a terminal Ctrl-C) half way, then resume."""
-    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 0.1})
+    # the scene lists no effects, so its sweep carries none (the fingerprint includes them)
+    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 0.1}, mechanics_effects=(), thermal_effects=())
     scene = tmp_path / "s.toml"
     lines = ['[sweep]', 'name = "synth"', 'point = "synthetic"', 'stress = [1e4, 1e5, 1e6, 1e7]',
              'replicates = 3', 'packing = [{kind = "random", friction = 0.0}, {kind = "random", friction = 0.5}]',
@@ -118,7 +119,8 @@ def test_ctrl_c_leaves_a_consistent_store_and_rerun_completes(tmp_path, syntheti
     assert rep.n_skipped == n_first and rep.n_done == 24
     assert not list((out / "rves").glob(".*.tmp"))
     # the sleep only slows the synthetic RVEs down; the reference runs without it
-    ref = load_table(run_sweep(synthetic_spec(), tmp_path / "ref", executor="serial", progress=False).table)
+    ref = load_table(run_sweep(synthetic_spec(mechanics_effects=(), thermal_effects=()), tmp_path / "ref",
+                               executor="serial", progress=False).table)
     assert load_table(rep.table).data_equal(ref)
 
 

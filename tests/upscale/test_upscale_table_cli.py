@@ -56,7 +56,7 @@ def test_cli_sweep_show_plot_fit_eval(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["sweep", str(scene), "--out", str(out), "--executor", "serial", "--no-progress", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert summary["n_done"] == 32 and summary["n_failed"] == 0
+    assert summary["sweep"]["n_done"] == 32 and summary["sweep"]["n_failed"] == 0 and summary["status"] == "ok"
     assert main(["table", "show", str(out)]) == 0
     assert "granetc ETC table" in capsys.readouterr().out
     png = tmp_path / "t.png"
