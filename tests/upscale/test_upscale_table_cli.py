@@ -90,7 +90,7 @@ def test_cli_sweep_show_plot_fit_eval(tmp_path, capsys):
     assert "series law" in capsys.readouterr().out
     # re-running the finished sweep does nothing new
     assert main(["sweep", str(scene), "--out", str(out), "--executor", "serial", "--no-progress", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["n_skipped"] == 32
+    assert json.loads(capsys.readouterr().out)["sweep"]["n_skipped"] == 32
 
 
 def test_sweep_file_errors(tmp_path, capsys):
