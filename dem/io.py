@@ -144,7 +144,10 @@ def load_packing(path) -> tuple[Packing, ContactNetwork | None, tuple[Material, 
     materials = None
     if "materials" in d:
         try:
-            materials = tuple(Material.from_mapping(m) for m in json.loads(str(d["materials"])))
+            # files of granetc 0.1 carry an "expansion" coefficient that nothing used (always 0): drop it
+            tables = [{k: v for k, v in m.items() if not (k == "expansion" and v == 0.0)}
+                      for m in json.loads(str(d["materials"]))]
+            materials = tuple(Material.from_mapping(m) for m in tables)
         except (json.JSONDecodeError, TypeError) as exc:
             raise ValueError(f"packing file {str(path)!r}: bad materials entry: {exc}") from None
     return pk, contacts, materials

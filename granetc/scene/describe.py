@@ -87,3 +87,20 @@ def describe(scene: Scene) -> str:
         lines.append("arrays: " + ", ".join(p["arrays"]))
     lines.append(f"output: {scene.out_dir}/")
     return "\n".join(lines)
+
+
+def effects_table() -> str:
+    """The Markdown table of effects in docs/scenes.md, derived from the registry and the kind modules."""
+    from ..kinds import KINDS
+
+    rows = ["| effect | layer | kinds | what it adds | scene keys only it reads | requires |",
+            "|---|---|---|---|---|---|"]
+    for e in EFFECTS.values():
+        kinds = ", ".join(k for k, m in KINDS.items() if e.name in m.EFFECTS) or "—"
+        keys = [f"`[{s}].{k}`" for s, k in e.params] + [f"`[{s}]`" for s in e.sections]
+        if e.setting is not None:
+            keys.append(f"`[{e.setting[0]}].{e.setting[1]} = \"{e.setting[2]}\"` (on exactly then)")
+        summary = e.summary.replace("|", "\\|")
+        rows.append(f"| `{e.name}` | {', '.join(e.layers)} | {kinds} | {summary} | {', '.join(keys) or '—'} | "
+                    f"{', '.join(f'`{r}`' for r in e.requires) or '—'} |")
+    return "\n".join(rows) + "\n"
