@@ -10,8 +10,8 @@ effect tables in docs/scenes.md (a test compares them), and the effect subsets
 nothing implements is not registered.
 
 Adding an effect: one ``Effect(...)`` line here, plus the code in its layer
-that reads it (a heat path in ``dem.thermal.paths``, a flag of the step kernel,
-a term of the continuum form).
+that reads it (a heat path module in ``dem.thermal.paths``, named by ``heat_path``;
+a flag of the step kernel; a term of the continuum form). See docs/architecture.md.
 """
 from __future__ import annotations
 
@@ -44,6 +44,8 @@ class Effect:
         requires: other effects it cannot work without.
         setting: ``(section, key, value)``: the effect *is* this setting (on exactly when the setting has
             that value), e.g. ``wall-conduction`` <=> ``[thermal].bc = "walls"``.
+        heat_path: ``"module:Class"`` of the heat path in ``dem.thermal.paths`` that implements a thermal
+            effect (``dem.thermal.paths.HEAT_PATHS`` is built from these), or None.
     """
 
     name: str
@@ -53,6 +55,7 @@ class Effect:
     sections: tuple[str, ...] = ()
     requires: tuple[str, ...] = ()
     setting: tuple[str, str, str] | None = None
+    heat_path: str | None = None
 
     def __post_init__(self) -> None:
         bad = set(self.layers) - set(LAYERS)
@@ -69,7 +72,8 @@ _ALL = (
     Effect("rolling-resistance", ("mechanics",), "rolling-resistance torque mu_r r_eff |F_n| opposing relative rolling",
            params=(("material", "rolling_friction"),)),
     Effect("contact-conduction", ("thermal",), "smooth Hertzian contact conductance h = 2 k a (Eqs. 14-15)",
-           params=(("material", "conductivity"), ("material", "specific_heat")), sections=("thermal",)),
+           params=(("material", "conductivity"), ("material", "specific_heat")), sections=("thermal",),
+           heat_path="contact:SolidContact"),
     Effect("rough-contact", ("thermal",), "Bahrami rough-surface resistance R_s in series (Eqs. 16-19)",
            params=(("material", "roughness"), ("material", "slope"), ("material", "vickers_microhardness"),
                    ("material", "brinell_hardness"), ("packing", "rough_pairs")),

@@ -264,7 +264,7 @@ class LawSpec:
     """Which law to fit to a sweep's table (``granetc law fit`` options).
 
     Attributes:
-        form: ``interp``, ``power`` or ``series`` (``upscale.fit_law`` forms).
+        form: a fit form of ``upscale.laws.FIT_FORMS`` (``interp``, ``power``, ``series``).
         file: file name of the saved law, inside the output directory.
     """
 
@@ -272,7 +272,8 @@ class LawSpec:
     file: str = "law.json"
 
     def __post_init__(self) -> None:
-        forms = ("interp", "power", "series")
+        from upscale.laws import FIT_FORMS as forms  # the law registry decides which forms can be fitted
+
         if self.form not in forms:
             raise ValueError(f"form {self.form!r} is not one of {', '.join(forms)}{suggest(self.form, forms)}")
 
