@@ -7,11 +7,13 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from .._mapping import reject_unknown_keys
+from .boundary import BOUNDARY_MODES
 from .smooth_conductance import MODULUS_FORMS
 
 __all__ = ["ThermalSettings", "BOUNDARY_CONDITIONS", "SOLVERS", "EXPLICIT_INITIAL"]
 
-BOUNDARY_CONDITIONS = ("walls", "border")
+#: the keys of ``dem.thermal.boundary.BOUNDARY_MODES`` (kept for callers of the old name)
+BOUNDARY_CONDITIONS = tuple(BOUNDARY_MODES)
 SOLVERS = ("steady", "explicit")
 EXPLICIT_INITIAL = ("uniform", "linear")
 
@@ -67,7 +69,7 @@ class ThermalSettings:
             if v not in options:
                 raise ValueError(f"thermal {field} must be one of {', '.join(map(repr, options))}, got {v!r}")
 
-        choice("bc", BOUNDARY_CONDITIONS)
+        choice("bc", tuple(BOUNDARY_MODES))
         choice("solver", SOLVERS)
         choice("modulus_form", MODULUS_FORMS)
         choice("explicit_initial", EXPLICIT_INITIAL)

@@ -54,7 +54,8 @@ class TransientRecord:
 
 
 @njit(cache=True)
-def _euler_chunk(indptr, indices, data, b, dt_over_c, temp, cp, ch, ct, nsteps, zeta, q_in, q_out):  # pragma: no cover
+def _euler_chunk(indptr, indices, data, b, dt_over_c, temp, cp, ch, ct, nsteps, zeta, q_in, q_out,
+                 src_in, src_out):  # pragma: no cover
     n = temp.shape[0]
     new = np.empty(n)
     for step in range(nsteps):
@@ -65,8 +66,8 @@ def _euler_chunk(indptr, indices, data, b, dt_over_c, temp, cp, ch, ct, nsteps, 
             new[r] = temp[r] + dt_over_c[r] * s
         for r in range(n):
             temp[r] = new[r]
-        qi = 0.0
-        qo = 0.0
+        qi = src_in
+        qo = src_out
         for k in range(cp.shape[0]):
             f = ch[k] * (ct[k] - temp[cp[k]])
             if f > 0.0:
@@ -352,11 +353,13 @@ class HeatNetwork:
         self.last_method = None
         self.last_iterations = 0
 
-    def rhs(self, coupling_temperature) -> np.ndarray:
-        """b = sum over couplings of h_b T_b per unknown (W)."""
+    def rhs(self, coupling_temperature, source=None) -> np.ndarray:
+        """b = sum over couplings of h_b T_b per unknown, plus the heat ``source`` ((N,), W) if given (W)."""
         t = np.asarray(coupling_temperature, dtype=float)[self._coupling_used]
         b = np.zeros(self.n_unknowns)
         np.add.at(b, self._cp_u, self._ch_u * t)
+        if source is not None:
+            b += np.asarray(source, dtype=float)[self.solved]
         return b
 
     def factorize(self) -> None:
@@ -368,13 +371,15 @@ class HeatNetwork:
             self._lu = splu(self.matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                             options=dict(SymmetricMode=True))
 
-    def solve_steady(self, coupling_temperature, *, method: str = "auto", tol: float = 1e-12,
+    def solve_steady(self, coupling_temperature, *, source=None, method: str = "auto", tol: float = 1e-12,
                      direct_max: int = 4000) -> np.ndarray:
         """Steady temperatures of the solved particles, in index order (K).
 
         Args:
             coupling_temperature: (B,) fixed temperatures, or (k, B) for k right-hand sides
                 (returned as (k, n_unknowns)).
+            source: heat injected into each particle (W), (N,) or (k, N) like ``coupling_temperature``;
+                None for none (a periodic mode's G.shift terms enter here).
             method: ``"direct"`` (sparse LU, reused), ``"cg"`` (CG preconditioned by incomplete Cholesky IC(0), all
                 right-hand sides at once, falling back to LU if it does not converge), or
                 ``"auto"``: direct up to ``direct_max`` unknowns, else CG. Sparse LU of 3-D
@@ -388,7 +393,10 @@ class HeatNetwork:
             return np.zeros((tb.shape[0], 0)) if many else np.zeros(0)
         if method not in ("auto", "direct", "cg"):
             raise ValueError(f"linear solver must be 'auto', 'direct' or 'cg', got {method!r}")
-        b = np.stack([self.rhs(t) for t in tb], axis=1)
+        src = [None] * tb.shape[0] if source is None else np.atleast_2d(np.asarray(source, dtype=float))
+        if len(src) != tb.shape[0]:
+            raise ValueError(f"{len(src)} source vectors for {tb.shape[0]} sets of coupling temperatures")
+        b = np.stack([self.rhs(t, q) for t, q in zip(tb, src)], axis=1)
         use_cg = method == "cg" or (method == "auto" and self.n_unknowns > direct_max)
         x = None
         self.last_method = "direct"
@@ -433,7 +441,7 @@ class HeatNetwork:
         return out
 
     def solve_explicit(self, coupling_temperature, heat_capacity, initial, *, zeta: float, dt_factor: float,
-                       max_steps: int, chunk: int = 4096, n_snapshots: int = 6,
+                       max_steps: int, source=None, chunk: int = 4096, n_snapshots: int = 6,
                        samples_per_chunk: int = 64) -> tuple[np.ndarray, TransientRecord]:
         """Integrate Eq. (8) from ``initial`` until Eq. (21) holds.
 
@@ -444,6 +452,8 @@ class HeatNetwork:
             zeta: Eq. (21) tolerance.
             dt_factor: fraction of the Gershgorin step bound, in (0, 1].
             max_steps: step limit.
+            source ((N,) ndarray | None): heat injected into each particle (W); its positive part counts
+                as heat in and its negative part as heat out in Eq. (21).
 
         Returns:
             (temperatures of solved particles in index order, TransientRecord).
@@ -454,7 +464,9 @@ class HeatNetwork:
         indptr = np.ascontiguousarray(m.indptr, dtype=np.int64)
         indices = np.ascontiguousarray(m.indices, dtype=np.int64)
         data = np.ascontiguousarray(m.data, dtype=float)
-        b = self.rhs(coupling_temperature)
+        b = self.rhs(coupling_temperature, source)
+        src = np.zeros(0) if source is None else np.asarray(source, dtype=float)[self.solved]
+        src_in, src_out = float(src[src > 0].sum()), float(-src[src < 0].sum())
         ct = np.ascontiguousarray(np.asarray(coupling_temperature, dtype=float)[self._coupling_used])
         dt_c = np.ascontiguousarray(dt / cap)
         temp = np.ascontiguousarray(np.asarray(initial, dtype=float)[self.solved]).copy()
@@ -467,7 +479,7 @@ class HeatNetwork:
         while steps < max_steps and not converged:
             nst = min(chunk, max_steps - steps)
             done, converged = _euler_chunk(indptr, indices, data, b, dt_c, temp, self._cp_u, self._ch_u, ct,
-                                           nst, zeta, qi_buf, qo_buf)
+                                           nst, zeta, qi_buf, qo_buf, src_in, src_out)
             stride = max(1, done // samples_per_chunk)
             sel = np.arange(stride - 1, done, stride)
             if sel.size == 0 or sel[-1] != done - 1:
