@@ -88,29 +88,38 @@ def assemble_network(ctx: PathContext) -> ThermalNetwork:
     n = pk.n
     parts = {name: path.edges(ctx).checked(name, n) for name, path in HEAT_PATHS.items() if name in eff}
     names = list(parts)
-    i = np.concatenate([parts[k].i for k in names])
-    j = np.concatenate([parts[k].j for k in names])
-    br = np.concatenate([parts[k].branch for k in names])
-    h = np.concatenate([parts[k].h for k in names])
+
+    def cat(field):
+        arrs = [getattr(parts[k], field) for k in names]
+        return arrs[0] if len(arrs) == 1 else np.concatenate(arrs)
+
+    i, j, br, h = cat("i"), cat("j"), cat("branch"), cat("h")
     X = pk.positions
     lengths = np.asarray(pk.box_hi - pk.box_lo, dtype=float)
-    img = np.rint((br - (X[j] - X[i])) / lengths).astype(np.int64)
-    if img.size and np.abs(img).max() > 1:
-        raise ValueError("a heat-path edge reaches beyond the neighbouring periodic image (branch vector "
-                         "inconsistent with the positions, or a box shorter than the edge)")
+    img = np.zeros((i.shape[0], 3), dtype=np.int64)
+    per = np.flatnonzero(pk.periodic)  # images exist on periodic axes only
+    if per.size and i.size:
+        img[:, per] = np.rint((br[:, per] - (X[j][:, per] - X[i][:, per])) / lengths[per])
+        if np.abs(img).max() > 1:
+            raise ValueError("a heat-path edge reaches beyond the neighbouring periodic image (branch vector "
+                             "inconsistent with the positions, or a box shorter than the edge)")
     swap = i > j
-    sign = np.where(swap, -1.0, 1.0)
-    a, b = np.where(swap, j, i), np.where(swap, i, j)
-    img = np.where(swap[:, None], -img, img)
-    code = (img[:, 0] + 1) * 9 + (img[:, 1] + 1) * 3 + (img[:, 2] + 1)
-    key = (a * n + b) * 27 + code
-    uniq, first, inv = np.unique(key, return_index=True, return_inverse=True)
-    h_pair = np.bincount(inv, weights=h, minlength=uniq.size).astype(float)
-    br_pair = br[first] * sign[first, None]
-    wp = np.concatenate([parts[k].wall_particle for k in names])
-    wid = np.concatenate([parts[k].wall_id for k in names])
-    wbr = np.concatenate([parts[k].wall_branch for k in names])
-    wh = np.concatenate([parts[k].wall_h for k in names])
+    if swap.any():  # orient every edge i < j
+        sign = np.where(swap, -1.0, 1.0)
+        i, j = np.where(swap, j, i), np.where(swap, i, j)
+        img = np.where(swap[:, None], -img, img)
+        br = br * sign[:, None]
+    else:
+        sign = np.ones(i.shape[0])
+    key = (i * n + j) * 27 + ((img[:, 0] + 1) * 9 + (img[:, 1] + 1) * 3 + (img[:, 2] + 1))
+    if key.size == 0 or np.all(key[1:] > key[:-1]):  # already merged and sorted (one path, sorted contacts)
+        inv = np.arange(key.size)
+        pi, pj, p_br, p_img, p_h = i, j, br, img, h
+    else:
+        uniq, first, inv = np.unique(key, return_index=True, return_inverse=True)
+        pi, pj, p_br, p_img = i[first], j[first], br[first], img[first]
+        p_h = np.bincount(inv, weights=h, minlength=uniq.size).astype(float)
+    wp, wid, wbr, wh = cat("wall_particle"), cat("wall_id"), cat("wall_branch"), cat("wall_h")
     wuniq, wfirst, winv = np.unique(wp * 6 + wid, return_index=True, return_inverse=True)
     edge_pair, wall_pair = {}, {}
     e0 = w0 = 0
@@ -119,7 +128,7 @@ def assemble_network(ctx: PathContext) -> ThermalNetwork:
         edge_pair[k] = (inv[e0:e0 + ne], sign[e0:e0 + ne])
         wall_pair[k] = winv[w0:w0 + nw]
         e0, w0 = e0 + ne, w0 + nw
-    return ThermalNetwork(n=n, i=a[first], j=b[first], branch=br_pair, image=img[first], h=h_pair, lengths=lengths,
+    return ThermalNetwork(n=n, i=pi, j=pj, branch=p_br, image=p_img, h=p_h, lengths=lengths,
                           wall_particle=wp[wfirst], wall_id=wid[wfirst], wall_branch=wbr[wfirst],
                           wall_h=np.bincount(winv, weights=wh, minlength=wuniq.size).astype(float),
                           paths=MappingProxyType(parts), _edge_pair=MappingProxyType(edge_pair),
