@@ -9,6 +9,12 @@ Give ``--packing FILE`` (a packing .npz with contacts, e.g. from ``granetc pack`
 
 Usage:
     PYTHONPATH=$PWD /usr/bin/python3 benchmarks/bench_thermal.py [--quick] [--out FILE.json]
+    PYTHONPATH=$PWD /usr/bin/python3 benchmarks/bench_thermal.py --compare-tree DIR [--compare-packing FILE ...]
+
+``--compare-tree DIR`` times ``compute_etc`` stage by stage (steady, rough, xyz, walls and border) for
+this tree and for the tree at DIR (a directory holding another version's ``dem`` package, e.g. from
+``git archive main dem | tar -x -C DIR``), each in its own subprocess, alternating, and prints the
+after/before ratios (minimum over repeats and rounds).
 
 Figures are printed and written as JSON; they are measurements, never asserted.
 """
@@ -28,6 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import dem  # noqa: E402
 from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
+from dem.thermal.boundary import BOUNDARY_MODES  # noqa: E402
 from dem.thermal.testing import random_network  # noqa: E402
 
 
@@ -104,12 +111,78 @@ def bench_border_convergence(args, mat):
     return res
 
 
+_STAGE_SNIPPET = r"""
+import json, sys, time
+import dem
+from dem.thermal import ThermalSettings, compute_etc
+from dem.thermal.testing import random_network
+spec = json.loads(sys.argv[1])
+out = {"dem": dem.__file__}
+for case in spec["cases"]:
+    if case["kind"] == "file":
+        pk, net, mats = dem.io.load_packing(case["path"])
+    else:
+        pk, net = random_network(case["n"], diameter=6e-3, std=0.25, coordination=7.0, mean_force=3.6, seed=0)
+        mats = dem.get_material("zhang2011")
+    for bc in ("walls", "border"):
+        st = ThermalSettings(bc=bc, directions="xyz")
+        best = None
+        for rep in range(spec["repeats"] + 1):  # the first run loads the JIT cache
+            t = time.perf_counter()
+            r = compute_etc(pk, net, mats, st, effects={"contact-conduction", "rough-contact"})
+            dt = time.perf_counter() - t
+            if rep and (best is None or dt < best["total"]):
+                best = {"total": dt, **{k: r.timings[k] for k in ("conductance", "assemble", "solve", "averages")},
+                        "k_e": dict(r.k_e), "solver": r.solver, "n": pk.n}
+        out[case["name"] + "/" + bc] = best
+print(json.dumps(out))
+"""
+
+
+def bench_compare_trees(args) -> dict:
+    """Stage timings of this tree against the tree at ``args.compare_tree``, interleaved (each child runs
+    in its tree, since ``python -c`` puts the working directory first on sys.path)."""
+    import subprocess
+
+    here = str(Path(__file__).resolve().parents[1])
+    cases = [{"kind": "file", "name": "compressed_500",
+              "path": str(Path(here) / "tests/dem/thermal/data/compressed_500.npz")}]
+    cases += [{"kind": "file", "name": Path(f).stem, "path": str(Path(f).resolve())} for f in args.compare_packing]
+    cases.append({"kind": "standin", "name": f"standin_{args.n}", "n": args.n})
+    spec = json.dumps({"cases": cases, "repeats": args.compare_repeats})
+    trees = {"before": str(Path(args.compare_tree).resolve()), "after": here}
+    runs = {k: [] for k in trees}
+    for _ in range(args.compare_rounds):
+        for name, tree in trees.items():
+            env = dict(os.environ, PYTHONPATH=tree, MPLBACKEND="Agg")
+            o = subprocess.run([sys.executable, "-c", _STAGE_SNIPPET, spec], env=env, cwd=tree, capture_output=True,
+                               text=True, check=True)
+            runs[name].append(json.loads(o.stdout.strip().splitlines()[-1]))
+    print("before:", runs["before"][0]["dem"], " after:", runs["after"][0]["dem"])
+    print(f"{'case':28s} {'stage':12s} {'before s':>10s} {'after s':>10s} {'after/before':>12s}")
+    table = {}
+    for key in (k for k in runs["before"][0] if k != "dem"):
+        row = {}
+        for stage in ("total", "conductance", "assemble", "solve", "averages"):
+            b = min(r[key][stage] for r in runs["before"])
+            a = min(r[key][stage] for r in runs["after"])
+            row[stage] = {"before": b, "after": a, "ratio": a / b}
+            print(f"{key:28s} {stage:12s} {b:10.4f} {a:10.4f} {a / b:12.3f}")
+        kb, ka = runs["before"][0][key]["k_e"], runs["after"][0][key]["k_e"]
+        row["k_e_rel_diff"] = max(abs(ka[d] - kb[d]) / abs(kb[d]) for d in kb)
+        print(f"{'':28s} max |k_e after - before| / k_e = {row['k_e_rel_diff']:.1e} "
+              f"({runs['after'][0][key]['solver']}, {runs['after'][0][key]['n']} spheres)")
+        table[key] = row
+    return {"before": trees["before"], "after": trees["after"], "rounds": args.compare_rounds,
+            "repeats": args.compare_repeats, "stages": table}
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, default=18112, help="spheres in the stand-in assembly (default: %(default)d)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--packing", help="packing .npz with contacts instead of the stand-in")
-    p.add_argument("--bc", choices=("walls", "border"), default="walls", help="the paper uses walls (default)")
+    p.add_argument("--bc", choices=tuple(BOUNDARY_MODES), default="walls", help="the paper uses walls (default)")
     p.add_argument("--directions", default="xyz")
     p.add_argument("--explicit-initial", choices=("uniform", "linear"), default="uniform",
                    help="uniform = the paper's procedure (default)")
@@ -118,13 +191,22 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="smaller convergence study")
     p.add_argument("--no-convergence", action="store_true", help="skip the border/size convergence study")
     p.add_argument("--out", default="benchmarks/results/bench_thermal.json")
+    p.add_argument("--compare-tree", metavar="DIR",
+                   help="only compare compute_etc stage timings of this tree against the dem package under DIR")
+    p.add_argument("--compare-packing", action="append", default=[], metavar="FILE",
+                   help="extra packing .npz (with contacts) for --compare-tree; repeatable")
+    p.add_argument("--compare-rounds", type=int, default=3)
+    p.add_argument("--compare-repeats", type=int, default=6)
     args = p.parse_args(argv)
     mat = dem.get_material("zhang2011")
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version(),
            "note": "measured on a shared machine; re-measure on an idle one"}
-    out["steady_vs_explicit"] = bench_steady_vs_explicit(args, mat)
-    if not args.no_convergence:
-        out["border_convergence"] = bench_border_convergence(args, mat)
+    if args.compare_tree:
+        out["compare_trees"] = bench_compare_trees(args)
+    else:
+        out["steady_vs_explicit"] = bench_steady_vs_explicit(args, mat)
+        if not args.no_convergence:
+            out["border_convergence"] = bench_border_convergence(args, mat)
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")

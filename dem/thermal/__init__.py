@@ -1,11 +1,16 @@
 """granetc.dem.thermal: the thermal contact network and the ETC tensor of an RVE.
 
-Conductance models (``smooth_conductance``: Eqs. 14-15; ``rough_resistance``: Eqs. 16-19),
-the heat network solvers (sparse steady solve and explicit Eq. 8 integration), and the RVE
-averages (flux in two discrete forms, best-fit gradient, ETC tensor). Importing compiles nothing.
+Heat paths (``paths``: conductance providers keyed by effect; the solid contact path uses
+``smooth_conductance``, Eqs. 14-15, and ``rough_resistance``, Eqs. 16-19), their assembly into one
+network (``assembly``), the boundary modes (``boundary``: walls, border), the heat network solvers
+(sparse steady solve and explicit Eq. 8 integration), and the RVE averages (flux in two discrete
+forms, best-fit gradient, ETC tensor). Importing compiles nothing.
 """
+from .assembly import ThermalNetwork, assemble_network
+from .boundary import BOUNDARY_MODES, BoundaryMode
 from .conductance import ContactConductances, contact_conductances
 from .etc import DirectionResult, EtcResult, best_fit_gradient, compute_etc, fabric_estimate
+from .paths import HEAT_PATHS, HeatPath, PathContext, PathEdges
 from .rough_resistance import ContactRoughness, hardness_coefficients, slope_from_roughness
 from .settings import ThermalSettings
 from .smooth_conductance import MODULUS_FORMS, inverse_effective_modulus
@@ -17,4 +22,6 @@ __all__ = [
     "ContactRoughness", "hardness_coefficients", "slope_from_roughness",
     "ThermalSettings", "MODULUS_FORMS", "inverse_effective_modulus",
     "HeatNetwork", "TransientRecord",
+    "BOUNDARY_MODES", "BoundaryMode", "HEAT_PATHS", "HeatPath", "PathContext", "PathEdges",
+    "ThermalNetwork", "assemble_network",
 ]

@@ -38,9 +38,11 @@ class DirectionResult:
         axis: 0, 1 or 2.
         temperatures ((N,) ndarray): particle temperatures (K); NaN for floating particles.
         contact_heat_flow ((M,) ndarray): heat flowing along each contact from its first
-            particle i to its second j, h (T_i - T_j) (W); 0 if an end is floating.
-        wall_heat_flow ((W,) ndarray): heat flowing from the particle into the wall (W);
-            0 for adiabatic walls and in border mode.
+            particle i to its second j through the solid contact path, h (T_i - T_j) (W); 0 if an
+            end is floating. Other heat paths on the same pair (and non-contact edges) are not in
+            it, but they are in the flux averages.
+        wall_heat_flow ((W,) ndarray): heat flowing from the particle into the wall through the
+            solid contact path (W); 0 for adiabatic walls and in border mode.
         flux_contact ((3,) ndarray): <q> = (1/V) sum_c q_c l_c (W/m^2).
         flux_boundary ((3,) ndarray): <q> = -(1/V) sum_b x_b q_b (W/m^2).
         gradient ((3,) ndarray): best-fit temperature gradient (K/m).
@@ -80,7 +82,8 @@ class EtcResult:
         axes ((3, 3) ndarray): unit eigenvectors as columns.
         asymmetry: ||K - K^T|| / ||K + K^T|| (Frobenius), a quality figure (NaN unless 3 directions).
         k_e (Mapping[str, float]): the paper's scalar -<q>_a/g_a per direction (W/m/K).
-        fabric ((3, 3) ndarray): affine estimate (1/V) sum h l (x) l (W/m/K).
+        fabric ((3, 3) ndarray): affine estimate (1/V) sum h l (x) l (W/m/K) over the network edges
+            (all heat paths) and couplings the boundary mode selects.
         directions (Mapping[str, DirectionResult]): per-direction solutions.
         volume: averaging volume V (m^3).
         n_particles, n_contacts, n_wall_contacts: sizes of the network.
@@ -89,7 +92,7 @@ class EtcResult:
         bc, solver, modulus_form, border_thickness, effects: how it was computed (``solver`` is
             ``"explicit"``, ``"steady-direct"`` or ``"steady-cg"``).
         timings (Mapping[str, float]): wall-clock seconds per stage.
-        conductances: the per-contact conductances used.
+        conductances: the per-contact conductances of the solid contact path.
     """
 
     tensor: np.ndarray
