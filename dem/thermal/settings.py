@@ -23,7 +23,8 @@ class ThermalSettings:
     """How the ETC of an RVE is computed.
 
     Attributes:
-        bc: ``"walls"``: the two walls normal to the gradient direction are held at
+        bc: a key of ``dem.thermal.boundary.BOUNDARY_MODES``.
+            ``"walls"``: the two walls normal to the gradient direction are held at
             T0 + delta_t/2 (lower wall) and T0 - delta_t/2 (upper wall), the other
             walls are adiabatic (the paper's section 4 set-up; needs walls on that axis).
             ``"border"``: a linear field T = T0 + G.(X - X_c), G = -(delta_t / L) e_axis,

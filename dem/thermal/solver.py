@@ -7,7 +7,7 @@ shell). Free particles in connected components without any coupling are
 *floating*: their temperature is undetermined at steady state, so they are
 excluded and reported.
 
-Steady state: ``(L_UU + diag(h_b)) T = sum h_b T_b`` with ``L`` the weighted graph
+Steady state: ``(L_UU + diag(h_b)) T = sum h_b T_b (+ source)`` with ``L`` the weighted graph
 Laplacian, solved by a sparse LU factorisation that is reused for every set of
 boundary values. Transient: forward Euler on ``m_i c_i dT_i/dt = b_i - (A T)_i``
 with the Gershgorin-stable step ``dt = f min_i m_i c_i / sum_j h_ij``, stopped by

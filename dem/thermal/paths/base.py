@@ -82,8 +82,8 @@ class PathEdges:
             raise ValueError(f"heat path {name!r}: wall_particle, wall_id, wall_h and wall_branch disagree in length")
         for what, idx in (("edge", i), ("edge", j), ("wall coupling", wp)):
             if idx.size and (idx.min() < 0 or idx.max() >= n):
-                raise ValueError(f"heat path {name!r}: {what} refers to particle {int(idx.max())} but the packing "
-                                 f"has {n}")
+                bad = int(idx.min()) if idx.min() < 0 else int(idx.max())
+                raise ValueError(f"heat path {name!r}: {what} refers to particle {bad} but the packing has {n}")
         if wid.size and (wid.min() < 0 or wid.max() > 5):
             raise ValueError(f"heat path {name!r}: wall ids must be 0..5")
         for what, v in (("h", h), ("wall_h", wh)):
