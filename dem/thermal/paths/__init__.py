@@ -14,22 +14,31 @@ Adding a heat path is one module plus one registry line:
 
 1. ``dem/thermal/paths/<name>.py`` with a ``HeatPath`` subclass whose ``edges(ctx)`` returns
    ``PathEdges`` (vectorised NumPy or a Numba kernel; no Python loop over pairs);
-2. one line ``"<effect-name>": <Class>(),`` in ``HEAT_PATHS`` below (the effect must be registered
-   in ``dem.effects``).
+2. one ``Effect(..., layers=("thermal",), heat_path="<name>:<Class>")`` line in ``dem/effects.py``:
+   ``HEAT_PATHS`` below is built from the effect registry, so the effect, its scene parameters, its
+   docs row and its path are one entry.
 
 Nothing else changes: ``compute_etc``, the boundary modes and the solvers take the new edges as they are.
 """
 from __future__ import annotations
 
+import importlib
+
+from ...effects import EFFECTS
 from .base import HeatPath, PathContext, PathEdges
 from .contact import SolidContact
 
 __all__ = ["HEAT_PATHS", "HeatPath", "PathContext", "PathEdges", "SolidContact", "series_effects"]
 
-#: effect name -> heat path (parallel paths; run in this order)
-HEAT_PATHS: dict[str, HeatPath] = {
-    "contact-conduction": SolidContact(),
-}
+
+
+def _path(spec: str) -> HeatPath:
+    module, cls = spec.split(":")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), cls)()
+
+
+#: effect name -> heat path (parallel paths; run in registry order), from ``dem.effects.EFFECTS``
+HEAT_PATHS: dict[str, HeatPath] = {e.name: _path(e.heat_path) for e in EFFECTS.values() if e.heat_path}
 
 
 def series_effects() -> dict[str, str]:

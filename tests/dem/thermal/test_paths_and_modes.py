@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import dem
-import dem.thermal.etc as etc_module
 from dem.effects import validate_effects
 from dem.thermal import ThermalSettings, compute_etc
 from dem.thermal.boundary import BOUNDARY_MODES, Walls
@@ -29,14 +28,10 @@ class _Fixed(HeatPath):
 
 @pytest.fixture
 def synthetic(monkeypatch):
-    """Register a synthetic path under its own effect name (the validator learns the name for this test)."""
-    real = etc_module.validate_effects
+    """Register a synthetic path under its own effect, as a new heat path is registered (dem.effects)."""
+    from dem.effects import EFFECTS, Effect
 
-    def validate(effects):
-        eff = set(effects)
-        return real(eff - {SYNTHETIC}) | (eff & {SYNTHETIC})
-
-    monkeypatch.setattr(etc_module, "validate_effects", validate)
+    monkeypatch.setitem(EFFECTS, SYNTHETIC, Effect(SYNTHETIC, ("thermal",), "a synthetic test path"))
 
     def register(path):
         monkeypatch.setitem(HEAT_PATHS, SYNTHETIC, path)
