@@ -13,7 +13,6 @@ user time step above that bound (b > 1) is refused.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import logging
 import math
 import time
@@ -23,7 +22,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from . import averages
-from .contact import CONTACT_MODELS, pair_tables
+from .contact import contact_law, pair_tables
 from ._mapping import reject_unknown_keys
 from .effects import validate_effects
 from .materials import Material
@@ -53,7 +52,8 @@ class CompressionSettings:
     """Numerical settings of ``compress`` (SI units).
 
     Attributes:
-        contact_model: ``"hertz"`` (Hertz-Mindlin) or ``"linear"`` spring-dashpot (Eq. 2).
+        contact_model: a key of ``dem.contact.CONTACT_MODELS``: ``"hertz"`` (Hertz-Mindlin) or ``"linear"``
+            spring-dashpot (Eq. 2).
         time_step_factor: b in dt = b r_min / lambda_R (-), in (0, 1].
         time_step: fixed time step (s); None = automatic. Above the bound r_min/lambda_R it is an error.
         max_steps: give up (result.converged = False) after this many steps.
@@ -103,10 +103,7 @@ class CompressionSettings:
     parallel_min_particles: int = 4000
 
     def __post_init__(self) -> None:
-        if self.contact_model not in CONTACT_MODELS:
-            close = difflib.get_close_matches(str(self.contact_model), CONTACT_MODELS, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ValueError(f"unknown contact_model {self.contact_model!r}{hint}; valid: {', '.join(CONTACT_MODELS)}")
+        contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
 
         def pos(name, unit, upper=None, allow_none=False, inclusive_upper=True):
             v = getattr(self, name)
@@ -413,13 +410,13 @@ class _Engine:
             self.dt = float(settings.time_step)
         else:
             self.dt = settings.time_step_factor * bound
-        hertz = settings.contact_model == "hertz"
         self.friction = "friction" in mech_effects
         self.rolling = "rolling-resistance" in mech_effects
         import numba
 
         parallel = n >= settings.parallel_min_particles and numba.get_num_threads() > 1
-        self.advance = make_advance(hertz, self.friction, "gravity" in mech_effects, self.rolling, parallel)
+        self.advance = make_advance(settings.contact_model, self.friction, "gravity" in mech_effects, self.rolling,
+                                    parallel)
         self.ptr = np.zeros(n + 1, np.int64)
         self.pj = np.zeros(0, np.int64)
         self.shear = np.zeros((0, 3))
@@ -640,11 +637,10 @@ def detect_contacts(packing: Packing, materials, *, contact_model: str = "hertz"
     Args:
         packing: the packing.
         materials: tuple of ``Material`` (or one) indexed by ``packing.material_ids``.
-        contact_model: ``"hertz"`` or ``"linear"``.
+        contact_model: a key of ``dem.contact.CONTACT_MODELS`` (``"hertz"`` or ``"linear"``).
         tolerance: gap (m) >= 0 under which non-overlapping spheres still count as touching (zero force).
     """
-    if contact_model not in CONTACT_MODELS:
-        raise ValueError(f"unknown contact_model {contact_model!r}; valid: {', '.join(CONTACT_MODELS)}")
+    law = contact_law(contact_model)
     if not (math.isfinite(tolerance) and tolerance >= 0):
         raise ValueError(f"tolerance must be a finite number >= 0 m, got {tolerance!r}")
     materials = _check_materials(packing, materials)
@@ -665,7 +661,7 @@ def detect_contacts(packing: Packing, materials, *, contact_model: str = "hertz"
     i, j, br, ov = i[keep], j[keep], br[keep], ov[keep]
     mi, mj = packing.material_ids[i], packing.material_ids[j]
     re = rad[i] * rad[j] / (rad[i] + rad[j])
-    fn = _elastic_force(contact_model, np.maximum(ov, 0.0), re, ptab[mi, mj, 0])
+    fn = law.normal_force(ov, re, ptab[mi, mj, 0])
     wp, wid, wbr, wov = [], [], [], []
     for a in range(3):
         if per[a]:
@@ -686,11 +682,6 @@ def detect_contacts(packing: Packing, materials, *, contact_model: str = "hertz"
         wp, wid, wbr, wov = np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0)
     wo = np.lexsort((wid, wp))
     wp, wid, wbr, wov = wp[wo], wid[wo], wbr[wo], wov[wo]
-    wfn = _elastic_force(contact_model, np.maximum(wov, 0.0), rad[wp], wtab[packing.material_ids[wp], 0])
+    wfn = law.normal_force(wov, rad[wp], wtab[packing.material_ids[wp], 0])
     return ContactNetwork(i, j, br, fn, ov, wp.astype(np.int64), wid, wbr, wfn, wov)
 
-
-def _elastic_force(model: str, overlap, r_eff, e_star):
-    if model == "hertz":
-        return 4.0 / 3.0 * e_star * np.sqrt(r_eff) * overlap ** 1.5
-    return 0.2 * e_star * r_eff * overlap

@@ -1,33 +1,42 @@
-"""Numba kernels of the DEM time step, specialised on the effect set.
+"""Numba kernels of the DEM time step, specialised on the contact law and the effect set.
 
-``make_advance(hertz, friction, gravity, rolling)`` returns a compiled time-stepping
-kernel for one combination of contact law and effects. The flags are closure
-constants, so a disabled effect is removed at compile time (no branch in the inner
-loop) and every variant has its own on-disk cache entry.
+``make_advance(contact_model, friction, gravity, rolling, parallel)`` returns a compiled time-stepping
+kernel for one contact law (a key of ``dem.contact.CONTACT_MODELS``) and one effect set. The law's
+``coefficients`` kernel is inlined and the flags are closure constants, so a disabled effect is removed at
+compile time (no branch in the inner loop).
 
-One step: (1) pair forces over the half Verlet list in parallel, each pair writing only
-its own slots (force on i, the torque cross product, the tangential spring); (2) a
-per-particle gather over the incidence list (no write races, deterministic); (3)
-sphere-wall contacts (serial: only the particles near walls); (4) semi-implicit Euler
-integration with optional Cundall local damping; (5) servo walls. The kernel returns
-early when some particle or wall moved more than half the skin since the last list
-build, so the caller can rebuild it.
+On-disk cache (issue 12): Numba keys a cached function by its qualified name and source line (index file
+name) and, inside the index, by its bytecode and the pickled contents of its closure cells -- not by the
+``parallel`` target option. Every variant therefore (i) closes over a ``VARIANT`` string naming the law, a
+digest of the law module's source and every flag, parallel included, and (ii) gets its own ``__qualname__``
+(``advance_hertz_f1g0r0p1``, one index file per variant). The law's ``coefficients`` dispatcher is handed
+to the kernel as a per-variant global, not as a closure cell: a pickled dispatcher carries a random
+per-process UUID, which would make the key differ in every process (no cache hit, ever).
+
+One step: (1) pair forces over the half Verlet list in parallel, each pair writing only its own slots
+(force on i, the torque cross product, the tangential spring); (2) a per-particle gather over the
+incidence list (no write races, deterministic); (3) sphere-wall contacts (serial: only the particles near
+walls); (4) semi-implicit Euler integration with optional Cundall local damping; (5) servo walls. Steps (1)
+and (3) share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
+so a sphere-wall contact is the sphere-sphere contact with r_eff = r, m_eff = m. The kernel returns early
+when some particle or wall moved more than half the skin since the last list build, so the caller can
+rebuild it.
 """
 from __future__ import annotations
 
+import hashlib
+import inspect
 import math
+import sys
+import types
 from functools import lru_cache
 
 import numpy as np
 from numba import njit, prange
 
-from .contact import hertz as _hertz
-from .contact import linear as _linear
+from .contact import contact_law
 
 __all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
-
-_hertz_coefficients = _hertz.coefficients
-_linear_coefficients = _linear.coefficients
 
 
 @njit(cache=True, inline="always")
@@ -35,20 +44,117 @@ def _sgn(v):  # pragma: no cover - jitted
     return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
 
 
-@lru_cache(maxsize=None)
-def make_advance(hertz: bool, friction: bool, gravity: bool, rolling: bool, parallel: bool = True):
+@njit(inline="always")
+def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_star, zeta, mu, mu_r,
+             nx, ny, nz, dvx, dvy, dvz, wx, wy, wz, ox, oy, oz, ux, uy, uz, dt):  # pragma: no cover - jitted
+    """One contact of sphere i with body j (a sphere, or a wall = sphere of infinite radius and mass), Eq. (2)-(3).
+
+    Args: the overlap delta > 0 (m), r_eff, m_eff and the pair constants E*, G*, zeta, mu, mu_r for the
+    law's ``coefficients``; the unit normal n from i towards j; dv = v_i - v_j (m/s); w = r_i omega_i +
+    r_j omega_j (m/s), so the contact point of i moves at dv + w x n relative to j's; the relative spin
+    o = omega_i - omega_j (1/s, rolling only); the tangential spring u (m) of the last step; dt (s).
+    ``friction`` and ``rolling`` are compile-time constants of the caller.
+
+    Returns (f_n, f (3), u (3), c (3), m_r (3)): the normal force magnitude (>= 0, no tension), the total
+    force on i (-f_n n + f_t), the updated tangential spring (projected onto the tangent plane, stretched
+    by v_t dt, capped at Coulomb's mu f_n with the dashpot included), c = n x f_t (the friction torque on
+    a sphere of radius r touching at r n is r c) and the rolling-resistance torque on i,
+    -mu_r r_eff f_n omega/|omega|.
+    """
+    kn, kt, cn, ct = coefficients(delta, r_eff, m_eff, e_star, g_star, zeta)
+    vrx = dvx + (wy * nz - wz * ny)
+    vry = dvy + (wz * nx - wx * nz)
+    vrz = dvz + (wx * ny - wy * nx)
+    vn = vrx * nx + vry * ny + vrz * nz
+    fn = kn * delta + cn * vn
+    if fn < 0.0:
+        fn = 0.0
+    fx = -fn * nx
+    fy = -fn * ny
+    fz = -fn * nz
+    cx = 0.0
+    cy = 0.0
+    cz = 0.0
+    if friction:
+        vtx = vrx - vn * nx
+        vty = vry - vn * ny
+        vtz = vrz - vn * nz
+        un = ux * nx + uy * ny + uz * nz
+        ux = ux - un * nx + vtx * dt
+        uy = uy - un * ny + vty * dt
+        uz = uz - un * nz + vtz * dt
+        ftx = -kt * ux - ct * vtx
+        fty = -kt * uy - ct * vty
+        ftz = -kt * uz - ct * vtz
+        ft2 = ftx * ftx + fty * fty + ftz * ftz
+        lim = mu * fn
+        if ft2 > lim * lim:
+            sc = lim / math.sqrt(ft2)
+            ftx *= sc
+            fty *= sc
+            ftz *= sc
+            if kt > 0.0:
+                ux = -(ftx + ct * vtx) / kt
+                uy = -(fty + ct * vty) / kt
+                uz = -(ftz + ct * vtz) / kt
+            else:
+                ux = 0.0
+                uy = 0.0
+                uz = 0.0
+        fx += ftx
+        fy += fty
+        fz += ftz
+        cx = ny * ftz - nz * fty
+        cy = nz * ftx - nx * ftz
+        cz = nx * fty - ny * ftx
+    rx = 0.0
+    ry = 0.0
+    rz = 0.0
+    if rolling:
+        on = math.sqrt(ox * ox + oy * oy + oz * oz)
+        if on > 0.0:
+            mr = mu_r * r_eff * fn / on
+            rx = -mr * ox
+            ry = -mr * oy
+            rz = -mr * oz
+    return fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz
+
+
+def make_advance(contact_model: str, friction: bool, gravity: bool, rolling: bool, parallel: bool = True):
     """The time-stepping kernel for one contact law and effect set (compiled on first call, cached on disk).
 
-    ``parallel=False`` gives a serial variant (no thread launches per step: faster for small packings).
+    Args:
+        contact_model: a key of ``dem.contact.CONTACT_MODELS``; anything else is a ValueError listing them.
+        friction, gravity, rolling: effects compiled in (tangential spring + Coulomb, body force, rolling
+            resistance).
+        parallel: threaded variant; ``False`` gives a serial one (no thread launches per step: faster for
+            small packings). The two have distinct on-disk cache entries.
     """
-    HERTZ, FRICTION, GRAVITY, ROLLING = bool(hertz), bool(friction), bool(gravity), bool(rolling)
+    law = contact_law(contact_model)
+    return _build_advance(law.name, bool(friction), bool(gravity), bool(rolling), bool(parallel))
 
-    @njit(cache=True, parallel=bool(parallel))
+
+def _source_digest(func) -> str:
+    """Digest of the source of the module defining the jitted ``func`` (inlined code does not reach Numba's
+    own staleness check, which only looks at the file of the cached function)."""
+    mod = sys.modules[getattr(func, "py_func", func).__module__]
+    return hashlib.sha256(inspect.getsource(mod).encode()).hexdigest()[:16]
+
+
+@lru_cache(maxsize=None)
+def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, parallel: bool):
+    law = contact_law(name)
+    FRICTION, GRAVITY, ROLLING = friction, gravity, rolling
+    flags = f"f{int(friction)}g{int(gravity)}r{int(rolling)}p{int(parallel)}"
+    # part of the cache key: law, its source, every flag (parallel included)
+    VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}"
+
     def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
                 pi, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
                 wp, ww, wshear, wf, wfn, wov,
                 wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
                 grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2):  # pragma: no cover
+        _variant = VARIANT  # noqa: F841 (a closure cell: keys the on-disk cache entry)
         n = pos.shape[0]
         m = pi.shape[0]
         nw = wp.shape[0]
@@ -97,93 +203,35 @@ def make_advance(hertz: bool, friction: bool, gravity: bool, rolling: bool, para
                         pr[k, 2] = 0.0
                     continue
                 d = math.sqrt(d2)
-                nx = dx / d
-                ny = dy / d
-                nz = dz / d
-                delta = s - d
                 mi = mass[i]
                 mj = mass[j]
-                me = mi * mj / (mi + mj)
-                re = ri * rj / s
                 ma = mat[i]
                 mb = mat[j]
-                if HERTZ:
-                    kn, kt, cn, ct = _hertz_coefficients(delta, re, me, ptab[ma, mb, 0], ptab[ma, mb, 1],
-                                                         ptab[ma, mb, 2])
-                else:
-                    kn, kt, cn, ct = _linear_coefficients(delta, re, me, ptab[ma, mb, 0], ptab[ma, mb, 1],
-                                                          ptab[ma, mb, 2])
-                # velocity of i's contact point relative to j's
-                wx = ri * omg[i, 0] + rj * omg[j, 0]
-                wy = ri * omg[i, 1] + rj * omg[j, 1]
-                wz = ri * omg[i, 2] + rj * omg[j, 2]
-                vrx = vel[i, 0] - vel[j, 0] + (wy * nz - wz * ny)
-                vry = vel[i, 1] - vel[j, 1] + (wz * nx - wx * nz)
-                vrz = vel[i, 2] - vel[j, 2] + (wx * ny - wy * nx)
-                vn = vrx * nx + vry * ny + vrz * nz
-                fn = kn * delta + cn * vn
-                if fn < 0.0:
-                    fn = 0.0
-                fx = -fn * nx
-                fy = -fn * ny
-                fz = -fn * nz
+                fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
+                    _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
+                    ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
+                    dx / d, dy / d, dz / d,
+                    vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
+                    ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1],
+                    ri * omg[i, 2] + rj * omg[j, 2],
+                    omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2],
+                    shear[k, 0], shear[k, 1], shear[k, 2], dt)
                 if FRICTION:
-                    vtx = vrx - vn * nx
-                    vty = vry - vn * ny
-                    vtz = vrz - vn * nz
-                    ux = shear[k, 0]
-                    uy = shear[k, 1]
-                    uz = shear[k, 2]
-                    un = ux * nx + uy * ny + uz * nz
-                    ux = ux - un * nx + vtx * dt
-                    uy = uy - un * ny + vty * dt
-                    uz = uz - un * nz + vtz * dt
-                    ftx = -kt * ux - ct * vtx
-                    fty = -kt * uy - ct * vty
-                    ftz = -kt * uz - ct * vtz
-                    ft2 = ftx * ftx + fty * fty + ftz * ftz
-                    lim = ptab[ma, mb, 3] * fn
-                    if ft2 > lim * lim:
-                        sc = lim / math.sqrt(ft2)
-                        ftx *= sc
-                        fty *= sc
-                        ftz *= sc
-                        if kt > 0.0:
-                            ux = -(ftx + ct * vtx) / kt
-                            uy = -(fty + ct * vty) / kt
-                            uz = -(ftz + ct * vtz) / kt
-                        else:
-                            ux = 0.0
-                            uy = 0.0
-                            uz = 0.0
                     shear[k, 0] = ux
                     shear[k, 1] = uy
                     shear[k, 2] = uz
-                    fx += ftx
-                    fy += fty
-                    fz += ftz
-                    pc[k, 0] = ny * ftz - nz * fty
-                    pc[k, 1] = nz * ftx - nx * ftz
-                    pc[k, 2] = nx * fty - ny * ftx
+                    pc[k, 0] = cx
+                    pc[k, 1] = cy
+                    pc[k, 2] = cz
                 if ROLLING:
-                    ox = omg[i, 0] - omg[j, 0]
-                    oy = omg[i, 1] - omg[j, 1]
-                    oz = omg[i, 2] - omg[j, 2]
-                    on = math.sqrt(ox * ox + oy * oy + oz * oz)
-                    if on > 0.0:
-                        mr = ptab[ma, mb, 4] * re * fn / on
-                        pr[k, 0] = -mr * ox
-                        pr[k, 1] = -mr * oy
-                        pr[k, 2] = -mr * oz
-                    else:
-                        pr[k, 0] = 0.0
-                        pr[k, 1] = 0.0
-                        pr[k, 2] = 0.0
+                    pr[k, 0] = rx
+                    pr[k, 1] = ry
+                    pr[k, 2] = rz
                 pf[k, 0] = fx
                 pf[k, 1] = fy
                 pf[k, 2] = fz
                 pfn[k] = fn
-                pov[k] = delta
+                pov[k] = s - d
             # (2) gather per particle
             for p in prange(n):
                 fx = 0.0
@@ -226,7 +274,7 @@ def make_advance(hertz: bool, friction: bool, gravity: bool, rolling: bool, para
                 trq[p, 0] = tx
                 trq[p, 1] = ty
                 trq[p, 2] = tz
-            # (3) sphere-wall contacts
+            # (3) sphere-wall contacts: a wall is a sphere of infinite radius and mass (r_eff = r, m_eff = m)
             for w in range(6):
                 wall_force[w] = 0.0
             for e in range(nw):
@@ -255,82 +303,35 @@ def make_advance(hertz: bool, friction: bool, gravity: bool, rolling: bool, para
                 nx = 0.0
                 ny = 0.0
                 nz = 0.0
+                dvx = vel[p, 0]
+                dvy = vel[p, 1]
+                dvz = vel[p, 2]
                 if a == 0:
                     nx = sg
+                    dvx -= wall_vel[w]
                 elif a == 1:
                     ny = sg
+                    dvy -= wall_vel[w]
                 else:
                     nz = sg
-                me = mass[p]
+                    dvz -= wall_vel[w]
                 ma = mat[p]
-                if HERTZ:
-                    kn, kt, cn, ct = _hertz_coefficients(delta, r, me, wtab[ma, 0], wtab[ma, 1], wtab[ma, 2])
-                else:
-                    kn, kt, cn, ct = _linear_coefficients(delta, r, me, wtab[ma, 0], wtab[ma, 1], wtab[ma, 2])
-                wx = r * omg[p, 0]
-                wy = r * omg[p, 1]
-                wz = r * omg[p, 2]
-                vrx = vel[p, 0] + (wy * nz - wz * ny)
-                vry = vel[p, 1] + (wz * nx - wx * nz)
-                vrz = vel[p, 2] + (wx * ny - wy * nx)
-                if a == 0:
-                    vrx -= wall_vel[w]
-                elif a == 1:
-                    vry -= wall_vel[w]
-                else:
-                    vrz -= wall_vel[w]
-                vn = vrx * nx + vry * ny + vrz * nz
-                fn = kn * delta + cn * vn
-                if fn < 0.0:
-                    fn = 0.0
-                fx = -fn * nx
-                fy = -fn * ny
-                fz = -fn * nz
+                fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
+                    _coefficients, FRICTION, ROLLING, delta, r, mass[p],
+                    wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4],
+                    nx, ny, nz, dvx, dvy, dvz, r * omg[p, 0], r * omg[p, 1], r * omg[p, 2],
+                    omg[p, 0], omg[p, 1], omg[p, 2], wshear[e, 0], wshear[e, 1], wshear[e, 2], dt)
                 if FRICTION:
-                    vtx = vrx - vn * nx
-                    vty = vry - vn * ny
-                    vtz = vrz - vn * nz
-                    ux = wshear[e, 0]
-                    uy = wshear[e, 1]
-                    uz = wshear[e, 2]
-                    un = ux * nx + uy * ny + uz * nz
-                    ux = ux - un * nx + vtx * dt
-                    uy = uy - un * ny + vty * dt
-                    uz = uz - un * nz + vtz * dt
-                    ftx = -kt * ux - ct * vtx
-                    fty = -kt * uy - ct * vty
-                    ftz = -kt * uz - ct * vtz
-                    ft2 = ftx * ftx + fty * fty + ftz * ftz
-                    lim = wtab[ma, 3] * fn
-                    if ft2 > lim * lim:
-                        sc = lim / math.sqrt(ft2)
-                        ftx *= sc
-                        fty *= sc
-                        ftz *= sc
-                        if kt > 0.0:
-                            ux = -(ftx + ct * vtx) / kt
-                            uy = -(fty + ct * vty) / kt
-                            uz = -(ftz + ct * vtz) / kt
-                        else:
-                            ux = 0.0
-                            uy = 0.0
-                            uz = 0.0
                     wshear[e, 0] = ux
                     wshear[e, 1] = uy
                     wshear[e, 2] = uz
-                    fx += ftx
-                    fy += fty
-                    fz += ftz
-                    trq[p, 0] += r * (ny * ftz - nz * fty)
-                    trq[p, 1] += r * (nz * ftx - nx * ftz)
-                    trq[p, 2] += r * (nx * fty - ny * ftx)
+                    trq[p, 0] += r * cx
+                    trq[p, 1] += r * cy
+                    trq[p, 2] += r * cz
                 if ROLLING:
-                    on = math.sqrt(omg[p, 0] ** 2 + omg[p, 1] ** 2 + omg[p, 2] ** 2)
-                    if on > 0.0:
-                        mr = wtab[ma, 4] * r * fn / on
-                        trq[p, 0] -= mr * omg[p, 0]
-                        trq[p, 1] -= mr * omg[p, 1]
-                        trq[p, 2] -= mr * omg[p, 2]
+                    trq[p, 0] += rx
+                    trq[p, 1] += ry
+                    trq[p, 2] += rz
                 frc[p, 0] += fx
                 frc[p, 1] += fy
                 frc[p, 2] += fz
@@ -387,7 +388,13 @@ def make_advance(hertz: bool, friction: bool, gravity: bool, rolling: bool, para
                 break
         return done, moved
 
-    return advance
+    # the same code with the law's coefficients as a global of its own (see the module docstring)
+    glob = dict(globals())
+    glob["_coefficients"] = law.coefficients
+    fn = types.FunctionType(advance.__code__, glob, advance.__name__, advance.__defaults__, advance.__closure__)
+    fn.__qualname__ = f"advance_{name}_{flags}"
+    fn.__doc__ = f"DEM time step: {law.description}; {flags}."
+    return njit(cache=True, parallel=parallel)(fn)
 
 
 @njit(cache=True, parallel=True)

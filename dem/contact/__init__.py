@@ -1,25 +1,71 @@
-"""Contact laws of the DEM (paper Eq. 2-3): one module per law.
+"""Contact laws of the DEM (paper Eq. 2-3): one module per law, chosen through ``CONTACT_MODELS``.
 
-``CONTACT_MODELS`` maps the ``contact_model`` setting onto the law module.
-Each law module exports an ``@njit`` scalar kernel ``coefficients(overlap,
-r_eff, m_eff, e_star, g_star, zeta)`` returning the normal stiffness, the
-tangential stiffness and the two damping coefficients, so the force kernels
-can inline it, plus plain-Python helpers for analytic checks.
+``CONTACT_MODELS`` maps the ``contact_model`` setting onto a ``ContactLaw`` entry: the law's
+name, its ``@njit`` scalar kernel ``coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta) ->
+(k_n, k_t, c_n, c_t)`` (secant normal stiffness F_n/delta, tangential stiffness, normal and tangential
+damping), its elastic normal force ``normal_force(overlap, r_eff, e_star)`` (NumPy, for frozen
+packings) and a one-line description. ``dem.kernels.make_advance(contact_model, ...)`` compiles the
+law's ``coefficients`` into the time-step kernel; ``CompressionSettings`` and ``detect_contacts``
+accept exactly the keys of the registry.
+
+Adding a contact law is one module and one registry line:
+
+1. ``dem/contact/<name>.py`` with ``coefficients`` (``@njit(cache=True)``, scalar arguments and
+   result as above, valid for overlap >= 0) and ``normal_force`` (accepts arrays);
+2. one ``ContactLaw(...)`` line in ``CONTACT_MODELS`` below.
+
+Nothing else (kernels, settings validation, CLI, caches) names the laws.
 """
 from __future__ import annotations
 
+import difflib
 import math
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Callable, Sequence
 
 import numpy as np
 
 from ..materials import Material
 from . import hertz, linear
 
-__all__ = ["CONTACT_MODELS", "damping_ratio", "pair_tables", "PAIR_E", "PAIR_G", "PAIR_ZETA", "PAIR_MU",
-           "PAIR_MUR", "N_PAIR"]
+__all__ = ["CONTACT_MODELS", "ContactLaw", "contact_law", "damping_ratio", "effective_moduli", "pair_tables",
+           "PAIR_E", "PAIR_G", "PAIR_ZETA", "PAIR_MU", "PAIR_MUR", "N_PAIR"]
 
-CONTACT_MODELS = {"hertz": hertz, "linear": linear}
+
+@dataclass(frozen=True)
+class ContactLaw:
+    """Registry entry of one contact law.
+
+    Attributes:
+        name: the ``contact_model`` key.
+        coefficients: ``@njit`` kernel ``(overlap, r_eff, m_eff, e_star, g_star, zeta) -> (k_n, k_t, c_n, c_t)``
+            in SI units; the force kernels inline it.
+        normal_force: elastic normal force ``(overlap, r_eff, e_star) -> F_n`` (N), NumPy-vectorised,
+            zero for overlap <= 0; equals ``k_n * overlap`` of ``coefficients``.
+        description: one line for help texts.
+    """
+
+    name: str
+    coefficients: Callable
+    normal_force: Callable
+    description: str
+
+
+CONTACT_MODELS: dict[str, ContactLaw] = {law.name: law for law in (
+    ContactLaw("hertz", hertz.coefficients, hertz.normal_force, "Hertz-Mindlin with Tsuji damping (Eq. 2, f = sqrt)"),
+    ContactLaw("linear", linear.coefficients, linear.normal_force, "linear spring-dashpot (Eq. 2, f = 1)"),
+)}
+
+
+def contact_law(name: str) -> ContactLaw:
+    """The registry entry of ``name``; an unknown name is a ValueError listing the valid ones."""
+    try:
+        return CONTACT_MODELS[name]
+    except (KeyError, TypeError):
+        close = difflib.get_close_matches(str(name), list(CONTACT_MODELS), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ValueError(f"unknown contact_model {name!r}{hint}; valid: {', '.join(CONTACT_MODELS)}") from None
+
 
 # column layout of the pair tables
 PAIR_E, PAIR_G, PAIR_ZETA, PAIR_MU, PAIR_MUR = 0, 1, 2, 3, 4

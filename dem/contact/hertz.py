@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 __all__ = ["coefficients", "normal_force", "tangential_stiffness"]
@@ -38,9 +39,9 @@ def coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta):  # pragma: no cov
     return (2.0 / 3.0) * sn, st, _SQ56 * zeta * math.sqrt(sn * m_eff), _SQ56 * zeta * math.sqrt(st * m_eff)
 
 
-def normal_force(overlap: float, r_eff: float, e_star: float) -> float:
-    """Elastic Hertz force F = 4/3 E* sqrt(R*) delta^(3/2) (N)."""
-    return 4.0 / 3.0 * e_star * math.sqrt(r_eff) * max(overlap, 0.0) ** 1.5
+def normal_force(overlap, r_eff, e_star):
+    """Elastic Hertz force F = 4/3 E* sqrt(R*) max(delta, 0)^(3/2) (N); scalars or arrays."""
+    return 4.0 / 3.0 * e_star * np.sqrt(r_eff) * np.maximum(overlap, 0.0) ** 1.5
 
 
 def overlap_for_force(force: float, r_eff: float, e_star: float) -> float:

@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
-__all__ = ["coefficients", "normal_stiffness", "restitution_no_tension"]
+__all__ = ["coefficients", "normal_force", "normal_stiffness", "restitution_no_tension"]
 
 
 @njit(cache=True)
@@ -33,6 +34,11 @@ def coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta):  # pragma: no cov
 def normal_stiffness(r_eff: float, e_star: float) -> float:
     """k_n = 0.2 E* R* (N/m)."""
     return 0.2 * e_star * r_eff
+
+
+def normal_force(overlap, r_eff, e_star):
+    """Elastic force F = k_n max(delta, 0) = 0.2 E* R* max(delta, 0) (N); scalars or arrays."""
+    return 0.2 * e_star * r_eff * np.maximum(overlap, 0.0)
 
 
 def restitution_no_tension(zeta: float) -> float:
