@@ -137,3 +137,70 @@ def test_rolling_resistance_decelerates_a_rolling_sphere_at_five_sevenths_mu_r_g
             eng.rebuild()
     t = int(t / eng.dt) * eng.dt
     assert eng.vel[0, 0] == pytest.approx(v0 - 5 / 7 * mu_r * g * t, rel=2e-3)
+
+
+def test_registry_entries_drive_settings_and_frozen_forces(monkeypatch):
+    from dem import CompressionSettings
+    from dem.contact import CONTACT_MODELS, ContactLaw, contact_law
+
+    assert set(CONTACT_MODELS) == {"hertz", "linear"}
+    e_star, g_star = effective_moduli(MAT, MAT)
+    for name, law in CONTACT_MODELS.items():
+        assert isinstance(law, ContactLaw) and law.name == name and law.description
+        assert contact_law(name) is law
+        kn, kt, cn, ct = law.coefficients(3e-6, 7e-4, 3e-5, e_star, g_star, 0.2)
+        assert law.normal_force(3e-6, 7e-4, e_star) == pytest.approx(kn * 3e-6, rel=1e-12)
+        np.testing.assert_array_equal(law.normal_force(np.array([-1e-6, 0.0]), 7e-4, e_star), [0.0, 0.0])
+    with pytest.raises(ValueError, match="valid: hertz, linear"):
+        contact_law("spring")
+    # validation follows the registry keys, not a list of its own
+    monkeypatch.setitem(CONTACT_MODELS, "stiff", ContactLaw("stiff", linear.coefficients, linear.normal_force, "test"))
+    assert CompressionSettings(contact_model="stiff").contact_model == "stiff"
+    with pytest.raises(ValueError, match="valid: hertz, linear, stiff"):
+        CompressionSettings(contact_model="soft")
+
+
+@pytest.mark.parametrize("model", ["hertz", "linear"])
+def test_wall_contact_equals_sphere_contact_with_same_effective_radius_and_mass(model):
+    """A wall is a sphere of infinite radius and mass: a sphere (r, m) on a wall and two spheres of radius 2 r
+    and mass 2 m (r_eff = r, m_eff = m) at the same overlap and relative motion get the same contact force and
+    torque from the same routine (normal spring-dashpot, tangential spring with Coulomb cap, rolling)."""
+    r, delta, box = 1e-3, 2e-6, 0.1
+    mat = MAT.replace(rolling_friction=0.05)
+    big = mat.replace(density=mat.density / 4)  # (2r)^3 rho / 4 = 2 r^3 rho: m_eff = m
+    v = np.array([0.02, -0.01, -0.05])  # of the sphere relative to the wall (the wall is still)
+    w = np.array([30.0, -20.0, 10.0])  # spin of the wall sphere
+    eff = ("friction", "rolling-resistance")
+    kw = dict(contact_model=model, wall_friction=mat.friction, local_damping=0.0)
+    wall = engine([[0.0, 0.0, -box + r - delta]], [r], (mat,), effects=eff, box=box, **kw)
+    dt = 0.5 * wall.dt
+    wall = engine([[0.0, 0.0, -box + r - delta]], [r], (mat,), effects=eff, box=box, time_step=dt, **kw)
+    wall.vel[0] = v
+    wall.omg[0] = w
+    # i above j, n = (x_j - x_i)/d = -z as for the bottom wall; v_i - v_j = v, 2r (w_i + w_j) = r w, w_i - w_j = w
+    pair = engine([[0.0, 0.0, 2 * r - 0.5 * delta], [0.0, 0.0, -2 * r + 0.5 * delta]], [2 * r, 2 * r], (big,),
+                  effects=eff, box=box, time_step=dt, **kw)
+    vel = np.array([0.5 * v, -0.5 * v])
+    omg = np.array([0.75 * w, -0.25 * w])
+    pair.vel[:] = vel[pair.order]
+    pair.omg[:] = omg[pair.order]
+    wall.run(1)
+    pair.run(1)
+    e = np.flatnonzero(wall.wfn > 0)
+    k = np.flatnonzero(pair.pfn > 0)
+    assert e.size == 1 and k.size == 1
+    e, k = e[0], k[0]
+    i = pair.pi[k]
+    sign = 1.0 if pair.order[i] == 0 else -1.0  # pf is the force on pair.pi[k]
+    assert pair.pov[k] == pytest.approx(delta, rel=1e-9) and wall.wov[e] == pytest.approx(delta, rel=1e-9)
+    # the overlaps agree to rounding of the positions; compare at the law's scaling with the overlap
+    scale = (pair.pov[k] / wall.wov[e]) ** (1.5 if model == "hertz" else 1.0)
+    assert pair.pfn[k] == pytest.approx(wall.wfn[e] * scale, rel=1e-9)
+    f_wall = wall.wf[e]
+    f_pair = sign * pair.pf[k]
+    assert abs(f_wall[0]) > 1e-3 * wall.wfn[e]  # friction is loaded
+    np.testing.assert_allclose(f_pair, f_wall, rtol=1e-9, atol=1e-12 * wall.wfn[e])
+    # torque on the sphere: wall r c + m_r; pair sphere i would get r_i c + m_r with r_i = 2 r
+    t_wall = wall.trq[0]
+    t_pair = r * pair.pc[k] + sign * pair.pr[k]
+    np.testing.assert_allclose(t_pair, t_wall, rtol=1e-9, atol=1e-12 * np.abs(t_wall).max())
