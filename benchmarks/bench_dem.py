@@ -46,9 +46,11 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000) -> dict:
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     ps = n * r.n_steps / r.timings["time_integration"]
-    out = {"n_particles": n, "seconds_to_static": wall, "cpu_seconds": cpu, "converged": r.converged, "n_steps": r.n_steps,
-           "time_step": r.time_step, "particle_steps_per_s": ps, "summary": r.summary()}
-    print(f"compress {n} spheres to 100 kPa: {wall:.1f} s, {r.n_steps} steps, {ps:.3g} particle-steps/s, "
+    out = {"n_particles": n, "seconds_to_static": wall, "cpu_seconds": cpu, "cores_used": cpu / wall,
+           "converged": r.converged, "n_steps": r.n_steps, "time_step": r.time_step, "particle_steps_per_s": ps,
+           "summary": r.summary()}
+    print(f"compress {n} spheres to 100 kPa: {wall:.1f} s, {r.n_steps} steps, {ps:.3g} particle-steps/s "
+          f"({cpu / wall:.2f} cores used), "
           f"phi {r.solid_fraction:.4f}, Z {r.coordination_number:.3f}, converged {r.converged}", flush=True)
     return out
 
@@ -84,7 +86,8 @@ def _dense_bed(n_target: int):
 
 
 def bench_effects(n: int, steps: int) -> list[dict]:
-    """Wall-clock and CPU time per step for each effect set on a dense bed (walls fixed, no list rebuilds)."""
+    """Wall-clock and CPU time per step for each effect set on a dense bed (walls fixed, no list rebuilds);
+    cores used = CPU time / wall time (the load actually obtained, not the thread count asked for)."""
     bed = _dense_bed(n)
     rows = []
     for eff, model in (((), "hertz"), (("friction",), "hertz"), (("gravity",), "hertz"),
@@ -104,10 +107,10 @@ def bench_effects(n: int, steps: int) -> list[dict]:
         nc = int((eng.pfn > 0).sum())
         rows.append({"effects": list(eff), "contact_model": model, "n_particles": bed.n, "contacts": nc,
                      "seconds_per_step": dt / steps, "particle_steps_per_s": bed.n * steps / dt,
-                     "particle_steps_per_cpu_s": bed.n * steps / dc})
+                     "particle_steps_per_cpu_s": bed.n * steps / dc, "cores_used": dc / dt})
         print(f"effects {'+'.join(eff) or 'none':18s} {model:6s} N={bed.n} ({nc / bed.n * 2:.1f} contacts/sphere): "
-              f"{dt / steps * 1e3:7.3f} ms/step, {bed.n * steps / dt:9.3g} particle-steps/s, "
-              f"{bed.n * steps / dc:9.3g} per CPU-s", flush=True)
+              f"{dt / steps * 1e3:7.3f} ms/step, {bed.n * steps / dt:9.3g} particle-steps/s "
+              f"({dc / dt:4.2f} cores used), {bed.n * steps / dc:9.3g} per CPU-s", flush=True)
     return rows
 
 

@@ -1,0 +1,122 @@
+"""Step time of the DEM kernel, A/B between two source trees, alternating runs in one session.
+
+One run: a dense bed (FCC, squeezed 1 % between fixed walls: 12 contacts per sphere, wall contacts on all six
+faces), Hertz-Mindlin with friction, ``--steps`` steps after a warm-up; prints wall time, CPU time, cores used
+(CPU / wall) and particle-steps per second as one JSON line.
+
+    python benchmarks/bench_step.py --run N THREADS STEPS            # the tree on PYTHONPATH
+    python benchmarks/bench_step.py --compare OLD_TREE NEW_TREE [--sizes 5000 20000] [--threads 1 2]
+                                    [--steps 2000] [--repeats 3] [--cache-root DIR]
+
+``--compare`` starts one subprocess per measurement with PYTHONPATH=<tree>, alternating old/new, and reports
+the median ratio new/old of the wall time per size and thread count (only ratios measured side by side
+count: timings on a shared machine vary by +-25 % run to run).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+
+def run(n: int, threads: int, steps: int) -> dict:
+    import numba
+    import numpy as np
+
+    import dem
+    from dem.compress import CompressionSettings, _Engine, _mechanics_flags
+
+    numba.set_num_threads(threads)
+    c = max(2, round((n / 4) ** (1 / 3)))
+    p = dem.fcc((c, c, c), 3e-3)
+    rng = np.random.default_rng(0)
+    rad = p.radii * (1 - 0.005 * rng.random(p.n))
+    pos = p.positions * (1 - 0.01)
+    bed = dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+    mech, *_ = _mechanics_flags(("friction",))
+    eng = _Engine(bed, (dem.get_material("zhang2011"),), np.full(3, 1e5), mech,
+                  CompressionSettings(contact_model="hertz", wall_friction=0.3))
+    eng.wall_mode[:] = 2
+    eng.run(5)  # compile / load from cache, first touch
+    t0, c0 = time.perf_counter(), time.process_time()
+    done = 0
+    while done < steps:
+        d, moved = eng.run(steps - done)
+        done += d
+        if moved:
+            eng.rebuild()
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"n": bed.n, "threads": threads, "steps": steps, "wall_s": wall, "cpu_s": cpu, "cores_used": cpu / wall,
+            "particle_steps_per_s": bed.n * steps / wall, "contacts": int((eng.pfn > 0).sum()),
+            "wall_contacts": int((eng.wfn > 0).sum()), "rebuilds": eng.n_rebuilds - 1,
+            "dem": os.path.dirname(dem.__file__)}
+
+
+def _sub(tree: str, n: int, threads: int, steps: int, cache_root: str | None = None, tag: str = "") -> dict:
+    env = dict(os.environ, PYTHONPATH=tree)
+    if cache_root:  # one Numba cache per tree and thread count: old trees share one entry for serial and parallel
+        env["NUMBA_CACHE_DIR"] = os.path.join(cache_root, f"{tag}-t{threads}")
+    out = subprocess.run([sys.executable, os.path.abspath(__file__), "--run", str(n), str(threads), str(steps)],
+                         env=env, capture_output=True, text=True, check=True).stdout
+    r = json.loads(out.strip().splitlines()[-1])
+    assert r["dem"].startswith(os.path.abspath(tree)), r["dem"]
+    return r
+
+
+def compare(old: str, new: str, sizes, threads, steps: int, repeats: int, cache_root: str | None = None) -> list[dict]:
+    for tag, tree in (("old", old), ("new", new)):  # compile every variant into each tree's cache first
+        for t in threads:
+            for n in sorted(sizes, reverse=True):
+                _sub(tree, n, t, 10, cache_root, tag)
+    rows = []
+    for n in sizes:
+        for t in threads:
+            res = {"old": [], "new": []}
+            for _ in range(repeats):
+                for tag, tree in (("old", old), ("new", new)):
+                    r = _sub(tree, n, t, steps, cache_root, tag)
+                    res[tag].append(r)
+                    print(f"  {tag} N={r['n']} threads={t}: {r['wall_s']:.2f} s wall, {r['cores_used']:.2f} cores used, "
+                          f"{r['particle_steps_per_s']:.3g} particle-steps/s", flush=True)
+            ratios = [b["wall_s"] / a["wall_s"] for a, b in zip(res["old"], res["new"])]
+            row = {"n": res["new"][0]["n"], "threads": t, "steps": steps,
+                   "median_ratio_new_over_old": statistics.median(ratios), "ratios": ratios,
+                   "old_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in res["old"]),
+                   "new_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in res["new"]),
+                   "old_cores_used": statistics.median(r["cores_used"] for r in res["old"]),
+                   "new_cores_used": statistics.median(r["cores_used"] for r in res["new"])}
+            rows.append(row)
+            print(f"N={row['n']} threads={t}: median new/old wall time {row['median_ratio_new_over_old']:.3f} "
+                  f"(runs {', '.join(f'{x:.3f}' for x in ratios)}); particle-steps/s old "
+                  f"{row['old_particle_steps_per_s']:.3g} new {row['new_particle_steps_per_s']:.3g}; cores used "
+                  f"old {row['old_cores_used']:.2f} new {row['new_cores_used']:.2f}", flush=True)
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--run", nargs=3, type=int, metavar=("N", "THREADS", "STEPS"))
+    ap.add_argument("--compare", nargs=2, metavar=("OLD_TREE", "NEW_TREE"))
+    ap.add_argument("--sizes", nargs="+", type=int, default=[5000, 20000])
+    ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--cache-root", default=None,
+                    help="NUMBA_CACHE_DIR=<root>/<old|new>-t<threads> per run (needed for trees before issue 12, whose "
+                         "serial and parallel kernels share one cache entry)")
+    args = ap.parse_args()
+    if args.run:
+        print(json.dumps(run(*args.run)))
+    elif args.compare:
+        rows = compare(*args.compare, args.sizes, args.threads, args.steps, args.repeats, args.cache_root)
+        print(json.dumps({"load_average": os.getloadavg(), "rows": rows}))
+    else:
+        ap.error("give --run or --compare")
+
+
+if __name__ == "__main__":
+    main()
