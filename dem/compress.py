@@ -24,7 +24,7 @@ import numpy as np
 from . import averages
 from .contact import contact_law, pair_tables
 from ._mapping import reject_unknown_keys
-from .effects import validate_effects
+from .effects import MECHANICS_EFFECTS, validate_effects
 from .materials import Material
 from .network import ContactNetwork
 from .neighbours import build_pairs, check_periodic_box
@@ -36,7 +36,6 @@ __all__ = ["CompressionSettings", "CompressionResult", "compress", "detect_conta
 logger = logging.getLogger(__name__)
 
 #: effects the mechanics engine compiles in or out
-MECHANICS_EFFECTS = frozenset({"gravity", "friction", "rolling-resistance"})
 
 
 def _from_mapping(cls, d: Mapping[str, Any]):
