@@ -19,12 +19,11 @@ ROOT = Path(__file__).resolve().parents[2]
 EX = ROOT / "examples"
 
 
-def _have(module: str, attr: str | None = None) -> bool:
-    try:
-        m = __import__(module, fromlist=["_"])
-    except ImportError:
-        return False
-    return attr is None or hasattr(m, attr)
+def _have_dolfinx() -> bool:
+    """dolfinx is an optional third-party part (the bed example needs it)."""
+    import importlib.util
+
+    return importlib.util.find_spec("dolfinx") is not None
 
 
 def _toml_dumps(d, prefix=""):
@@ -174,27 +173,21 @@ def check_bed_reactor(tmp_path):
     assert s["bed"]["energy_balance_error"] < 1e-6
 
 
-needs_dem = pytest.mark.skipif(not (_have("dem", "compress") and _have("dem.thermal") and _have("dem.io")),
-                               reason="dem mechanics/thermal/io have not landed")
-needs_upscale = pytest.mark.skipif(not _have("upscale", "run_sweep"), reason="upscale.run_sweep has not landed")
-needs_dolfinx = pytest.mark.skipif(not (_have("dolfinx") and _have("continuum", "solve_steady")),
-                                   reason="continuum/dolfinx not available")
+needs_dolfinx = pytest.mark.skipif(not _have_dolfinx(), reason="dolfinx (python3-dolfinx) is not installed")
 
 EXAMPLES = [
-    pytest.param("chain", marks=needs_dem),
-    pytest.param("table2", marks=needs_dem),
-    pytest.param("default", marks=needs_dem),
-    pytest.param("random_rve", marks=[needs_dem, pytest.mark.slow]),
-    pytest.param("compare", marks=[needs_dem, pytest.mark.slow]),
-    pytest.param("sweep", marks=[needs_dem, needs_upscale, pytest.mark.slow]),
+    pytest.param("chain"),
+    pytest.param("table2"),
+    pytest.param("default"),
+    pytest.param("random_rve", marks=pytest.mark.slow),
+    pytest.param("compare", marks=[needs_dolfinx, pytest.mark.dolfinx, pytest.mark.slow]),
+    pytest.param("sweep", marks=pytest.mark.slow),
     pytest.param("bed_reactor", marks=[needs_dolfinx, pytest.mark.dolfinx]),
 ]
 
 
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_example_runs_and_its_key_figure_holds(tmp_path, monkeypatch, name):
-    if not (EX / f"{name}.toml").is_file():
-        pytest.skip(f"examples/{name}.toml is not in this tree yet")
     monkeypatch.chdir(tmp_path)
     globals()[f"check_{name}"](tmp_path)
 
