@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
 import numpy as np
+
+from .expressions import parse_expression
 from upscale.laws import ConstantLaw, law_from_dict, load_law
 
 from .config import Geometry, PorosityField, StressField
@@ -20,12 +22,6 @@ __all__ = [
     "mueller1992_porosity", "exponential_porosity", "porosity", "resolve_law", "conductivity_values",
 ]
 
-_EXPR_NAMES: dict[str, Any] = {
-    "pi": math.pi, "e": math.e, "sin": np.sin, "cos": np.cos, "tan": np.tan, "exp": np.exp, "log": np.log,
-    "sqrt": np.sqrt, "tanh": np.tanh, "arctan": np.arctan, "arctan2": np.arctan2, "abs": np.abs,
-    "minimum": np.minimum, "maximum": np.maximum, "where": np.where, "heaviside": np.heaviside,
-    "sinh": np.sinh, "cosh": np.cosh,
-}
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,28 +76,18 @@ class GeometryInfo:
 
 
 def _check_expression(expr: str) -> Any:
-    code = compile(expr, "<expression>", "eval")
-    allowed = set(_EXPR_NAMES) | {"x", "y", "z", "r", "t"}
-    bad = [n for n in code.co_names if n not in allowed]
-    if bad:
-        raise ValueError(f"expression '{expr}' uses unknown name(s) {', '.join(bad)}; allowed: x, y, z, r, t, "
-                         + ", ".join(sorted(_EXPR_NAMES)))
-    return code
+    return parse_expression(expr)
 
 
 def evaluate_expression(expr: str, x: np.ndarray, info: GeometryInfo | None = None, t: float = 0.0) -> np.ndarray:
     """Evaluate a user expression in x, y, z, r (m) and t (s) on points (3, N); returns (N,).
 
-    Only numpy functions listed in ``_EXPR_NAMES`` are available (no builtins).
+    Parsed and evaluated by :mod:`continuum.expressions` (a whitelist; nothing runs as Python).
     """
-    code = _check_expression(expr)
+    expression = parse_expression(expr)
     r = info.radial(x) if info is not None else np.hypot(x[0], x[1])
-    ns = dict(_EXPR_NAMES, x=x[0], y=x[1], z=x[2], r=r, t=t)
-    try:
-        val = eval(code, {"__builtins__": {}}, ns)  # noqa: S307 - names checked above
-    except Exception as exc:
-        raise ValueError(f"cannot evaluate expression '{expr}': {exc}") from exc
-    return np.broadcast_to(np.asarray(val, dtype=np.float64), x.shape[1:]).copy()
+    val = expression({"x": x[0], "y": x[1], "z": x[2], "r": r, "t": t})
+    return np.broadcast_to(val, x.shape[1:]).copy()
 
 
 def value_function(value: Any, info: GeometryInfo | None = None) -> Callable[[np.ndarray], np.ndarray]:

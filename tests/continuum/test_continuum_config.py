@@ -131,8 +131,10 @@ def test_exponential_and_field_dispatch():
 def test_expression_sandbox():
     x = np.array([[1.0], [2.0], [3.0]])
     assert evaluate_expression("x + 2*y + z**2 + r", x)[0] == pytest.approx(1 + 4 + 9 + math.sqrt(5))
-    with pytest.raises(ValueError, match="unknown name"):
+    with pytest.raises(ValueError, match="not an allowed function"):
         evaluate_expression("__import__('os').getcwd()", x)
+    with pytest.raises(ValueError, match="unknown name"):
+        evaluate_expression("os + 1", x)
 
 
 def test_resolve_law_forms(tmp_path):
