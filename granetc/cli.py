@@ -12,7 +12,7 @@ from . import __version__
 
 #: each module has add_subcommands(subparsers); order is the --help order. The packages below granetc
 #: (dem, upscale, continuum) never import it: this layer calls down.
-SUBCOMMAND_MODULES = ("granetc.scene_cli", "upscale.cli")
+SUBCOMMAND_MODULES = ("granetc.scene_cli", "upscale.cli", "granetc.doctor")
 
 
 def build_parser() -> argparse.ArgumentParser:
