@@ -36,7 +36,8 @@ def _scene_path(args) -> Path:
 
 
 def _progress(args) -> bool:
-    return bool(getattr(args, "progress", False)) or (not args.json and sys.stderr.isatty())
+    """Progress on stderr (redrawn on a terminal, a line every few seconds otherwise) unless --quiet."""
+    return not args.quiet
 
 
 def _print(scene, summary: dict, args, out: Path | None) -> None:
@@ -141,6 +142,7 @@ def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     p.add_argument("--out", default=None, metavar="DIR", help="output directory (default: [output].dir, "
                                                               "else out_<scene name>)")
     p.add_argument("--json", action="store_true", help="print the run summary as JSON on stdout")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=_run)
 
     s = sub.add_parser("scene", help="check a scene file or write a template",

@@ -115,6 +115,10 @@ def add_arguments(p) -> None:
 def scene_from_args(args):
     if args.out is not None and Path(args.out).suffix.lower() not in (".npz", ".vtu"):
         raise ValueError(f"--out must end in .npz or .vtu, got {args.out!r}")
+    if args.out is not None:
+        from ..scene.files import check_writable
+
+        check_writable(args.out)
     return overrides(packing_scene(args, NAME), args), NAME, Path.cwd()
 
 

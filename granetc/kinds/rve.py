@@ -75,6 +75,16 @@ def _tensor_report(th: dict[str, Any]) -> list[str]:
 
 def one(scene, out: Path | None, progress: bool) -> dict[str, Any]:
     mech = stages.mechanics(scene, progress)
+    if not mech["summary"]["converged"] and not scene.output.allow_unconverged:
+        # an ETC of a packing that is still moving is not the ETC of any static state: report none
+        s = mech["summary"]
+        return {"mechanics": s, "thermal": None, "k_e": {}, "etc_tensor": None, "timings": mech["timings"],
+                "status": pack.status(s),
+                "report": pack.mechanics_report(s) + [
+                    "no ETC: the packing did not reach a static state (see the convergence figures above); raise "
+                    "[compression].max_steps, or give --allow-unconverged ([output].allow_unconverged = true) to "
+                    "compute it anyway"],
+                "_state": {**mech, "etc": None}}
     etc, dt = stages.thermal(scene, mech)
     th = stages.thermal_summary(etc)
     full = len(etc.directions) == 3
@@ -113,29 +123,53 @@ def _rough_jumps(contacts, temps, pairs, n: int) -> dict[str, Any]:
             "max_smooth_jump": float(drops[~is_rough].max()) if np.any(~is_rough) else None}
 
 
+def _case_dir(out: Path, name: str) -> Path:
+    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+    return out / "cases" / safe
+
+
 def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:
+    """One RVE, or a study: each case's summary is written as it finishes (<out>/cases/<name>/summary.json);
+    a failing case is recorded (its error and traceback in its folder, one line on the console) and the
+    others still run."""
+    import traceback
+
+    from ..scene.files import plain, write_json, write_text
+
     if not scene.cases:
         return one(scene, out, progress)
     rows = []
     report = [f"{'case':<24} {'N':>6} " + " ".join(f"{'k_e ' + d:>12}" for d in "xyz")]
     timings: dict[str, float] = {}
-    status = "ok"
+    failed = []
     for case in scene.cases:
-        r = one(case, None, progress)
+        try:
+            r = one(case, None, progress)
+        except Exception as exc:  # a failing case must not lose the others
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            rows.append({"name": case.name, "status": f"failed: {msg}"})
+            report.append(f"{case.name:<24} FAILED: {msg}")
+            failed.append(case.name)
+            if out is not None:
+                write_text(_case_dir(out, case.name) / "error.txt", traceback.format_exc())
+            continue
         r.pop("_state")
         n = r["mechanics"]["n_particles"]
-        rows.append({"name": case.name, "n_particles": n, "k_e": r["k_e"], "etc_tensor": r["etc_tensor"],
-                     "mechanics": r["mechanics"], "thermal": r["thermal"], "timings": r["timings"],
-                     "status": r["status"]})
+        row = {"name": case.name, "n_particles": n, "k_e": r["k_e"], "etc_tensor": r["etc_tensor"],
+               "mechanics": r["mechanics"], "thermal": r["thermal"], "timings": r["timings"], "status": r["status"]}
+        rows.append(row)
+        if out is not None:
+            write_json(_case_dir(out, case.name) / "summary.json", plain(row))
         report.append(f"{case.name:<24} {n:>6} " + " ".join(
             f"{r['k_e'][d]:>12.6g}" if d in r["k_e"] else f"{'':>12}" for d in "xyz"))
         for k, v in r["timings"].items():
             timings[k] = timings.get(k, 0.0) + v
         if r["status"] != "ok":
-            status = f"case {case.name!r}: {r['status']}"
-    files = []
+            failed.append(case.name)
+    status = "ok" if not failed else f"{len(failed)} of {len(rows)} cases failed or are not static: {', '.join(failed)}"
+    files = ["cases/"] if out is not None else []
     if out is not None and scene.output.png:
-        _plot_cases(out / "cases.png", scene.name, rows)
+        _plot_cases(out / "cases.png", scene.name, [r for r in rows if "k_e" in r])
         files.append("cases.png")
     return {"cases": rows, "timings": timings, "report": report, "files": files, "status": status}
 
@@ -205,11 +239,21 @@ def add_arguments(p) -> None:
     o.add_argument("--export-network", metavar="FILE.npz", help="write the network, conductances and temperatures")
     o.add_argument("--vtu", metavar="FILE.vtu", help="ParaView file: particles (temperature), contacts (heat flow)")
     o.add_argument("--plot", metavar="PREFIX", help="PNGs PREFIX_profile.png and PREFIX_network.png")
+    o.add_argument("--allow-unconverged", action="store_true",
+                   help="compute the ETC even when the packing did not reach a static state ([output].allow_unconverged;"
+                        " the result stays marked not static and the exit code is 1)")
     add_common_arguments(p)
 
 
 def scene_from_args(args):
+    from ..scene.files import check_writable
+
+    for path in (args.export_network, args.vtu, args.plot and f"{args.plot}_profile.png"):
+        if path:
+            check_writable(path)
     data = packing_scene(args, NAME)
+    if args.allow_unconverged:
+        data["output"] = {"allow_unconverged": True}
     data["thermal"], thermal_effects = thermal_scene(args)
     data["effects"] = data["effects"] + thermal_effects
     return overrides(data, args), NAME, Path.cwd()
@@ -219,6 +263,8 @@ def finish_cli(scene, result: dict[str, Any], state: dict[str, Any], args) -> in
     from dem.thermal.export import export_network, plot_result, write_vtu
 
     st = state["_state"]
+    if st["etc"] is None:  # not static: no ETC to export
+        return 1
     if args.export_network:
         export_network(args.export_network, st["packing"], st["contacts"], st["etc"])
         result["files"].append(args.export_network)

@@ -235,7 +235,9 @@ def execute(scene: Scene, out: Path | None | str = "default", progress: bool = F
     module = KINDS[scene.kind]
     out_dir = scene.out_dir if out == "default" else (None if out is None else Path(out))
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
+        from .files import check_writable
+
+        check_writable(out_dir, directory=True)
     t0 = time.perf_counter()
     res = module.run(scene, out_dir, progress)
     state = {k: res.pop(k) for k in list(res) if k.startswith("_")}

@@ -11,7 +11,7 @@ import numpy as np
 
 from dem.io import atomic_write
 
-__all__ = ["plain", "write_json", "write_text", "atomic_write", "save_figure"]
+__all__ = ["plain", "write_json", "write_text", "atomic_write", "save_figure", "check_writable"]
 
 
 def plain(x: Any) -> Any:
@@ -54,3 +54,20 @@ def save_figure(fig, path: Path, dpi: int = 120) -> Path:
         return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=Path(path).suffix.lstrip(".")))
     finally:
         plt.close(fig)
+
+
+def check_writable(path: Path | str, directory: bool = False) -> None:
+    """Refuse, before anything runs, an output that cannot be written (a read-only or missing place)."""
+    import os
+    import tempfile
+
+    p = Path(path)
+    d = p if directory else p.parent
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".granetc-write-test-", dir=d)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise ValueError(f"cannot write {'into ' if directory else ''}{str(p)!r}: {exc.strerror or exc}; "
+                         "choose another output location") from None

@@ -20,6 +20,7 @@ def add_common_arguments(p: argparse.ArgumentParser) -> None:
                    help="set any scene key the options do not cover, e.g. --set compression.local_damping=0.5 "
                         "(VALUE is a TOML value); repeatable")
     p.add_argument("--json", action="store_true", help="print the run summary as JSON on stdout")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def add_packing_arguments(parser: argparse.ArgumentParser) -> None:
@@ -68,8 +69,7 @@ def add_packing_arguments(parser: argparse.ArgumentParser) -> None:
     n.add_argument("--unbalanced-force-tol", type=float, default=None,
                    help="static when mean |net force| / mean |contact force| < this [default: 0.005]")
     n.add_argument("--threads", type=int, default=None, help="Numba threads [default: all]")
-    parser.add_argument("--progress", action="store_true",
-                        help="show convergence while compressing (on by default when stderr is a terminal)")
+
 
 
 def _periodic(spec: str) -> list[bool]:

@@ -250,6 +250,8 @@ class OutputSpec:
         png: write PNG plots.
         vtu: write VTU files for ParaView.
         packing: write the final packing (.npz).
+        allow_unconverged: still compute and report the ETC of a packing that did not reach a static
+            state (the result stays marked ``converged: false`` and the exit code is 1).
     """
 
     dir: str | None = None
@@ -257,6 +259,7 @@ class OutputSpec:
     png: bool = True
     vtu: bool = True
     packing: bool = True
+    allow_unconverged: bool = False
 
 
 @dataclass(frozen=True, slots=True)

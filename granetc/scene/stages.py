@@ -79,7 +79,16 @@ def mechanics_sections(data: Mapping[str, Any], effects: frozenset[str], base_di
         if mech:
             raise ValueError(f"effect {sorted(mech)[0]!r} is unused: the packing file has contact forces and no "
                              "[loading].stress is given (a frozen packing), so mechanics is skipped; remove it")
+    check_memory(_n_spheres(packing), "[packing]")
     return out
+
+
+def _n_spheres(spec: PackingSpec) -> int:
+    """Spheres a generated packing will have (0 for files, which are already in memory when read)."""
+    per_cell = {"sc": 1, "bcc": 2, "fcc": 4}
+    if spec.lattice in per_cell:
+        return per_cell[spec.lattice] * int(np.prod(spec.cells))
+    return int(spec.n or 0)
 
 
 def thermal_section(data: Mapping[str, Any], effects: frozenset[str]):
@@ -165,10 +174,21 @@ def _stress_argument(scene: Scene):
     return stress[0] if len(set(stress)) == 1 else stress
 
 
-def _progress_printer(label: str):
+def _progress_printer(label: str, every_s: float = 5.0):
+    """Convergence on stderr: redrawn in place on a terminal, one line every ``every_s`` seconds otherwise
+    (logs of batch jobs)."""
+    tty = sys.stderr.isatty()
+    head = "\r" if tty else ""
+    last = [-1e9]
+
     def show(step: int, info: dict) -> None:
-        print(f"\r{label}: step {step}, unbalanced force ratio {info.get('unbalanced_force_ratio', float('nan')):.2e}, "
-              f"stress error {info.get('stress_error', float('nan')):.2e}", end="", file=sys.stderr, flush=True)
+        now = time.monotonic()
+        if not tty and now - last[0] < every_s:
+            return
+        last[0] = now
+        print(f"{head}{label}: step {step}, unbalanced force ratio "
+              f"{info.get('unbalanced_force_ratio', float('nan')):.2e}, stress error "
+              f"{info.get('stress_error', float('nan')):.2e}", end="" if tty else "\n", file=sys.stderr, flush=True)
     return show
 
 
@@ -190,7 +210,7 @@ def mechanics(scene: Scene, progress: bool = False) -> dict[str, Any]:
         res = dem.compress(packing, materials, _stress_argument(scene), effects=scene.effects & MECHANICS_EFFECTS,
                            settings=settings,
                            progress=_progress_printer(f"compress {packing.n} spheres") if progress else None)
-        if progress:
+        if progress and sys.stderr.isatty():
             print(file=sys.stderr)
         timings["compress"] = time.perf_counter() - t1
         source = "file, compressed" if scene.packing.lattice == "file" else "generated, compressed"
@@ -278,3 +298,28 @@ def plot_profile(path: Path, packing, temps: np.ndarray, axis: int, title: str) 
     ax.set_title(title)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+#: bytes per sphere a DEM run needs at most (state arrays, cell list, Verlet pairs, contact history), measured
+#: generously so that the refusal comes before the allocation does
+BYTES_PER_SPHERE = 4096
+
+
+def check_memory(n: int, what: str) -> None:
+    """Refuse a packing of ``n`` spheres whose DEM state would not fit in the available memory."""
+    need = n * BYTES_PER_SPHERE
+    avail = _available_memory()
+    if avail is not None and need > 0.8 * avail:
+        raise ValueError(f"{what}: {n} spheres need about {need / 2**30:.1f} GiB, more than 80 % of the "
+                         f"{avail / 2**30:.1f} GiB available; use fewer spheres")
+
+
+def _available_memory() -> int | None:
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None

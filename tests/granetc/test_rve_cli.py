@@ -90,3 +90,59 @@ def test_rve_user_errors(tmp_path, capsys):
         assert main(["rve", *argv]) == 2, argv
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and word in err, (argv, err)
+
+
+def test_unconverged_packing_reports_no_etc_unless_allowed(capsys):
+    argv = ["rve", "--lattice", "sc", "--cells", "2", "2", "2", "--diameter", "4e-3", "--no-friction",
+            "--max-steps", "10", "--json"]
+    assert main(argv) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "not static" and out["mechanics"]["converged"] is False
+    assert out["k_e"] == {} and out["etc_tensor"] is None and out["thermal"] is None
+    assert main(argv + ["--allow-unconverged"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["mechanics"]["converged"] is False and out["k_e"]["x"] > 0
+
+
+def test_a_failing_case_keeps_the_others(tmp_path, capsys):
+    f, _, _ = _sc_file(tmp_path, (6, 6, 6), 1e-3, 2.0)
+    scene = tmp_path / "study.toml"
+    scene.write_text(f'''kind = "rve"
+effects = ["contact-conduction"]
+[packing]
+lattice = "file"
+file = "{f}"
+[thermal]
+bc = "border"
+border_thickness = "1d"
+[[cases]]
+name = "thin border"
+[[cases]]
+name = "too thick"
+thermal = {{ border_thickness = 5e-2 }}
+''')
+    out = tmp_path / "o"
+    assert main(["run", str(scene), "--out", str(out), "--json"]) == 1
+    s = json.loads(capsys.readouterr().out)
+    rows = {r["name"]: r for r in s["cases"]}
+    assert rows["too thick"]["status"].startswith("failed: border_thickness")
+    assert rows["thin border"]["status"] == "ok" and rows["thin border"]["k_e"]["x"] > 0
+    assert (out / "cases" / "thin_border" / "summary.json").is_file()
+    assert "Traceback" in (out / "cases" / "too_thick" / "error.txt").read_text()
+
+
+def test_unwritable_outputs_are_refused_before_running(tmp_path, capsys):
+    import os
+
+    f, _, _ = _sc_file(tmp_path, (2, 2, 2))
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    os.chmod(ro, 0o500)
+    if os.access(ro, os.W_OK):  # root ignores permissions: use a path under a regular file instead
+        bad = tmp_path / "file.txt"
+        bad.write_text("x")
+        target = bad / "t.vtu"
+    else:
+        target = ro / "t.vtu"
+    assert main(["rve", str(f), "--vtu", str(target)]) == 2
+    assert "cannot write" in capsys.readouterr().err
