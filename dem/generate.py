@@ -14,6 +14,10 @@ __all__ = ["random_loose", "truncated_normal_diameters", "LOOSE_SOLID_FRACTION"]
 LOOSE_SOLID_FRACTION = 0.35
 
 
+#: largest relative spread for which mean - 2 std stays above the 5 %-of-the-mean cut, so the mean is unbiased
+MAX_DIAMETER_STD = 0.475
+
+
 def truncated_normal_diameters(n: int, diameter: float, diameter_std: float, rng: np.random.Generator) -> np.ndarray:
     """n diameters (m) from a normal distribution with mean ``diameter`` and standard deviation
     ``diameter_std * diameter``, truncated to mean +- 2 std and to >= 0.05 * mean (values outside are redrawn)."""
@@ -116,8 +120,11 @@ def random_loose(n: int, diameter: float, *, diameter_std: float = 0.25,
         raise ValueError(f"n must be an integer >= 1 particles, got {n!r}")
     if not (isinstance(diameter, (int, float)) and math.isfinite(diameter) and diameter > 0):
         raise ValueError(f"diameter must be a finite number > 0 m, got {diameter!r}")
-    if not (math.isfinite(diameter_std) and 0 <= diameter_std <= 1):
-        raise ValueError(f"diameter_std must be a fraction of the mean diameter in [0, 1], got {diameter_std!r}")
+    if not (math.isfinite(diameter_std) and 0 <= diameter_std <= MAX_DIAMETER_STD):
+        # above 0.475 the lower cut at 5 % of the mean is inside mean - 2 std: the distribution is no longer
+        # symmetric and the mean diameter drifts up (std 1.0 gave a 4.98 mm mean for 4 mm)
+        raise ValueError(f"diameter_std must be a fraction of the mean diameter in [0, {MAX_DIAMETER_STD}] (larger "
+                         f"spreads shift the mean of the truncated distribution), got {diameter_std!r}")
     if not (math.isfinite(solid_fraction) and 0 < solid_fraction <= 0.4):
         raise ValueError(f"solid_fraction must be in (0, 0.4] for random loose placement, got {solid_fraction!r}")
     asp = np.asarray(aspect, dtype=float)

@@ -44,3 +44,17 @@ def test_random_loose_rejects_bad_input(kw, word):
     args.update(kw)
     with pytest.raises(ValueError, match=word):
         random_loose(args.pop("n"), args.pop("diameter"), **args)
+
+
+def test_the_mean_diameter_is_what_was_asked_and_too_wide_spreads_are_refused():
+    import numpy as np
+    import pytest
+
+    from dem.generate import MAX_DIAMETER_STD, random_loose
+
+    p = random_loose(4000, 4e-3, diameter_std=MAX_DIAMETER_STD, seed=3)
+    d = 2 * p.radii
+    # the truncated normal is symmetric about the mean: the sample mean is unbiased (3 standard errors)
+    assert abs(d.mean() - 4e-3) < 3 * d.std() / np.sqrt(d.size)
+    with pytest.raises(ValueError, match="shift the mean"):
+        random_loose(10, 4e-3, diameter_std=1.0)
