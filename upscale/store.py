@@ -104,6 +104,45 @@ class SweepStore:
         self.rves = self.root / "rves"
         self.manifest_path = self.root / "sweep.json"
 
+    # ---------------------------------------------------------------- lock
+    @property
+    def lock_path(self) -> Path:
+        return self.root / "sweep.lock"
+
+    def acquire(self) -> None:
+        """Take the directory's lock: a second sweep into it is refused with the holder's pid and start time;
+        the lock of a process that no longer runs (on this host) is taken over."""
+        import socket
+
+        self.root.mkdir(parents=True, exist_ok=True)
+        me = {"pid": os.getpid(), "host": socket.gethostname(), "started": now_utc()}
+        for _ in range(2):
+            try:
+                fd = os.open(self.lock_path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                holder = self._holder()
+                if holder is not None and _alive(holder):
+                    raise ValueError(f"output directory {str(self.root)!r} is in use by another sweep (pid "
+                                     f"{holder.get('pid')} on {holder.get('host')}, started {holder.get('started')}); "
+                                     "wait for it or use another --out") from None
+                self.lock_path.unlink(missing_ok=True)  # stale: its process is gone
+                continue
+            with os.fdopen(fd, "w") as fh:
+                json.dump(me, fh)
+            return
+        raise ValueError(f"cannot take the lock {str(self.lock_path)!r}; remove it if no sweep is running")
+
+    def release(self) -> None:
+        holder = self._holder()
+        if holder is not None and holder.get("pid") == os.getpid():
+            self.lock_path.unlink(missing_ok=True)
+
+    def _holder(self) -> dict[str, Any] | None:
+        try:
+            return json.loads(self.lock_path.read_text())
+        except (OSError, ValueError):
+            return None
+
     # ---------------------------------------------------------------- manifest
     def open(self, manifest: dict[str, Any]) -> None:
         """Create the directory or check that it holds the same sweep (same fingerprint)."""
@@ -179,3 +218,18 @@ class SweepStore:
 def iter_json(paths: Iterable[Path]) -> Iterable[dict[str, Any]]:
     for p in paths:
         yield json.loads(Path(p).read_text())
+
+
+def _alive(holder: dict[str, Any]) -> bool:
+    """Whether the lock holder still runs (a lock from another host is assumed alive)."""
+    import socket
+
+    if holder.get("host") != socket.gethostname():
+        return True
+    try:
+        os.kill(int(holder["pid"]), 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, KeyError, ValueError, TypeError):
+        return True
+    return True

@@ -269,7 +269,23 @@ def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *
         logger.warning("packing %s: lattices are deterministic, so their %d replicates are identical RVEs",
                        ", ".join(lattices), spec.replicates)
     out = Path(out_dir).resolve()
+    # the executor first: a refused one (workers 0, mpi outside its launcher) must leave no files behind
+    ex = make_executor(executor, workers, threads_per_worker)
     store = SweepStore(out)
+    try:
+        store.acquire()
+    except BaseException:
+        ex.shutdown(wait=False)
+        raise
+    try:
+        return _run_locked(spec, store, out, ex, executor, progress, retry_failed, build_table, max_ladders,
+                           t_start)
+    finally:
+        store.release()
+
+
+def _run_locked(spec, store, out, ex, executor, progress, retry_failed, build_table, max_ladders,
+                t_start) -> "SweepReport":
     ladders = spec.ladders()
     manifest = {"format": "granetc-sweep-store", "version": 1, "fingerprint": spec.fingerprint(),
                 "spec": spec.to_dict(), "created": now_utc(), "versions": versions(),
@@ -293,7 +309,6 @@ def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *
     if pending:
         logger.info("sweep %s: %d of %d ladders to run (%d RVEs done before)", spec.name, len(pending),
                     len(ladders), n_skipped)
-        ex = make_executor(executor, workers, threads_per_worker)
         futures: dict[cf.Future, str] = {}
         try:
             for L in pending:
@@ -325,7 +340,7 @@ def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *
                 f.cancel()
             ex.shutdown(wait=False, cancel_futures=True)
             raise
-        ex.shutdown(wait=True)
+    ex.shutdown(wait=True)
     bar.update(store.count_records(), force=True)
     bar.close()
     all_fail = store.failures()
