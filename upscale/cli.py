@@ -123,6 +123,41 @@ def _cmd_law_fit(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_queries(stress, porosity) -> None:
+    """Physically impossible queries are input errors, clamped or not."""
+    import numpy as np
+
+    if not (np.all(np.isfinite(stress)) and np.all(stress > 0)):
+        raise ValueError(f"--stress values must be finite and > 0 Pa (compressive), got {stress.tolist()}")
+    if not (np.all(np.isfinite(porosity)) and np.all((porosity > 0) & (porosity < 1))):
+        raise ValueError(f"--porosity values must be in (0, 1), got {porosity.tolist()}")
+
+
+class _warnings_as_lines:
+    """Warnings raised inside (a clamped query) become one clean line each on stderr, without source lines."""
+
+    def __init__(self, prefix: str) -> None:
+        import warnings
+
+        self.prefix = prefix
+        self._ctx = warnings.catch_warnings(record=True)
+
+    def __enter__(self):
+        import warnings
+
+        self._caught = self._ctx.__enter__()
+        warnings.simplefilter("always")
+        return self
+
+    def __exit__(self, *exc):
+        import sys
+
+        self._ctx.__exit__(*exc)
+        for w in self._caught:
+            print(f"{self.prefix}: warning: {str(w.message).splitlines()[0]}", file=sys.stderr)
+        return False
+
+
 def _cmd_law_eval(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -131,6 +166,7 @@ def _cmd_law_eval(args: argparse.Namespace) -> int:
     law = load_law(args.law)
     s = np.asarray(_floats(args.stress, "--stress"))
     p = np.asarray(_floats(args.porosity, "--porosity"))
+    _check_queries(s, p)
     try:
         np.broadcast(s, p)
     except ValueError:
@@ -141,7 +177,8 @@ def _cmd_law_eval(args: argparse.Namespace) -> int:
         if law.form != "series":
             raise ValueError("--diameter applies to series laws only")
         kw["diameter"] = args.diameter
-    K = law.K(s, p, clamp=args.clamp or None, **kw)
+    with _warnings_as_lines("granetc law eval"):
+        K = law.K(s, p, clamp=args.clamp or None, **kw)
     sb, pb = np.broadcast_arrays(s, p)
     k = np.trace(K, axis1=-2, axis2=-1) / 3.0
     if args.json:
