@@ -234,12 +234,20 @@ def execute(scene: Scene, out: Path | None | str = "default", progress: bool = F
 
     module = KINDS[scene.kind]
     out_dir = scene.out_dir if out == "default" else (None if out is None else Path(out))
+    created = False
     if out_dir is not None:
         from .files import check_writable
 
         check_writable(out_dir, directory=True)
+        created = not out_dir.exists()
+        out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    res = module.run(scene, out_dir, progress)
+    try:
+        res = module.run(scene, out_dir, progress)
+    except BaseException:
+        if created and out_dir.is_dir() and not any(out_dir.iterdir()):
+            out_dir.rmdir()  # a run that failed before writing anything leaves no empty directory
+        raise
     state = {k: res.pop(k) for k in list(res) if k.startswith("_")}
     res = {"scene": scene.name, "kind": scene.kind, "plan": plan(scene), **res}
     res.setdefault("timings", {})["total"] = time.perf_counter() - t0

@@ -57,17 +57,19 @@ def save_figure(fig, path: Path, dpi: int = 120) -> Path:
 
 
 def check_writable(path: Path | str, directory: bool = False) -> None:
-    """Refuse, before anything runs, an output that cannot be written (a read-only or missing place)."""
+    """Refuse, before anything runs, an output that cannot be written: the nearest existing directory of
+    the output must be a writable directory. Creates nothing."""
     import os
-    import tempfile
 
-    p = Path(path)
+    p = Path(path).absolute()
     d = p if directory else p.parent
+    while not d.exists():
+        d = d.parent
     try:
-        d.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".granetc-write-test-", dir=d)
-        os.close(fd)
-        os.unlink(tmp)
+        if not d.is_dir():
+            raise NotADirectoryError(20, "not a directory")
+        if not os.access(d, os.W_OK | os.X_OK):
+            raise PermissionError(13, "permission denied")
     except OSError as exc:
         raise ValueError(f"cannot write {'into ' if directory else ''}{str(p)!r}: {exc.strerror or exc}; "
                          "choose another output location") from None
