@@ -46,6 +46,9 @@ def mechanics_report(s: dict[str, Any]) -> list[str]:
         lines[-1] += (f"; unbalanced force ratio {s['unbalanced_force_ratio']:.3g}; "
                       f"{'static' if s['converged'] else 'NOT static'} after {s['n_steps']} steps of "
                       f"{s['time_step']:.3g} s")
+    if s["max_overlap_ratio"] > stages.OVERLAP_WARNING:
+        lines.append(f"WARNING: the largest overlap is {100 * s['max_overlap_ratio']:.2g} % of the radius (above "
+                     f"{100 * stages.OVERLAP_WARNING:g} %): Hertz's small-strain contact law is stretched at this stress")
     return lines
 
 

@@ -217,6 +217,7 @@ def mechanics(scene: Scene, progress: bool = False) -> dict[str, Any]:
     summary = res.summary()
     summary.pop("timings", None)
     summary["packing_source"] = source
+    summary["max_overlap_ratio"] = overlap_ratio(res.packing, res.contacts)
     return {"packing": res.packing, "contacts": res.contacts, "materials": materials, "result": res,
             "summary": summary, "timings": timings}
 
@@ -323,3 +324,16 @@ def _available_memory() -> int | None:
     except OSError:
         return None
     return None
+
+
+#: overlap / radius above which Hertz contact theory (small strains) is stretched: a warning
+OVERLAP_WARNING = 0.01
+
+
+def overlap_ratio(packing, contacts) -> float:
+    """Largest overlap relative to the smaller radius of its contact (sphere-sphere and sphere-wall), (-)."""
+    r = packing.radii
+    a = contacts.overlap / np.minimum(r[contacts.i], r[contacts.j]) if contacts.n_contacts else np.zeros(0)
+    b = contacts.wall_overlap / r[contacts.wall_particle] if contacts.n_wall_contacts else np.zeros(0)
+    both = np.concatenate([a, b])
+    return float(both.max()) if both.size else 0.0

@@ -96,3 +96,16 @@ def test_help_mentions_the_options(capsys):
     for opt in ("--lattice", "--cells", "--random", "--diameter-std", "--stress-xyz", "--material", "--seed",
                 "--out", "--json", "--periodic", "--contact-model", "--set"):
         assert opt in out
+
+
+def test_large_overlaps_are_reported(tmp_path, capsys):
+    steel = tmp_path / "steel.toml"
+    steel.write_text('name = "steel"\ndensity = 7800.0\nyoungs_modulus = 2e11\npoisson_ratio = 0.3\n')
+    base = ["pack", "--lattice", "sc", "--cells", "2", "2", "2", "--diameter", "1e-4", "--material", str(steel),
+            "--no-friction", "--unbalanced-force-tol", "1e-4", "--quiet"]
+    assert main(base + ["--stress", "1e8"]) == 0
+    out = capsys.readouterr().out
+    assert "WARNING: the largest overlap is 2.4 % of the radius" in out  # the wall contacts (r_eff = r)
+    assert main(base + ["--stress", "1e6", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert 1e-4 < s["mechanics"]["max_overlap_ratio"] < 0.01 and "WARNING" not in " ".join(s["report"])
