@@ -15,9 +15,16 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def blocks() -> dict[str, tuple[Path, str]]:
+    import json
+    import sys
+
     from granetc.scene.describe import effects_table
 
-    return {"effects": (ROOT / "docs" / "scenes.md", effects_table())}
+    sys.path.insert(0, str(ROOT / "tools"))
+    from run_examples import RESULTS, render
+
+    return {"effects": (ROOT / "docs" / "scenes.md", effects_table()),
+            "examples": (ROOT / "docs" / "scenes.md", render(json.loads(RESULTS.read_text())))}
 
 
 def render(text: str, name: str, body: str) -> str:

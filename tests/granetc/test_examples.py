@@ -195,3 +195,20 @@ def test_example_runs_and_its_key_figure_holds(tmp_path, monkeypatch, name):
 def test_every_example_is_covered():
     names = {p.values[0] for p in EXAMPLES}
     assert {p.stem for p in EX.glob("*.toml")} <= names
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["chain", "default"])
+def test_recorded_figures_are_what_the_examples_compute(name):
+    """docs/scenes.md's examples table comes from benchmarks/results/examples.json; the examples still
+    compute those figures (re-record with python tools/run_examples.py when physics or defaults change)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("run_examples", ROOT / "tools" / "run_examples.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    recorded = json.loads(mod.RESULTS.read_text())["examples"][name]["figures"]
+    now = mod.run(name)["figures"]
+    assert set(now) == set(recorded)
+    for k, v in recorded.items():
+        assert now[k] == pytest.approx(v, rel=2e-3, abs=1e-4), k
