@@ -155,6 +155,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
                 grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2):  # pragma: no cover
         _variant = VARIANT  # noqa: F841 (a closure cell: keys the on-disk cache entry)
+        # _coefficients (the law's kernel) is a global of each variant's own namespace, set below
         n = pos.shape[0]
         m = pi.shape[0]
         nw = wp.shape[0]
