@@ -12,11 +12,14 @@ from typing import ClassVar
 
 import numpy as np
 
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
 from .assembly import ThermalNetwork
 from .averages import best_fit_gradient
 from .solver import HeatNetwork
 
-__all__ = ["BOUNDARY_MODES", "BoundaryMode", "Border", "Flows", "Load", "Walls"]
+__all__ = ["BOUNDARY_MODES", "BoundaryMode", "Border", "Flows", "Load", "Periodic", "Walls"]
 
 
 @dataclass(frozen=True)
@@ -65,6 +68,7 @@ class BoundaryMode:
 
     Attributes:
         implied_effects: effects the mode switches on (walls: ``wall-conduction``).
+        explicit_solver: whether ``solver="explicit"`` (stopped by Eq. (21)) works with the mode.
         volume: averaging volume V (m^3).
         border_thickness: shell thickness (m) if the mode has one, else None (reported).
 
@@ -89,6 +93,7 @@ class BoundaryMode:
     """
 
     implied_effects: ClassVar[frozenset[str]] = frozenset()
+    explicit_solver: ClassVar[bool] = True
     border_thickness: float | None = None
     volume: float
 
@@ -269,10 +274,116 @@ class Border(BoundaryMode):
         return int((self.inner & ~floating).sum())
 
 
+class Periodic(BoundaryMode):
+    """Temperature periodic up to the imposed mean gradient G (homogenisation of a periodic cell).
+
+    T_i = T0 + G.(X_i - box centre) + u_i with u periodic. An edge i -> j whose branch crosses the
+    cell boundary reaches the image of j at X_j + shift, whose temperature is T_j + G.shift, so its
+    heat is q_e = h_e (T_i - T_j - G.shift_e) = h_e (u_i - u_j - G.l_e) with l_e the branch. The
+    unknowns are the fluctuations u (exactly 0 on a Bravais lattice); their Laplacian is singular up
+    to one constant per connected component, which pins one particle per component at u = 0 (its
+    edges become couplings at u = 0); every edge adds the source +h G.l_e at i and -h G.l_e at j.
+    One system (one LU or IC(0)) serves every direction (a batched solve). The mean gradient of a
+    periodic-up-to-G field is G exactly, so ``gradient`` returns G; K = -<q> G^-1 with the contact
+    form <q> = (1/V) sum_e q_e l_e over the cell (V = cell volume) and, as boundary form, the heat
+    crossing the cell faces (1/V) sum_e q_e shift_e. All particles count (no border shell);
+    particles without a conducting edge are floating. Walls on an axis that is not a gradient axis
+    are adiabatic. The explicit solver is refused: its Eq. (21) stop balances heat through boundary
+    couplings, which a periodic cell has none of.
+    """
+
+    explicit_solver = False
+
+    def __init__(self, packing, network, settings):
+        super().__init__(packing, network, settings)
+        per = np.asarray(packing.periodic, dtype=bool)
+        bad = [("xyz"[a]) for a in settings.axes if not per[a]]
+        if bad:
+            raise ValueError(f"bc='periodic' needs every gradient axis periodic, but {', '.join(bad)} has walls; "
+                             "make the packing periodic there (--periodic xyz) or use bc='walls' or 'border'")
+        L = np.asarray(network.lengths, dtype=float)
+        pa = np.flatnonzero(per)
+        if packing.n and np.any(2.0 * packing.radii.max() >= L[pa] * (1.0 - 1e-9)):
+            raise ValueError("bc='periodic': the cell is not longer than a particle diameter along a periodic axis, "
+                             "so particles touch their own images; use a larger cell")
+        i, j, h, br = network.i, network.j, network.h, network.branch
+        if i.size and np.any(2.0 * np.abs(br[:, pa]) >= L[pa] * (1.0 - 1e-9)):
+            raise ValueError("bc='periodic': an edge spans half the cell or more along a periodic axis, so the pair "
+                             "also meets through another image (e.g. a simple cubic lattice of 2 cells); use at least "
+                             "3 lattice cells (or a longer cell) along each periodic axis")
+        self.volume = float(np.prod(L))
+        n = packing.n
+        on = h > 0
+        adj = sp.coo_matrix((np.ones(int(on.sum())), (i[on], j[on])), shape=(n, n)).tocsr()
+        ncomp, label = connected_components(adj, directed=False)
+        deg = np.bincount(i[on], minlength=n) + np.bincount(j[on], minlength=n)
+        connected = deg > 0  # particles without a conducting edge stay free and end up floating
+        # one pin per connected component with an edge: its lowest-index particle
+        _, first = np.unique(label[connected], return_index=True)
+        pins = np.flatnonzero(connected)[first]
+        pin = np.zeros(n, dtype=bool)
+        pin[pins] = True
+        self.pins = pins
+        free = ~pin
+        # edges to a pin are couplings of the other end at u = 0 (a self-edge on a pin carries no unknown)
+        ci = on & pin[j] & ~pin[i]
+        cj = on & pin[i] & ~pin[j]
+        self._coupling_edge = np.concatenate([np.flatnonzero(ci), np.flatnonzero(cj)])
+        cpart = np.concatenate([i[ci], j[cj]])
+        self._system = HeatNetwork(n, i, j, h, free, cpart, h[self._coupling_edge])
+        self._branch = br
+        self._shift = network.shift
+
+    def system(self, axis):
+        return self._system
+
+    def load(self, axis, gradient, linear):
+        net = self.network
+        hg = net.h * (self._branch @ gradient)
+        n = self.packing.n
+        src = np.bincount(net.i, hg, minlength=n) - np.bincount(net.j, hg, minlength=n)
+        return Load(np.zeros(self._coupling_edge.shape[0]), src)
+
+    def temperatures(self, axis, values, linear):
+        u = self._system.scatter(values)
+        u[self.pins] = 0.0
+        return u + linear
+
+    def edge_flow(self, temp, gradient):
+        net = self.network
+        nan = np.isnan(temp)
+        tq = np.where(nan, 0.0, temp)
+        q = net.h * (tq[net.i] - tq[net.j] - self._shift @ gradient)
+        q[nan[net.i] | nan[net.j]] = 0.0
+        return q
+
+    def gradient(self, axis, temp):
+        g = np.zeros(3)
+        g[axis] = -self.settings.delta_t / float(self.network.lengths[axis])
+        return g
+
+    def flows(self, axis, temp, gradient, load):
+        net = self.network
+        q = self.edge_flow(temp, gradient)
+        flux_c = (q @ net.branch) / self.volume
+        flux_b = (q @ self._shift) / self.volume
+        through = float(q @ net.image[:, axis])  # heat crossing the upper face normal to the gradient axis
+        return Flows(q, np.zeros(net.wall_h.shape[0]), flux_c, flux_b, through, through)
+
+    def fabric_edges(self, floating):
+        net = self.network
+        ok = ~(floating[net.i] | floating[net.j])
+        return net.h[ok], net.branch[ok]
+
+    def n_inner(self, floating):
+        return int((~floating).sum())
+
+
 #: ``ThermalSettings.bc`` -> boundary mode class (a new mode: one class above plus one line here)
 BOUNDARY_MODES: dict[str, type[BoundaryMode]] = {
     "walls": Walls,
     "border": Border,
+    "periodic": Periodic,
 }
 
 

@@ -59,7 +59,7 @@ class ContactConductances:
 
 def contact_conductances(packing, contacts, materials=None, *, effects=frozenset({"contact-conduction"}),
                          modulus_form: str = "standard", roughness: ContactRoughness | None = None,
-                         wall_material=None) -> ContactConductances:
+                         wall_material=None, slope_convention: str = "physical") -> ContactConductances:
     """Conductances of all contacts for the enabled effects.
 
     Only ``contact-conduction`` (Eq. 14) and ``rough-contact`` (Eqs. 16-19) change the
@@ -73,6 +73,8 @@ def contact_conductances(packing, contacts, materials=None, *, effects=frozenset
         modulus_form: ``"standard"`` or ``"paper"`` (Eq. 15b).
         roughness: per-contact roughness overriding the materials' (needs ``rough-contact``).
         wall_material: material of the walls (half-spaces); default: each particle's own.
+        slope_convention: how Eq. (17) turns a material's roughness into its slope when the material
+            gives none (``dem.thermal.rough_resistance.SLOPE_CONVENTIONS``); unused with ``roughness``.
 
     Raises:
         ValueError: missing ``contact-conduction``, or roughness given without ``rough-contact``.
@@ -117,7 +119,8 @@ def contact_conductances(packing, contacts, materials=None, *, effects=frozenset
     if not rough:
         return ContactConductances(h_s, hw_s, h_s, hw_s, None, None, a, modulus_form)
     if roughness is None:
-        roughness = ContactRoughness.from_materials(packing, contacts, mats, wall_material=wall_material)
+        roughness = ContactRoughness.from_materials(packing, contacts, mats, wall_material=wall_material,
+                                                    slope_convention=slope_convention)
     if roughness.n_contacts != contacts.n_contacts or roughness.n_wall_contacts != contacts.n_wall_contacts:
         raise ValueError(f"roughness has {roughness.n_contacts}/{roughness.n_wall_contacts} sphere/wall contacts, "
                          f"the network {contacts.n_contacts}/{contacts.n_wall_contacts}")

@@ -2,6 +2,7 @@
 
     R_s = 0.565 H* (eta/s) / (k F),   H* = c1 ((eta/eta0) / s)^c2,   eta0 = 1 um,   (16)
     s = 0.152 eta^0.4  (eta in um) when the slope is not given,                     (17)
+        (``slope_convention="paper"``: eta in metres, the evaluation Table 2 implies)
     c1 = H_BGM (4.0 - 5.77 kappa + 4.0 kappa^2 - 0.61 kappa^3),
     c2 = -0.57 + 0.82 kappa - 0.41 kappa^2 + 0.06 kappa^3,  kappa = H_B / H_BGM,       (18)
     R_tot = R_s + 1/h_bar,   h = 1/R_tot.                                             (19)
@@ -18,13 +19,17 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["ETA0", "H_BGM", "ContactRoughness", "hardness_coefficients", "slope_from_roughness",
+__all__ = ["ETA0", "H_BGM", "SLOPE_CONVENTIONS", "ContactRoughness", "hardness_coefficients", "slope_from_roughness",
            "rough_resistance", "rough_resistance_reference", "series_conductance", "series_conductance_reference"]
 
 #: reference roughness eta0 of Eq. (16) (m)
 ETA0 = 1.0e-6
 #: H_BGM of Eq. (18) (Pa)
 H_BGM = 3.178e9
+#: how Eq. (17) is evaluated -> the unit of eta inside the power law (m): ``"physical"`` (eta in
+#: micrometres, Bahrami's correlation) or ``"paper"`` (eta in metres: the slope is 1e6^0.4 = 251.2x
+#: smaller, R_s 251.2x larger, which is what the paper's Table 2 rough column implies)
+SLOPE_CONVENTIONS: dict[str, float] = {"physical": ETA0, "paper": 1.0}
 
 
 def hardness_coefficients(material) -> tuple[float, float]:
@@ -40,13 +45,27 @@ def hardness_coefficients(material) -> tuple[float, float]:
                      "the rough-contact effect needs one of them")
 
 
-def slope_from_roughness(eta):
-    """Eq. (17): RMS slope s = 0.152 (eta / 1 um)^0.4 (-) from RMS roughness eta (m)."""
-    return 0.152 * np.power(np.asarray(eta, dtype=float) / ETA0, 0.4)
+def slope_from_roughness(eta, convention: str = "physical"):
+    """Eq. (17): RMS slope s = 0.152 (eta / eta_unit)^0.4 (-) from RMS roughness eta (m).
+
+    ``convention``: ``"physical"`` (eta_unit = 1 um, Bahrami's correlation) or ``"paper"`` (eta_unit =
+    1 m: eta in metres inside the power law, which reproduces the paper's Table 2 rough column).
+    """
+    return 0.152 * np.power(np.asarray(eta, dtype=float) / _slope_unit(convention), 0.4)
 
 
-def _surface_slope(material) -> float:
-    return float(material.slope) if material.slope is not None else float(slope_from_roughness(material.roughness))
+def _slope_unit(convention: str) -> float:
+    try:
+        return SLOPE_CONVENTIONS[convention]
+    except KeyError:
+        raise ValueError(f"slope convention must be one of {', '.join(map(repr, SLOPE_CONVENTIONS))}, "
+                         f"got {convention!r}") from None
+
+
+def _surface_slope(material, convention: str = "physical") -> float:
+    if material.slope is not None:
+        return float(material.slope)
+    return float(slope_from_roughness(material.roughness, convention))
 
 
 @njit(cache=True)
@@ -164,7 +183,7 @@ class ContactRoughness:
 
     @classmethod
     def uniform(cls, contacts, *, c1: float, c2: float = 0.0, eta: float, slope: float | None = None,
-                mask=None, wall_mask=None) -> "ContactRoughness":
+                mask=None, wall_mask=None, slope_convention: str = "physical") -> "ContactRoughness":
         """The same combined (c1, c2, eta, s) on the contacts selected by ``mask`` / ``wall_mask``.
 
         Args:
@@ -173,27 +192,30 @@ class ContactRoughness:
             c2: exponent (-), 0 for Vickers.
             eta: combined RMS roughness of the contact (m).
             slope: combined RMS slope (-); None means Eq. (17) applied to ``eta``.
+            slope_convention: how Eq. (17) is evaluated (``SLOPE_CONVENTIONS``).
             mask: bool (M,) of rough sphere-sphere contacts (default all).
             wall_mask: bool (W,) of rough sphere-wall contacts (default all); False for none.
         """
         m, w = contacts.n_contacts, contacts.n_wall_contacts
-        s = float(slope_from_roughness(eta)) if slope is None else float(slope)
+        s = float(slope_from_roughness(eta, slope_convention)) if slope is None else float(slope)
         mk = np.ones(m, bool) if mask is None else np.broadcast_to(np.asarray(mask, bool), (m,))
         wk = np.ones(w, bool) if wall_mask is None else np.broadcast_to(np.asarray(wall_mask, bool), (w,))
         return cls(np.full(m, c1), np.full(m, c2), np.where(mk, eta, 0.0), np.full(m, s),
                    np.full(w, c1), np.full(w, c2), np.where(wk, eta, 0.0), np.full(w, s))
 
     @classmethod
-    def from_materials(cls, packing, contacts, materials, *, wall_material=None) -> "ContactRoughness":
+    def from_materials(cls, packing, contacts, materials, *, wall_material=None,
+                       slope_convention: str = "physical") -> "ContactRoughness":
         """Per-contact parameters from the materials of the two surfaces.
 
         eta = sqrt(eta_i^2 + eta_j^2) and s = sqrt(s_i^2 + s_j^2) (s_i from Eq. (17) when the
-        material has no slope); c1, c2 from the softer surface (smaller c1). A wall is a
-        surface of the particle's material unless ``wall_material`` is given.
+        material has no slope, evaluated by ``slope_convention``); c1, c2 from the softer surface
+        (smaller c1). A wall is a surface of the particle's material unless ``wall_material`` is given.
         """
+        _slope_unit(slope_convention)
         mats = tuple(materials)
         eta_m = np.array([m.roughness for m in mats])
-        s_m = np.array([_surface_slope(m) if m.roughness > 0 else 0.0 for m in mats])
+        s_m = np.array([_surface_slope(m, slope_convention) if m.roughness > 0 else 0.0 for m in mats])
         coef = [hardness_coefficients(m) if m.roughness > 0 else (math.inf, 0.0) for m in mats]
         c1_m = np.array([c[0] for c in coef])
         c2_m = np.array([c[1] for c in coef])
@@ -222,6 +244,6 @@ class ContactRoughness:
             w = mw.shape[0]
             wc1, wc2 = np.full(w, wcoef[0]), np.full(w, wcoef[1])
             weta = np.full(w, wm.roughness)
-            ws = np.full(w, _surface_slope(wm) if wm.roughness > 0 else 0.0)
+            ws = np.full(w, _surface_slope(wm, slope_convention) if wm.roughness > 0 else 0.0)
         wall = combine(c1_m[mw], c2_m[mw], wc1, wc2, eta_m[mw], weta, s_m[mw], ws)
         return cls(c1, c2, eta, s, *wall)

@@ -8,6 +8,7 @@ from typing import Any, Mapping
 
 from .._mapping import reject_unknown_keys
 from .boundary import BOUNDARY_MODES
+from .rough_resistance import SLOPE_CONVENTIONS
 from .smooth_conductance import MODULUS_FORMS
 
 __all__ = ["ThermalSettings", "BOUNDARY_CONDITIONS", "SOLVERS", "EXPLICIT_INITIAL"]
@@ -31,12 +32,19 @@ class ThermalSettings:
             is imposed on the particles whose centres lie in an outer shell of thickness
             ``border_thickness`` (Wen, Durlofsky & Edwards 2003); averages use the inner
             box only.
+            ``"periodic"``: T periodic up to the mean gradient G on a periodic cell (every
+            gradient axis periodic); all particles count, V is the cell volume; steady solver only.
         border_thickness: shell thickness (m) for ``bc="border"``; None means two mean
             particle diameters.
         directions: gradient directions, a subset of "xyz" ("xyz" gives the full tensor).
         solver: ``"steady"`` (sparse direct solve of the weighted graph Laplacian) or
             ``"explicit"`` (forward-Euler integration of Eq. (8) to the Eq. (21) criterion).
         modulus_form: ``"standard"`` (1 - nu^2) or ``"paper"`` (1 - nu) in Eq. (15b).
+        slope_convention: how Eq. (17) gives the RMS slope from the roughness eta when the material
+            has no ``slope`` (``rough-contact`` only): ``"physical"`` (s = 0.152 (eta/1 um)^0.4,
+            Bahrami's correlation) or ``"paper"`` (eta in metres inside the power law: s is
+            1e6^0.4 = 251x smaller and R_s 251x larger; this reproduces the paper's Table 2 rough
+            column).
         zeta: Eq. (21) stopping tolerance |q_out - q_in| / q_in < zeta (explicit solver).
         delta_t: temperature difference across the RVE along each direction (K), > 0.
         t0: reference temperature T0 (K).
@@ -55,6 +63,7 @@ class ThermalSettings:
     directions: str = "x"
     solver: str = "steady"
     modulus_form: str = "standard"
+    slope_convention: str = "physical"
     zeta: float = 1.0e-4
     delta_t: float = 1.0
     t0: float = 273.0
@@ -72,7 +81,11 @@ class ThermalSettings:
 
         choice("bc", tuple(BOUNDARY_MODES))
         choice("solver", SOLVERS)
+        if self.solver == "explicit" and not BOUNDARY_MODES[self.bc].explicit_solver:
+            raise ValueError(f"thermal solver 'explicit' does not work with bc={self.bc!r}: its Eq. (21) stop balances "
+                             "heat through boundary couplings, which this mode has none of; use solver = 'steady'")
         choice("modulus_form", MODULUS_FORMS)
+        choice("slope_convention", tuple(SLOPE_CONVENTIONS))
         choice("explicit_initial", EXPLICIT_INITIAL)
         choice("linear_solver", ("auto", "direct", "cg"))
         if not (isinstance(self.cg_tol, float) and 0 < self.cg_tol < 1e-3):

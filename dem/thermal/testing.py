@@ -4,8 +4,15 @@
 for a simple cubic lattice under wall stress sigma, ``F = sigma d^2`` per contact along
 the loaded axis is the exact static solution. ``random_network`` builds a random
 geometric graph with random positive forces (a stand-in for a compressed random packing).
+
+The closed forms of a lattice in a periodic cell (docs/thermal.md, "Lattices in a periodic cell"):
+``lattice_families`` (the contact families of SC, BCC, FCC), ``lattice_forces`` (force per family
+from the stress, Love-Weber inverted), ``lattice_etc`` (K = (1/V_p) sum_k h_k l_k (x) l_k with
+Hertz h = 2 k a) and ``lattice_stress_network`` (a frozen lattice with the forces of a stress).
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -13,7 +20,118 @@ from scipy.spatial import cKDTree
 from ..network import ContactNetwork
 from ..packing import Packing
 
-__all__ = ["lattice_network", "random_network", "neighbour_pairs", "wall_contacts"]
+__all__ = ["lattice_network", "random_network", "neighbour_pairs", "wall_contacts", "LATTICE_DIRECTIONS",
+           "lattice_constant", "lattice_families", "lattice_forces", "lattice_etc", "lattice_stress_network"]
+
+#: one unit contact direction per contact family (+n and -n are one family) of each cubic lattice
+LATTICE_DIRECTIONS: dict[str, np.ndarray] = {
+    "sc": np.eye(3),
+    "bcc": np.array([[1, 1, 1], [-1, 1, 1], [1, -1, 1], [-1, -1, 1]], dtype=float) / math.sqrt(3.0),
+    "fcc": np.array([[1, 1, 0], [1, -1, 0], [1, 0, 1], [1, 0, -1], [0, 1, 1], [0, 1, -1]], dtype=float) / math.sqrt(2.0),
+}
+#: particles per cubic unit cell
+_PER_CELL = {"sc": 1, "bcc": 2, "fcc": 4}
+
+
+def lattice_constant(lattice: str, radius: float) -> float:
+    """Cubic cell edge a (m) of touching spheres: SC 2r, BCC 4r/sqrt(3), FCC 2 sqrt(2) r (``dem.LATTICES``)."""
+    d = 2.0 * radius
+    return {"sc": d, "bcc": 2.0 * d / math.sqrt(3.0), "fcc": math.sqrt(2.0) * d}[_check_lattice(lattice)]
+
+
+def _check_lattice(lattice: str) -> str:
+    if lattice not in LATTICE_DIRECTIONS:
+        raise ValueError(f"lattice must be one of {', '.join(LATTICE_DIRECTIONS)}, got {lattice!r}")
+    return lattice
+
+
+def lattice_families(lattice: str, radius: float, stretch=(1.0, 1.0, 1.0)) -> tuple[np.ndarray, float]:
+    """Branch vectors of the contact families and the volume per particle of a (stretched) lattice.
+
+    Args:
+        lattice: ``"sc"``, ``"bcc"`` or ``"fcc"``.
+        radius: sphere radius r (m); the unstretched branch length is 2r.
+        stretch: (3,) factors L / L0 of the cell lengths against the touching lattice (a compressed
+            cell has stretch < 1; its contacts overlap by 2r - |l|).
+
+    Returns:
+        (l ((K, 3) ndarray, one branch vector per family (m)), V_p (m^3)).
+    """
+    st = np.asarray(stretch, dtype=float)
+    n0 = LATTICE_DIRECTIONS[_check_lattice(lattice)]
+    a = lattice_constant(lattice, radius)
+    return 2.0 * radius * n0 * st, float(a ** 3 * np.prod(st) / _PER_CELL[lattice])
+
+
+def lattice_forces(lattice: str, radius: float, stress, stretch=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """Normal force per contact family (N) that carries ``stress`` (Love-Weber inverted).
+
+    sigma = (1/V_p) sum_k F_k |l_k| m_k (x) m_k (compressive positive; one contact per family and
+    particle, m_k = l_k/|l_k|). The 3 (SC), 4 (BCC) or 6 (FCC) dyads m_k (x) m_k are linearly
+    independent, so the forces are unique when they exist.
+
+    Raises:
+        ValueError: the lattice cannot carry the stress with normal forces (e.g. a diagonal
+            anisotropic stress on BCC), or it needs a tensile contact. Forces below 1e-10 of the
+            largest are returned as 0 (rounding of the stress).
+    """
+    sig = np.asarray(stress, dtype=float).reshape(3, 3)
+    l, vp = lattice_families(lattice, radius, stretch)
+    ln = np.linalg.norm(l, axis=1)
+    m = l / ln[:, None]
+    iu = np.triu_indices(3)
+    basis = np.stack([np.outer(mk, mk)[iu] * lk / vp for mk, lk in zip(m, ln)], axis=1)  # (6, K)
+    target = 0.5 * (sig + sig.T)[iu]
+    f, *_ = np.linalg.lstsq(basis, target, rcond=None)
+    scale = np.abs(target).max()
+    if np.abs(basis @ f - target).max() > 1e-9 * scale:
+        raise ValueError(f"a {lattice} lattice with frictionless contacts cannot carry the stress {sig.tolist()} Pa "
+                         "(its contact dyads do not span it)")
+    fmax = np.abs(f).max()
+    if np.any(f < -1e-10 * fmax):
+        raise ValueError(f"the stress {sig.tolist()} Pa needs tensile contacts in a {lattice} lattice")
+    # forces below 1e-10 of the largest are rounding of the stress (Love-Weber sums): zero them, since
+    # h ~ F^(1/3) would turn 1e-12 into a conductance of 1e-4 of the loaded families'
+    return np.where(f > 1e-10 * fmax, f, 0.0)
+
+
+def lattice_etc(lattice: str, radius: float, stress, material, stretch=(1.0, 1.0, 1.0), *,
+                modulus_form: str = "standard") -> np.ndarray:
+    """Closed-form ETC tensor (W/(m K)) of a lattice carrying ``stress`` in a periodic cell.
+
+    Every particle of a Bravais lattice is equivalent, so the linear field T = G.X is the exact
+    steady solution and K = (1/V_p) sum_k h_k l_k (x) l_k, with the Hertz conductance
+    h_k = 2 k a_k, a_k = (3 F_k r_e / (4 E*))^(1/3), r_e = r/2, F_k from :func:`lattice_forces`.
+    """
+    from .smooth_conductance import inverse_effective_modulus
+
+    f = lattice_forces(lattice, radius, stress, stretch)
+    l, vp = lattice_families(lattice, radius, stretch)
+    inv_ee = float(inverse_effective_modulus(material.youngs_modulus, material.poisson_ratio,
+                                             material.youngs_modulus, material.poisson_ratio, modulus_form))
+    a = np.cbrt(0.75 * f * (0.5 * radius) * inv_ee)
+    h = 2.0 * material.conductivity * a
+    return np.einsum("k,ki,kj->ij", h, l, l) / vp
+
+
+def lattice_stress_network(packing: Packing, lattice: str, stress, *, stretch=(1.0, 1.0, 1.0),
+                           tol: float = 1e-9) -> ContactNetwork:
+    """The touching pairs of a (periodic) lattice packing with the family forces of ``stress``.
+
+    Each contact gets the force of the family its branch is most aligned with; the Love-Weber
+    stress of the result (``dem.averages.love_weber_stress``) is ``stress``.
+    """
+    f = lattice_forces(lattice, float(packing.radii.max()), stress, stretch)
+    i, j, br = neighbour_pairs(packing, 1.0 + tol)
+    l, _ = lattice_families(lattice, float(packing.radii.max()), stretch)
+    m = l / np.linalg.norm(l, axis=1)[:, None]
+    fam = np.argmax(np.abs(br @ m.T), axis=1) if i.size else np.zeros(0, dtype=np.int64)
+    d = np.linalg.norm(br, axis=1)
+    wp, wid, wbr, wov = wall_contacts(packing, tol)
+    if wp.size:
+        raise ValueError("lattice_stress_network is for fully periodic lattices (the packing has walls)")
+    return ContactNetwork(i, j, br, f[fam], packing.radii[i] + packing.radii[j] - d, wp, wid, wbr,
+                          np.zeros(0), wov)
 
 
 def neighbour_pairs(packing: Packing, cutoff_factor: float = 1.0 + 1e-9):

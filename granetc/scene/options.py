@@ -124,7 +124,9 @@ def add_thermal_arguments(p: argparse.ArgumentParser) -> None:
     t = p.add_argument_group("thermal -> [thermal] (dem.thermal.ThermalSettings), effects")
     t.add_argument("--bc", default=None,
                    help="walls: hot/cold walls normal to the gradient (the paper's set-up); border: linear field "
-                        "imposed on an outer shell, averages over the inner box [default: walls]")
+                        "imposed on an outer shell, averages over the inner box; periodic: temperature periodic up "
+                        "to the mean gradient (every gradient axis periodic) [default: periodic with --periodic xyz, "
+                        "else walls]")
     t.add_argument("--border-thickness", default=None, metavar="T",
                    help="border shell thickness with --bc border: metres (e.g. 8e-3) or a multiple of the mean "
                         "diameter (e.g. 2d) [default: 4 mean radii]")
@@ -137,6 +139,9 @@ def add_thermal_arguments(p: argparse.ArgumentParser) -> None:
                        help="effect rough-contact: Bahrami R_s in series (Eqs. 16-19)")
     rough.add_argument("--smooth", dest="rough", action="store_false", help="smooth Hertzian contacts only [default]")
     p.set_defaults(rough=False)
+    t.add_argument("--slope-convention", default=None,
+                   help="with --rough, how Eq. (17) gives the slope from the roughness: physical (eta in um) or "
+                        "paper (eta in m, which reproduces the paper's Table 2 rough column) [default: physical]")
     t.add_argument("--modulus-form", default=None,
                    help="Eq. (15b): standard (1-nu^2) or the paper's printed (1-nu) [default: standard]")
     t.add_argument("--delta-t", type=float, default=None, help="temperature difference (K) [default: 1]")
@@ -149,10 +154,17 @@ def add_thermal_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def thermal_scene(args: argparse.Namespace) -> tuple[dict[str, Any], list[str]]:
-    """([thermal] table, thermal effects) from the rve options."""
+    """([thermal] table, thermal effects) from the rve options.
+
+    ``--periodic xyz`` (every axis periodic, no walls) without ``--bc`` implies ``bc = "periodic"``.
+    """
     table: dict[str, Any] = {}
-    for key, value in (("bc", args.bc), ("directions", args.direction), ("solver", args.solver),
-                       ("modulus_form", args.modulus_form), ("delta_t", args.delta_t), ("t0", args.t0),
+    bc = args.bc
+    if bc is None and getattr(args, "periodic", None) is not None and all(_periodic(args.periodic)):
+        bc = "periodic"
+    for key, value in (("bc", bc), ("directions", args.direction), ("solver", args.solver),
+                       ("modulus_form", args.modulus_form), ("slope_convention", args.slope_convention),
+                       ("delta_t", args.delta_t), ("t0", args.t0),
                        ("zeta", args.zeta), ("max_steps", args.thermal_max_steps),
                        ("linear_solver", args.linear_solver), ("explicit_initial", args.explicit_initial)):
         if value is not None:

@@ -209,7 +209,9 @@ def _roughness(scene: Scene, packing, contacts, materials):
         return None
     from dem.thermal import ContactRoughness
 
-    base = ContactRoughness.from_materials(packing, contacts, materials)
+    th = scene.sections.get("thermal")
+    slope_convention = th.slope_convention if th is not None else "physical"
+    base = ContactRoughness.from_materials(packing, contacts, materials, slope_convention=slope_convention)
     mask = rough_mask(contacts, pairs, packing.n)
     return dataclasses.replace(base, eta=np.where(mask, base.eta, 0.0), wall_eta=np.zeros_like(base.wall_eta))
 

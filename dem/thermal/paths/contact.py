@@ -19,6 +19,7 @@ class SolidContact(HeatPath):
         cond = contact_conductances(ctx.packing, c, ctx.materials,
                                     effects=ctx.effects & ({"contact-conduction"} | self.series),
                                     modulus_form=ctx.settings.modulus_form, roughness=ctx.roughness,
-                                    wall_material=ctx.wall_material)
+                                    wall_material=ctx.wall_material,
+                                    slope_convention=ctx.settings.slope_convention)
         return PathEdges(c.i, c.j, c.branch, cond.h, c.wall_particle, c.wall_id, c.wall_branch, cond.wall_h,
                          detail=cond)
