@@ -152,7 +152,7 @@ class Walls(BoundaryMode):
         for a in settings.axes:
             if packing.periodic[a]:
                 raise ValueError(f"bc='walls' needs walls normal to {'xyz'[a]}, but that axis is periodic; "
-                                 "use bc='border'")
+                                 "use bc='periodic' (every gradient axis periodic) or bc='border'")
         self.volume = packing.volume
         n, net = packing.n, network
         self._sel, self._systems = {}, {}

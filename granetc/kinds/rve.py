@@ -218,6 +218,10 @@ def scene_from_args(args):
 def finish_cli(scene, result: dict[str, Any], state: dict[str, Any], args) -> int:
     from dem.thermal.export import export_network, plot_result, write_vtu
 
+    if args.bc is None and (scene.data.get("thermal") or {}).get("bc") == "periodic":
+        # thermal_scene implied it: say so in the JSON and the report
+        result["thermal"]["bc_implied_by"] = f"--periodic {args.periodic}"
+        result["report"].append(f"bc periodic is implied by --periodic {args.periodic} (give --bc to choose another)")
     st = state["_state"]
     if args.export_network:
         export_network(args.export_network, st["packing"], st["contacts"], st["etc"])

@@ -118,7 +118,7 @@ def check_chain(tmp_path):
 
 
 def check_table2(tmp_path):
-    """Table 2 (reduced to 8 and 64 spheres): smooth k_e the same for every n and 2.8184; rough falls."""
+    """Table 2 (reduced to 8 and 64 spheres): smooth k_e the same for every n and 2.8184; rough as the paper."""
     def edit(d):
         d["cases"] = [c for c in d["cases"] if not c["name"].startswith("512")]
 
@@ -127,6 +127,9 @@ def check_table2(tmp_path):
     assert k["8 smooth"] == pytest.approx(k["64 smooth"], rel=2e-3)
     assert k["8 smooth"] == pytest.approx(2.8184, rel=2e-3)
     assert k["64 rough"] < k["8 rough"] < k["8 smooth"]
+    # slope_convention = "paper" in the rough cases: the paper's rough column
+    assert k["8 rough"] == pytest.approx(1.9992, rel=5e-3)
+    assert k["64 rough"] == pytest.approx(1.5490, rel=5e-3)
 
 
 def check_default(tmp_path):
