@@ -2,7 +2,7 @@
 
 Heat paths (``paths``: conductance providers keyed by effect; the solid contact path uses
 ``smooth_conductance``, Eqs. 14-15, and ``rough_resistance``, Eqs. 16-19), their assembly into one
-network (``assembly``), the boundary modes (``boundary``: walls, border), the heat network solvers
+network (``assembly``), the boundary modes (``boundary``: walls, border, periodic), the heat network solvers
 (sparse steady solve and explicit Eq. 8 integration), and the RVE averages (flux in two discrete
 forms, best-fit gradient, ETC tensor). Importing compiles nothing.
 """

@@ -76,20 +76,10 @@ class BoundaryMode:
     ``temperatures``, ``edge_flow`` and ``gradient`` have defaults. ``compute_etc`` solves the axes
     whose ``system`` is the same object in one batched steady solve.
 
-    A periodic mode (temperature periodic up to a prescribed mean gradient G) fits as one more
-    class: ``__init__`` takes every particle of the fully periodic network as free except one pin
-    per connected component (the Laplacian is singular up to a constant; pinning removes it, or
-    project the constant out), so the pin's edges become the couplings of a single ``system``
-    shared by all axes; ``load`` returns the pin couplings' temperatures ``G.shift`` and, as
-    ``source``, the terms ``+h_e G.shift_e`` / ``-h_e G.shift_e`` on the two ends of every edge that
-    crosses the cell boundary (``ThermalNetwork.shift``); ``edge_flow`` returns
-    ``h (T_i - T_j - G.shift)``; ``temperatures`` adds the affine part ``linear`` to the periodic
-    fluctuation; ``flows`` gives the contact form ``(1/V) sum_e q_e l_e`` over the cell (no wall
-    terms) and as boundary form ``(1/V) sum_e q_e shift_e``, heat in/out through one cell face;
-    ``volume`` is the cell volume; ``fabric_edges`` are all non-floating edges and ``n_inner`` all
-    non-floating particles. (The explicit solver's Eq. (21) criterion balances coupling flows and
-    sources, which a balanced periodic source meets at once: a periodic explicit run would need a
-    flux-based stopping rule in ``HeatNetwork.solve_explicit``.)
+    ``Periodic`` (below) is the mode for a periodic cell: one pin per connected component, one
+    system shared by all axes, the edges' ``G.l`` terms as ``Load.source``, ``edge_flow`` shifted by
+    ``G.shift``, and ``explicit_solver = False`` (the Eq. (21) stop of ``HeatNetwork.solve_explicit``
+    balances coupling flows and sources, which a balanced periodic source meets at once).
     """
 
     implied_effects: ClassVar[frozenset[str]] = frozenset()

@@ -88,7 +88,8 @@ class EtcResult:
         volume: averaging volume V (m^3).
         n_particles, n_contacts, n_wall_contacts: sizes of the network.
         n_floating: particles excluded as floating in at least one direction.
-        n_inner: particles in the averaging region (all solved ones for walls, the inner box for border).
+        n_inner: particles in the averaging region (all solved ones for walls and periodic, the inner box for
+            border).
         bc, solver, modulus_form, border_thickness, effects: how it was computed (``solver`` is
             ``"explicit"``, ``"steady-direct"`` or ``"steady-cg"``).
         timings (Mapping[str, float]): wall-clock seconds per stage.
