@@ -12,6 +12,7 @@ from .generate import LOOSE_SOLID_FRACTION, random_loose
 from .materials import MATERIALS, Material, get_material, load_material
 from .network import ContactNetwork
 from .packing import LATTICES, WALL_NAMES, Packing, bcc, chain, fcc, simple_cubic, wall_id
+from .simulate import SimulationResult, SimulationState, simulate
 
 __all__ = [
     "EFFECTS", "validate_effects",
@@ -20,6 +21,7 @@ __all__ = [
     "LATTICES", "WALL_NAMES", "Packing", "bcc", "chain", "fcc", "simple_cubic", "wall_id",
     "CONTACT_MODELS", "CompressionResult", "CompressionSettings", "compress", "detect_contacts",
     "auto_time_step", "critical_time_step", "rayleigh_wave_speed",
+    "SimulationResult", "SimulationState", "simulate",
     "random_loose", "LOOSE_SOLID_FRACTION",
     "averages", "io", "love_weber_stress", "coordination_number", "fabric_tensor",
 ]
