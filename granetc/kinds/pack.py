@@ -46,6 +46,17 @@ def mechanics_report(s: dict[str, Any]) -> list[str]:
         lines[-1] += (f"; unbalanced force ratio {s['unbalanced_force_ratio']:.3g}; "
                       f"{'static' if s['converged'] else 'NOT static'} after {s['n_steps']} steps of "
                       f"{s['time_step']:.3g} s")
+    fc = s.get("frozen_contacts")
+    if fc is not None:
+        lines.append(f"frozen: {fc['n_contacts']} contacts from {fc['contacts']}, {fc['n_wall_contacts']} wall "
+                     f"contacts; forces from {fc['forces']}"
+                     + (f"; gap tolerance {fc['gap_tolerance']:g} m" if fc.get("gap_tolerance") else ""))
+    reg = s.get("region")
+    if reg is not None:
+        lo, hi = reg["region_lo"], reg["region_hi"]
+        lines.append(f"RVE region ({reg['region_source']}): [{', '.join(f'{v:.6g}' for v in lo)}] - "
+                     f"[{', '.join(f'{v:.6g}' for v in hi)}] m, {reg['n_particles']} of {reg['n_file_particles']} "
+                     "spheres")
     return lines
 
 
@@ -97,24 +108,33 @@ stress = 1.0e5          # target compressive wall stress (Pa), default 1e5; or [
 
 # ------------------------------------------------------------------------------------------- CLI
 DESCRIPTION = ("Build a packing (a lattice, random polydisperse spheres, or a file: granetc .npz or a LAMMPS/LIGGGHTS "
-               "dump), compress it with servo walls to a target stress until static, and report solid fraction, "
+               "dump), compress it with servo walls to a target stress until static (or relax it with fixed walls, "
+               "run N steps, or take a file as it is with --frozen), and report solid fraction, "
                "coordination number and the Love-Weber stress. The options build the same scene a kind = \"pack\" "
                "TOML file holds (granetc run). SI units.")
 EPILOG = ("examples: granetc pack --lattice sc --cells 4 4 4 --diameter 2e-3 --stress 1e6 --json\n"
-          "          granetc pack --random 2000 --stress 1e5 --out bed.npz")
+          "          granetc pack --random 2000 --stress 1e5 --out bed.npz\n"
+          "          granetc pack bed.dump --frozen --contacts contacts.dump --json   (a LIGGGHTS bed as it is)\n"
+          "          granetc pack bed.npz --steps 10000 --gravity --out bed.data       (continue in LIGGGHTS)")
 
 
 def add_arguments(p) -> None:
     p.add_argument("file", nargs="?", default=None,
                    help="packing to start from: a granetc .npz file or a LAMMPS/LIGGGHTS text dump")
     add_packing_arguments(p)
-    p.add_argument("--out", metavar="FILE", help="write the final packing: .npz (with contacts) or .vtu (ParaView)")
+    p.add_argument("--out", metavar="FILE",
+                   help="write the final packing: .npz (with contacts), .vtu (ParaView), .data (LAMMPS/LIGGGHTS data "
+                        "file, atom_style sphere/granular) or .dump (LAMMPS text dump); SI units")
     add_common_arguments(p)
 
 
+#: file types of ``granetc pack --out``
+OUT_SUFFIXES = (".npz", ".vtu", ".data", ".dump")
+
+
 def scene_from_args(args):
-    if args.out is not None and Path(args.out).suffix.lower() not in (".npz", ".vtu"):
-        raise ValueError(f"--out must end in .npz or .vtu, got {args.out!r}")
+    if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
+        raise ValueError(f"--out must end in {', '.join(OUT_SUFFIXES)}, got {args.out!r}")
     return overrides(packing_scene(args, NAME), args), NAME, Path.cwd()
 
 
@@ -124,8 +144,13 @@ def finish_cli(scene, result: dict[str, Any], state: dict[str, Any], args) -> in
         out = Path(args.out)
         import dem.io
 
-        if out.suffix.lower() == ".npz":
+        suffix = out.suffix.lower()
+        if suffix == ".npz":
             dem.io.save_packing(out, state["packing"], state["contacts"], tuple(state["materials"]))
+        elif suffix == ".data":
+            dem.io.write_lammps_data(out, state["packing"], tuple(state["materials"]))
+        elif suffix == ".dump":
+            dem.io.write_lammps_dump(out, state["packing"])
         else:
             dem.io.write_vtu(out, state["packing"], {"sum_normal_force": _sum_normal_force(state["packing"].n,
                                                                                            state["contacts"])})

@@ -48,10 +48,27 @@ def add_packing_arguments(parser: argparse.ArgumentParser) -> None:
                         "materials if it stores them, else zhang2011, the paper's Table 1]")
     s = m.add_mutually_exclusive_group()
     s.add_argument("--stress", type=float, metavar="PA", default=None,
-                   help=f"isotropic target stress in Pa applied by the walls [default: {DEFAULT_STRESS:g}; a packing "
-                        "file with contact forces is used frozen unless --stress is given]")
+                   help=f"compress: isotropic target stress in Pa applied by servo walls [default: {DEFAULT_STRESS:g} "
+                        "for generated packings; a packing file needs one of --stress, --frozen, --relax unless it "
+                        "is a .npz with contact forces, which is used frozen]")
     s.add_argument("--stress-xyz", type=float, nargs=3, metavar=("SX", "SY", "SZ"), default=None,
-                   help="target stress per axis in Pa")
+                   help="compress: target stress per axis in Pa")
+    s.add_argument("--frozen", action="store_const", const="frozen", dest="mode", default=None,
+                   help="use the packing file as it is ([loading].mode = \"frozen\"): contacts from the overlaps "
+                        "with forces from the material's elastic law, or from --contacts FILE; no mechanics runs")
+    s.add_argument("--relax", action="store_const", const="relax", dest="mode",
+                   help="re-equilibrate the packing as it is with the walls fixed ([loading].mode = \"relax\")")
+    m.add_argument("--steps", type=int, default=None, metavar="N",
+                   help="run exactly N time steps ([loading].steps, dem.simulate): walls fixed, or servo walls with "
+                        "--stress [default: until static]")
+    m.add_argument("--contacts", default=None, metavar="FILE",
+                   help="with --frozen: per-contact file next to the dump (LIGGGHTS compute pair/gran/local id force "
+                        "[contactArea] + dump local) -> [packing].contacts")
+    m.add_argument("--gap-tolerance", type=float, default=None, metavar="M",
+                   help="with --frozen: spheres closer than this gap (m) touch, with zero force [default: 0]")
+    g.add_argument("--region", type=float, nargs=6, default=None, metavar=("XLO", "YLO", "ZLO", "XHI", "YHI", "ZHI"),
+                   help="packing file: the spheres whose centres are in this box (m) are the RVE; its faces are the "
+                        "RVE's box [default: a dump's particle extent; a .npz file's box]")
     fr = m.add_mutually_exclusive_group()
     fr.add_argument("--friction", dest="friction", action="store_true", default=None,
                     help="effect friction: Coulomb friction (Eq. 3) [default: on when the packing is compressed, "
@@ -101,10 +118,16 @@ def packing_scene(args: argparse.Namespace, kind: str) -> dict[str, Any]:
             packing[key] = value
     if args.periodic is not None:
         packing["periodic"] = _periodic(args.periodic)
+    if getattr(args, "region", None) is not None:
+        packing["region"] = list(args.region)
+    if getattr(args, "contacts", None) is not None:
+        packing["contacts"] = str(Path(args.contacts).resolve())
     data: dict[str, Any] = {"kind": kind, "packing": packing}
     stress = args.stress_xyz if args.stress_xyz is not None else args.stress
-    if stress is not None:
-        data["loading"] = {"stress": stress}
+    loading = {k: v for k, v in (("mode", args.mode), ("stress", stress), ("steps", args.steps),
+                                 ("gap_tolerance", args.gap_tolerance)) if v is not None}
+    if loading:
+        data["loading"] = loading
     if args.material is not None:
         m = args.material
         data["material"] = str(Path(m).resolve()) if Path(m).suffix.lower() in (".toml", ".json") else m
@@ -113,7 +136,9 @@ def packing_scene(args: argparse.Namespace, kind: str) -> dict[str, Any]:
                                      ("threads", args.threads)) if v is not None}
     if compression:
         data["compression"] = compression
-    friction = args.friction if args.friction is not None else not (file is not None and stress is None)
+    # friction is on whenever mechanics runs; a file used as it is (frozen, or a .npz with forces) has none
+    runs = stress is not None or args.steps is not None or args.mode == "relax"
+    friction = args.friction if args.friction is not None else (file is None or runs)
     data["effects"] = [e for e, on in (("friction", friction), ("gravity", args.gravity),
                                        ("rolling-resistance", args.rolling_resistance)) if on]
     return data

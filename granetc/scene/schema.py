@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 __all__ = [
-    "TOP_KEYS", "CONDITIONAL_KEYS", "DEFAULT_DIAMETER", "DEFAULT_STRESS",
+    "TOP_KEYS", "CONDITIONAL_KEYS", "DEFAULT_DIAMETER", "DEFAULT_STRESS", "LOADING_MODES",
     "PackingSpec", "LoadingSpec", "OutputSpec", "LawSpec",
     "build_dataclass", "suggest", "unknown_key_error", "package_section", "build_material",
 ]
@@ -142,8 +142,11 @@ GENERATOR_KEYS: dict[str, tuple[str, ...]] = {
     "bcc": ("cells", "diameter", "periodic"),
     "fcc": ("cells", "diameter", "periodic"),
     "random": ("n", "diameter", "diameter_std", "solid_fraction", "aspect", "periodic", "seed"),
-    "file": ("file",),
+    "file": ("file", "contacts", "region"),
 }
+
+#: [loading].mode values: how a packing reaches its mechanical state
+LOADING_MODES = ("compress", "relax", "frozen")
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,8 +166,13 @@ class PackingSpec:
         periodic: periodic axes (x, y, z); walls bound the others.
         axis: chain axis, 0 = x.
         seed: random seed (random).
-        file: packing file (.npz from ``granetc pack``, or a LAMMPS/LIGGGHTS dump). A file with contact
-            forces is a frozen packing: mechanics is skipped.
+        file: packing file (.npz from ``granetc pack``, or a LAMMPS/LIGGGHTS dump). What is done with
+            it is [loading].mode; a file without contact forces needs an explicit mode (or a stress).
+        contacts: per-contact file next to a dump (LIGGGHTS ``compute pair/gran/local id force
+            [contactArea]`` written by ``dump local``): the contacts and forces of ``mode = "frozen"``.
+        region: [xlo, ylo, zlo, xhi, yhi, zhi] (m): the spheres whose centres are inside are the RVE, and
+            the region's faces are its box (walls, border averaging). Default: a dump's box shrunk to the
+            particles' extent (min/max of centre -+ radius); a .npz file's box.
         rough_pairs: sphere pairs [[i, j], ...] (0-based) whose contact is rough; the other contacts are
             smooth. Needs ``rough-contact``; without it every contact is rough when ``rough-contact`` is on.
     """
@@ -180,6 +188,8 @@ class PackingSpec:
     axis: int | None = None
     seed: int | None = None
     file: str | None = None
+    contacts: str | None = None
+    region: tuple[float, float, float, float, float, float] | None = None
     rough_pairs: tuple[tuple[int, int], ...] | None = None
 
     def __post_init__(self) -> None:
@@ -210,6 +220,14 @@ class PackingSpec:
                 _finite_positive("aspect", a, "(-)")
         if self.axis is not None and self.axis not in (0, 1, 2):
             raise ValueError(f"axis must be 0, 1 or 2, got {self.axis}")
+        if self.region is not None:
+            lo, hi = self.region[:3], self.region[3:]
+            if not all(math.isfinite(v) for v in self.region) or any(h <= l for l, h in zip(lo, hi)):
+                raise ValueError(f"region must be [xlo, ylo, zlo, xhi, yhi, zhi] (m) with hi > lo on every axis, "
+                                 f"got {list(self.region)}")
+        if self.contacts is not None and self.file is not None and Path(self.file).suffix.lower() == ".npz":
+            raise ValueError("contacts (a per-contact file) goes with a LAMMPS/LIGGGHTS dump; a .npz packing "
+                             "stores its own contacts")
         if self.rough_pairs is not None:
             for p in self.rough_pairs:
                 if p[0] == p[1] or min(p) < 0:
@@ -218,20 +236,59 @@ class PackingSpec:
 
 @dataclass(frozen=True, slots=True)
 class LoadingSpec:
-    """Mechanical loading (the ``stress`` argument of ``dem.compress``; gravity is [compression].gravity).
+    """How the packing reaches its mechanical state (gravity is [compression].gravity).
 
     Attributes:
-        stress: target compressive wall stress (Pa): one number (isotropic) or [sx, sy, sz]; default
-            ``DEFAULT_STRESS`` (1e5 Pa). A chain is loaded along its axis only.
+        mode: ``compress`` (servo walls to ``stress``), ``relax`` (re-equilibrate the packing as it is,
+            walls fixed), or ``frozen`` (no mechanics: the packing as it is, contacts from its overlaps
+            or from [packing].contacts). Default: ``compress`` when ``stress`` is given or the packing
+            is generated (and no ``steps``), ``relax`` when only ``steps`` is given, ``frozen`` for a .npz file that stores
+            contact forces; a file without forces and none of these is an error.
+        stress: target compressive wall stress (Pa) of ``compress``: one number (isotropic) or
+            [sx, sy, sz]; default ``DEFAULT_STRESS`` (1e5 Pa). A chain is loaded along its axis only.
+        steps: run exactly this many time steps (``dem.simulate``) instead of until static
+            (compress, relax).
+        gap_tolerance: ``frozen`` from overlaps: spheres closer than this gap (m) count as touching
+            (zero force); default 0.
     """
 
+    mode: str | None = None
     stress: float | tuple[float, float, float] | None = None
+    steps: int | None = None
+    gap_tolerance: float | None = None
 
     def __post_init__(self) -> None:
+        if self.mode is not None and self.mode not in LOADING_MODES:
+            raise ValueError(f"mode {self.mode!r} is not one of {', '.join(LOADING_MODES)}"
+                             f"{suggest(self.mode, LOADING_MODES)}")
         if self.stress is not None:
             for s in (self.stress if isinstance(self.stress, tuple) else (self.stress,)):
                 if not math.isfinite(s) or s <= 0:
                     raise ValueError(f"stress must be > 0 Pa (compressive positive), got {s!r}")
+            if self.mode in ("relax", "frozen"):
+                raise ValueError(f"stress is unused with mode = {self.mode!r} (only compress applies a stress); "
+                                 "remove it or use mode = \"compress\"")
+        if self.steps is not None:
+            if self.steps < 0:
+                raise ValueError(f"steps must be >= 0, got {self.steps}")
+            if self.mode == "frozen":
+                raise ValueError("steps is unused with mode = \"frozen\" (no mechanics runs); remove it")
+        if self.gap_tolerance is not None:
+            _finite_positive("gap_tolerance", self.gap_tolerance, "m", allow_zero=True)
+            if self.mode != "frozen":
+                raise ValueError("gap_tolerance is only used with mode = \"frozen\" (contacts from overlaps)")
+
+    def resolved_mode(self, generated: bool, file_has_forces: bool) -> str | None:
+        """The mode this spec means for a packing that is generated or read (None: the file needs one)."""
+        if self.mode is not None:
+            return self.mode
+        if self.stress is not None:
+            return "compress"
+        if self.steps is not None:
+            return "relax"
+        if generated:
+            return "compress"
+        return "frozen" if file_has_forces else None
 
     @property
     def stress_xyz(self) -> tuple[float, float, float]:

@@ -37,12 +37,21 @@ def _file_info(path: Path) -> tuple[bool, tuple | None]:
     return False, None
 
 
+def _no_mode_error(path: Path) -> ValueError:
+    return ValueError(f"packing file {path.name!r} has no contact forces: say how to use it: --frozen "
+                      "([loading].mode = \"frozen\": as it is, contacts from overlaps or --contacts FILE), --relax "
+                      "([loading].mode = \"relax\": re-equilibrate with the walls fixed) or --stress PA "
+                      "([loading].stress: re-compress)")
+
+
 def mechanics_sections(data: Mapping[str, Any], effects: frozenset[str], base_dir: Path, kind: str) -> dict:
     """Validated [material], [packing], [loading], [compression], [output] of a DEM kind.
 
-    A packing file with contact forces is *frozen* (mechanics skipped) unless [loading].stress is given,
-    which re-compresses it. ``materials`` is the material tuple indexed by the packing's material ids: the
-    file's own materials when [material] is not given and the file stores them.
+    ``mode`` is [loading].mode resolved (``LoadingSpec.resolved_mode``): a generated packing is
+    compressed unless told otherwise, a .npz file with contact forces is frozen, a file without forces
+    needs an explicit mode (or a stress). ``frozen`` is ``mode == "frozen"``. ``materials`` is the
+    material tuple indexed by the packing's material ids: the file's own materials when [material] is
+    not given and the file stores them.
     """
     from dem import CompressionSettings
 
@@ -62,6 +71,7 @@ def mechanics_sections(data: Mapping[str, Any], effects: frozenset[str], base_di
     out["output"] = build_dataclass(OutputSpec, data.get("output", {}), "[output]")
     if data.get("compression"):  # an empty table means the package defaults
         out["compression"] = package_section("compression", CompressionSettings, data["compression"])
+    has_forces = False
     if packing.lattice == "file":
         path = base_dir / packing.file if not Path(packing.file).is_absolute() else Path(packing.file)
         if not path.is_file():
@@ -70,15 +80,32 @@ def mechanics_sections(data: Mapping[str, Any], effects: frozenset[str], base_di
         if file_materials is not None and "material" not in data:
             out["materials"] = file_materials
             out["material"] = file_materials[0]
-        out["frozen"] = has_forces and loading.stress is None
+        if packing.contacts is not None:
+            cpath = base_dir / packing.contacts if not Path(packing.contacts).is_absolute() else Path(packing.contacts)
+            if not cpath.is_file():
+                raise ValueError(f"[packing].contacts {str(cpath)!r} does not exist")
+    mode = loading.resolved_mode(packing.lattice != "file", has_forces)
+    if mode is None:
+        raise _no_mode_error(path)
+    out["mode"] = mode
+    out["frozen"] = mode == "frozen"
+    if packing.contacts is not None and mode != "frozen":
+        raise ValueError(f"[packing].contacts is only used with [loading].mode = \"frozen\" (the mode is {mode!r}); "
+                         "remove it or add --frozen")
     if out["frozen"]:
-        if "compression" in data:
-            raise ValueError("[compression] is unused: the packing file has contact forces and no [loading].stress "
-                             "is given (a frozen packing), so mechanics is skipped; remove it")
+        if packing.lattice != "file":
+            raise ValueError("[loading].mode = \"frozen\" needs a packing file ([packing].lattice = \"file\"): a "
+                             "generated packing has no mechanical state until it is compressed")
+        extra = sorted(set(data.get("compression") or {}) - {"contact_model"})
+        if extra:
+            raise ValueError(f"[compression].{extra[0]} is unused: the packing is frozen (no mechanics runs; only "
+                             "contact_model is read, for the forces of the overlaps); remove it")
         mech = MECHANICS_EFFECTS & effects
         if mech:
-            raise ValueError(f"effect {sorted(mech)[0]!r} is unused: the packing file has contact forces and no "
-                             "[loading].stress is given (a frozen packing), so mechanics is skipped; remove it")
+            raise ValueError(f"effect {sorted(mech)[0]!r} is unused: the packing is frozen (no mechanics runs); "
+                             "remove it")
+    if packing.region is not None and packing.lattice != "file":
+        raise ValueError("[packing].region cuts the RVE out of a packing file; it is not used by generated packings")
     return out
 
 
@@ -111,18 +138,80 @@ def thermal_section(data: Mapping[str, Any], effects: frozenset[str]):
 
 
 # ------------------------------------------------------------------------------------------- packing
-def build_packing(scene: Scene):
-    """The initial packing of a scene: generated or read. Returns (Packing, ContactNetwork or None)."""
-    import dem
+def _read_file(scene: Scene):
+    """(packing, stored contacts or None, atom ids or None) of [packing].file."""
     import dem.io
+
+    path = scene.resolve(scene.packing.file)
+    if path.suffix.lower() == ".npz":
+        packing, contacts, _ = dem.io.load_packing(path)
+        return packing, contacts, None
+    packing, ids, _ = dem.io.read_lammps_atoms(path)
+    return packing, None, ids
+
+
+#: a box that exceeds the particles' extent by more than this many mean diameters is reported
+BOX_EXCESS_DIAMETERS = 1.0
+
+
+def _region(scene: Scene, packing, is_dump: bool) -> tuple[np.ndarray, np.ndarray, str]:
+    """(lo, hi, where it came from) of the RVE region of a packing file."""
+    from dem.frozen import particle_extent
+
+    spec = scene.packing
+    if spec.region is not None:
+        return np.array(spec.region[:3]), np.array(spec.region[3:]), "[packing].region"
+    if not is_dump:
+        return packing.box_lo.copy(), packing.box_hi.copy(), "the file's box"
+    elo, ehi = particle_extent(packing)
+    per = packing.periodic
+    lo = np.where(per, packing.box_lo, np.maximum(packing.box_lo, elo))
+    hi = np.where(per, packing.box_hi, np.minimum(packing.box_hi, ehi))
+    return lo, hi, "the particles' extent (within the file's box)"
+
+
+def build_packing(scene: Scene, details: dict | None = None):
+    """The initial packing of a scene: generated or read (and cut to its region). Returns
+    (Packing, ContactNetwork or None); ``details`` (if given) receives the region report and, for a
+    dump, ``ids`` and ``keep`` (the kept spheres of the file)."""
+    import dem
 
     spec: PackingSpec = scene.packing
     if spec.lattice == "file":
-        path = scene.resolve(spec.file)
-        if path.suffix.lower() == ".npz":
-            packing, contacts, _ = dem.io.load_packing(path)
-            return packing, contacts
-        return dem.io.read_lammps_dump(path), None
+        from dem.frozen import box_excess, crop
+
+        packing, contacts, ids = _read_file(scene)
+        lo, hi, where = _region(scene, packing, ids is not None)
+        info: dict[str, Any] = {"file_box_lo": packing.box_lo.tolist(), "file_box_hi": packing.box_hi.tolist(),
+                                "region_lo": lo.tolist(), "region_hi": hi.tolist(), "region_source": where,
+                                "n_file_particles": packing.n}
+        excess = box_excess(packing, packing.box_lo, packing.box_hi)
+        excess[packing.periodic] = 0.0
+        if np.any(excess > BOX_EXCESS_DIAMETERS):
+            a = int(np.argmax(excess))
+            info["file_box_excess_diameters"] = excess.tolist()
+            msg = (f"the file's box is much larger than the packing ({excess[a]:.1f} mean diameters of empty space "
+                   f"along {'xyz'[a]})")
+            info["warning"] = msg + (": averaging over it would count empty space; the RVE is "
+                                     f"{where}" if spec.region is not None or ids is not None else
+                                     ": the RVE box is the file's box; give [packing].region (--region) to cut it")
+        keep = np.arange(packing.n)
+        if not (np.array_equal(lo, packing.box_lo) and np.array_equal(hi, packing.box_hi)):
+            if contacts is not None:
+                raise ValueError("[packing].region with a .npz file that stores contacts is not supported; drop the "
+                                 "region, or save the packing without contacts and use --frozen")
+            packing, keep = crop(packing, lo, hi)
+            if spec.region is not None:
+                rex = box_excess(packing, lo, hi)
+                rex[packing.periodic] = 0.0
+                if np.any(rex > BOX_EXCESS_DIAMETERS):
+                    a = int(np.argmax(rex))
+                    info["warning"] = (f"[packing].region is much larger than the spheres it holds ({rex[a]:.1f} "
+                                       f"mean diameters of empty space along {'xyz'[a]}): averages count empty space")
+        info["n_particles"] = packing.n
+        if details is not None:
+            details.update(region=info, ids=ids, keep=keep)
+        return packing, contacts
     diameter = spec.diameter if spec.diameter is not None else DEFAULT_DIAMETER
     periodic = spec.periodic if spec.periodic is not None else (False, False, False)
     if spec.lattice == "chain":
@@ -172,31 +261,81 @@ def _progress_printer(label: str):
     return show
 
 
+def _freeze(scene: Scene, packing, contacts, materials, settings, details):
+    """(result, source text, frozen report) of a frozen packing."""
+    import dem.io
+    from dem.frozen import freeze, frozen_result
+
+    model = settings.contact_model
+    if contacts is not None:  # a .npz that stores its contact state
+        res = frozen_result(packing, contacts, materials, contact_model=model)
+        rep = {"contacts": "the .npz file's stored contacts", "forces": "the .npz file's stored normal forces",
+               "n_contacts": contacts.n_contacts, "n_wall_contacts": contacts.n_wall_contacts}
+        return res, "file (frozen: contact forces from the file)", rep
+    spec = scene.packing
+    file_contacts = None
+    if spec.contacts is not None:
+        ids = details["ids"]
+        if ids is None:
+            raise ValueError("[packing].contacts needs a LAMMPS/LIGGGHTS dump (atom ids) as [packing].file")
+        file_contacts = dem.io.read_lammps_contacts(scene.resolve(spec.contacts), ids)
+    gap = scene.loading.gap_tolerance or 0.0
+    fs = freeze(packing, materials, contact_model=model, gap_tolerance=gap, file_contacts=file_contacts,
+                keep=details.get("keep"), n_original=details.get("region", {}).get("n_file_particles"))
+    res = frozen_result(packing, fs.contacts, materials, contact_model=model, forces=fs.forces)
+    rep = {"contacts": "contacts file " + Path(spec.contacts).name if file_contacts is not None else
+           "overlaps of the packing", **fs.info}
+    if file_contacts is None:
+        rep["forces"] = f"{model} elastic law of the material at the overlaps"
+    src = ("file (frozen: contacts and forces from the contacts file; wall contacts from overlaps)"
+           if file_contacts is not None else f"file (frozen: contacts from overlaps, forces from the {model} law)")
+    return res, src, rep
+
+
 def mechanics(scene: Scene, progress: bool = False) -> dict[str, Any]:
-    """Packing + (unless frozen) compression: packing, contacts, materials, result, summary, timings."""
+    """Packing + its mechanical state ([loading].mode): packing, contacts, materials, result, summary, timings."""
     import dem
-    from dem.frozen import frozen_result
 
     t0 = time.perf_counter()
-    packing, contacts = build_packing(scene)
+    details: dict[str, Any] = {}
+    packing, contacts = build_packing(scene, details)
     timings = {"packing": time.perf_counter() - t0}
     materials = _materials_for(scene, packing)
     settings = scene.compression if scene.compression is not None else dem.CompressionSettings()
-    if scene.frozen:
-        res = frozen_result(packing, contacts, materials, contact_model=settings.contact_model)
-        source = "file (frozen: contact forces from the file)"
-    else:
-        t1 = time.perf_counter()
+    mode = scene.sections.get("mode", "frozen" if scene.frozen else "compress")
+    frozen_report = None
+    steps = scene.loading.steps
+    show = _progress_printer(f"{mode} {packing.n} spheres") if progress else None
+    where = "file" if scene.packing.lattice == "file" else "generated"
+    t1 = time.perf_counter()
+    if mode == "frozen":
+        res, source, frozen_report = _freeze(scene, packing, contacts, materials, settings, details)
+    elif mode == "compress" and steps is None:
         res = dem.compress(packing, materials, _stress_argument(scene), effects=scene.effects & MECHANICS_EFFECTS,
-                           settings=settings,
-                           progress=_progress_printer(f"compress {packing.n} spheres") if progress else None)
-        if progress:
-            print(file=sys.stderr)
-        timings["compress"] = time.perf_counter() - t1
-        source = "file, compressed" if scene.packing.lattice == "file" else "generated, compressed"
+                           settings=settings, progress=show)
+        source = f"{where}, compressed"
+    else:
+        walls = "servo" if mode == "compress" else "fixed"
+        sim = dem.simulate(packing, materials, steps=steps, walls=walls,
+                           stress=_stress_argument(scene) if walls == "servo" else None,
+                           effects=scene.effects & MECHANICS_EFFECTS, settings=settings, progress=show)
+        res = sim.averages
+        source = (f"{where}, {steps} steps with {walls} walls" if steps is not None else
+                  f"{where}, relaxed with fixed walls")
+    if progress and mode != "frozen":
+        print(file=sys.stderr)
+    if mode != "frozen":
+        timings["compress" if mode == "compress" and steps is None else "simulate"] = time.perf_counter() - t1
     summary = res.summary()
     summary.pop("timings", None)
     summary["packing_source"] = source
+    summary["mode"] = mode
+    if frozen_report is not None:
+        summary["frozen_contacts"] = frozen_report
+    if "region" in details:
+        summary["region"] = details["region"]
+        if "warning" in details["region"]:
+            print(f"WARNING: {details['region']['warning']}", file=sys.stderr)
     return {"packing": res.packing, "contacts": res.contacts, "materials": materials, "result": res,
             "summary": summary, "timings": timings}
 
