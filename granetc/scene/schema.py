@@ -166,7 +166,8 @@ class PackingSpec:
         periodic: periodic axes (x, y, z); walls bound the others.
         axis: chain axis, 0 = x.
         seed: random seed (random).
-        file: packing file (.npz from ``granetc pack``, or a LAMMPS/LIGGGHTS dump). What is done with
+        file: packing file (.npz from ``granetc pack``, a LAMMPS/LIGGGHTS dump, or a LAMMPS data file
+            ``.data``, atom_style sphere/granular). What is done with
             it is [loading].mode; a file without contact forces needs an explicit mode (or a stress).
         contacts: per-contact file next to a dump (LIGGGHTS ``compute pair/gran/local id force
             [contactArea]`` written by ``dump local``): the contacts and forces of ``mode = "frozen"``.

@@ -33,6 +33,9 @@ def _file_info(path: Path) -> tuple[bool, tuple | None]:
     if path.suffix.lower() == ".npz":
         _, contacts, materials = dem.io.load_packing(path)
         return contacts is not None, materials
+    if path.suffix.lower() == ".data":
+        dem.io.read_lammps_data(path)  # a readable LAMMPS data file: no forces, no materials
+        return False, None
     dem.io.read_lammps_dump(path)  # a readable dump: no forces, no materials
     return False, None
 
@@ -146,6 +149,9 @@ def _read_file(scene: Scene):
     if path.suffix.lower() == ".npz":
         packing, contacts, _ = dem.io.load_packing(path)
         return packing, contacts, None
+    if path.suffix.lower() == ".data":
+        packing, _ = dem.io.read_lammps_data(path)
+        return packing, None, np.arange(1, packing.n + 1, dtype=np.int64)
     packing, ids, _ = dem.io.read_lammps_atoms(path)
     return packing, None, ids
 
