@@ -43,9 +43,10 @@ def mechanics_report(s: dict[str, Any]) -> list[str]:
              f"{s['coordination_number']:.3f} ({s['n_rattlers']} rattlers)",
              f"stress (Pa): xx {st[0, 0]:.5g} yy {st[1, 1]:.5g} zz {st[2, 2]:.5g}"]
     if not s["frozen"]:
-        lines[-1] += (f"; unbalanced force ratio {s['unbalanced_force_ratio']:.3g}; "
-                      f"{'static' if s['converged'] else 'NOT static'} after {s['n_steps']} steps of "
-                      f"{s['time_step']:.3g} s")
+        ufr = s["unbalanced_force_ratio"]
+        state = "static" if s["converged"] else "not static" if s.get("steps_requested") is not None else "NOT static"
+        lines[-1] += (f"; unbalanced force ratio {'inf' if ufr is None else format(ufr, '.3g')}; "
+                      f"{state} after {s['n_steps']} steps of {s['time_step']:.3g} s")
     fc = s.get("frozen_contacts")
     if fc is not None:
         lines.append(f"frozen: {fc['n_contacts']} contacts from {fc['contacts']}, {fc['n_wall_contacts']} wall "
@@ -61,7 +62,8 @@ def mechanics_report(s: dict[str, Any]) -> list[str]:
 
 
 def status(mech_summary: dict[str, Any]) -> str:
-    return "ok" if mech_summary["converged"] else "not static"
+    """"ok", or "not static" when a run to static gave up (a run of a given number of steps is ok)."""
+    return "ok" if mech_summary["converged"] or mech_summary.get("steps_requested") is not None else "not static"
 
 
 def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:

@@ -336,6 +336,8 @@ def mechanics(scene: Scene, progress: bool = False) -> dict[str, Any]:
     summary.pop("timings", None)
     summary["packing_source"] = source
     summary["mode"] = mode
+    if steps is not None:
+        summary["steps_requested"] = int(steps)
     if frozen_report is not None:
         summary["frozen_contacts"] = frozen_report
     if "region" in details:
