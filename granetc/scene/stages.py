@@ -101,14 +101,12 @@ def mechanics_sections(data: Mapping[str, Any], effects: frozenset[str], base_di
                              "generated packing has no mechanical state until it is compressed")
         extra = sorted(set(data.get("compression") or {}) - {"contact_model"})
         if extra:
-            raise ValueError(f"[compression].{extra[0]} is unused: the packing is frozen (no mechanics runs; only "
-                             "contact_model is read, for the forces of the overlaps); remove it")
+            raise ValueError(f"[compression] is unused: this is a frozen packing (no mechanics runs; only "
+                             f"[compression].contact_model is read, for the forces of the overlaps); remove {extra[0]}")
         mech = MECHANICS_EFFECTS & effects
         if mech:
-            raise ValueError(f"effect {sorted(mech)[0]!r} is unused: the packing is frozen (no mechanics runs); "
+            raise ValueError(f"effect {sorted(mech)[0]!r} is unused: this is a frozen packing (no mechanics runs); "
                              "remove it")
-    if packing.region is not None and packing.lattice != "file":
-        raise ValueError("[packing].region cuts the RVE out of a packing file; it is not used by generated packings")
     return out
 
 

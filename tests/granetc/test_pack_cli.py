@@ -63,7 +63,9 @@ def test_frozen_file_with_forces_skips_mechanics(tmp_path, monkeypatch, capsys):
     (["--lattice", "sc", "--seed", "3"], "not used by lattice = 'sc'"),
     (["--lattice", "sc", "--contact-model", "hooke"], "contact_model"),
     (["--lattice", "sc", "--periodic", "xq"], "--periodic"),
-    (["--lattice", "sc", "--out", "p.txt"], "--out must end in .npz or .vtu"),
+    (["--lattice", "sc", "--out", "p.txt"], "--out must end in .npz, .vtu, .data, .dump"),
+    (["--lattice", "sc", "--frozen"], "needs a packing file"),
+    (["--lattice", "sc", "--region", "0", "0", "0", "1", "1", "1"], "key 'region' is not used by lattice = 'sc'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, word, capsys):
     assert main(["pack", *argv]) == 2
@@ -94,5 +96,6 @@ def test_help_mentions_the_options(capsys):
     assert main(["pack", "--help"]) == 0
     out = capsys.readouterr().out
     for opt in ("--lattice", "--cells", "--random", "--diameter-std", "--stress-xyz", "--material", "--seed",
-                "--out", "--json", "--periodic", "--contact-model", "--set"):
+                "--out", "--json", "--periodic", "--contact-model", "--set", "--frozen", "--relax", "--steps",
+                "--region", "--contacts", "--gap-tolerance"):
         assert opt in out
