@@ -23,7 +23,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import dem  # noqa: E402
-from dem.compress import CompressionSettings, _Engine, _mechanics_flags  # noqa: E402
+from dem.compress import CompressionSettings  # noqa: E402
 from dem.neighbours import build_pairs  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
@@ -92,19 +92,14 @@ def bench_effects(n: int, steps: int) -> list[dict]:
     rows = []
     for eff, model in (((), "hertz"), (("friction",), "hertz"), (("gravity",), "hertz"),
                        (("friction", "gravity"), "hertz"), (("friction",), "linear")):
-        mech, *_ = _mechanics_flags(eff)
-        eng = _Engine(bed, (MAT,), np.full(3, 1e5), mech, CompressionSettings(contact_model=model))
-        eng.wall_mode[:] = 2
-        eng.run(2)
-        t0, c0 = time.perf_counter(), time.process_time()
-        done = 0
-        while done < steps:
-            d, moved = eng.run(steps - done)
-            done += d
-            if moved:
-                eng.rebuild()
-        dt, dc = time.perf_counter() - t0, time.process_time() - c0
-        nc = int((eng.pfn > 0).sum())
+        settings = CompressionSettings(contact_model=model, check_interval=steps)
+        dem.simulate(bed, (MAT,), steps=2, effects=eff, settings=settings)  # compile / load from cache
+        c0 = time.process_time()
+        r = dem.simulate(bed, (MAT,), steps=steps, walls="fixed", effects=eff, settings=settings)
+        dc = time.process_time() - c0
+        dt = r.averages.timings["time_integration"] + r.averages.timings["neighbour_lists"]
+        dc *= dt / r.averages.timings["total"]  # CPU time of the stepping part (setup and averages left out)
+        nc = r.contacts.n_contacts
         rows.append({"effects": list(eff), "contact_model": model, "n_particles": bed.n, "contacts": nc,
                      "seconds_per_step": dt / steps, "particle_steps_per_s": bed.n * steps / dt,
                      "particle_steps_per_cpu_s": bed.n * steps / dc, "cores_used": dc / dt})

@@ -10,7 +10,8 @@ faces), Hertz-Mindlin with friction, ``--steps`` steps after a warm-up; prints w
 
 ``--compare`` starts one subprocess per measurement with PYTHONPATH=<tree>, alternating old/new, and reports
 the median ratio new/old of the wall time per size and thread count (only ratios measured side by side
-count: timings on a shared machine vary by +-25 % run to run).
+count: timings on a shared machine vary by +-25 % run to run). The runs use the public ``dem.simulate`` (walls
+fixed, one convergence check at the end), so both trees must have it (issue 11 on).
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ def run(n: int, threads: int, steps: int) -> dict:
     import numpy as np
 
     import dem
-    from dem.compress import CompressionSettings, _Engine, _mechanics_flags
+    from dem.compress import CompressionSettings
 
     numba.set_num_threads(threads)
     c = max(2, round((n / 4) ** (1 / 3)))
@@ -37,22 +38,17 @@ def run(n: int, threads: int, steps: int) -> dict:
     rad = p.radii * (1 - 0.005 * rng.random(p.n))
     pos = p.positions * (1 - 0.01)
     bed = dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
-    mech, *_ = _mechanics_flags(("friction",))
-    eng = _Engine(bed, (dem.get_material("zhang2011"),), np.full(3, 1e5), mech,
-                  CompressionSettings(contact_model="hertz", wall_friction=0.3))
-    eng.wall_mode[:] = 2
-    eng.run(5)  # compile / load from cache, first touch
-    t0, c0 = time.perf_counter(), time.process_time()
-    done = 0
-    while done < steps:
-        d, moved = eng.run(steps - done)
-        done += d
-        if moved:
-            eng.rebuild()
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    settings = CompressionSettings(contact_model="hertz", wall_friction=0.3, threads=threads, check_interval=steps)
+    mat = (dem.get_material("zhang2011"),)
+    dem.simulate(bed, mat, steps=5, effects=("friction",), settings=settings)  # compile / load from cache
+    c0 = time.process_time()
+    r = dem.simulate(bed, mat, steps=steps, walls="fixed", effects=("friction",), settings=settings)
+    t = r.averages.timings
+    wall = t["time_integration"] + t["neighbour_lists"]
+    cpu = (time.process_time() - c0) * wall / t["total"]  # the stepping part (setup and averages left out)
     return {"n": bed.n, "threads": threads, "steps": steps, "wall_s": wall, "cpu_s": cpu, "cores_used": cpu / wall,
-            "particle_steps_per_s": bed.n * steps / wall, "contacts": int((eng.pfn > 0).sum()),
-            "wall_contacts": int((eng.wfn > 0).sum()), "rebuilds": eng.n_rebuilds - 1,
+            "particle_steps_per_s": bed.n * steps / wall, "contacts": r.contacts.n_contacts,
+            "wall_contacts": r.contacts.n_wall_contacts, "rebuilds": r.averages.n_neighbour_builds - 1,
             "dem": os.path.dirname(dem.__file__)}
 
 

@@ -14,7 +14,7 @@ from ..scene.options import add_common_arguments, add_packing_arguments, overrid
 from ..scene.templates import MATERIAL, OUTPUT, commented_fields
 
 NAME = "pack"
-SUMMARY = "generate (or import) a packing and compress it to a target stress"
+SUMMARY = "generate (or import) a packing and compress it to a target stress (or relax it, or take it as it is)"
 SECTIONS = ("material", "packing", "loading", "compression", "output")
 EFFECTS = effects_of_layers("mechanics")
 #: the ``granetc pack`` command writes the scene's output directory (else only what its options ask for)
@@ -101,6 +101,7 @@ diameter_std = 0.25     # std of the diameter as a fraction of it (normal, trunc
 seed = 1
 
 [loading]
+# mode = "compress"     # compress | relax (walls fixed) | frozen (a file as it is); steps = N runs N steps
 stress = 1.0e5          # target compressive wall stress (Pa), default 1e5; or [sx, sy, sz]
 
 [compression]

@@ -24,7 +24,7 @@ def plan(scene: Scene) -> dict:
     if "mechanics" in layers:
         if frozen:
             out["mechanics"] = None
-            arrays += ["positions (N,3)", "radii (N,)", "contact normal forces (from the file)"]
+            arrays += ["positions (N,3)", "radii (N,)", "contact normal forces (from the file or the overlaps)"]
         else:
             compression = scene.sections.get("compression")
             out["mechanics"] = [compression.contact_model if compression is not None else "hertz",
@@ -56,7 +56,7 @@ def _lines(p: dict) -> list[str]:
     lines = []
     if "mechanics" in p:
         if p["mechanics"] is None:
-            lines.append("mechanics: skipped (frozen packing: contact forces come from the file)")
+            lines.append("mechanics: skipped (frozen packing: contacts and forces from the file or its overlaps)")
         else:
             lines.append("mechanics: " + " + ".join(p["mechanics"])
                          + ("" if "friction" in p["mechanics"] else " (frictionless)"))
