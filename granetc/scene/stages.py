@@ -95,6 +95,9 @@ def mechanics_sections(data: Mapping[str, Any], effects: frozenset[str], base_di
     if packing.contacts is not None and mode != "frozen":
         raise ValueError(f"[packing].contacts is only used with [loading].mode = \"frozen\" (the mode is {mode!r}); "
                          "remove it or add --frozen")
+    if out["frozen"] and has_forces and loading.gap_tolerance is not None:
+        raise ValueError("[loading].gap_tolerance is unused: the .npz file stores its contacts and forces, which a "
+                         "frozen packing uses as they are; remove it")
     if out["frozen"]:
         if packing.lattice != "file":
             raise ValueError("[loading].mode = \"frozen\" needs a packing file ([packing].lattice = \"file\"): a "
