@@ -107,9 +107,12 @@ class SimulationState:
             d = {k: z[k] for k in z.files}
         if str(d.get("format", "")) != _STATE_FORMAT:
             raise ValueError(f"{str(path)!r} is not a granetc DEM state file (SimulationState.save)")
-        pk = Packing(d["positions"], d["radii"], d["box_lo"], d["box_hi"], d["periodic"], d["material_ids"])
-        return cls(pk, d["velocities"], d["angular_velocities"], d["wall_velocities"], float(d["time"]),
-                   int(d["step"]), d["shear_pairs"], d["shear"], d["wall_shear_keys"], d["wall_shear"])
+        try:
+            pk = Packing(d["positions"], d["radii"], d["box_lo"], d["box_hi"], d["periodic"], d["material_ids"])
+            return cls(pk, d["velocities"], d["angular_velocities"], d["wall_velocities"], float(d["time"]),
+                       int(d["step"]), d["shear_pairs"], d["shear"], d["wall_shear_keys"], d["wall_shear"])
+        except KeyError as exc:
+            raise ValueError(f"state file {str(path)!r} lacks key {exc}") from None
 
 
 @dataclass(frozen=True)

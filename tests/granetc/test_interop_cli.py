@@ -183,6 +183,6 @@ def test_liggghts_example_continues_a_granetc_packing(tmp_path, capsys):
 @pytest.mark.slow
 @needs_liggghts
 def test_acceptance_on_a_5000_sphere_liggghts_bed(tmp_path, capsys):
-    r = settle.settle(5000, tmp_path / "bed5000", width=0.05, height=0.125, steps=60000)
+    r = settle.settle(5000, tmp_path / "bed5000", width=0.05, height=0.125, steps=30000, dt=1e-5)
     out = _acceptance(capsys, r["dump"], r["material"], 0.012)
     assert out["mechanics"]["n_particles"] == 5000

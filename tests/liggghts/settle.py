@@ -105,8 +105,9 @@ def main() -> None:
     ap.add_argument("--width", type=float, default=0.05)
     ap.add_argument("--height", type=float, default=0.125)
     ap.add_argument("--steps", type=int, default=60000)
+    ap.add_argument("--dt", type=float, default=5e-6)
     a = ap.parse_args()
-    r = settle(a.n, a.out, width=a.width, height=a.height, steps=a.steps)
+    r = settle(a.n, a.out, width=a.width, height=a.height, steps=a.steps, dt=a.dt)
     print(f"settled {a.n} spheres in {r['seconds']:.1f} s: {r['dump']}, {r['contacts']}")
 
 
