@@ -204,9 +204,10 @@ def build_packing(scene: Scene, details: dict | None = None):
                                      ": the RVE box is the file's box; give [packing].region (--region) to cut it")
         keep = np.arange(packing.n)
         if not (np.array_equal(lo, packing.box_lo) and np.array_equal(hi, packing.box_hi)):
-            if contacts is not None:
-                raise ValueError("[packing].region with a .npz file that stores contacts is not supported; drop the "
-                                 "region, or save the packing without contacts and use --frozen")
+            if contacts is not None and scene.sections.get("frozen"):
+                raise ValueError("[packing].region with a frozen .npz file that stores contacts is not supported; "
+                                 "drop the region, or save the packing without contacts (its overlaps are used)")
+            contacts = None  # mechanics runs on the cut packing: its contacts are found anew
             packing, keep = crop(packing, lo, hi)
             if spec.region is not None:
                 rex = box_excess(packing, lo, hi)
