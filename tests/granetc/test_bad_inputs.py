@@ -44,7 +44,7 @@ CASES = [
      "did you mean 'density'"),
     ("pack-unknown-contact-model", {}, ["pack", *SC, "--contact-model", "hooke"], "contact_model"),
     ("pack-bad-periodic-letters", {}, ["pack", *SC, "--periodic", "xq"], "--periodic"),
-    ("pack-out-suffix", {}, ["pack", *SC, "--out", "{d}/p.txt"], "--out must end in .npz or .vtu"),
+    ("pack-out-suffix", {}, ["pack", *SC, "--out", "{d}/p.txt"], "--out must end in .npz, .vtu"),
     ("pack-seed-for-a-lattice", {}, ["pack", *SC, "--seed", "3"], "not used by lattice = 'sc'"),
     ("pack-diameter-std-for-a-lattice", {}, ["pack", *SC, "--diameter-std", "0.1"], "not used by lattice"),
     ("pack-time-step-factor", {}, ["pack", *SC, "--time-step-factor", "2"], "time_step_factor"),

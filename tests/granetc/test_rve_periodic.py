@@ -61,7 +61,7 @@ def test_periodic_xyz_implies_bc_periodic_and_says_so():
     scene = scene_from_mapping(data, name=name, base_dir=base)
     assert scene.thermal.bc == "periodic"
     result = {"thermal": {"bc": "periodic"}, "report": [], "files": [], "status": "ok"}
-    assert rve.finish_cli(scene, result, {"_state": {}}, args) == 0
+    assert rve.finish_cli(scene, result, {"_state": {"etc": "no export asked for"}}, args) == 0
     assert result["thermal"]["bc_implied_by"] == "--periodic xyz"
     assert "implied by --periodic xyz" in result["report"][-1]
     # partly periodic, or an explicit --bc: no implication
