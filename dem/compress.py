@@ -1,9 +1,9 @@
 """Compression of a packing to a target stress until static (DEM mechanics, paper section 2).
 
-``compress(packing, materials, stress)`` drives servo walls on the non-periodic axes to the
-target stress and integrates Newton's equations (Eq. 1) with the contact law of Eq. (2)-(3)
+``compress(packing, materials, stress)`` drives servo walls on the non-periodic axes and the
+lengths of a periodic cell (affine remapping) on periodic axes to the target stress and integrates Newton's equations (Eq. 1) with the contact law of Eq. (2)-(3)
 until the packing is static: the unbalanced-force ratio, the kinetic-energy ratio and the
-wall-stress error are all below their tolerances.
+stress error (walls and servo cell axes) are all below their tolerances.
 
 Time step: dt = b r_min / lambda (paper section 2) with lambda the Rayleigh wave speed
 lambda_R = (0.1631 nu + 0.8766) sqrt(G / rho) (Li, Xu & Thornton 2005), the smallest over
@@ -59,7 +59,8 @@ class CompressionSettings:
         unbalanced_force_tol: static when mean |net force| / mean |contact force| is below this (-).
         kinetic_energy_tol: static when the kinetic energy of the non-rattlers (>= 2 contacts)
             / sum_c f_n delta is below this (-).
-        stress_tol: static when every servo wall's stress is within this relative error of its target (-).
+        stress_tol: static when every servo wall's stress, and the Love-Weber stress sigma_aa on every servo
+            periodic axis, is within this relative error of its target (-).
         check_interval: steps between convergence checks (and progress calls).
         local_damping: Cundall's non-viscous local damping coefficient alpha on particles (-), in [0, 1):
             a numerical device that removes kinetic energy; it does not change a static state.
@@ -67,7 +68,9 @@ class CompressionSettings:
         wall_mass_factor: wall mass as a multiple of the mass of one layer of particles on the wall,
             rho_solid * phi * A * d_mean (-).
         servo_gain: the wall equation is m_w dv/dt = servo_gain (F_contact - sigma A) (-), > 0.
-        max_wall_speed: wall speed limit (m/s); None = ``wall_speed_factor`` lambda_R.
+        max_wall_speed: wall speed limit (m/s); None = ``wall_speed_factor`` lambda_R. A servo periodic
+            length changes at most at twice this speed (as the two walls of an axis); its inertia is
+            ``wall_mass_factor`` times one layer of particles on the cell face, its damping ``wall_damping``.
         wall_speed_factor: wall speed limit as a fraction of the Rayleigh wave speed (-).
         gravity: gravity vector g (m/s^2), used with the ``gravity`` effect. The wall that gravity
             pushes the particles against is held fixed on each axis where g is non-zero.
@@ -174,7 +177,7 @@ class CompressionResult:
             that no torque stops) cannot load the skeleton.
         converged: all tolerances met.
         n_steps: time steps taken. time_step: dt (s).
-        target_stress ((3,) ndarray): target stress per axis (Pa); NaN on axes without walls.
+        target_stress ((3,) ndarray): target stress per axis (Pa); NaN on periodic axes of fixed length.
         wall_stress ((3,) ndarray): mean stress of the two walls of each axis (Pa); NaN without walls.
         contact_forces ((M, 3) ndarray): full force that i exerts on j for each contact (N).
         wall_contact_forces ((W, 3) ndarray): full force each sphere exerts on its wall (N).
@@ -182,6 +185,8 @@ class CompressionResult:
         timings: wall-clock seconds per stage (setup, time_integration, neighbour_lists, averages, total).
         frozen: True when no mechanics ran (imported packing with known forces).
         n_neighbour_builds: Verlet list builds.
+        control: how each axis is loaded: "walls" (servo walls), "fixed walls" (target 0), "cell" (periodic,
+            length servo-controlled to the target with affine remapping), "fixed cell" (periodic, target 0).
     """
 
     packing: Packing
@@ -207,6 +212,7 @@ class CompressionResult:
     timings: dict = field(default_factory=dict)
     frozen: bool = False
     n_neighbour_builds: int = 0
+    control: tuple = ("walls", "walls", "walls")
 
     @property
     def mean_stress(self) -> float:
@@ -245,6 +251,7 @@ class CompressionResult:
             "box_lo": [float(v) for v in self.packing.box_lo],
             "box_hi": [float(v) for v in self.packing.box_hi],
             "periodic": [bool(v) for v in self.packing.periodic],
+            "control": list(self.control),
             "timings": {k: float(v) for k, v in self.timings.items()},
         }
 
@@ -399,6 +406,20 @@ class _Engine:
                 self.wall_mode[2 * a] = self.wall_mode[2 * a + 1] = 2
             if g[a] != 0.0:  # the wall gravity pushes towards is fixed
                 self.wall_mode[2 * a + (0 if g[a] < 0 else 1)] = 2
+        # servo-controlled periodic cell: a periodic axis with a target stress > 0 (0 keeps its length)
+        self.cell_mode = np.where(self.periodic & (self.target > 0.0), 1, 0).astype(np.int64)
+        self.cell_vel = np.zeros(3)
+        self.cell_stress = np.zeros(3)
+        self.cell_mass = np.array([settings.wall_mass_factor * rho_mean * max(phi, 0.3)
+                                   * float(np.prod(np.delete(packing.lengths, a))) * dmean for a in range(3)])
+        self.cell_vmax = 2.0 * self.vmax  # the two walls of an axis close at 2 vmax
+        self.dmax = dmax
+        # Verlet bound: two particles within reach (|l| < d_max + skin) approach by at most their own
+        # displacements plus the cell strain times |l|; with a servo cell the skin is split 3/8 + 3/8 + 1/4
+        cell = bool(self.cell_mode.any())
+        self.half_skin2 = float(((0.375 if cell else 0.5) * self.skin) ** 2)
+        self.cell_strain_max = 0.25 * self.skin / (dmax + self.skin)
+        self.ref_length = self.length.copy()
         # time step
         bound = critical_time_step(self.rad, materials, self.mat)
         if settings.time_step is not None:
@@ -436,6 +457,11 @@ class _Engine:
                 self.length[a] = self.wall_pos[2 * a + 1] - self.wall_pos[2 * a]
                 if self.length[a] <= 0:
                     raise ValueError("walls crossed: the packing collapsed (time step too large?)")
+        if self.cell_mode.any():
+            try:
+                check_periodic_box(self.length, self.periodic, self.dmax, self.skin)
+            except ValueError as e:
+                raise ValueError(f"the servo-controlled periodic cell shrank too far: {e}") from None
         ptr, pj = build_pairs(self.pos, self.rad, self.lo, self.length, self.periodic, self.skin)
         m = pj.shape[0]
         shear = np.zeros((m, 3))
@@ -475,6 +501,7 @@ class _Engine:
         self.wov = np.full(key.shape[0], -1.0)
         self.ref_pos = self.pos.copy()
         self.ref_wall = self.wall_pos.copy()
+        self.ref_length = self.length.copy()
         self.n_rebuilds += 1
 
     def run(self, n_steps: int) -> tuple[int, bool]:
@@ -486,7 +513,9 @@ class _Engine:
                                 self.wov, self.wall_pos, self.wall_vel, self.wall_mass, self.wall_mode,
                                 self.target, self.wall_force, self.lo, self.length, self.periodic, self.grav,
                                 float(s.servo_gain), float(s.local_damping), float(s.wall_damping),
-                                float(self.vmax), self.ref_pos, self.ref_wall, float((0.5 * self.skin) ** 2))
+                                float(self.vmax), self.ref_pos, self.ref_wall, self.half_skin2,
+                                self.cell_mode, self.cell_vel, self.cell_mass, self.cell_stress, float(self.cell_vmax),
+                                self.ref_length, float(self.cell_strain_max))
         return int(done), bool(moved)
 
     def wall_stress(self) -> np.ndarray:
@@ -514,6 +543,8 @@ class _Engine:
                 a = w // 2
                 area = float(np.prod(np.delete(self.length, a)))
                 err = max(err, abs(self.wall_force[w] / area - self.target[a]) / self.target[a])
+        for a in np.flatnonzero(self.cell_mode == 1):
+            err = max(err, abs(self.cell_stress[a] - self.target[a]) / self.target[a])
         return {"unbalanced_force_ratio": ufr, "kinetic_energy": ke, "kinetic_energy_ratio": ker,
                 "stress_error": err, "n_contacts": int(nc)}
 
@@ -533,26 +564,38 @@ def _result(eng: _Engine, st, materials, mech, settings, converged, n_steps, tim
     sigma = averages.love_weber_stress(pk, net, forces=fvec, wall_forces=wfvec)
     z, nr = averages.coordination_number(n, net)
     fab = averages.fabric_tensor(net)
-    target = np.where(eng.periodic, np.nan, eng.target)
+    target = np.where(eng.periodic & (eng.cell_mode == 0), np.nan, eng.target)
+    control = tuple(("cell" if eng.cell_mode[a] else "fixed cell") if eng.periodic[a] else
+                    ("walls" if eng.target[a] > 0 else "fixed walls") for a in range(3))
     timings = dict(timings)
     timings["averages"] = time.perf_counter() - t0
     return CompressionResult(pk, net, sigma, pk.solid_fraction, pk.porosity, z, nr, fab,
                              float(st["unbalanced_force_ratio"]), float(st["kinetic_energy"]),
                              float(st["kinetic_energy_ratio"]), bool(converged), int(n_steps), float(eng.dt),
-                             target, eng.wall_stress(), fvec, wfvec, settings.contact_model, mech, timings)
+                             target, eng.wall_stress(), fvec, wfvec, settings.contact_model, mech, timings,
+                             control=control)
 
 
 def compress(packing: Packing, materials, stress, *, effects=frozenset({"friction"}),
              settings: CompressionSettings | None = None,
              progress: Callable[[int, dict], Any] | None = None) -> CompressionResult:
-    """Compress ``packing`` with servo walls to ``stress`` until static.
+    """Compress ``packing`` with servo walls and/or a servo-controlled periodic cell to ``stress`` until static.
+
+    On a non-periodic axis two servo walls apply the target stress. On a periodic axis the cell length
+    L_a is servo-controlled like a wall pair, driven by the Love-Weber stress sigma_aa of the cell (branch
+    vectors through the nearest image), and every position follows the affine map
+    x_a -> lo_a + (x_a - lo_a) L_a'/L_a; particle velocities are stored relative to that affine flow and
+    contacts see the affine part of the relative velocity. A target of 0 keeps the walls of that axis
+    fixed, or the periodic length fixed. So ``stress=s`` on a fully periodic packing is a hydrostatic
+    periodic cell, ``(0, 0, s)`` with x, y periodic and walls on z is oedometric loading (lateral lengths
+    fixed), and a chain with periodic lateral axes under ``(s, 0, 0)`` keeps its lateral period.
 
     Args:
         packing: initial packing (loose or a lattice); walls start at its box faces on the
-            non-periodic axes, periodic axes keep their length.
+            non-periodic axes, periodic axes start at their period.
         materials: tuple of ``Material`` indexed by ``packing.material_ids`` (a single Material is accepted).
         stress: target stress (Pa), compressive positive: a number (isotropic) or (sx, sy, sz).
-            Applied by the walls of non-periodic axes; 0 on an axis keeps its walls fixed.
+            0 on an axis keeps its walls fixed (non-periodic) or its length fixed (periodic).
         effects: effect names (``dem.effects``); the mechanics use ``friction``, ``gravity`` and
             ``rolling-resistance``, others are ignored here. Without ``friction`` the contacts are frictionless.
         settings: numerical settings (default ``CompressionSettings()``).
@@ -563,7 +606,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         CompressionResult (``converged`` False if ``max_steps`` ran out; a warning is logged).
 
     Raises:
-        ValueError: bad stress, materials, effects, settings, or a time step above the bound.
+        ValueError: bad stress, materials, effects, settings, a time step above the bound, or a periodic
+            cell that shrinks below twice the largest diameter plus skin.
     """
     t_start = time.perf_counter()
     settings = CompressionSettings() if settings is None else settings
@@ -574,9 +618,6 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     materials = _check_materials(packing, materials)
     target = _stress_vector(stress)
     mech, *_ = _mechanics_flags(effects)
-    if np.all(packing.periodic):
-        raise ValueError("every axis is periodic: there is no wall to apply the stress; make at least one axis "
-                         "non-periodic")
     import numba
 
     old_threads = numba.get_num_threads()
@@ -606,7 +647,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
                     t_nb += time.perf_counter() - t1
             st = eng.state()
             if progress is not None:
-                progress(steps, dict(st, step=steps, wall_stress=eng.wall_stress().tolist()))
+                progress(steps, dict(st, step=steps, wall_stress=eng.wall_stress().tolist(),
+                                     cell_stress=np.where(eng.cell_mode == 1, eng.cell_stress, np.nan).tolist()))
             if (st["n_contacts"] > 0 and st["unbalanced_force_ratio"] < settings.unbalanced_force_tol
                     and st["kinetic_energy_ratio"] < settings.kinetic_energy_tol
                     and st["stress_error"] < settings.stress_tol):

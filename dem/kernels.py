@@ -16,11 +16,17 @@ per-process UUID, which would make the key differ in every process (no cache hit
 One step: (1) pair forces over the half Verlet list in parallel, each pair writing only its own slots
 (force on i, the torque cross product, the tangential spring); (2) a per-particle gather over the
 incidence list (no write races, deterministic); (3) sphere-wall contacts (serial: only the particles near
-walls); (4) semi-implicit Euler integration with optional Cundall local damping; (5) servo walls. Steps (1)
+walls); (4) semi-implicit Euler integration with optional Cundall local damping; (5) servo walls; (6) the
+servo-controlled periodic cell (only when some ``cell_mode`` is 1): each servo axis a has a length L_a with
+its own velocity, driven like a servo wall by (sigma_aa - sigma_target) V / L_a, where sigma_aa is the
+Love-Weber stress of the pair forces of this step, and the positions follow the affine map
+x_a -> lo_a + (x_a - lo_a) L_a'/L_a. Particle velocities are relative to that affine flow (the streaming
+part edot_a (x_a - lo_a) is not stored), so a contact sees v_i - v_j - edot (x) (x_j - x_i). Steps (1)
 and (3) share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
 so a sphere-wall contact is the sphere-sphere contact with r_eff = r, m_eff = m. The kernel returns early
 when some particle or wall moved more than half the skin since the last list build, so the caller can
-rebuild it.
+rebuild it; with a servo cell the list's reference positions are remapped with the particles (the check is
+on the non-affine displacement) and the cell strain since the build has its own bound ``cell_strain_max``.
 """
 from __future__ import annotations
 
@@ -153,13 +159,15 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 pi, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
                 wp, ww, wshear, wf, wfn, wov,
                 wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
-                grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2):  # pragma: no cover
+                grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2,
+                cell_mode, cell_vel, cell_mass, cell_stress, cell_vmax, ref_length, cell_strain_max):  # pragma: no cover
         _variant = VARIANT  # noqa: F841 (a closure cell: keys the on-disk cache entry)
         n = pos.shape[0]
         m = pi.shape[0]
         nw = wp.shape[0]
         done = 0
         moved = 0
+        cell_on = cell_mode[0] == 1 or cell_mode[1] == 1 or cell_mode[2] == 1
         for _step in range(n_steps):
             for a in range(3):
                 if not periodic[a]:
@@ -167,6 +175,14 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
             lx, ly, lz = length[0], length[1], length[2]
             px, py, pz = periodic[0], periodic[1], periodic[2]
+            # affine strain rate of a servo-controlled periodic cell (0 elsewhere): velocities are relative
+            # to the affine flow, so a contact's relative velocity is v_i - v_j - edot (x) (x_j - x_i)
+            ex = cell_vel[0] / lx
+            ey = cell_vel[1] / ly
+            ez = cell_vel[2] / lz
+            sxx = 0.0
+            syy = 0.0
+            szz = 0.0
             # (1) pair forces
             for k in prange(m):
                 i = pi[k]
@@ -211,7 +227,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                     ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
                     dx / d, dy / d, dz / d,
-                    vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
+                    vel[i, 0] - vel[j, 0] - ex * dx, vel[i, 1] - vel[j, 1] - ey * dy, vel[i, 2] - vel[j, 2] - ez * dz,
                     ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1],
                     ri * omg[i, 2] + rj * omg[j, 2],
                     omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2],
@@ -232,6 +248,13 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 pf[k, 2] = fz
                 pfn[k] = fn
                 pov[k] = s - d
+                sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
+                syy += fy * dy
+                szz += fz * dz
+            vol = lx * ly * lz
+            cell_stress[0] = -sxx / vol
+            cell_stress[1] = -syy / vol
+            cell_stress[2] = -szz / vol
             # (2) gather per particle
             for p in prange(n):
                 fx = 0.0
@@ -383,6 +406,46 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 dw = wall_pos[w] - ref_wall[w]
                 if dw * dw > half_skin2:
                     moved += 1
+            # (6) servo-controlled periodic cell: m_c dL/dt' = g (sigma_aa - sigma) V / L_a, |dL/dt| <= cell_vmax;
+            # positions (and the list's reference positions) follow the affine map x -> lo + (x - lo) L'/L
+            if cell_on:
+                s0 = 1.0
+                s1 = 1.0
+                s2 = 1.0
+                for a in range(3):
+                    if cell_mode[a] != 1:
+                        continue
+                    la = length[a]
+                    fnet = servo_gain * (cell_stress[a] - target[a]) * (vol / la)
+                    u = cell_vel[a]
+                    if wall_damp > 0.0:
+                        fnet -= wall_damp * abs(fnet) * _sgn(u)
+                    u += fnet / cell_mass[a] * dt
+                    if u > cell_vmax:
+                        u = cell_vmax
+                    elif u < -cell_vmax:
+                        u = -cell_vmax
+                    cell_vel[a] = u
+                    sc = 1.0 + u * dt / la
+                    length[a] = la * sc
+                    if a == 0:
+                        s0 = sc
+                    elif a == 1:
+                        s1 = sc
+                    else:
+                        s2 = sc
+                    if abs(length[a] / ref_length[a] - 1.0) > cell_strain_max:
+                        moved += 1
+                l0 = lo[0]
+                l1 = lo[1]
+                l2 = lo[2]
+                for p in prange(n):
+                    pos[p, 0] = l0 + (pos[p, 0] - l0) * s0
+                    pos[p, 1] = l1 + (pos[p, 1] - l1) * s1
+                    pos[p, 2] = l2 + (pos[p, 2] - l2) * s2
+                    ref_pos[p, 0] = l0 + (ref_pos[p, 0] - l0) * s0
+                    ref_pos[p, 1] = l1 + (ref_pos[p, 1] - l1) * s1
+                    ref_pos[p, 2] = l2 + (ref_pos[p, 2] - l2) * s2
             done += 1
             if moved > 0:
                 break

@@ -52,14 +52,19 @@ def test_love_weber_stress_of_static_lattice_equals_wall_stress(sc_state):
     np.testing.assert_allclose(np.sort(net.normal_force), np.sort(r.contacts.normal_force), rtol=1e-5)
 
 
-def test_anisotropic_wall_stress_on_a_lattice_with_a_periodic_axis():
+def test_anisotropic_stress_on_a_lattice_with_a_servo_periodic_axis():
+    """Walls on x and z, the periodic length along y servo-controlled to its own target."""
     p = simple_cubic((3, 3, 3), 1e-3, periodic=(False, True, False))
     r = compress(p, (MAT,), (1e5, 5e4, 3e5), effects=frozenset(), settings=CompressionSettings(**TIGHT))
-    assert r.converged
-    assert np.isnan(r.target_stress[1]) and np.isnan(r.wall_stress[1])
-    assert r.stress_tensor[0, 0] == pytest.approx(1e5, rel=1e-3)
-    assert r.stress_tensor[2, 2] == pytest.approx(3e5, rel=1e-3)
-    assert r.packing.lengths[1] == pytest.approx(6e-3, rel=1e-12)  # periodic length kept
+    assert r.converged and r.control == ("walls", "cell", "walls")
+    assert r.target_stress[1] == 5e4 and np.isnan(r.wall_stress[1])
+    np.testing.assert_allclose(np.diag(r.stress_tensor), (1e5, 5e4, 3e5), rtol=1e-6)
+    np.testing.assert_allclose(r.wall_stress[[0, 2]], (1e5, 3e5), rtol=1e-6)
+    L = r.packing.lengths
+    assert L[1] < 6e-3
+    # SC: the force on a column along y is sigma_yy times its cross-section (L_x / 3) (L_z / 3)
+    along = np.abs(r.contacts.branch[:, 1]) > 1e-4
+    np.testing.assert_allclose(r.contacts.normal_force[along], 5e4 * L[0] * L[2] / 9, rtol=1e-6)
 
 
 def test_chain_under_axial_stress_carries_sigma_area_per_contact():

@@ -85,7 +85,8 @@ def sample_args():
             i(0), i(4), f(1, 3), f(1, 3), f(1), f(1),
             np.array([-0.01, 0.01, -0.01, 0.01, -0.01, 0.01]), f(6), np.ones(6), np.full(6, 2, np.int64), f(3), f(6),
             np.full(3, -0.01), np.full(3, 0.02), np.zeros(3, np.bool_), f(3), 1.0, 0.0, 0.0, 1.0, pos.copy(),
-            np.array([-0.01, 0.01, -0.01, 0.01, -0.01, 0.01]), 1e-6)
+            np.array([-0.01, 0.01, -0.01, 0.01, -0.01, 0.01]), 1e-6,
+            np.zeros(3, np.int64), f(3), np.ones(3), f(3), 1.0, np.full(3, 0.02), 1.0)
 
 out = {}
 for p in sys.argv[1].split(","):
