@@ -1,8 +1,8 @@
 """Compression of a packing to a target stress until static (DEM mechanics, paper section 2).
 
 ``compress(packing, materials, stress)`` drives servo walls on the non-periodic axes and the
-lengths of a periodic cell (affine remapping) on periodic axes to the target stress and integrates Newton's equations (Eq. 1) with the contact law of Eq. (2)-(3)
-until the packing is static: the unbalanced-force ratio, the kinetic-energy ratio and the
+lengths of a periodic cell (affine remapping) on periodic axes to the target stress and
+integrates Newton's equations (Eq. 1) with the contact law of Eq. (2)-(3) until the packing is static: the unbalanced-force ratio, the kinetic-energy ratio and the
 stress error (walls and servo cell axes) are all below their tolerances.
 
 Time step: dt = b r_min / lambda (paper section 2) with lambda the Rayleigh wave speed
@@ -186,7 +186,8 @@ class CompressionResult:
         frozen: True when no mechanics ran (imported packing with known forces).
         n_neighbour_builds: Verlet list builds.
         control: how each axis is loaded: "walls" (servo walls), "fixed walls" (target 0), "cell" (periodic,
-            length servo-controlled to the target with affine remapping), "fixed cell" (periodic, target 0).
+            length servo-controlled to the target with affine remapping), "fixed cell" (periodic, target 0);
+            empty when no mechanics ran (frozen).
     """
 
     packing: Packing
@@ -212,7 +213,7 @@ class CompressionResult:
     timings: dict = field(default_factory=dict)
     frozen: bool = False
     n_neighbour_builds: int = 0
-    control: tuple = ("walls", "walls", "walls")
+    control: tuple = ()
 
     @property
     def mean_stress(self) -> float:

@@ -160,7 +160,8 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 wp, ww, wshear, wf, wfn, wov,
                 wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
                 grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2,
-                cell_mode, cell_vel, cell_mass, cell_stress, cell_vmax, ref_length, cell_strain_max):  # pragma: no cover
+                cell_mode, cell_vel, cell_mass, cell_stress, cell_vmax, ref_length,
+                cell_strain_max):  # pragma: no cover
         _variant = VARIANT  # noqa: F841 (a closure cell: keys the on-disk cache entry)
         n = pos.shape[0]
         m = pi.shape[0]

@@ -40,7 +40,8 @@ def add_packing_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--solid-fraction", type=float, metavar="PHI", default=None,
                    help="solid fraction of the loose random packing before compression [default: 0.35]")
     g.add_argument("--periodic", default=None, metavar="AXES",
-                   help="periodic axes, e.g. 'xy' (no walls there; stress is applied on the other axes) [default: none]")
+                   help="periodic axes, e.g. 'xy' or 'xyz' (no walls there: a target stress > 0 servo-controls the "
+                        "periodic length, 0 keeps it) [default: none]")
     g.add_argument("--seed", type=int, default=None, help="random seed of --random [default: 0]")
     m = parser.add_argument_group("material and loading -> [material], [loading], effects")
     m.add_argument("--material", default=None, metavar="NAME|FILE",
