@@ -141,3 +141,45 @@ def test_random_frictional_oedometric_cell():
     assert r.stress_tensor[2, 2] == pytest.approx(1e5, rel=2e-2)
     k0 = 0.5 * (r.stress_tensor[0, 0] + r.stress_tensor[1, 1]) / r.stress_tensor[2, 2]
     assert 0.3 < k0 < 0.95  # at rest, frictional: lateral stress below the vertical one
+
+
+def _two_sphere_engine(target, friction):
+    from dem.compress import _Engine, _mechanics_flags
+
+    pos = np.array([[2e-3, 2e-3, 5e-3], [3.40e-3, 3.42e-3, 5e-3]])  # overlap 4e-5 m along a diagonal
+    pk = dem.Packing(pos, np.full(2, R), np.zeros(3), np.full(3, 10e-3), (True,) * 3)
+    mech, *_ = _mechanics_flags({"friction"} if friction else ())
+    st = CompressionSettings(local_damping=0.0, wall_damping=0.0, parallel_min_particles=10 ** 9)
+    return _Engine(pk, (MAT,), np.asarray(target, float), mech, st)
+
+
+@pytest.mark.parametrize("friction", [False, True])
+def test_affine_cell_motion_is_seen_by_the_contacts_as_a_relative_velocity(friction):
+    """A cell compressing along x at edot with particles at rest (in the affine frame) loads a contact like a
+    fixed cell with the particles moving at the affine relative velocity -edot (x_j - x_i): same normal
+    dashpot force and, with friction, the same tangential spring."""
+    a = _two_sphere_engine((1.0, 0.0, 0.0), friction)
+    assert a.cell_mode.tolist() == [1, 0, 0]
+    a.cell_mass[:] = 1e30  # the servo leaves the cell speed unchanged during the step
+    u = -0.05  # dL_x/dt (m/s)
+    a.cell_vel[0] = u
+    b = _two_sphere_engine((0.0, 0.0, 0.0), friction)
+    assert not b.cell_mode.any()
+    i = int(np.flatnonzero(b.order == 0)[0])  # engine arrays are spatially sorted
+    j = 1 - i
+    d = b.pos[j] - b.pos[i]
+    b.vel[i, 0] = -(u / b.length[0]) * d[0]  # v_i - v_j = -edot d_x
+    for e in (a, b):
+        assert e.run(1) == (1, False)
+    c = _two_sphere_engine((0.0, 0.0, 0.0), friction)  # at rest: the elastic force alone
+    c.run(1)
+    assert a.pfn[0] > c.pfn[0] * (1 + 1e-3)  # the affine approach loads the dashpot
+    np.testing.assert_allclose(a.pf, b.pf, rtol=1e-12, atol=0)
+    if friction:
+        assert np.abs(a.shear).max() > 0
+        np.testing.assert_allclose(a.shear, b.shear, rtol=1e-12, atol=0)
+    # after the (peculiar) Euler step x + v dt the positions follow the affine map x -> lo + x (1 + u dt / L)
+    assert a.length[0] == pytest.approx(10e-3 + u * a.dt, rel=1e-15)
+    x0 = _two_sphere_engine((1.0, 0.0, 0.0), friction).pos
+    np.testing.assert_allclose(a.pos[:, 0], (x0[:, 0] + a.vel[:, 0] * a.dt) * (1 + u * a.dt / 10e-3), rtol=1e-14)
+    np.testing.assert_allclose(a.pos[:, 1:], x0[:, 1:] + a.vel[:, 1:] * a.dt, rtol=1e-14)
