@@ -161,7 +161,7 @@ def test_affine_cell_motion_is_seen_by_the_contacts_as_a_relative_velocity(frict
     a = _two_sphere_engine((1.0, 0.0, 0.0), friction)
     assert a.cell_mode.tolist() == [1, 0, 0]
     a.cell_mass[:] = 1e30  # the servo leaves the cell speed unchanged during the step
-    u = -0.05  # dL_x/dt (m/s)
+    u = -0.5  # dL_x/dt (m/s)
     a.cell_vel[0] = u
     b = _two_sphere_engine((0.0, 0.0, 0.0), friction)
     assert not b.cell_mode.any()
