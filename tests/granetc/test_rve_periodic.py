@@ -91,3 +91,24 @@ def test_cli_table2_rough_column_with_paper_slope_convention(tmp_path, capsys, c
 def test_slope_convention_needs_rough_contact(tmp_path):
     f = _bcc_file(tmp_path)
     assert main(["rve", str(f), "--bc", "periodic", "--slope-convention", "paper"]) == 2
+
+
+@pytest.mark.parametrize("lattice, cells", [("sc", (3, 3, 3)), ("bcc", (4, 4, 4)), ("fcc", (3, 3, 3))])
+def test_compressed_periodic_lattice_matches_closed_form(capsys, lattice, cells):
+    """The issue's interface: a periodic cell servo-compressed to 1 MPa, then the periodic thermal mode; the
+    tensor equals the closed form at the stress the cell carries and at its compressed lengths (1e-6), and is
+    isotropic to 1e-9."""
+    d = 4e-3
+    argv = ["rve", "--lattice", lattice, "--cells", *map(str, cells), "--diameter", str(d), "--stress", "1e6",
+            "--periodic", "xyz", "--no-friction", "--direction", "all", "--json", "--quiet"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["thermal"]["bc"] == "periodic" and out["thermal"]["bc_implied_by"] == "--periodic xyz"
+    m = out["mechanics"]
+    sigma = np.asarray(m["stress_tensor"])
+    length = np.asarray(m["box_hi"]) - np.asarray(m["box_lo"])
+    length0 = np.asarray(dem.LATTICES[lattice](cells, d / 2, periodic=(True,) * 3).lengths)
+    K = lattice_etc(lattice, d / 2, sigma, ZHANG, stretch=length / length0)
+    np.testing.assert_allclose(out["etc_tensor"], K, rtol=1e-6, atol=1e-6 * np.abs(K).max())
+    ev = out["thermal"]["etc_eigenvalues"]
+    assert max(ev) - min(ev) < 1e-9 * max(ev)
