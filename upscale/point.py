@@ -10,7 +10,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-__all__ = ["dem_ladder", "resolve_material"]
+__all__ = ["dem_ladder", "resolve_material", "path_settings_mappings", "path_settings"]
 
 
 def resolve_material(spec: str | Mapping[str, Any]):  # -> dem.Material
@@ -55,6 +55,46 @@ def thermal_mapping(thermal: Mapping[str, Any] | None) -> dict[str, Any]:
     return d
 
 
+def path_settings_mappings(task: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """Effect name -> settings table of the heat paths that take gas pressure or temperature.
+
+    ``gas-conduction`` gets the sweep's ``[gas]`` table with ``pressure`` and ``temperature``
+    from the task's axis values (when not None); ``radiation`` gets ``[radiation]`` with
+    ``temperature``. Effects not in ``thermal_effects`` get nothing. Plain data, no dem import.
+    """
+    effects = set(task["thermal_effects"])
+    out: dict[str, dict[str, Any]] = {}
+    p, T = task.get("gas_pressure"), task.get("temperature")
+    if "gas-conduction" in effects and p is not None:
+        g = dict(task.get("gas") or {})
+        g["pressure"] = float(p)
+        if T is not None:
+            g["temperature"] = float(T)
+        out["gas-conduction"] = g
+    if "radiation" in effects:
+        r = dict(task.get("radiation") or {})
+        if T is not None:
+            r["temperature"] = float(T)
+        out["radiation"] = r
+    return out
+
+
+def thermal_effects_of(task: Mapping[str, Any]) -> frozenset[str]:
+    """The task's thermal effects; a vacuum column (gas_pressure None) runs without gas-conduction."""
+    eff = set(task["thermal_effects"])
+    if task.get("gas_pressure") is None:
+        eff.discard("gas-conduction")
+    return frozenset(eff)
+
+
+def path_settings(task: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``path_settings`` argument of ``dem.thermal.compute_etc``: effect -> settings object."""
+    import dem.thermal as thermal
+
+    classes = {"gas-conduction": thermal.GasSettings, "radiation": thermal.RadiationSettings}
+    return {name: classes[name].from_mapping(m) for name, m in path_settings_mappings(task).items()}
+
+
 def _compressive_mean(stress_tensor: np.ndarray) -> float:
     """Mean normal stress |tr(sigma)|/3 (Pa); dem reports compressive stress as positive."""
     p = float(np.trace(stress_tensor)) / 3.0
@@ -76,7 +116,9 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
     tsettings = thermal.ThermalSettings.from_mapping(thermal_mapping(task.get("thermal")))
     measured = list(tsettings.axes)
     mech_effects = frozenset(task["mechanics_effects"])
-    thermal_effects = frozenset(task["thermal_effects"])
+    thermal_effects = thermal_effects_of(task)
+    # only gas/radiation sweeps pass path settings (a dem without those paths takes none)
+    extra = {"path_settings": path_settings(task)} if path_settings_mappings(task) else {}
     todo = [k for k in range(len(task["stress"])) if k not in skip]
     if not todo:
         return
@@ -89,7 +131,7 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
         packing = res.packing
         if rung in skip:
             continue
-        etc = thermal.compute_etc(res.packing, res.contacts, (mat,), tsettings, effects=thermal_effects)
+        etc = thermal.compute_etc(res.packing, res.contacts, (mat,), tsettings, effects=thermal_effects, **extra)
         t2 = time.perf_counter()
         st = np.asarray(res.stress_tensor, dtype=float)
         K = np.asarray(etc.tensor, dtype=float).copy()

@@ -3,7 +3,7 @@
 A sweep is the product of its axes
 
     stress (Pa, ascending)  x  packing protocol  x  diameter (m)  x  material
-    x  roughness (m)  x  hardness (Pa)  x  replicate
+    x  roughness (m)  x  hardness (Pa)  x  gas pressure (Pa)  x  temperature (K)  x  replicate
 
 The stress axis is special: one packing is compressed step by step through the
 increasing stresses, so a *ladder* (all stresses of one replicate of one
@@ -142,14 +142,15 @@ class Ladder:
     """One unit of work: one packing compressed through every stress of the sweep.
 
     Attributes:
-        key: file-name-safe identifier of the ladder (``p0-d0-m0-r0-h0-rep0``).
-        index: (packing, diameter, material, roughness, hardness) axis indices.
+        key: file-name-safe identifier of the ladder (``p0-d0-m0-r0-h0-rep0``; with gas-pressure or
+            temperature axes ``p0-d0-m0-r0-h0-g0-t0-rep0``).
+        index: (packing, diameter, material, roughness, hardness, gas_pressure, temperature) axis indices.
         replicate: replicate number (0-based).
         seed: packing seed derived by :func:`ladder_seed`.
     """
 
     key: str
-    index: tuple[int, int, int, int, int]
+    index: tuple[int, int, int, int, int, int, int]
     replicate: int
     seed: int
 
@@ -182,6 +183,13 @@ class SweepSpec:
         roughness: RMS surface roughness overrides (m); ``None`` (TOML: omit the
             key) keeps the material's value.
         hardness: Vickers microhardness overrides (Pa), same convention.
+        gas_pressure: gas pressure in the pores (Pa); ``None`` = vacuum: the ``gas-conduction``
+            effect is off for that column (TOML: ``gas_pressure = [100.0, 1.0e5]``; a vacuum column
+            needs the Python API or omitting the key). With point = "dem" a pressure needs the
+            thermal effect ``gas-conduction``; it overrides ``gas.pressure``.
+        temperature: temperature of the RVE (K) seen by the gas and radiation paths; ``None`` keeps
+            ``gas.temperature`` / ``radiation.temperature`` (their defaults, 300 K). With point = "dem" a
+            temperature needs ``gas-conduction`` or ``radiation``.
         n_particles: particles per RVE (lattices: rounded to whole unit cells).
         replicates: packings per grid point with different seeds (the paper: 10).
         seed: base seed of the seed derivation (:func:`ladder_seed`).
@@ -192,6 +200,10 @@ class SweepSpec:
             (``["contact-conduction"]``, add ``"rough-contact"`` for rough surfaces).
         compression: table for ``dem.CompressionSettings.from_mapping``.
         thermal: table for ``dem.thermal.ThermalSettings.from_mapping``.
+        gas: table for ``dem.thermal.GasSettings.from_mapping`` (species, conductivity,
+            accommodation, cutoff; pressure and temperature come from the axes when given).
+        radiation: table for ``dem.thermal.RadiationSettings.from_mapping`` (emissivity, cutoff;
+            temperature from the axis when given).
         point: the RVE function: ``"dem"`` (real DEM + thermal) or ``"synthetic"``
             (a known analytic law with seeded noise, for testing the machinery).
         synthetic: parameters of the synthetic point function (see ``upscale.synthetic``).
@@ -205,6 +217,8 @@ class SweepSpec:
     material: tuple[Any, ...] = ("zhang2011",)
     roughness: tuple[float | None, ...] = (None,)
     hardness: tuple[float | None, ...] = (None,)
+    gas_pressure: tuple[float | None, ...] = (None,)
+    temperature: tuple[float | None, ...] = (None,)
     n_particles: int = 500
     replicates: int = 3
     seed: int = 0
@@ -214,6 +228,8 @@ class SweepSpec:
     thermal_effects: tuple[str, ...] = ("contact-conduction",)
     compression: Mapping[str, Any] = field(default_factory=dict)
     thermal: Mapping[str, Any] = field(default_factory=dict)
+    gas: Mapping[str, Any] = field(default_factory=dict)
+    radiation: Mapping[str, Any] = field(default_factory=dict)
     point: str = "dem"
     synthetic: Mapping[str, Any] = field(default_factory=dict)
 
@@ -242,6 +258,8 @@ class SweepSpec:
         s(self, "material", tuple(dict(m) if isinstance(m, Mapping) else m for m in mats))
         s(self, "roughness", _axis("roughness", self.roughness, unit="m", allow_none=True))
         s(self, "hardness", _axis("hardness", self.hardness, unit="Pa", allow_none=True))
+        s(self, "gas_pressure", _axis("gas_pressure", self.gas_pressure, unit="Pa", allow_none=True))
+        s(self, "temperature", _axis("temperature", self.temperature, unit="K", allow_none=True))
         for name in ("n_particles", "replicates"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -261,13 +279,30 @@ class SweepSpec:
             if isinstance(v, str) or not all(isinstance(e, str) for e in v):
                 raise ValueError(f"{name} must be a list of effect names, got {v!r}")
             s(self, name, tuple(sorted(set(v))))
-        for name in ("compression", "thermal", "synthetic"):
+        for name in ("compression", "thermal", "gas", "radiation", "synthetic"):
             v = getattr(self, name)
             if not isinstance(v, Mapping):
                 raise ValueError(f"{name} must be a table, got {type(v).__name__}")
             s(self, name, dict(v))
         if self.point not in POINT_FUNCTION_NAMES:
             raise ValueError(f"point must be one of {', '.join(POINT_FUNCTION_NAMES)}, got {self.point!r}")
+        if self.point == "dem":
+            self._check_gas_effects()
+
+    def _check_gas_effects(self) -> None:
+        """The gas/radiation axes and tables of a DEM sweep need their thermal effects."""
+        gas = "gas-conduction" in self.thermal_effects
+        rad = "radiation" in self.thermal_effects
+        if any(p is not None for p in self.gas_pressure) and not gas:
+            raise ValueError("a gas_pressure value needs the thermal effect 'gas-conduction' "
+                             "(add it to effects, or drop the gas_pressure axis)")
+        if any(t is not None for t in self.temperature) and not (gas or rad):
+            raise ValueError("a temperature value needs the thermal effect 'gas-conduction' or 'radiation' "
+                             "(conduction through solid contacts does not depend on it here)")
+        if self.gas and not gas:
+            raise ValueError("the gas table is read only by the effect 'gas-conduction', which is off")
+        if self.radiation and not rad:
+            raise ValueError("the radiation table is read only by the effect 'radiation', which is off")
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -299,34 +334,45 @@ class SweepSpec:
         """The non-stress axes in index order."""
         return {"packing": tuple(p.label for p in self.packing), "diameter": self.diameter,
                 "material": tuple(m if isinstance(m, str) else canonical_json(m) for m in self.material),
-                "roughness": self.roughness, "hardness": self.hardness}
+                "roughness": self.roughness, "hardness": self.hardness,
+                "gas_pressure": self.gas_pressure, "temperature": self.temperature}
 
     @property
     def n_points(self) -> int:
         """Grid points (stress x the other axes), each with ``replicates`` RVEs."""
         return len(self.stress) * len(self.packing) * len(self.diameter) * len(self.material) \
-            * len(self.roughness) * len(self.hardness)
+            * len(self.roughness) * len(self.hardness) * len(self.gas_pressure) * len(self.temperature)
 
     @property
     def n_rves(self) -> int:
         return self.n_points * self.replicates
 
+    @property
+    def has_gas_axes(self) -> bool:
+        """True when the gas-pressure or temperature axis is not the default ``(None,)``."""
+        return self.gas_pressure != (None,) or self.temperature != (None,)
+
     def ladders(self) -> list[Ladder]:
         """Every unit of work, in a fixed order."""
         out = []
         ax = self.axes
+        long_key = self.has_gas_axes
         for ip, pl in enumerate(ax["packing"]):
             for idd, dv in enumerate(self.diameter):
                 for im, mv in enumerate(ax["material"]):
                     for ir, rv in enumerate(self.roughness):
                         for ih, hv in enumerate(self.hardness):
+                            # not the gas axes: every (pressure, temperature) column has the same packings
                             values = {"packing": dataclasses.asdict(self.packing[ip]), "diameter": dv,
                                       "material": mv, "roughness": rv, "hardness": hv,
                                       "n_particles": self.n_particles, "diameter_std": self.diameter_std}
-                            for rep in range(self.replicates):
-                                key = f"p{ip}-d{idd}-m{im}-r{ir}-h{ih}-rep{rep}"
-                                out.append(Ladder(key, (ip, idd, im, ir, ih), rep,
-                                                  ladder_seed(self.seed, values, rep)))
+                            for ig in range(len(self.gas_pressure)):
+                                for it in range(len(self.temperature)):
+                                    for rep in range(self.replicates):
+                                        key = f"p{ip}-d{idd}-m{im}-r{ir}-h{ih}-" + \
+                                            (f"g{ig}-t{it}-" if long_key else "") + f"rep{rep}"
+                                        out.append(Ladder(key, (ip, idd, im, ir, ih, ig, it), rep,
+                                                          ladder_seed(self.seed, values, rep)))
         return out
 
     def lattice_cells(self, kind: str) -> tuple[int, int, int]:
@@ -338,11 +384,18 @@ class SweepSpec:
         """Hash of everything that changes the results (not ``name``)."""
         d = self.to_dict()
         d.pop("name")
+        # fields added after stores existed: left out at their defaults, so old stores resume
+        for key in ("gas_pressure", "temperature"):
+            if d[key] == [None]:
+                d.pop(key)
+        for key in ("gas", "radiation"):
+            if not d[key]:
+                d.pop(key)
         return stable_hash(d)
 
     def task(self, ladder: Ladder, out_dir: str | None = None) -> dict[str, Any]:
         """The plain-dict job sent to a worker for one ladder (picklable, JSON-able)."""
-        ip, idd, im, ir, ih = ladder.index
+        ip, idd, im, ir, ih, ig, it = ladder.index
         return {
             "key": ladder.key, "index": list(ladder.index), "replicate": ladder.replicate, "seed": ladder.seed,
             "point": self.point, "stress": list(self.stress),
@@ -350,8 +403,10 @@ class SweepSpec:
             "cells": list(self.lattice_cells(self.packing[ip].kind)) if self.packing[ip].kind != "random" else None,
             "diameter": self.diameter[idd], "diameter_std": self.diameter_std,
             "material": self.material[im], "roughness": self.roughness[ir], "hardness": self.hardness[ih],
+            "gas_pressure": self.gas_pressure[ig], "temperature": self.temperature[it],
             "n_particles": self.n_particles, "periodic": list(self.periodic), "aspect": list(self.aspect),
             "mechanics_effects": list(self.mechanics_effects), "thermal_effects": list(self.thermal_effects),
             "compression": dict(self.compression), "thermal": dict(self.thermal),
+            "gas": dict(self.gas), "radiation": dict(self.radiation),
             "synthetic": dict(self.synthetic), "out_dir": out_dir,
         }

@@ -230,10 +230,16 @@ def _check_dem_settings(spec: SweepSpec) -> None:
     thermal.ThermalSettings.from_mapping(thermal_mapping(spec.thermal))
     dem.validate_effects(spec.mechanics_effects)
     dem.validate_effects(spec.thermal_effects)
-    from .point import resolve_material
+    from .point import path_settings, path_settings_mappings, resolve_material
 
     for m in spec.material:
         resolve_material(m)
+    for p in spec.gas_pressure:  # the gas/radiation settings of every (pressure, temperature) column
+        for t in spec.temperature:
+            task = {"thermal_effects": spec.thermal_effects, "gas_pressure": p, "temperature": t,
+                    "gas": spec.gas, "radiation": spec.radiation}
+            if path_settings_mappings(task):
+                path_settings(task)
 
 
 def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *, workers: int | None = None,

@@ -1,4 +1,4 @@
-"""A synthetic RVE function with a known law, for testing the sweep machinery and the fits.
+r"""A synthetic RVE function with a known law, for testing the sweep machinery and the fits.
 
 It returns what the DEM point function returns, without any DEM: fast and
 deterministic (noise seeded by the ladder seed and the rung). Parameters
@@ -12,6 +12,20 @@ deterministic (noise seeded by the ladder seed and the rung). Parameters
 - ``porosity``: porosity of branch 0 (default 0.36); branch ``p`` has ``0.36 + 0.03 p``,
   and porosity falls by 0.005 per decade of stress.
 - ``sleep``: seconds per RVE (to test interruption).
+
+Gas pressure ``p`` (Pa) and temperature ``T`` (K) of the task (the sweep's ``gas_pressure``
+and ``temperature`` axes) enter exactly as
+
+.. math::  k = k_\sigma\, \theta^{a} + k_g\, \frac{\theta^{b}}{1 + p_{1/2}\,\theta / p},
+           \qquad \theta = T / T_{ref}
+
+(a Smoluchowski-like S-curve in p: the gas term is half its continuum value at
+``p = p_{1/2} theta``, as the mean free path grows like T/p), where ``k_sigma`` is the
+stress law above. ``p = None`` (vacuum) drops the gas term; ``T = None`` means
+``T = T_ref``. Parameters: ``gas_k`` (W/(m K), default 0.2), ``half_pressure`` ``p_1/2``
+(Pa, default 1000), ``reference_temperature`` (K, default 300), ``temperature_exponent``
+``a`` (default 0: contacts independent of T) and ``gas_temperature_exponent`` ``b``
+(default 0.75, about air's k_f(T)). :func:`synthetic_k` is this formula.
 
 Failure injection for tests: the environment variable ``GRANETC_SYNTHETIC_FAIL``
 lists ``LADDER:RUNG`` items (or ``*:RUNG``) whose RVE raises ``RuntimeError``.
@@ -27,9 +41,37 @@ import numpy as np
 
 from ._mapping import check_keys
 
-__all__ = ["synthetic_ladder", "SYNTHETIC_KEYS"]
+__all__ = ["synthetic_ladder", "synthetic_k", "gas_factor", "SYNTHETIC_KEYS"]
 
-SYNTHETIC_KEYS = ("form", "C", "m", "G0", "G1", "reference_diameter", "noise", "porosity", "sleep")
+SYNTHETIC_KEYS = ("form", "C", "m", "G0", "G1", "reference_diameter", "noise", "porosity", "sleep",
+                  "gas_k", "half_pressure", "reference_temperature", "temperature_exponent",
+                  "gas_temperature_exponent")
+
+
+def gas_factor(params: dict[str, Any], gas_pressure: float | None, temperature: float | None,
+               ) -> tuple[float, float]:
+    """(factor of the stress term, additive gas term in W/(m K)) at (p, T); see the module docstring."""
+    theta = 1.0 if temperature is None else float(temperature) / float(params.get("reference_temperature", 300.0))
+    solid = theta ** float(params.get("temperature_exponent", 0.0))
+    if gas_pressure is None:
+        return solid, 0.0
+    kg = float(params.get("gas_k", 0.2)) * theta ** float(params.get("gas_temperature_exponent", 0.75))
+    return solid, kg / (1.0 + float(params.get("half_pressure", 1000.0)) * theta / float(gas_pressure))
+
+
+def synthetic_k(params: dict[str, Any], stress: float, *, branch: int = 0, diameter: float = 6e-3,
+                gas_pressure: float | None = None, temperature: float | None = None) -> float:
+    """The noise-free isotropic k (W/(m K)) of the synthetic point (the module docstring's law)."""
+    p = params
+    form = p.get("form", "power")
+    if form == "power":
+        k = float(p.get("C", 0.05)) / (1.0 + 0.5 * branch) * stress ** float(p.get("m", 1.0 / 3.0))
+    else:
+        n = float(p.get("reference_diameter", 6e-3)) / float(diameter)
+        k = (1.0 + 0.5 * branch) ** -1 / (float(p.get("G0", 20.0)) * stress ** (-1.0 / 3.0)
+                                           + n * float(p.get("G1", 1e5)) / stress)
+    solid, gas = gas_factor(p, gas_pressure, temperature)
+    return k * solid + gas
 
 
 def _fails(ladder: str, rung: int) -> bool:
@@ -58,12 +100,8 @@ def synthetic_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]],
             raise RuntimeError(f"synthetic failure injected at {task['key']}:{rung}")
         if p.get("sleep"):
             time.sleep(float(p["sleep"]))
-        if form == "power":
-            k = float(p.get("C", 0.05)) / (1.0 + 0.5 * ip) * sigma ** float(p.get("m", 1.0 / 3.0))
-        else:
-            n = float(p.get("reference_diameter", 6e-3)) / float(task["diameter"])
-            k = (1.0 + 0.5 * ip) ** -1 / (float(p.get("G0", 20.0)) * sigma ** (-1.0 / 3.0)
-                                           + n * float(p.get("G1", 1e5)) / sigma)
+        k = synthetic_k(p, sigma, branch=ip, diameter=float(task["diameter"]),
+                        gas_pressure=task.get("gas_pressure"), temperature=task.get("temperature"))
         rng = np.random.default_rng([int(task["seed"]) % 2**63, rung])
         eps = rng.normal(0.0, 1.0, 6) * noise
         K = k * np.eye(3)

@@ -6,14 +6,17 @@ File format: one HDF5 file (h5py), self-describing::
                              provenance (JSON: spec, fingerprint, ladders and seeds,
                              package versions, failures), description
     /axes/<name>      grid axes: stress (Pa), packing (labels), diameter (m),
-                      material (names), roughness (m, NaN = material's), hardness (Pa, NaN = material's)
+                      material (names), roughness (m, NaN = material's), hardness (Pa, NaN = material's),
+                      gas_pressure (Pa, NaN = vacuum), temperature (K, NaN = the settings' default)
     /points/<column>  one row per grid point (ordered packing, diameter, material,
-                      roughness, hardness, then stress ascending); attrs units, description
+                      roughness, hardness, gas_pressure, temperature, then stress ascending);
+                      attrs units, description
     /rves/<column>    one row per RVE (the raw replicates the statistics come from)
 
 Every dataset carries ``units`` and ``description`` attributes. ``*_std`` columns
 are sample standard deviations (ddof = 1) over the replicates, NaN with fewer
-than two. ``k`` is the isotropic part trace(K)/3; ``ke`` the paper's scalar
+than two. Tables written before the gas-pressure and temperature axes existed load with
+both axes ``[NaN]`` (vacuum, default temperature). ``k`` is the isotropic part trace(K)/3; ``ke`` the paper's scalar
 ``k_e = -<q>_i / g_i`` per direction x, y, z (NaN where not computed).
 """
 from __future__ import annotations
@@ -34,18 +37,23 @@ __all__ = ["EtcTable", "build_table", "save_table", "load_table", "format_table"
 TABLE_FORMAT = "granetc-etc-table"
 TABLE_VERSION = 1
 #: grid axes in index order (stress first)
-AXES = ("stress", "packing", "diameter", "material", "roughness", "hardness")
+AXES = ("stress", "packing", "diameter", "material", "roughness", "hardness", "gas_pressure", "temperature")
+#: axes added after the first tables were written (padded with [NaN] when an old table is loaded)
+_LATE_AXES = ("gas_pressure", "temperature")
 _DIRS = ("x", "y", "z")
 
 #: column -> (units, description), for points (``*_mean``/``*_std`` share their base entry) and RVEs
 COLUMNS: dict[str, tuple[str, str]] = {
-    "index": ("1", "indices into /axes (stress, packing, diameter, material, roughness, hardness)"),
+    "index": ("1", "indices into /axes (stress, packing, diameter, material, roughness, hardness, gas_pressure, "
+                   "temperature)"),
     "target_stress": ("Pa", "target (servo) stress of the compression, compressive positive"),
     "packing": ("", "packing protocol label (porosity branch)"),
     "diameter": ("m", "mean particle diameter"),
     "material": ("", "material name or table"),
     "roughness": ("m", "RMS surface roughness override (NaN: the material's)"),
     "hardness": ("Pa", "Vickers microhardness override (NaN: the material's)"),
+    "gas_pressure": ("Pa", "gas pressure in the pores (NaN: vacuum, gas-conduction off)"),
+    "temperature": ("K", "RVE temperature seen by the gas and radiation paths (NaN: the settings' default)"),
     "n_replicates": ("1", "replicates that finished (the statistics are over these)"),
     "n_failed": ("1", "replicates whose ladder failed at or before this stress"),
     "n_missing": ("1", "replicates not run (yet)"),
@@ -201,12 +209,21 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
         "material": np.asarray(ax["material"], dtype=object),
         "roughness": np.asarray([np.nan if r is None else r for r in spec.roughness], dtype=float),
         "hardness": np.asarray([np.nan if h is None else h for h in spec.hardness], dtype=float),
+        "gas_pressure": np.asarray([np.nan if g is None else g for g in spec.gas_pressure], dtype=float),
+        "temperature": np.asarray([np.nan if t is None else t for t in spec.temperature], dtype=float),
     }
     records = store.records()
     failures = store.failures()
     fail_rung = {f["ladder"]: int(f["rung"]) for f in failures}
-    # grid points in the order (packing, diameter, material, roughness, hardness, stress)
-    other = sorted({tuple(L["index"]) for L in man["ladders"]})
+    # grid points in the order (packing, diameter, material, roughness, hardness, gas_pressure,
+    # temperature, stress); ladders of stores made before the gas axes have 5 indices
+    n_other = len(AXES) - 1
+
+    def _ix(index: Any) -> tuple[int, ...]:
+        t = tuple(int(i) for i in index)
+        return t + (0,) * (n_other - len(t))
+
+    other = sorted({_ix(L["index"]) for L in man["ladders"]})
     ns = len(spec.stress)
     point_of: dict[tuple[int, ...], int] = {}
     index_rows = []
@@ -215,7 +232,7 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
             point_of[(s,) + o] = len(index_rows)
             index_rows.append((s,) + o)
     P = len(index_rows)
-    index = np.asarray(index_rows, dtype=np.int64).reshape(P, 6)
+    index = np.asarray(index_rows, dtype=np.int64).reshape(P, len(AXES))
     # RVE columns
     R = len(records)
     rv: dict[str, Any] = {
@@ -228,7 +245,7 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
         "asymmetry": np.full(R, np.nan), "converged": np.ones(R, dtype=np.int64), "time_compress": np.full(R, np.nan), "time_thermal": np.full(R, np.nan),
     }
     for r, rec in enumerate(records):
-        rv["point"][r] = point_of[(int(rec["rung"]),) + tuple(int(i) for i in rec["index"])]
+        rv["point"][r] = point_of[(int(rec["rung"]),) + _ix(rec["index"])]
         rv["ladder"][r] = rec["ladder"]
         rv["replicate"][r] = int(rec["replicate"])
         rv["seed"][r] = int(rec["seed"])
@@ -260,6 +277,8 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
         "material": axes["material"][index[:, 3]],
         "roughness": axes["roughness"][index[:, 4]],
         "hardness": axes["hardness"][index[:, 5]],
+        "gas_pressure": axes["gas_pressure"][index[:, 6]],
+        "temperature": axes["temperature"][index[:, 7]],
         "n_replicates": np.bincount(rv["point"], minlength=P).astype(np.int64),
     }
     n_failed = np.zeros(P, dtype=np.int64)
@@ -269,7 +288,7 @@ def build_table(store: SweepStore | str | os.PathLike) -> EtcTable:
             continue
         for s in range(fr, ns):
             if not store.record_path(L["key"], s).is_file():
-                n_failed[point_of[(s,) + tuple(L["index"])]] += 1
+                n_failed[point_of[(s,) + _ix(L["index"])]] += 1
     pt["n_failed"] = n_failed
     pt["n_unconverged"] = np.bincount(rv["point"], weights=1 - rv["converged"], minlength=P).astype(np.int64)
     pt["n_missing"] = spec.replicates - pt["n_replicates"] - n_failed
@@ -357,7 +376,20 @@ def load_table(path: str | os.PathLike) -> EtcTable:
                 else:
                     out[k] = ds[()]
             return out
-        return EtcTable(read(f["axes"]), read(f["points"]), read(f["rves"]), json.loads(f.attrs["provenance"]))
+        axes, points = read(f["axes"]), read(f["points"])
+        _pad_late_axes(axes, points)
+        return EtcTable(axes, points, read(f["rves"]), json.loads(f.attrs["provenance"]))
+
+
+def _pad_late_axes(axes: dict[str, np.ndarray], points: dict[str, np.ndarray]) -> None:
+    """A table written before the gas-pressure/temperature axes: add them as [NaN] (vacuum, default T)."""
+    for name in _LATE_AXES:
+        if name in axes:
+            continue
+        axes[name] = np.array([np.nan])
+        n = len(points["target_stress"])
+        points[name] = np.full(n, np.nan)
+        points["index"] = np.column_stack([points["index"], np.zeros(n, dtype=np.int64)])
 
 
 def _pm(m: float, s: float, fmt: str = ".4g") -> str:
@@ -375,7 +407,8 @@ def format_table(table: EtcTable) -> str:
              f"  {table.n_points} grid points, {len(table.rves['point'])} RVEs, "
              f"{int(np.sum(table.points['n_failed']))} failed, {int(np.sum(table.points['n_missing']))} missing; "
              f"versions: " + ", ".join(f"{k} {v}" for k, v in pv.get("versions", {}).items()),
-             "  units: stress Pa, d m, k W/(m K); values are mean ± sample std over replicates"]
+             "  units: stress Pa, d m, gas_pressure Pa (nan: vacuum), temperature K, k W/(m K); "
+             "values are mean ± sample std over replicates"]
     extra = table.varying_axes()
     head = ["sigma", *extra, "n", "fail", "porosity", "Z", "k", "k_xx", "k_yy", "k_zz"]
     rows = []
