@@ -131,26 +131,38 @@ def _cmd_law_eval(args: argparse.Namespace) -> int:
     law = load_law(args.law)
     s = np.asarray(_floats(args.stress, "--stress"))
     p = np.asarray(_floats(args.porosity, "--porosity"))
+    state = {}
+    if args.temperature is not None:
+        state["temperature"] = np.asarray(_floats(args.temperature, "--temperature"))
+    if args.gas_pressure is not None:
+        state["gas_pressure"] = np.asarray(_floats(args.gas_pressure, "--gas-pressure"))
     try:
-        np.broadcast(s, p)
+        np.broadcast(s, p, *state.values())
     except ValueError:
-        raise ValueError(f"--stress ({s.size} values) and --porosity ({p.size} values) must have the same "
-                         "number of values, or one of them a single value") from None
-    kw = {}
+        raise ValueError(f"--stress ({s.size} values), --porosity ({p.size} values) and --temperature/"
+                         "--gas-pressure must have the same number of values, or a single value") from None
+    kw: dict[str, Any] = dict(state)
     if args.diameter is not None:
         if law.form != "series":
             raise ValueError("--diameter applies to series laws only")
         kw["diameter"] = args.diameter
-    K = law.K(s, p, clamp=args.clamp or None, **kw)
-    sb, pb = np.broadcast_arrays(s, p)
+    K = law.K(s, p, clamp=args.clamp or None, **kw) if law.form != "constant" else law.K(s, p, **kw)
+    sb, pb, *stb = np.broadcast_arrays(s, p, *state.values())
+    K = np.broadcast_to(K, sb.shape + (3, 3))
     k = np.trace(K, axis1=-2, axis2=-1) / 3.0
+    st = dict(zip(state, stb))
     if args.json:
-        print(json.dumps({"form": law.form, "stress": sb.tolist(), "porosity": pb.tolist(), "k": k.tolist(),
-                          "K": K.tolist(), "units": {"stress": "Pa", "k": "W/(m K)"}}, indent=1))
+        print(json.dumps({"form": law.form, "stress": sb.tolist(), "porosity": pb.tolist(),
+                          **{n: v.tolist() for n, v in st.items()}, "k": k.tolist(), "K": K.tolist(),
+                          "units": {"stress": "Pa", "temperature": "K", "gas_pressure": "Pa", "k": "W/(m K)"}},
+                         indent=1))
     else:
-        print(f"{'stress (Pa)':>12} {'porosity':>9} {'k (W/m/K)':>11} {'K_xx':>10} {'K_yy':>10} {'K_zz':>10}")
+        heads = {"temperature": "T (K)", "gas_pressure": "p_gas (Pa)"}
+        print(f"{'stress (Pa)':>12} {'porosity':>9} " + "".join(f"{heads[n]:>11} " for n in st)
+              + f"{'k (W/m/K)':>11} {'K_xx':>10} {'K_yy':>10} {'K_zz':>10}")
         for i in range(sb.size):
-            print(f"{sb[i]:12.5g} {pb[i]:9.4f} {k[i]:11.5g} {K[i, 0, 0]:10.5g} {K[i, 1, 1]:10.5g} {K[i, 2, 2]:10.5g}")
+            print(f"{sb[i]:12.5g} {pb[i]:9.4f} " + "".join(f"{v[i]:11.5g} " for v in st.values())
+                  + f"{k[i]:11.5g} {K[i, 0, 0]:10.5g} {K[i, 1, 1]:10.5g} {K[i, 2, 2]:10.5g}")
     return 0
 
 
@@ -186,7 +198,7 @@ def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     p.add_argument("--out", default=None, help="table path (default DIR/table.h5)")
     p.set_defaults(func=_cmd_table_build)
 
-    pl = sub.add_parser("law", help="fit, evaluate or show a constitutive law K(stress, porosity)",
+    pl = sub.add_parser("law", help="fit, evaluate or show a constitutive law K(stress, porosity[, T, p_gas])",
                         description="Constitutive laws fitted to an ETC table.")
     lsub = pl.add_subparsers(dest="law_command", metavar="ACTION", required=True)
     from .laws import FIT_FORMS
@@ -214,6 +226,10 @@ def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") 
     p.add_argument("--stress", required=True, help="stress values (Pa), comma or space separated")
     p.add_argument("--porosity", required=True, help="porosity values (-), comma or space separated")
     p.add_argument("--diameter", type=float, default=None, help="series laws: particle diameter (m)")
+    p.add_argument("--temperature", default=None,
+                   help="temperature values (K) for laws with a temperature axis (see 'law show')")
+    p.add_argument("--gas-pressure", default=None,
+                   help="gas pressure values (Pa) for laws with a gas-pressure axis (see 'law show')")
     p.add_argument("--clamp", action="store_true", help="clamp out-of-range queries (with a warning)")
     p.add_argument("--json", action="store_true", help="print K and k as JSON")
     p.set_defaults(func=_cmd_law_eval)

@@ -1,14 +1,18 @@
-"""Constitutive laws K(sigma, phi) built from ETC tables.
+"""Constitutive laws K(sigma, phi[, T, p_gas]) built from ETC tables.
 
 Forms (the registry :data:`LAW_FORMS`):
 
 - ``constant``: a fixed tensor (:class:`ConstantLaw`);
-- ``interp``: PCHIP in log sigma, linear in porosity, exact at the grid (:class:`InterpLaw`);
+- ``interp``: PCHIP in log sigma, linear in porosity, exact at the grid (:class:`InterpLaw`); from a
+  table with gas-pressure/temperature axes also PCHIP in log p and linear in T;
 - ``power``: k = C sigma^m per porosity branch (:class:`PowerLaw`);
 - ``series``: the paper's Eq. (55), 1/k = G0 + n G1, n = d_ref/d (:class:`SeriesLaw`).
 
 Every law has ``K(stress, porosity) -> (..., 3, 3)`` (W/(m K), vectorised),
-``k`` (isotropic part), ``validity``, ``to_dict``; table-fitted laws also
+``k`` (isotropic part), ``validity``, ``variables`` (its arguments), ``to_dict``;
+a law of the gas state also takes ``temperature=`` (K) / ``gas_pressure=`` (Pa), and every
+law refuses those it does not have (ValueError). ``constant``, ``power`` and ``series`` are
+laws of (sigma, phi) only; table-fitted laws also
 ``quality``, ``save(path)`` and ``fit(table, select, ...)``. ``load_law(path)``
 reads any of them back. Importing this package imports neither dem nor dolfinx.
 """
@@ -26,12 +30,18 @@ from .power import PowerLaw
 from .series import SeriesLaw
 
 __all__ = ["ConductivityLaw", "ConstantLaw", "InterpLaw", "PowerLaw", "SeriesLaw", "LawRangeWarning",
-           "LAW_FORMS", "FIT_FORMS", "load_law", "law_from_dict", "fit_law"]
+           "LAW_FORMS", "FIT_FORMS", "load_law", "law_from_dict", "fit_law", "law_variables"]
 
 #: form name -> law class (each has from_dict)
 LAW_FORMS: dict[str, type] = {"constant": ConstantLaw, "interp": InterpLaw, "power": PowerLaw, "series": SeriesLaw}
 #: forms that can be fitted to a table
 FIT_FORMS: dict[str, type] = {"interp": InterpLaw, "power": PowerLaw, "series": SeriesLaw}
+
+
+def law_variables(law: Any) -> tuple[str, ...]:
+    """The arguments of ``law.K``: its ``variables``, or ("stress", "porosity") for a user object without it."""
+    v = getattr(law, "variables", None)
+    return ("stress", "porosity") if v is None else tuple(v)
 
 
 def law_from_dict(d: Mapping[str, Any]) -> Any:

@@ -8,6 +8,7 @@ from numpy.typing import ArrayLike
 
 from .._mapping import check_keys
 from ..store import atomic_write_json
+from ._tabulated import check_state
 
 __all__ = ["ConductivityLaw", "ConstantLaw"]
 
@@ -19,7 +20,9 @@ class ConductivityLaw(Protocol):
     ``K(stress, porosity)`` takes broadcastable arrays, stress in Pa (compressive
     positive) and porosity (-), and returns a ``(..., 3, 3)`` tensor in W/(m K).
     ``k`` is the isotropic part, trace(K)/3, shape ``(...)``.
-    ``validity`` maps "stress" (Pa) and "porosity" (-) to (min, max).
+    ``validity`` maps "stress" (Pa) and "porosity" (-) to (min, max). A law of the gas state
+    also takes ``temperature=`` (K) and/or ``gas_pressure=`` (Pa) keywords, lists them in its
+    ``variables`` (default ``("stress", "porosity")``) and their ranges in ``validity``.
     """
 
     def K(self, stress: ArrayLike, porosity: ArrayLike) -> np.ndarray: ...
@@ -52,12 +55,17 @@ class ConstantLaw:
             raise ValueError("constant law tensor must be positive definite")
         self.tensor = t
 
-    def K(self, stress: ArrayLike, porosity: ArrayLike) -> np.ndarray:
+    #: arguments of K; a constant law takes no temperature or gas pressure (it would ignore them)
+    variables = ("stress", "porosity")
+
+    def K(self, stress: ArrayLike, porosity: ArrayLike, *, temperature: ArrayLike | None = None,
+          gas_pressure: ArrayLike | None = None) -> np.ndarray:
+        check_state(self.form, (), temperature=temperature, gas_pressure=gas_pressure)
         shape = np.broadcast(np.asarray(stress, dtype=float), np.asarray(porosity, dtype=float)).shape
         return np.broadcast_to(self.tensor, shape + (3, 3)).copy()
 
-    def k(self, stress: ArrayLike, porosity: ArrayLike) -> np.ndarray:
-        return np.trace(self.K(stress, porosity), axis1=-2, axis2=-1) / 3.0
+    def k(self, stress: ArrayLike, porosity: ArrayLike, **kw: Any) -> np.ndarray:
+        return np.trace(self.K(stress, porosity, **kw), axis1=-2, axis2=-1) / 3.0
 
     @property
     def validity(self) -> dict[str, tuple[float, float]]:

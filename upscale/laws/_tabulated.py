@@ -9,10 +9,27 @@ from numpy.typing import ArrayLike
 
 from ..store import atomic_write_json
 from ._branches import BranchSet
+from ._state import STATE_AXES, STATE_UNITS
 
 __all__ = ["TabulatedLaw", "LAW_FILE_FORMAT"]
 
 LAW_FILE_FORMAT = "granetc-law"
+
+
+def check_state(form: str, axes: tuple[str, ...], **given: Any) -> dict[str, Any]:
+    """The state arguments a law with state ``axes`` takes: each given one must be an axis, each axis given.
+
+    Returns the given arrays of the law's axes; raises ValueError naming what is wrong.
+    """
+    for name in STATE_AXES:
+        v = given.get(name)
+        if v is not None and name not in axes:
+            have = ", ".join(("stress", "porosity") + tuple(axes))
+            raise ValueError(f"this {form} law has no {name} axis (its arguments: {have}); call it without "
+                             f"{name}, or fit a law to a sweep with a {name} axis")
+        if v is None and name in axes:
+            raise ValueError(f"this {form} law depends on {name} ({STATE_UNITS[name]}); pass {name}=...")
+    return {name: given[name] for name in axes}
 
 
 class TabulatedLaw:
@@ -41,17 +58,29 @@ class TabulatedLaw:
     def _values(self, stress: np.ndarray, porosity: np.ndarray, clamp: bool, **kw: Any) -> np.ndarray:
         raise NotImplementedError
 
-    def K(self, stress: ArrayLike, porosity: ArrayLike, *, clamp: bool | None = None, **kw: Any) -> np.ndarray:
-        """ETC tensor (..., 3, 3) in W/(m K) at broadcastable ``stress`` (Pa) and ``porosity`` (-).
+    #: state axes (temperature, gas_pressure) the law depends on; () for (sigma, phi) laws
+    state_axes: tuple[str, ...] = ()
+
+    @property
+    def variables(self) -> tuple[str, ...]:
+        """The law's arguments: ("stress", "porosity") plus its state axes ("temperature", "gas_pressure")."""
+        return ("stress", "porosity") + tuple(self.state_axes)
+
+    def K(self, stress: ArrayLike, porosity: ArrayLike, *, temperature: ArrayLike | None = None,
+          gas_pressure: ArrayLike | None = None, clamp: bool | None = None, **kw: Any) -> np.ndarray:
+        """ETC tensor (..., 3, 3) in W/(m K) at broadcastable ``stress`` (Pa), ``porosity`` (-) and,
+        for a law with those axes (:attr:`variables`), ``temperature`` (K) and ``gas_pressure`` (Pa).
 
         Raises:
-            ValueError: a query outside :attr:`validity` (unless ``clamp``).
+            ValueError: a query outside :attr:`validity` (unless ``clamp``); a temperature or gas
+                pressure given to a law without that axis, or missing for a law with it.
         """
+        state = check_state(self.form, self.state_axes, temperature=temperature, gas_pressure=gas_pressure)
         return self._values(np.asarray(stress, dtype=float), np.asarray(porosity, dtype=float),
-                            self.clamp if clamp is None else bool(clamp), **kw)
+                            self.clamp if clamp is None else bool(clamp), **state, **kw)
 
     def k(self, stress: ArrayLike, porosity: ArrayLike, *, clamp: bool | None = None, **kw: Any) -> np.ndarray:
-        """Isotropic part trace(K)/3 (...) in W/(m K)."""
+        """Isotropic part trace(K)/3 (...) in W/(m K); same arguments as :meth:`K`."""
         return np.trace(self.K(stress, porosity, clamp=clamp, **kw), axis1=-2, axis2=-1) / 3.0
 
     def clip(self, stress: ArrayLike, porosity: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -78,7 +107,8 @@ class TabulatedLaw:
         return {"format": LAW_FILE_FORMAT, "format_version": 1, "form": self.form, "clamp": self.clamp,
                 "source": self.source, "quality": self.quality,
                 "validity": {k: list(v) for k, v in self.validity.items()},
-                "units": {"stress": "Pa", "porosity": "1", "K": "W/(m K)"}}
+                "units": {"stress": "Pa", "porosity": "1", "K": "W/(m K)",
+                          **{a: STATE_UNITS[a] for a in self.state_axes}}}
 
     def fit_report(self) -> dict[str, Any]:
         """Form, validity, fit quality and source as plain data (JSON-ready)."""
@@ -96,7 +126,12 @@ class TabulatedLaw:
                  f"porosity {v['porosity'][0]:.4g} .. {v['porosity'][1]:.4g}"]
         for k, rng in v.items():
             if k not in ("stress", "porosity"):
-                lines.append(f"  {k}: {rng[0]:g} .. {rng[1]:g}")
+                lines.append(f"  {k}: {rng[0]:g} .. {rng[1]:g}" + (f" {STATE_UNITS[k]}" if k in STATE_UNITS else ""))
+        lines.append(f"  arguments: {', '.join(self.variables)}")
+        st = self.source.get("state") if isinstance(self.source, dict) else None
+        if st:
+            lines.append("  made at " + ", ".join(f"{k} = {v:g} {STATE_UNITS.get(k, '')}".rstrip()
+                                                  for k, v in st.items()) + " (not arguments of the law)")
         return "\n".join(lines)
 
     def __repr__(self) -> str:
