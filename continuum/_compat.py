@@ -15,6 +15,7 @@ __all__ = [
     "dolfinx_version", "functionspace", "tensor_functionspace", "model_to_mesh", "gmshio_module",
     "petsc_vec", "interpolation_points", "dofmap_cells", "write_function_xdmf", "write_meshtags_xdmf",
     "create_box", "create_interval", "meshtags", "petsc_modules", "interpolate_callable",
+    "interpolate_function",
 ]
 
 
@@ -103,6 +104,12 @@ def interpolate_callable(u: Any, f: Callable[[np.ndarray], np.ndarray]) -> None:
     """``u.interpolate(f)`` with f on (3, N) points -> (value_size, N) values (same in all versions)."""
     u.interpolate(f)
     u.x.scatter_forward()
+
+
+def interpolate_function(dst: Any, src: Any) -> None:
+    """``dst.interpolate(src)`` for two Functions on the same mesh (same call in 0.5 and 0.9), then scatter."""
+    dst.interpolate(src)
+    dst.x.scatter_forward()
 
 
 def write_function_xdmf(xdmf: Any, u: Any, t: float = 0.0) -> None:

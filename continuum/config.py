@@ -1,7 +1,7 @@
 """Declarative bed problem: frozen dataclasses that map one-to-one onto the bed TOML tables.
 
 A scene file ``kind = "bed"`` has the tables ``[geometry]``, ``[material]``, ``[stress]``,
-``[porosity]``, ``[[bc]]`` (one per tagged boundary), ``[source]``, ``[solver]``, ``[time]``
+``[porosity]``, ``[gas]`` (gas-filled beds whose law has a gas-pressure axis), ``[[bc]]`` (one per tagged boundary), ``[source]``, ``[solver]``, ``[time]``
 (transient only) and ``[output]``; ``BedConfig.from_mapping(toml_dict)`` builds the whole
 problem and rejects unknown keys with a "did you mean" hint. See docs/continuum.md.
 All values are SI: m, Pa, K, W/(m K), W/m^2, W/m^3, kg/m^3, J/(kg K), s.
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
 __all__ = [
-    "Geometry", "StressField", "PorosityField", "Material", "BoundaryCondition", "Source",
+    "Geometry", "StressField", "PorosityField", "GasField", "Material", "BoundaryCondition", "Source",
     "SolverSettings", "TimeSettings", "Output", "BedConfig", "STRESS_MEASURES",
 ]
 
@@ -246,6 +246,27 @@ class PorosityField(_FromMapping):
 
 
 @dataclass(frozen=True, slots=True)
+class GasField(_FromMapping):
+    """The gas in the pores, for a law K(sigma, phi, T, p_gas) with a gas-pressure axis.
+
+    The temperature the law sees is the solution T itself (the problem is then nonlinear,
+    see :class:`SolverSettings` picard_*); the gas pressure is given here.
+
+    Attributes:
+        pressure: gas pressure p_gas (Pa): a number (uniform), an expression in x, y, z, r
+            (e.g. a pressure drop along the bed, ``"1e5 + 2e3*z"``) or a callable f(x), x (3, N).
+    """
+
+    pressure: Any = None
+
+    def __post_init__(self) -> None:
+        if self.pressure is None or not _is_value(self.pressure):
+            raise ValueError("gas.pressure is required: a number (Pa), an expression in x, y, z, r or a callable")
+        if isinstance(self.pressure, (int, float)):
+            _positive("gas.pressure", self.pressure, "Pa")
+
+
+@dataclass(frozen=True, slots=True)
 class Material(_FromMapping):
     """The bed as a continuum: conductivity law and heat capacity.
 
@@ -350,6 +371,13 @@ class SolverSettings(_FromMapping):
         atol: absolute residual tolerance.
         max_iterations: Krylov iteration cap.
         direct_fallback: retry with LU (MUMPS) if the iterative solve does not converge.
+        picard_tol: a law of temperature makes the problem nonlinear; Picard iteration (K at the
+            previous iterate's T, then a linear solve) stops when ||T_k - T_(k-1)||_2 / ||T_k||_2
+            (dof vectors) falls below this.
+        picard_max_iter: Picard iterations allowed (steady: in all; transient: per time step);
+            not converging within them is an error.
+        picard_initial_temperature: the first iterate T_0 (K), uniform; default the mean of the
+            numeric dirichlet temperatures and robin ambients (transient: the previous step).
     """
 
     degree: int = 1
@@ -359,8 +387,16 @@ class SolverSettings(_FromMapping):
     atol: float = 1e-50
     max_iterations: int = 2000
     direct_fallback: bool = True
+    picard_tol: float = 1e-8
+    picard_max_iter: int = 50
+    picard_initial_temperature: float | None = None
 
     def __post_init__(self) -> None:
+        _positive("solver.picard_tol", self.picard_tol, "(-)", allow_none=False)
+        if isinstance(self.picard_max_iter, bool) or int(self.picard_max_iter) != self.picard_max_iter \
+                or int(self.picard_max_iter) < 1:
+            raise ValueError(f"solver.picard_max_iter must be an integer >= 1, got {self.picard_max_iter}")
+        _positive("solver.picard_initial_temperature", self.picard_initial_temperature, "K")
         if int(self.degree) not in (1, 2, 3):
             raise ValueError(f"solver.degree must be 1, 2 or 3, got {self.degree}")
         _check_choice("solver.ksp", self.ksp, ("cg", "gmres", "preonly", "minres", "bcgs"))
@@ -435,6 +471,7 @@ class BedConfig:
         material: see :class:`Material`.
         stress: see :class:`StressField`.
         porosity: see :class:`PorosityField`.
+        gas: see :class:`GasField`; None for a law without a gas-pressure axis.
         bcs: boundary conditions, at most one per tag; untagged boundaries are insulated.
         source: see :class:`Source`.
         solver: see :class:`SolverSettings`.
@@ -447,6 +484,7 @@ class BedConfig:
     material: Material = field(default_factory=Material)
     stress: StressField = field(default_factory=StressField)
     porosity: PorosityField = field(default_factory=PorosityField)
+    gas: GasField | None = None
     bcs: tuple[BoundaryCondition, ...] = ()
     source: Source = field(default_factory=Source)
     solver: SolverSettings = field(default_factory=SolverSettings)
@@ -462,7 +500,7 @@ class BedConfig:
 
     #: TOML table name -> field (``[[bc]]`` is the list ``bcs``)
     _TABLES = {"geometry": Geometry, "material": Material, "stress": StressField, "porosity": PorosityField,
-               "source": Source, "solver": SolverSettings, "time": TimeSettings, "output": Output}
+               "gas": GasField, "source": Source, "solver": SolverSettings, "time": TimeSettings, "output": Output}
 
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any], base_dir: str | os.PathLike[str] | None = None) -> "BedConfig":
@@ -498,6 +536,19 @@ class BedConfig:
         if isinstance(mat.law, (str, os.PathLike)):
             mat = dataclasses.replace(mat, law=absolute(os.fspath(mat.law)))
         return dataclasses.replace(self, geometry=geo, material=mat)
+
+    def initial_temperature(self) -> float:
+        """T_0 (K) of the Picard iteration: solver.picard_initial_temperature, else the mean of the
+        numeric dirichlet temperatures and robin ambients."""
+        if self.solver.picard_initial_temperature is not None:
+            return float(self.solver.picard_initial_temperature)
+        vals = [float(bc.temperature) for bc in self.bcs if bc.kind == "dirichlet"
+                and isinstance(bc.temperature, (int, float)) and not isinstance(bc.temperature, bool)]
+        vals += [float(bc.ambient) for bc in self.bcs if bc.kind == "robin" and bc.ambient is not None]
+        if not vals:
+            raise ValueError("a law of temperature needs a first Picard iterate: set solver.picard_initial_temperature "
+                             "(K) (no numeric dirichlet temperature or robin ambient to start from)")
+        return sum(vals) / len(vals)
 
     def replace(self, **changes: Any) -> "BedConfig":
         """``dataclasses.replace`` on the config (handy for parameter studies)."""

@@ -11,13 +11,14 @@ from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
 import numpy as np
-from upscale.laws import ConstantLaw, law_from_dict, load_law
+from upscale.laws import ConstantLaw, law_from_dict, law_variables, load_law
 
 from .config import Geometry, PorosityField, StressField
 
 __all__ = [
     "GeometryInfo", "evaluate_expression", "janssen_stress", "stress_pair", "stress_measure",
     "mueller1992_porosity", "exponential_porosity", "porosity", "resolve_law", "conductivity_values",
+    "law_state_axes",
 ]
 
 _EXPR_NAMES: dict[str, Any] = {
@@ -236,9 +237,16 @@ def resolve_law(spec: Any) -> Any:
     raise ValueError(f"material.law must be a law object, file path, table or 3x3 tensor, got {type(spec).__name__}")
 
 
-def conductivity_values(law: Any, stress: np.ndarray, phi: np.ndarray, gdim: int) -> np.ndarray:
-    """K (N, gdim, gdim) (W/(m K)) from one vectorised law call on (N,) stress (Pa) and porosity (-)."""
-    K = np.asarray(law.K(stress, phi), dtype=np.float64)
+def law_state_axes(law: Any) -> tuple[str, ...]:
+    """The state arguments of ``law.K`` besides stress and porosity: "temperature" (K), "gas_pressure" (Pa)."""
+    return tuple(a for a in ("temperature", "gas_pressure") if a in law_variables(law))
+
+
+def conductivity_values(law: Any, stress: np.ndarray, phi: np.ndarray, gdim: int,
+                        state: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
+    """K (N, gdim, gdim) (W/(m K)) from one vectorised law call on (N,) stress (Pa) and porosity (-)
+    and, for a law of the gas state, ``state`` = {"temperature": (N,) K, "gas_pressure": (N,) Pa}."""
+    K = np.asarray(law.K(stress, phi, **dict(state or {})), dtype=np.float64)
     n = stress.shape[0]
     if K.shape != (n, 3, 3):
         try:
@@ -246,5 +254,5 @@ def conductivity_values(law: Any, stress: np.ndarray, phi: np.ndarray, gdim: int
         except ValueError:
             raise ValueError(f"law.K returned shape {K.shape}, expected ({n}, 3, 3)") from None
     if not np.all(np.isfinite(K)):
-        raise ValueError("law.K returned non-finite conductivities; check the stress/porosity ranges")
+        raise ValueError("law.K returned non-finite conductivities; check the stress/porosity/temperature ranges")
     return np.ascontiguousarray(K[:, :gdim, :gdim])

@@ -28,11 +28,13 @@ import numpy as np
 
 from . import _compat
 from .config import BedConfig, BoundaryCondition
-from .fields import (GeometryInfo, conductivity_values, porosity, resolve_law, stress_measure, stress_pair,
-                     value_function)
+from upscale.laws import law_variables
+
+from .fields import (GeometryInfo, conductivity_values, law_state_axes, porosity, resolve_law, stress_measure,
+                     stress_pair, value_function)
 from .geometry import MeshData, build_mesh
 
-__all__ = ["SteadyResult", "TransientResult", "solve_steady", "solve_transient", "LinearSolveInfo",
+__all__ = ["SteadyResult", "TransientResult", "solve_steady", "solve_transient", "LinearSolveInfo", "PicardError",
            "conductivity_field", "function_space", "boundary_terms", "solve_linear"]
 
 logger = logging.getLogger(__name__)
@@ -117,19 +119,36 @@ def function_space(mesh_data: MeshData, degree: int) -> Any:
     return _compat.functionspace(mesh_data.mesh, "Lagrange", int(degree))
 
 
-def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any) -> tuple[Any, dict[str, Any]]:
-    """K(sigma(x), phi(x)) in a DG0/DG1 tensor space: one vectorised law call for all points.
+def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any, temperature: Any = None,
+                       out: Any = None) -> tuple[Any, dict[str, Any]]:
+    """K(sigma(x), phi(x)[, T(x), p_gas(x)]) in a DG0/DG1 tensor space: one vectorised law call for all points.
 
-    Returns the Function and diagnostics (ranges of stress, porosity and k, and the fraction of
-    points outside ``law.validity``).
+    Args:
+        temperature: the temperature Function (K) a law of temperature is evaluated at (K
+            at the DG0 cell midpoints / DG1 nodes sees T interpolated there); required for such a law.
+        out: a K Function of an earlier call to refill in place (Picard iterations), else a new one.
+
+    Returns the Function and diagnostics (ranges of stress, porosity, k and of the state
+    variables, and the fraction of points outside ``law.validity``).
     """
     msh = mesh_data.mesh
     gdim = msh.geometry.dim
     degree = 0 if config.material.conductivity_space == "DG0" else 1
-    VK = _compat.tensor_functionspace(msh, "DG", degree)
-    Kf = _FunctionType()(VK)
+    Kf = out if out is not None else _FunctionType()(_compat.tensor_functionspace(msh, "DG", degree))
     info = mesh_data.info
     diag: dict[str, Any] = {}
+    axes = law_state_axes(law)
+    if "gas_pressure" in axes and config.gas is None:
+        raise ValueError("the law depends on the gas pressure: give a [gas] table with pressure = ... (Pa)")
+    if config.gas is not None and "gas_pressure" not in axes:
+        raise ValueError("[gas] is given but the law has no gas-pressure axis (its arguments: "
+                         f"{', '.join(law_variables(law))}); remove [gas] or use a law fitted over gas pressure")
+    T_points = None
+    if "temperature" in axes:
+        if temperature is None:
+            raise ValueError("a law of temperature needs the temperature field (the solver's Picard iteration)")
+        T_points = _point_values(temperature, msh, degree)
+    gas_p = value_function(config.gas.pressure, info) if config.gas is not None else None
 
     def values(x: np.ndarray) -> np.ndarray:
         sv, sh = stress_pair(config.stress, x, info)
@@ -137,7 +156,16 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any) -> tupl
         phi = porosity(config.porosity, x, info)
         if np.any(phi < 0) or np.any(phi >= 1):
             raise ValueError(f"porosity field leaves [0, 1): range {phi.min():.4g} .. {phi.max():.4g}")
-        diag.update(stress=s, porosity=phi)
+        state: dict[str, np.ndarray] = {}
+        if T_points is not None:
+            if T_points.size != x.shape[1]:
+                raise RuntimeError(f"temperature at {T_points.size} points for {x.shape[1]} K points")
+            state["temperature"] = T_points
+        if gas_p is not None:
+            state["gas_pressure"] = gas_p(x)
+            if not np.all(state["gas_pressure"] > 0):
+                raise ValueError("gas.pressure must be > 0 Pa everywhere (a vacuum bed takes a vacuum law, no [gas])")
+        diag.update(stress=s, porosity=phi, **state)
         validity = getattr(law, "validity", None) or {}
         if config.material.clamp_to_validity and callable(getattr(law, "clip", None)):
             # tabulated laws have a stress-dependent porosity band: only the law knows it
@@ -147,7 +175,9 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any) -> tupl
                 s = np.clip(s, *validity["stress"])
             if "porosity" in validity:
                 phi = np.clip(phi, *validity["porosity"])
-        K = conductivity_values(law, s, phi, gdim)
+        if config.material.clamp_to_validity:
+            state = {a: (np.clip(v, *validity[a]) if a in validity else v) for a, v in state.items()}
+        K = conductivity_values(law, s, phi, gdim, state)
         eig = np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, 1, 2))) if K.size else np.ones((0, gdim))
         if eig.size and eig.min() <= 0:
             raise ValueError("the law gives a conductivity tensor that is not positive definite")
@@ -155,9 +185,32 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any) -> tupl
         return K.reshape(K.shape[0], gdim * gdim).T.copy()
 
     _compat.interpolate_callable(Kf, values)
-    out = _field_ranges(msh.comm, diag, getattr(law, "validity", None))
-    out["clamped_to_validity"] = bool(config.material.clamp_to_validity)
-    return Kf, out
+    res = _field_ranges(msh.comm, diag, getattr(law, "validity", None))
+    res["clamped_to_validity"] = bool(config.material.clamp_to_validity)
+    res["law_arguments"] = list(law_variables(law))
+    return Kf, res
+
+
+def _point_values(u: Any, msh: Any, degree: int) -> np.ndarray:
+    """u at the points dolfinx passes to the callback of a DG``degree`` interpolation, in its order.
+
+    u is interpolated into a scalar DG space of that degree; a second DG function interpolated
+    from ``arange(N)`` records which callback point each of its dofs came from (every DG dof
+    is one point of one cell), which puts the dof values into callback order.
+    """
+    VS = _compat.functionspace(msh, "DG", degree)
+    F = _FunctionType()
+    order = F(VS)
+    order.interpolate(lambda x: np.arange(x.shape[1], dtype=np.float64))  # no scatter: local point numbers
+    idx = np.rint(order.x.array).astype(np.int64)
+    n = idx.size
+    if not np.array_equal(np.sort(idx), np.arange(n)):
+        raise RuntimeError("DG interpolation points do not map one-to-one onto dofs; cannot place T at the K points")
+    uq = F(VS)
+    _compat.interpolate_function(uq, u)
+    out = np.empty(n)
+    out[idx] = uq.x.array
+    return out
 
 
 def _FunctionType() -> Any:
@@ -171,7 +224,8 @@ def _field_ranges(comm: Any, diag: dict[str, np.ndarray], validity: Any) -> dict
 
     out: dict[str, Any] = {}
     outside = np.zeros(0, bool)
-    for key in ("stress", "porosity", "k"):
+    state = [a for a in ("temperature", "gas_pressure") if a in diag]
+    for key in ("stress", "porosity", "k", *state):
         v = diag.get(key, np.zeros(0))
         lo = comm.allreduce(float(v.min()) if v.size else np.inf, op=MPI.MIN)
         hi = comm.allreduce(float(v.max()) if v.size else -np.inf, op=MPI.MAX)
@@ -179,7 +233,7 @@ def _field_ranges(comm: Any, diag: dict[str, np.ndarray], validity: Any) -> dict
     n = diag.get("stress", np.zeros(0)).size
     if validity:
         outside = np.zeros(n, bool)
-        for key in ("stress", "porosity"):
+        for key in ("stress", "porosity", *state):
             if key in validity:
                 lo, hi = validity[key]
                 outside |= (diag[key] < lo) | (diag[key] > hi)
@@ -412,19 +466,69 @@ def _law_dict(law: Any) -> Any:
 # ---------------------------------------------------------------------------------- drivers
 
 
-def _setup(config: BedConfig, comm: Any, timer: _Timer) -> tuple[MeshData, Any, Any, Any, Any, _Boundary, Any, dict]:
+def _setup(config: BedConfig, comm: Any, timer: _Timer, initial: Any = None
+           ) -> tuple[MeshData, Any, Any, Any, Any, _Boundary, Any, dict, Any]:
+    """Mesh, law, space, K, source and boundary terms; for a law of temperature also the Picard
+    iterate T_it (initialised from ``initial``, a number or expression, K evaluated at it), else None."""
     with timer("mesh"):
         mesh_data = build_mesh(config.geometry, comm)
     with timer("law"):
         law = resolve_law(config.material.law)
     with timer("function_space"):
         V = function_space(mesh_data, config.solver.degree)
+    T_it = None
+    if "temperature" in law_state_axes(law):
+        from dolfinx import fem
+
+        T_it = fem.Function(V, name="T_picard")
+        _compat.interpolate_callable(T_it, value_function(config.initial_temperature() if initial is None
+                                                          else initial, mesh_data.info))
     with timer("conductivity"):
-        K, kinfo = conductivity_field(mesh_data, config, law)
+        K, kinfo = conductivity_field(mesh_data, config, law, temperature=T_it)
     with timer("boundary_conditions"):
         bnd = boundary_terms(mesh_data, V, config.bcs)
         Q = _source(mesh_data, V, config)
-    return mesh_data, law, V, K, Q, bnd, comm, kinfo
+    return mesh_data, law, V, K, Q, bnd, comm, kinfo, T_it
+
+
+class PicardError(ValueError):
+    """The Picard iteration of a temperature-dependent law did not converge."""
+
+
+@dataclass
+class _Picard:
+    """Bookkeeping of the Picard iteration (K at the previous iterate, then a linear solve)."""
+
+    nonlinear: bool
+    tol: float
+    max_iter: int
+    changes: list[float] = field(default_factory=list)
+    n_solves: int = 0
+
+    def change(self, T: Any, T_prev: Any, comm: Any) -> float:
+        """||T - T_prev||_2 / ||T||_2 over the owned dofs of all ranks."""
+        from mpi4py import MPI
+
+        n = T.function_space.dofmap.index_map.size_local * T.function_space.dofmap.index_map_bs
+        a, b = T.x.array[:n], T_prev.x.array[:n]
+        num = comm.allreduce(float(np.sum((a - b) ** 2)), op=MPI.SUM)
+        den = comm.allreduce(float(np.sum(a ** 2)), op=MPI.SUM)
+        c = float(np.sqrt(num / den)) if den > 0 else float(np.sqrt(num))
+        self.changes.append(c)
+        return c
+
+    def fail(self, where: str) -> None:
+        raise PicardError(f"Picard iteration did not converge{where}: ||dT||/||T|| = {self.changes[-1]:.3g} after "
+                          f"{len(self.changes)} iterations (solver.picard_tol = {self.tol:g}); raise "
+                          "solver.picard_max_iter, relax picard_tol, or check the law's temperature dependence")
+
+    def summary(self, **extra: Any) -> dict[str, Any]:
+        out = {"nonlinear": self.nonlinear, "converged": True, "tol": self.tol,
+               "iterations": len(self.changes) if self.nonlinear else 1,
+               "final_change": self.changes[-1] if self.changes else 0.0,
+               "changes": list(self.changes), "linear_solves": self.n_solves}
+        out.update(extra)
+        return out
 
 
 def _default_comm(comm: Any) -> Any:
@@ -444,19 +548,32 @@ def solve_steady(config: BedConfig, comm: Any = None, write: bool = True) -> Ste
     if not any(bc.kind == "dirichlet" or (bc.kind == "robin" and (bc.h or 0) > 0) for bc in config.bcs):
         raise ValueError("a steady problem needs a dirichlet or robin (h > 0) condition on some boundary; "
                          "with only fluxes the temperature is undetermined")
-    mesh_data, law, V, K, Q, bnd, comm, kinfo = _setup(config, comm, timer)
+    mesh_data, law, V, K, Q, bnd, comm, kinfo, T_it = _setup(config, comm, timer)
     msh = mesh_data.mesh
     with timer("forms"):
         u, v = ufl.TrialFunction(V), ufl.TestFunction(V)
         F = _residual(u, v, K, Q, bnd, msh)
         a_form, L_form = fem.form(ufl.lhs(F)), fem.form(ufl.rhs(F))
-    with timer("assemble"):
-        A, b = _assemble_system(a_form, L_form, bnd.dirichlet)
-        _assemble_rhs(b, a_form, L_form, bnd.dirichlet)
     T = fem.Function(V, name="T")
-    with timer("solve"):
-        sinfo, ksp = solve_linear(A, b, _compat.petsc_vec(T), config.solver, comm)
-        T.x.scatter_forward()
+    picard = _Picard(T_it is not None, float(config.solver.picard_tol), int(config.solver.picard_max_iter))
+    while True:
+        with timer("assemble"):
+            A, b = _assemble_system(a_form, L_form, bnd.dirichlet)
+            _assemble_rhs(b, a_form, L_form, bnd.dirichlet)
+        with timer("solve"):
+            sinfo, ksp = solve_linear(A, b, _compat.petsc_vec(T), config.solver, comm)
+            T.x.scatter_forward()
+        picard.n_solves += 1
+        if not picard.nonlinear or picard.change(T, T_it, comm) < picard.tol:
+            break
+        if picard.n_solves >= picard.max_iter:
+            picard.fail("")
+        ksp.destroy()
+        A.destroy()
+        b.destroy()
+        T_it.x.array[:] = T.x.array
+        with timer("conductivity"):
+            K, kinfo = conductivity_field(mesh_data, config, law, temperature=T_it, out=K)
     with timer("heat_flows"):
         flows = heat_flows(mesh_data, V, lambda w: _residual(T, w, K, Q, bnd, msh), T, bnd)
         source_W = _scalar(Q * ufl.dx(domain=msh), comm)
@@ -465,7 +582,7 @@ def solve_steady(config: BedConfig, comm: Any = None, write: bool = True) -> Ste
     summary.update(kind="steady", heat_flow_W=flows, source_W=source_W, storage_W=0.0,
                    energy_imbalance_W=sum(flows.values()) - source_W,
                    energy_balance_error=_energy_error(flows, source_W, 0.0, natural), solver=sinfo.to_dict(),
-                   solver_iterations=sinfo.iterations)
+                   solver_iterations=sinfo.iterations, picard=picard.summary())
     ksp.destroy()
     A.destroy()
     b.destroy()
@@ -496,7 +613,7 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
     timer = _Timer()
     t0 = time.perf_counter()
     comm = _default_comm(comm)
-    mesh_data, law, V, K, Q, bnd, comm, kinfo = _setup(config, comm, timer)
+    mesh_data, law, V, K, Q, bnd, comm, kinfo, T_it = _setup(config, comm, timer, initial=ts.initial_temperature)
     msh = mesh_data.mesh
     rc = fem.Constant(msh, np.float64(config.material.volumetric_heat_capacity))
     idt = fem.Constant(msh, np.float64(1.0 / ts.dt))
@@ -537,17 +654,45 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
 
     record(Tn, 0.0)
     ksp, iters, step_times = None, [], []
+    picard = _Picard(T_it is not None, float(config.solver.picard_tol), int(config.solver.picard_max_iter))
+    picard_steps: list[int] = []
     sinfo = None
     t = 0.0
     for step in range(1, ts.n_steps + 1):
         ts0 = time.perf_counter()
         t = step * ts.dt
-        with timer("assemble"):
-            _assemble_rhs(b, a_form, L_form, bnd.dirichlet)
-        with timer("solve"):
-            sinfo, ksp = solve_linear(A, b, _compat.petsc_vec(T), config.solver, comm, ksp)
-            T.x.scatter_forward()
-        iters.append(sinfo.iterations)
+        n_it = 0
+        if picard.nonlinear and step > 1:  # K at the previous step's T (step 1: already at the initial T)
+            T_it.x.array[:] = Tn.x.array
+            with timer("conductivity"):
+                K, kinfo = conductivity_field(mesh_data, config, law, temperature=T_it, out=K)
+        while True:
+            if picard.nonlinear and (step > 1 or n_it > 0):  # K changed: new matrix and preconditioner
+                with timer("assemble"):
+                    A.destroy()
+                    A = _compat.assemble_matrix(a_form, bnd.dirichlet)
+                if ksp is not None:
+                    ksp.destroy()
+                ksp = None
+            with timer("assemble"):
+                _assemble_rhs(b, a_form, L_form, bnd.dirichlet)
+            with timer("solve"):
+                sinfo, ksp = solve_linear(A, b, _compat.petsc_vec(T), config.solver, comm, ksp)
+                T.x.scatter_forward()
+            iters.append(sinfo.iterations)
+            n_it += 1
+            picard.n_solves += 1
+            if not picard.nonlinear:
+                break
+            c = picard.change(T, T_it, comm)
+            if c < picard.tol:
+                break
+            if n_it >= picard.max_iter:
+                picard.fail(f" in time step {step} (t = {t:g} s)")
+            T_it.x.array[:] = T.x.array
+            with timer("conductivity"):
+                K, kinfo = conductivity_field(mesh_data, config, law, temperature=T_it, out=K)
+        picard_steps.append(n_it)
         if step == ts.n_steps:
             with timer("heat_flows"):
                 flows = heat_flows(mesh_data, V, lambda w: residual(T, w), theta * T + (1 - theta) * Tn, bnd)
@@ -568,7 +713,9 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
                    energy_balance_error=_energy_error(flows, source_W, storage_W,
                                                       _natural_heat(summary, vol, msh.topology.dim)),
                    solver=sinfo.to_dict() if sinfo else {}, solver_iterations=int(sum(iters)),
-                   mean_step_time_s=float(np.mean(step_times)), max_iterations_per_step=int(max(iters)))
+                   mean_step_time_s=float(np.mean(step_times)), max_iterations_per_step=int(max(iters)),
+                   picard=picard.summary(iterations_per_step_max=int(max(picard_steps)),
+                                         iterations_total=int(sum(picard_steps))))
     if ksp is not None:
         ksp.destroy()
     A.destroy()
