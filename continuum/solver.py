@@ -185,7 +185,7 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any, tempera
         return K.reshape(K.shape[0], gdim * gdim).T.copy()
 
     _compat.interpolate_callable(Kf, values)
-    res = _field_ranges(msh.comm, diag, getattr(law, "validity", None))
+    res = _field_ranges(msh.comm, diag, getattr(law, "validity", None), warn=out is None)
     res["clamped_to_validity"] = bool(config.material.clamp_to_validity)
     res["law_arguments"] = list(law_variables(law))
     return Kf, res
@@ -219,7 +219,7 @@ def _FunctionType() -> Any:
     return fem.Function
 
 
-def _field_ranges(comm: Any, diag: dict[str, np.ndarray], validity: Any) -> dict[str, Any]:
+def _field_ranges(comm: Any, diag: dict[str, np.ndarray], validity: Any, warn: bool = True) -> dict[str, Any]:
     from mpi4py import MPI
 
     out: dict[str, Any] = {}
@@ -240,7 +240,7 @@ def _field_ranges(comm: Any, diag: dict[str, np.ndarray], validity: Any) -> dict
     n_out = comm.allreduce(int(outside.sum()), op=MPI.SUM)
     n_all = comm.allreduce(n, op=MPI.SUM)
     out["outside_validity_fraction"] = n_out / max(n_all, 1)
-    if n_out:
+    if n_out and warn:  # once per run, not at every Picard iteration
         logger.warning("%.1f%% of the K evaluation points lie outside the law's validity range",
                        100.0 * n_out / max(n_all, 1))
     return out

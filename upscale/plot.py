@@ -1,4 +1,5 @@
-"""Plots of an ETC table (matplotlib, Agg, PNG): the paper's Figs. 9 and 13-14 with error bars."""
+"""Plots of an ETC table (matplotlib, Agg, PNG): the paper's Figs. 9 and 13-14 with error bars, and
+with gas-pressure / temperature axes k vs gas pressure (the Smoluchowski S-curve) and k vs temperature."""
 from __future__ import annotations
 
 import os
@@ -30,9 +31,52 @@ def _group_label(table: EtcTable, i: int, axes: list[str]) -> str:
     return ", ".join(parts) or "all"
 
 
+_STATE_LABEL = {"gas_pressure": ("gas pressure p (Pa)", "p", "Pa"), "temperature": ("temperature T (K)", "T", "K")}
+
+
+def _state_panel(ax, table: EtcTable, y: np.ndarray, ye: np.ndarray, ok: np.ndarray, along: str,
+                 ylabel: str) -> None:
+    """k vs one state axis (gas pressure: log x) at the highest stress, one curve per value of the other
+    state axis and packing branch; the first value of every other axis."""
+    from .table import AXES
+
+    p = table.points
+    idx = p["index"]
+    col = {a: i for i, a in enumerate(AXES)}
+    s = int(idx[ok, 0].max())
+    m = ok & (idx[:, 0] == s)
+    fixed = [a for a in AXES[2:] if a not in ("gas_pressure", "temperature")]
+    for a in fixed:
+        m &= idx[:, col[a]] == 0
+    other = "temperature" if along == "gas_pressure" else "gas_pressure"
+    keys = dict.fromkeys(zip(idx[m, col["packing"]], idx[m, col[other]]))
+    for ip, io in keys:
+        mm = m & (idx[:, col["packing"]] == ip) & (idx[:, col[other]] == io)
+        x = np.asarray(p[along][mm], dtype=float)
+        fin = np.isfinite(x)
+        o = np.argsort(x[fin])
+        ov = table.axes[other][io]
+        lab = f"{table.axes['packing'][ip]}" + (f", {_STATE_LABEL[other][1]} = {ov:.4g} {_STATE_LABEL[other][2]}"
+                                                 if np.isfinite(ov) else "")
+        line = ax.errorbar(x[fin][o], y[mm][fin][o], yerr=ye[mm][fin][o], marker="o", ms=4, capsize=3, label=lab)
+        if along == "gas_pressure" and np.any(~fin):  # the vacuum column: a dashed level
+            ax.axhline(float(np.mean(y[mm][~fin])), ls="--", lw=0.8, color=line[0].get_color())
+    if along == "gas_pressure":
+        ax.set_xscale("log")
+        ax.set_title(f"ETC vs gas pressure at σ = {table.axes['stress'][s]:.3g} Pa (dashed: vacuum)")
+    else:
+        ax.set_title(f"ETC vs temperature at σ = {table.axes['stress'][s]:.3g} Pa")
+    ax.set_xlabel(_STATE_LABEL[along][0])
+    ax.set_ylabel(f"{ylabel} (W/(m K))")
+    ax.legend(fontsize=6)
+    ax.grid(True, which="both", alpha=0.3)
+
+
 def plot_table(table: EtcTable, out: str | os.PathLike, *, component: str = "k") -> Path:
     """Write a PNG: k vs stress (log-log), k vs porosity, and, with several diameters, k, solid
-    fraction and coordination number vs diameter. Error bars: sample std over replicates."""
+    fraction and coordination number vs diameter; with several gas pressures k vs pressure and
+    with several temperatures k vs temperature (at the highest stress). Error bars: sample std
+    over replicates."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -47,10 +91,13 @@ def plot_table(table: EtcTable, out: str | os.PathLike, *, component: str = "k")
         raise ValueError("the table has no finished grid point to plot")
     ye = np.where(np.isfinite(ye), ye, 0.0)
     several_d = len(table.axes["diameter"]) > 1
-    ncol = 3 if several_d else 2
+    state_axes = [a for a in ("gas_pressure", "temperature") if np.sum(np.isfinite(table.axes[a])) > 1]
+    ncol = (3 if several_d else 2) + len(state_axes)
     fig, axs = plt.subplots(1, ncol, figsize=(5.0 * ncol, 4.2), constrained_layout=True)
     others = table.varying_axes()
     idx = p["index"]
+    # (a) holds one curve per combination of the other axes; with state axes that is many: keep it
+    # to the stress dependence and show the state dependence in its own panels
     # (a) k vs stress along each branch (all other axes fixed): Fig. 9
     ax = axs[0]
     keys = [tuple(r) for r in idx[:, 1:]]
@@ -67,7 +114,7 @@ def plot_table(table: EtcTable, out: str | os.PathLike, *, component: str = "k")
     ax.set_xlabel("target stress σ (Pa)")
     ax.set_ylabel(f"{ylabel} (W/(m K))")
     ax.set_title("ETC vs stress")
-    if len(set(keys)) > 1:
+    if 1 < len(set(keys)) <= 8:
         ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
     # (b) k vs porosity, one series per stress level
@@ -116,6 +163,8 @@ def plot_table(table: EtcTable, out: str | os.PathLike, *, component: str = "k")
         ax2.set_ylabel("solid fraction (-)", color="gray")
         ax.legend(fontsize=7, loc="upper left")
         ax.grid(True, alpha=0.3)
+    for k, along in enumerate(state_axes):
+        _state_panel(axs[(3 if several_d else 2) + k], table, y, ye, ok, along, ylabel)
     name = table.provenance.get("sweep", {}).get("name", "")
     fig.suptitle(f"granetc ETC table {name!r}: mean ± std over replicates", fontsize=10)
     try:

@@ -172,6 +172,33 @@ def check_sweep(tmp_path):
 def check_bed_reactor(tmp_path):
     s, _ = _run(tmp_path, "bed_reactor")
     assert s["bed"]["energy_balance_error"] < 1e-6
+    # a gas-filled bed: the law of T and p_gas (examples/laws/air_bed_law.json) makes it nonlinear
+    assert s["bed"]["picard"]["converged"] and s["bed"]["picard"]["final_change"] < 1e-8
+    assert 530.0 < s["bed"]["max_T"] < 550.0  # k ~ 0.47 W/(m K) at 1 bar, 500-540 K (see test_bed_cli)
+
+
+def check_gas_sweep(tmp_path):
+    """The sweep that made the bed example's law: it reproduces the shipped law file, and the law
+    follows the synthetic point's exact S-curve in gas pressure and its temperature dependence."""
+    from upscale.laws import load_law
+    from upscale.synthetic import synthetic_k
+
+    s, out = _run(tmp_path, "gas_sweep")
+    assert s["sweep"]["n_failed"] == 0
+    made = json.loads((out / s["law"]["file"]).read_text())
+    shipped = json.loads((EX / "laws" / "air_bed_law.json").read_text())
+    for d in (made, shipped):
+        d["source"].pop("table_created")
+    assert made == shipped, "examples/laws/air_bed_law.json is stale: rerun the command in examples/gas_sweep.toml"
+    law = load_law(EX / "laws" / "air_bed_law.json")
+    syn = tomllib.loads((EX / "gas_sweep.toml").read_text())["sweep"]["synthetic"]
+    phi = 0.37 - 0.005 * 3  # branch 0 at sigma = 1 kPa (upscale.synthetic)
+    for T in (300.0, 500.0, 700.0, 900.0):
+        for p in (1e3, 1e4, 1e5, 3e5):
+            k = float(law.k(1e3, phi, temperature=T, gas_pressure=p))
+            assert k == pytest.approx(synthetic_k(syn, 1e3, gas_pressure=p, temperature=T), rel=1e-12)
+    ks = law.k(1e3, phi, temperature=300.0, gas_pressure=np.geomspace(1e3, 3e5, 30))
+    assert np.all(np.diff(ks) > 0)  # monotone S-curve between the nodes (PCHIP in log p)
 
 
 needs_dem = pytest.mark.skipif(not (_have("dem", "compress") and _have("dem.thermal") and _have("dem.io")),
@@ -188,6 +215,7 @@ EXAMPLES = [
     pytest.param("compare", marks=[needs_dem, pytest.mark.slow]),
     pytest.param("sweep", marks=[needs_dem, needs_upscale, pytest.mark.slow]),
     pytest.param("bed_reactor", marks=[needs_dolfinx, pytest.mark.dolfinx]),
+    pytest.param("gas_sweep", marks=needs_upscale),
 ]
 
 
