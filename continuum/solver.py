@@ -656,12 +656,14 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
     ksp, iters, step_times = None, [], []
     picard = _Picard(T_it is not None, float(config.solver.picard_tol), int(config.solver.picard_max_iter))
     picard_steps: list[int] = []
+    last_step_changes: list[float] = []
     sinfo = None
     t = 0.0
     for step in range(1, ts.n_steps + 1):
         ts0 = time.perf_counter()
         t = step * ts.dt
         n_it = 0
+        step_start = len(picard.changes)
         if picard.nonlinear and step > 1:  # K at the previous step's T (step 1: already at the initial T)
             T_it.x.array[:] = Tn.x.array
             with timer("conductivity"):
@@ -693,6 +695,7 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
             with timer("conductivity"):
                 K, kinfo = conductivity_field(mesh_data, config, law, temperature=T_it, out=K)
         picard_steps.append(n_it)
+        last_step_changes = picard.changes[step_start:]
         if step == ts.n_steps:
             with timer("heat_flows"):
                 flows = heat_flows(mesh_data, V, lambda w: residual(T, w), theta * T + (1 - theta) * Tn, bnd)
@@ -715,7 +718,8 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
                    solver=sinfo.to_dict() if sinfo else {}, solver_iterations=int(sum(iters)),
                    mean_step_time_s=float(np.mean(step_times)), max_iterations_per_step=int(max(iters)),
                    picard=picard.summary(iterations_per_step_max=int(max(picard_steps)),
-                                         iterations_total=int(sum(picard_steps))))
+                                         iterations_total=int(sum(picard_steps)),
+                                         changes=list(last_step_changes)))  # the last step's only
     if ksp is not None:
         ksp.destroy()
     A.destroy()

@@ -3,7 +3,8 @@
 - :mod:`upscale.spec`: :class:`SweepSpec` (the grid, replicates, seeds).
 - :mod:`upscale.sweep`: :func:`run_sweep` (concurrent.futures: local processes or mpi4py.futures).
 - :mod:`upscale.table`: the HDF5 ETC table (:func:`load_table`, :func:`format_table`).
-- :mod:`upscale.laws`: K(sigma, phi) laws (interp, power, series) and :func:`load_law`.
+- :mod:`upscale.laws`: K(sigma, phi) laws (interp, power, series) and :func:`load_law`; the interp
+  law of a sweep with gas-pressure/temperature axes is K(sigma, phi, T, p_gas).
 
 Importing ``upscale`` imports neither dem, numba nor dolfinx.
 """

@@ -92,6 +92,41 @@ def test_picard_matches_kirchhoff_profile_with_second_order_convergence():
     assert np.max(np.abs(lin.temperature.x.array - exact_T(x, law.beta))) > 20.0
 
 
+class ExpTLaw:
+    """k(T) = k0 exp(gamma (T - T0)) I: Kirchhoff u = (exp(gamma (T - T0)) - 1)/gamma, T = T0 + ln(1 + gamma u)/gamma."""
+
+    variables = ("stress", "porosity", "temperature")
+
+    def __init__(self, k0=1.0, gamma=2e-3):
+        self.k0, self.gamma = k0, gamma
+
+    def K(self, stress, porosity, temperature):
+        return (self.k0 * np.exp(self.gamma * (np.asarray(temperature, float) - T0)))[..., None, None] * np.eye(3)
+
+    def exact(self, x):
+        g = self.gamma
+        ua, ub = np.expm1(g * (TA - T0)) / g, np.expm1(g * (TB - T0)) / g
+        return T0 + np.log1p(g * (ua + (ub - ua) * x)) / g
+
+
+@pytest.mark.parametrize("space", ["DG0", "DG1"])
+def test_picard_nodal_error_converges_at_second_order_for_a_nonlinear_k(space):
+    # k not linear in T: K at the midpoints (DG0) or nodes (DG1) no longer integrates k exactly,
+    # the nodal values carry a discretisation error, and it falls as h^2
+    law = ExpTLaw()
+    errs, hs = [], []
+    for n in (8, 16, 32):
+        cfg = _slab(n, law)
+        cfg = cfg.replace(material=Material(law=law, density=1.0, heat_capacity=1.0, conductivity_space=space))
+        res = solve_steady(cfg, write=False)
+        assert res.summary["picard"]["converged"]
+        x = res.temperature.function_space.tabulate_dof_coordinates()[:, 0]
+        errs.append(np.max(np.abs(res.temperature.x.array - law.exact(x))))
+        hs.append(1.0 / n)
+    r = rate(errs, hs)
+    assert errs[0] > 1e-3 and errs[-1] < 0.1 and np.all((r > 1.8) & (r < 2.2)), (errs, r)
+
+
 def test_constant_law_is_one_linear_solve_and_temperature_independent_law_identical():
     ref = solve_steady(_slab(16, {"form": "constant", "k": 2.0}), write=False)
     pc = ref.summary["picard"]
