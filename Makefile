@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.granetc-installed
 DEB_PACKAGES := python3-dolfinx python3-numba python3-gmsh python3-meshio \
   python3-scipy python3-pytest python3-matplotlib python3-venv python3-pip \
-  python3-h5py python3-mpi4py python3-hypothesis python3-petsc4py python3-setuptools python3-wheel
+  python3-h5py python3-mpi4py python3-hypothesis python3-petsc4py python3-setuptools python3-wheel liggghts
 PYTEST_ARGS ?= -m "not slow"
 MPI_ENV := OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
@@ -16,7 +16,7 @@ MPI_ENV := OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
-	@if ! /usr/bin/python3 -c "import dolfinx, numba, scipy, gmsh, meshio, matplotlib, h5py, mpi4py, hypothesis, pytest, petsc4py, ensurepip, setuptools, wheel" 2>/dev/null; then \
+	@if ! /usr/bin/python3 -c "import dolfinx, numba, scipy, gmsh, meshio, matplotlib, h5py, mpi4py, hypothesis, pytest, petsc4py, ensurepip, setuptools, wheel" 2>/dev/null || ! command -v liggghts >/dev/null; then \
 	  echo "granetc: installing Debian packages"; \
 	  if [ "$$(id -u)" != 0 ]; then SUDO=sudo; fi; \
 	  $$SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $(DEB_PACKAGES); \
