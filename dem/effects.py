@@ -80,6 +80,13 @@ _ALL = (
            requires=("contact-conduction",)),
     Effect("wall-conduction", ("thermal",), "sphere-wall conductance; the walls normal to the gradient are hot/cold",
            requires=("contact-conduction",), setting=("thermal", "bc", "walls")),
+    Effect("gas-conduction", ("thermal",),
+           "gas lens between neighbours (Cheng et al. 1999) with the Smoluchowski jump: "
+           "H = int 2 pi r dr / (L_i/k_i + L_j/k_j + (s + l)/k_f)",
+           sections=("gas",), requires=("contact-conduction",), heat_path="gas:GasLens"),
+    Effect("radiation", ("thermal",),
+           "grey exchange between near neighbours, linearised: h = 4 sigma T^3 e/(2 - e) A F",
+           sections=("radiation",), requires=("contact-conduction",), heat_path="radiation:Radiation"),
     Effect("transient", ("thermal", "continuum"),
            "time-dependent heat equation (explicit Eq. 8 to Eq. 21 in an RVE; rho c dT/dt in a bed)",
            setting=("thermal", "solver", "explicit"), sections=("time",)),

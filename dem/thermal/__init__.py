@@ -9,8 +9,10 @@ forms, best-fit gradient, ETC tensor). Importing compiles nothing.
 from .assembly import ThermalNetwork, assemble_network
 from .boundary import BOUNDARY_MODES, BoundaryMode
 from .conductance import ContactConductances, contact_conductances
+from .gas import GAS_SPECIES, GasSettings, GasSpecies, zbs_conductivity
 from .etc import DirectionResult, EtcResult, best_fit_gradient, compute_etc, fabric_estimate
 from .paths import HEAT_PATHS, HeatPath, PathContext, PathEdges
+from .paths.radiation import RadiationSettings
 from .rough_resistance import ContactRoughness, hardness_coefficients, slope_from_roughness
 from .settings import ThermalSettings
 from .smooth_conductance import MODULUS_FORMS, inverse_effective_modulus
@@ -24,4 +26,5 @@ __all__ = [
     "HeatNetwork", "TransientRecord",
     "BOUNDARY_MODES", "BoundaryMode", "HEAT_PATHS", "HeatPath", "PathContext", "PathEdges",
     "ThermalNetwork", "assemble_network",
+    "GAS_SPECIES", "GasSettings", "GasSpecies", "RadiationSettings", "zbs_conductivity",
 ]

@@ -14,7 +14,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -23,7 +23,7 @@ from .assembly import assemble_network
 from .averages import best_fit_gradient, fabric_estimate
 from .boundary import BOUNDARY_MODES
 from .conductance import ContactConductances, as_materials
-from .paths import PathContext
+from .paths import HEAT_PATHS, PathContext
 from .settings import ThermalSettings
 from .solver import TransientRecord
 
@@ -155,13 +155,33 @@ class EtcResult:
         return d
 
 
+def _path_settings(given: Mapping[str, Any] | None, effects) -> Mapping[str, Any]:
+    """Validated ``path_settings``: keys are enabled heat paths with a ``settings_class``; mappings are built."""
+    out = {}
+    for name, obj in (given or {}).items():
+        path = HEAT_PATHS.get(name)
+        if path is None or path.settings_class is None:
+            takes = sorted(k for k, p in HEAT_PATHS.items() if p.settings_class is not None)
+            raise ValueError(f"path_settings: {name!r} is not a heat path with settings; those are {', '.join(takes)}")
+        if name not in effects:
+            raise ValueError(f"path_settings: heat path {name!r} is off; add it to effects or drop its settings")
+        cls = path.settings_class
+        if isinstance(obj, Mapping):
+            obj = cls.from_mapping(obj)
+        elif not isinstance(obj, cls):
+            raise ValueError(f"path_settings[{name!r}] must be a {cls.__name__} or a mapping, got {type(obj).__name__}")
+        out[name] = obj
+    return MappingProxyType(out)
+
+
 def _f(v) -> float | None:
     v = float(v)
     return v if math.isfinite(v) else None
 
 
 def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | None = None, *,
-                effects=frozenset({"contact-conduction"}), roughness=None, wall_material=None) -> EtcResult:
+                effects=frozenset({"contact-conduction"}), roughness=None, wall_material=None,
+                path_settings: Mapping[str, Any] | None = None) -> EtcResult:
     """The ETC tensor of a packing with a known contact network.
 
     Args:
@@ -174,6 +194,9 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
             its implied effects (``bc="walls"``: ``wall-conduction`` on the two walls normal to each gradient).
         roughness: optional per-contact ``ContactRoughness`` overriding the materials' roughness.
         wall_material: material of the walls (default: the particle's own).
+        path_settings: effect name -> settings of that heat path (an instance of its
+            ``HEAT_PATHS[name].settings_class``, e.g. ``{"gas-conduction": GasSettings(pressure=1e3)}``, or a
+            mapping for its ``from_mapping``); an enabled path without an entry uses its defaults.
 
     Returns:
         EtcResult.
@@ -193,7 +216,8 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
     if contacts.n_contacts and int(max(contacts.j.max(), contacts.i.max())) >= n:
         raise ValueError(f"contact network refers to particle {int(contacts.j.max())} but the packing has {n}")
     t0 = time.perf_counter()
-    ctx = PathContext(packing, contacts, mats, frozenset(eff), s, roughness=roughness, wall_material=wall_material)
+    ctx = PathContext(packing, contacts, mats, frozenset(eff), s, roughness=roughness, wall_material=wall_material,
+                      path_settings=_path_settings(path_settings, eff))
     net = assemble_network(ctx)
     cond = net.paths["contact-conduction"].detail
     t1 = time.perf_counter()

@@ -10,14 +10,14 @@ from dem.effects import effects_of_layers
 
 from ..scene import stages
 from ..scene.files import save_figure
-from ..scene.options import (add_common_arguments, add_packing_arguments, add_thermal_arguments, overrides,
-                             packing_scene, thermal_scene)
+from ..scene.options import (add_common_arguments, add_packing_arguments, add_path_arguments, add_thermal_arguments,
+                             overrides, packing_scene, path_scene, thermal_scene)
 from ..scene.templates import MATERIAL, OUTPUT, commented_fields
 from . import pack
 
 NAME = "rve"
 SUMMARY = "the ETC tensor (or the scalar k_e) of one RVE; [[cases]] runs a small study"
-SECTIONS = ("material", "packing", "loading", "compression", "thermal", "output", "cases")
+SECTIONS = ("material", "packing", "loading", "compression", "thermal", "output", "cases") + stages.path_sections()
 EFFECTS = effects_of_layers("mechanics", "thermal")
 #: the ``granetc rve`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = False
@@ -32,6 +32,7 @@ def build(data, effects, *, name, base_dir) -> dict:
     check_effect_parameters(NAME, data, effects, NEEDS)
     out = stages.mechanics_sections(data, effects, base_dir, NAME)
     out["thermal"], out["border_diameters"] = stages.thermal_section(data, effects)
+    out["path_settings"] = stages.path_settings_section(data, effects)
     return out
 
 
@@ -181,6 +182,9 @@ stress = 1.0e5          # Pa
 {commented_fields("compression")}
 [thermal]
 {commented_fields("thermal")}
+# gas in the pores and radiation: add "gas-conduction" / "radiation" to effects and (optionally) the tables
+# [gas]        species = "air", pressure = 1.0e5, temperature = 300.0  (dem.thermal.GasSettings)
+# [radiation]  emissivity = 0.9, temperature = 1000.0                  (dem.thermal.RadiationSettings)
 # A study: [[cases]] tables override any of the above per case, e.g.
 # [[cases]]
 # name = "rough"
@@ -201,6 +205,7 @@ def add_arguments(p) -> None:
                    help="packing file (.npz with positions, radii, box and contacts); omit to generate one")
     add_packing_arguments(p)
     add_thermal_arguments(p)
+    add_path_arguments(p)
     o = p.add_argument_group("output")
     o.add_argument("--export-network", metavar="FILE.npz", help="write the network, conductances and temperatures")
     o.add_argument("--vtu", metavar="FILE.vtu", help="ParaView file: particles (temperature), contacts (heat flow)")
@@ -212,6 +217,9 @@ def scene_from_args(args):
     data = packing_scene(args, NAME)
     data["thermal"], thermal_effects = thermal_scene(args)
     data["effects"] = data["effects"] + thermal_effects
+    tables, path_effects = path_scene(args)
+    data.update(tables)
+    data["effects"] = data["effects"] + path_effects
     return overrides(data, args), NAME, Path.cwd()
 
 

@@ -12,7 +12,7 @@ from typing import Any
 from .schema import DEFAULT_DIAMETER, DEFAULT_STRESS
 
 __all__ = ["add_common_arguments", "add_packing_arguments", "packing_scene", "overrides", "add_thermal_arguments",
-           "thermal_scene"]
+           "thermal_scene", "add_path_arguments", "path_scene"]
 
 
 def add_common_arguments(p: argparse.ArgumentParser) -> None:
@@ -171,6 +171,50 @@ def thermal_scene(args: argparse.Namespace) -> tuple[dict[str, Any], list[str]]:
     if table.get("solver") == "explicit":
         effects.append("transient")
     return table, effects
+
+
+def add_path_arguments(p: argparse.ArgumentParser) -> None:
+    """Gas and radiation options of ``granetc rve`` -> [gas] / [radiation] and effects gas-conduction, radiation."""
+    g = p.add_argument_group("gas and radiation -> [gas] (dem.thermal.GasSettings), [radiation] "
+                             "(dem.thermal.RadiationSettings), effects gas-conduction, radiation")
+    gas = g.add_mutually_exclusive_group()
+    gas.add_argument("--gas", default=None, metavar="SPECIES",
+                     help="effect gas-conduction with this gas: air, nitrogen, helium, argon, hydrogen")
+    gas.add_argument("--gas-conductivity", type=float, default=None, metavar="K",
+                     help="effect gas-conduction with a continuum gas of conductivity K (W/(m K)), no rarefaction")
+    g.add_argument("--gas-pressure", type=float, default=None, metavar="PA",
+                   help="gas pressure (Pa) [default: 1e5]; needs --gas")
+    g.add_argument("--emissivity", type=float, default=None,
+                   help="effect radiation between near neighbours with this grey emissivity (-)")
+    g.add_argument("--temperature", type=float, default=None, metavar="K",
+                   help="temperature (K) of the gas properties and of the linearised radiation [default: 300]; "
+                        "needs --gas, --gas-conductivity or --emissivity")
+
+
+def path_scene(args: argparse.Namespace) -> tuple[dict[str, Any], list[str]]:
+    """({"gas": ..., "radiation": ...} tables, their effects) from the gas/radiation options."""
+    tables: dict[str, Any] = {}
+    effects: list[str] = []
+    if args.gas is not None or args.gas_conductivity is not None:
+        gas: dict[str, Any] = {"species": args.gas} if args.gas is not None else {"conductivity": args.gas_conductivity}
+        if args.gas is None:
+            gas["species"] = "none"
+        for key, value in (("pressure", args.gas_pressure), ("temperature", args.temperature)):
+            if value is not None:
+                gas[key] = value
+        tables["gas"] = gas
+        effects.append("gas-conduction")
+    elif args.gas_pressure is not None:
+        raise ValueError("--gas-pressure needs --gas SPECIES (e.g. --gas air)")
+    if args.emissivity is not None:
+        rad: dict[str, Any] = {"emissivity": args.emissivity}
+        if args.temperature is not None:
+            rad["temperature"] = args.temperature
+        tables["radiation"] = rad
+        effects.append("radiation")
+    if args.temperature is not None and not tables:
+        raise ValueError("--temperature needs --gas, --gas-conductivity or --emissivity")
+    return tables, effects
 
 
 def overrides(data: dict[str, Any], args: argparse.Namespace) -> dict[str, Any]:

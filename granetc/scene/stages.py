@@ -14,14 +14,15 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from dem.effects import MECHANICS_EFFECTS, THERMAL_EFFECTS
+from dem.effects import EFFECTS, MECHANICS_EFFECTS, THERMAL_EFFECTS
 
 from .core import Scene, check_settings
 from .files import atomic_write, save_figure
 from .schema import (DEFAULT_DIAMETER, LoadingSpec, OutputSpec, PackingSpec, build_dataclass, build_material,
                      package_section)
 
-__all__ = ["mechanics_sections", "thermal_section", "build_packing", "mechanics", "thermal",
+__all__ = ["mechanics_sections", "thermal_section", "path_sections", "path_settings_section", "build_packing",
+           "mechanics", "thermal",
            "write_packing_files", "plot_profile", "thermal_summary"]
 
 
@@ -108,6 +109,33 @@ def thermal_section(data: Mapping[str, Any], effects: frozenset[str]):
     settings = package_section("thermal", ThermalSettings, table)
     check_settings(data, "thermal", settings, effects)
     return settings, border_diameters
+
+
+def path_sections() -> tuple[str, ...]:
+    """The scene tables of the heat-path effects other than [thermal] (``[gas]``, ``[radiation]``, ...)."""
+    return tuple(dict.fromkeys(sec for e in EFFECTS.values() if e.heat_path for sec in e.sections
+                               if sec != "thermal"))
+
+
+def path_settings_section(data: Mapping[str, Any], effects: frozenset[str]) -> dict[str, Any]:
+    """Effect name -> settings of its heat path, for every enabled effect with a heat path, a section and a
+    ``settings_class``: ``settings_class.from_mapping`` of that table (its defaults when the table is absent).
+
+    Generic over the registry: a new heat path with settings needs nothing here. Imports ``dem.thermal``
+    only when such an effect is on.
+    """
+    wanted = [e for e in EFFECTS.values() if e.name in effects and e.heat_path and e.sections]
+    if not wanted:
+        return {}
+    from dem.thermal import HEAT_PATHS
+
+    out = {}
+    for e in wanted:
+        cls = HEAT_PATHS[e.name].settings_class
+        if cls is not None:
+            section = e.sections[0]
+            out[e.name] = package_section(section, cls, data.get(section) or {})
+    return out
 
 
 # ------------------------------------------------------------------------------------------- packing
@@ -235,9 +263,12 @@ def thermal(scene: Scene, mech: Mapping[str, Any], settings=None):
     s = settings if settings is not None else (scene.thermal or ThermalSettings())
     if scene.sections.get("border_diameters") is not None and settings is None:
         s = s.replace(border_thickness=scene.border_diameters * 2.0 * float(packing.radii.mean()))
+    path_settings = scene.sections.get("path_settings")
+    if path_settings is None:
+        path_settings = path_settings_section(scene.data, scene.effects)
     t0 = time.perf_counter()
     etc = compute_etc(packing, contacts, mech["materials"], s, effects=scene.effects & THERMAL_EFFECTS,
-                      roughness=_roughness(scene, packing, contacts, mech["materials"]))
+                      roughness=_roughness(scene, packing, contacts, mech["materials"]), path_settings=path_settings)
     return etc, time.perf_counter() - t0
 
 

@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from types import MappingProxyType
+from typing import Any, ClassVar, Mapping
 
 import numpy as np
+from scipy.spatial import cKDTree
 
-__all__ = ["HeatPath", "PathContext", "PathEdges"]
+__all__ = ["HeatPath", "PathContext", "PathEdges", "near_pairs", "near_walls"]
 
 
 @dataclass(frozen=True)
@@ -22,6 +24,8 @@ class PathContext:
         settings: the ``ThermalSettings`` (``modulus_form`` etc.).
         roughness: per-contact ``ContactRoughness`` or None.
         wall_material: material of the walls or None (each particle's own).
+        path_settings: effect name -> the settings object of that heat path (``HeatPath.settings_class``);
+            a path whose settings are not given uses ``settings_class()`` (``settings_for``).
     """
 
     packing: Any
@@ -31,6 +35,12 @@ class PathContext:
     settings: Any
     roughness: Any = None
     wall_material: Any = None
+    path_settings: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    def settings_for(self, name: str, cls: type) -> Any:
+        """The settings of heat path ``name``: the given object, or ``cls()`` (its defaults)."""
+        s = self.path_settings.get(name)
+        return cls() if s is None else s
 
 
 @dataclass(frozen=True)
@@ -106,6 +116,72 @@ class HeatPath:
     """
 
     series: ClassVar[frozenset[str]] = frozenset()
+    #: the frozen settings dataclass of this path (with ``from_mapping``), or None; the scene layer builds
+    #: it from the table named by the effect's ``sections`` and ``compute_etc(path_settings=)`` carries it
+    settings_class: ClassVar[type | None] = None
 
     def edges(self, ctx: PathContext) -> PathEdges:  # pragma: no cover - interface
         raise NotImplementedError
+
+
+def near_pairs(packing, gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Particle pairs whose surfaces are at most ``gap`` (m) apart, touching and overlapping ones included.
+
+    A ``cKDTree`` over the centres (``boxsize`` on periodic axes: minimum image). Returns
+    ``(i, j, branch)`` with i < j, sorted, and ``branch = X_j - X_i`` through the nearest image (m).
+
+    Raises:
+        ValueError: a periodic box shorter than twice the search reach (a pair would meet through two images).
+    """
+    X = packing.positions - packing.box_lo
+    L = np.asarray(packing.lengths, dtype=float)
+    per = np.asarray(packing.periodic, dtype=bool)
+    r = packing.radii
+    reach = 2.0 * float(r.max()) + gap if r.size else 0.0
+    if np.any(per & (L < 2.0 * reach)):
+        raise ValueError(f"a periodic box length {L[per].min():g} m is shorter than twice the near-neighbour reach "
+                         f"{reach:g} m (largest diameter + gap cutoff); use a smaller cutoff or a larger box")
+    z = np.zeros(0, dtype=np.int64)
+    if packing.n < 2:
+        return z, z.copy(), np.zeros((0, 3))
+    box = np.where(per, L, 4.0 * (L + np.abs(X).max() + reach))
+    Xw = np.where(per, np.mod(X, L), X + 0.5 * box - 0.5 * L)
+    Xw = np.minimum(Xw, np.nextafter(box, 0))
+    pairs = cKDTree(Xw, boxsize=box).query_pairs(reach, output_type="ndarray")
+    if pairs.size == 0:
+        return z, z.copy(), np.zeros((0, 3))
+    i = np.minimum(pairs[:, 0], pairs[:, 1]).astype(np.int64)
+    j = np.maximum(pairs[:, 0], pairs[:, 1]).astype(np.int64)
+    br = packing.positions[j] - packing.positions[i]
+    br = np.where(per, br - L * np.round(br / L), br)
+    keep = np.linalg.norm(br, axis=1) - r[i] - r[j] <= gap
+    i, j, br = i[keep], j[keep], br[keep]
+    order = np.lexsort((j, i))
+    return i[order], j[order], br[order]
+
+
+def near_walls(packing, gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Particles whose surface is at most ``gap`` (m) from a wall (non-periodic axes).
+
+    Returns ``(particle, wall_id, wall_branch, distance)``: ``wall_branch`` from the centre to the foot of
+    the perpendicular on the wall (m), ``distance`` centre -> wall (m, > 0 inside the box).
+    """
+    X, r = packing.positions, packing.radii
+    parts, ids, brs, dist = [], [], [], []
+    for a in range(3):
+        if packing.periodic[a]:
+            continue
+        for side, face in ((0, packing.box_lo[a]), (1, packing.box_hi[a])):
+            h = np.abs(X[:, a] - face)
+            sel = np.flatnonzero(h - r <= gap)
+            b = np.zeros((sel.size, 3))
+            b[:, a] = face - X[sel, a]
+            parts.append(sel)
+            ids.append(np.full(sel.size, 2 * a + side, dtype=np.int64))
+            brs.append(b)
+            dist.append(h[sel])
+    if not parts:
+        z = np.zeros(0, dtype=np.int64)
+        return z, z.copy(), np.zeros((0, 3)), np.zeros(0)
+    return (np.concatenate(parts).astype(np.int64), np.concatenate(ids), np.concatenate(brs),
+            np.concatenate(dist))
