@@ -6,7 +6,7 @@ h_ij, and sphere-wall couplings. ``dem.thermal.network.assemble_network`` runs e
 and sums parallel paths on the same pair; pairs need not touch (gas lens, radiation between near
 neighbours), the solver and the flux averages take any edge with its own branch vector.
 
-Today: ``contact-conduction`` (``contact.SolidContact``: h_s = 2 k a, Eqs. 14-15, with
+Paths: ``gas-conduction`` (``gas.GasLens``), ``radiation`` (``radiation.Radiation``) and ``contact-conduction`` (``contact.SolidContact``: h_s = 2 k a, Eqs. 14-15, with
 ``rough-contact``'s R_s in series, Eqs. 16-19: a *series* effect of that path, declared by
 ``SolidContact.series``, not a path of its own).
 

@@ -107,11 +107,10 @@ def lens_conductance(r1, r2, d, k1, k2, k_f: float, jump_length: float, porosity
         k_f: gas conductivity (W/(m K)); jump_length: l (m), 0 continuum, inf vacuum.
         porosity: eps of the packing (sets the Voronoi face radius), in (0, 1).
     """
-    r1, r2, d, k1, k2 = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (r1, r2, d, k1, k2)))
+    r1, r2, d, k1, k2 = (np.array(v, dtype=float) for v in  # copies: contiguous and writeable
+                         np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (r1, r2, d, k1, k2))))
     ff = np.full(d.shape, VORONOI_FACTOR * (1.0 - porosity) ** (-1.0 / 3.0))
-    return _lens_many(np.ascontiguousarray(r1), np.ascontiguousarray(r2), np.ascontiguousarray(d),
-                      np.ascontiguousarray(k1), np.ascontiguousarray(k2), float(k_f), float(jump_length), ff,
-                      _GL_X, _GL_W, _PANELS)
+    return _lens_many(r1, r2, d, k1, k2, float(k_f), float(jump_length), ff, _GL_X, _GL_W, _PANELS)
 
 
 def packing_porosity(packing) -> float:
