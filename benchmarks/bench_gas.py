@@ -9,6 +9,7 @@ contacts made negligible: Young's modulus x 1e9 shrinks the contact radius 1000-
 
 Usage:
     PYTHONPATH=$PWD python benchmarks/bench_gas.py [--png docs/img/gas_zbs.png] [--out results.json]
+    PYTHONPATH=$PWD python benchmarks/bench_gas.py --timing    # cost of the paths (compute_etc, border, xyz)
 
 Writes the PNG and a JSON of the numbers (benchmarks/results/bench_gas.json by default); the numbers are
 measurements, the tests (tests/dem/thermal/test_gas.py, test_radiation.py) assert the tolerances.
@@ -47,11 +48,40 @@ def k_mean(pk, c, m, st, effects=frozenset({"contact-conduction"}), **ps):
     return float(np.mean(list(r.k_e.values())))
 
 
+def timing() -> int:
+    """compute_etc (border, xyz) with contacts, + gas, + gas + radiation: best of 3, ratios in one run."""
+    from dem.thermal.testing import random_network
+
+    cases = {"compressed_500": dem.io.load_packing(ROOT / "tests/dem/thermal/data/compressed_500.npz")[:2],
+             "stand-in 4000": random_network(4000, jitter=0.15, seed=1)}
+    mat = dem.get_material("zhang2011")
+    st = ThermalSettings(bc="border", directions="xyz")
+    runs = {"contacts": (frozenset({"contact-conduction"}), None),
+            "+gas": (frozenset(GAS), {"gas-conduction": GasSettings()}),
+            "+gas+radiation": (frozenset(GAS | {"radiation"}),
+                               {"gas-conduction": GasSettings(), "radiation": RadiationSettings(temperature=1000.0)})}
+    compute_etc(*cases["compressed_500"], mat, st, effects=runs["+gas+radiation"][0],
+                path_settings=runs["+gas+radiation"][1])  # JIT cache
+    for name, (pk, c) in cases.items():
+        base = None
+        for label, (eff, ps) in runs.items():
+            best = min(((r.timings["total"], r.timings["conductance"], r) for r in
+                        (compute_etc(pk, c, mat, st, effects=eff, path_settings=ps) for _ in range(3))),
+                       key=lambda t: t[0])
+            base = base or best[0]
+            print(f"{name:16s} {label:16s} total {best[0]:.3f} s (paths {best[1]:.3f} s) x{best[0] / base:.1f}, "
+                  f"{best[2].n_contacts} contacts")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--png", default=str(ROOT / "docs" / "img" / "gas_zbs.png"))
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "bench_gas.json"))
+    ap.add_argument("--timing", action="store_true", help="time the paths instead")
     args = ap.parse_args(argv)
+    if args.timing:
+        return timing()
     pk, c, mats = dem.io.load_packing(ROOT / "tests" / "dem" / "thermal" / "data" / "compressed_500.npz")
     st = ThermalSettings(bc="border", directions="xyz")
     d = 2 * float(pk.radii.mean())

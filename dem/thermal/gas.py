@@ -208,4 +208,5 @@ def zbs_conductivity(k_s: float, k_f: float, porosity: float, diameter: float, *
                     * math.log((kp + kr) / (B * (kg + (1.0 - kg) * (kp + kr))))
                     + (B + 1.0) / (2.0 * B) * (kr / kg - B * (1.0 + (1.0 - kg) * kr)) - (B - 1.0) / (N * kg))
     s = math.sqrt(1.0 - psi)
-    return k_f * ((1.0 - s) * psi * (1.0 / (psi - 1.0 + 1.0 / kg) + kr) + s * (flattening * kp + (1.0 - flattening) * kc))
+    return k_f * ((1.0 - s) * psi * (1.0 / (psi - 1.0 + 1.0 / kg) + kr)
+                  + s * (flattening * kp + (1.0 - flattening) * kc))

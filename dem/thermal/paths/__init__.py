@@ -6,9 +6,12 @@ h_ij, and sphere-wall couplings. ``dem.thermal.network.assemble_network`` runs e
 and sums parallel paths on the same pair; pairs need not touch (gas lens, radiation between near
 neighbours), the solver and the flux averages take any edge with its own branch vector.
 
-Paths: ``gas-conduction`` (``gas.GasLens``), ``radiation`` (``radiation.Radiation``) and ``contact-conduction`` (``contact.SolidContact``: h_s = 2 k a, Eqs. 14-15, with
+Paths: ``contact-conduction`` (``contact.SolidContact``: h_s = 2 k a, Eqs. 14-15, with
 ``rough-contact``'s R_s in series, Eqs. 16-19: a *series* effect of that path, declared by
-``SolidContact.series``, not a path of its own).
+``SolidContact.series``, not a path of its own), ``gas-conduction`` (``gas.GasLens``: the gas lens with
+the Smoluchowski jump, ``GasSettings``) and ``radiation`` (``radiation.Radiation``, ``RadiationSettings``),
+which add edges between near neighbours that do not touch. A path's parameters: ``settings_class``,
+carried by ``compute_etc(path_settings=...)`` on ``PathContext.path_settings``.
 
 Adding a heat path is one module plus one registry line:
 
