@@ -21,15 +21,16 @@ sphere–wall gap is the mirror image: the wall is the mid-plane of the sphere a
 
 Pairs (and walls) whose surface gap is at most ``cutoff`` mean diameters get an edge (a ``cKDTree`` pair
 search, minimum image on periodic axes); contacting pairs are among them. The integral is a composite
-8-point Gauss–Legendre rule on 41 geometrically graded panels towards r_in (exact to ~1e-10 relative
-against adaptive quadrature, tested), one Numba loop over pairs.
+8-point Gauss–Legendre rule on geometrically graded panels towards r_in, down to 1/32 of the width x* of
+the integrand's peak there (x* from the value, slope and curvature of the denominator at r_in; at most 41
+panels), agreeing with adaptive quadrature to 1e-6 or better (tested); one Numba loop over pairs.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..gas import GasSettings
 from .base import HeatPath, PathContext, PathEdges, near_pairs, near_walls
@@ -75,10 +76,22 @@ def _lens(r1, r2, d, k1, k2, kf, ell, face_factor, glx, glw, panels):  # pragma:
     ik2 = 1.0 / k2
     ikf = 1.0 / kf
     w = r_out - r_in
+    # the integrand peaks within x* of r_in: D(r_in + x) ~ D0 + D1 x + D2 x^2 with D1 from the slope of the
+    # gap, D2 from its curvature (1/R_i + 1/R_j)/2; grade the panels down to x*/32 (the rest is smooth)
+    d0 = _denominator(r_in, r1, r2, d, cot1, cot2, ik1, ik2, ikf, ell)
+    a1 = math.sqrt(max(r1 * r1 - r_in * r_in, 1e-300))
+    a2 = math.sqrt(max(r2 * r2 - r_in * r_in, 1e-300))
+    dd1 = r_in * (1.0 / a1 + 1.0 / a2) * ikf
+    dd2 = 0.5 * (1.0 / r1 + 1.0 / r2) * ikf
+    xs = math.sqrt(d0 / dd2)
+    if dd1 > 0.0:
+        xs = min(xs, d0 / dd1)
+    need = panels if xs <= 0.0 else int(math.ceil(math.log(max(w / xs, 1.0)) / math.log(2.0))) + 5
+    n_pan = min(panels, max(need, 4))
     total = 0.0
     hi = w
-    for p in range(panels + 1):
-        lo = 0.0 if p == panels else 0.5 * hi
+    for p in range(n_pan + 1):
+        lo = 0.0 if p == n_pan else 0.5 * hi
         half = 0.5 * (hi - lo)
         mid = 0.5 * (hi + lo)
         acc = 0.0
@@ -90,11 +103,11 @@ def _lens(r1, r2, d, k1, k2, kf, ell, face_factor, glx, glw, panels):  # pragma:
     return 2.0 * math.pi * total
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)  # serial: ~0.4 us per pair; a thread pool costs more than it saves at these sizes
 def _lens_many(r1, r2, d, k1, k2, kf, ell, face_factor, glx, glw, panels):  # pragma: no cover - jitted
     n = d.shape[0]
     out = np.empty(n)
-    for e in prange(n):
+    for e in range(n):
         out[e] = _lens(r1[e], r2[e], d[e], k1[e], k2[e], kf, ell, face_factor[e], glx, glw, panels)
     return out
 
