@@ -40,7 +40,7 @@ __all__ = ["CompareSpec", "slab_average"]
 
 NAME = "compare"
 SUMMARY = "a DEM-only bed vs the multiscale answer (RVE law + continuum) of the same box"
-SECTIONS = ("material", "packing", "loading", "compression", "thermal", "compare", "output")
+SECTIONS = ("material", "packing", "loading", "compression", "thermal", "compare", "output") + stages.path_sections()
 #: a steady comparison: the explicit (transient) RVE solver is not part of it
 EFFECTS = effects_of_layers("mechanics", "thermal") - {"transient"}
 #: the ``granetc compare`` command writes the scene's output directory (else only what its options ask for)
@@ -103,6 +103,7 @@ def build(data, effects, *, name, base_dir) -> dict:
     out["thermal_table"] = thermal
     stages.thermal_section({"thermal": {**thermal, "bc": "border"}}, effects - {"wall-conduction"})
     out["compare"] = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
+    out["path_settings"] = stages.path_settings_section(data, effects)
     return out
 
 

@@ -17,7 +17,9 @@ from ..scene.templates import MATERIAL, OUTPUT, commented_fields
 
 NAME = "sweep"
 SUMMARY = "many RVEs over a grid of stresses/...; tabulate and fit a law K(stress, porosity)"
-SECTIONS = ("material", "compression", "thermal", "sweep", "law", "execution", "output")
+#: [gas] and [radiation] are the base tables of the gas-conduction and radiation effects; the sweep's
+#: gas_pressure and temperature axes override their pressure and temperature
+SECTIONS = ("material", "compression", "thermal", "gas", "radiation", "sweep", "law", "execution", "output")
 EFFECTS = effects_of_layers("mechanics", "thermal")
 #: the ``granetc sweep`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = True
@@ -61,7 +63,7 @@ def _spec(data, effects):
     for key in ("mechanics_effects", "thermal_effects"):
         if key in table:
             raise ValueError(f"[sweep].{key}: list the effects once, in the top-level effects = [...]")
-    for key in ("material", "compression", "thermal"):
+    for key in ("material", "compression", "thermal", "gas", "radiation"):
         if key in data:
             if key in table:
                 raise ValueError(f"[sweep].{key} and [{key}] both given; keep one")

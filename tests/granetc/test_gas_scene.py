@@ -98,3 +98,23 @@ def test_cli_continuum_gas_and_errors(capsys):
     assert "--gas-pressure needs --gas" in capsys.readouterr().err
     assert main(["rve", str(DATA), "--temperature", "500"]) == 2
     assert "--temperature needs" in capsys.readouterr().err
+
+
+def test_a_sweep_scene_takes_a_top_level_gas_table(tmp_path, capsys):
+    """[gas] at the top of a sweep scene is the base table of its gas_pressure axis (one front door)."""
+    import json
+
+    from granetc.cli import main
+
+    scene = tmp_path / "s.toml"
+    scene.write_text('kind = "sweep"\neffects = ["contact-conduction", "wall-conduction", "gas-conduction"]\n'
+                     '[gas]\nspecies = "air"\n[sweep]\npoint = "dem"\nstress = [1e5]\npacking = ["sc"]\n'
+                     'n_particles = 27\nreplicates = 1\ngas_pressure = [1e3, 1e5]\n')
+    assert main(["sweep", str(scene), "--out", str(tmp_path / "o"), "--executor", "serial", "--json", "--quiet"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["sweep"]["n_done"] == 2 and s["status"] == "ok"
+    assert main(["scene", "check", str(scene).replace("s.toml", "s.toml")]) == 0
+    capsys.readouterr()
+    scene.write_text(scene.read_text().replace(', "gas-conduction"]', "]").replace("gas_pressure = [1e3, 1e5]\n", ""))
+    assert main(["scene", "check", str(scene)]) == 2
+    assert "[gas] is used only by effect 'gas-conduction'" in capsys.readouterr().err
