@@ -117,4 +117,4 @@ def test_a_sweep_scene_takes_a_top_level_gas_table(tmp_path, capsys):
     capsys.readouterr()
     scene.write_text(scene.read_text().replace(', "gas-conduction"]', "]").replace("gas_pressure = [1e3, 1e5]\n", ""))
     assert main(["scene", "check", str(scene)]) == 2
-    assert "[gas] is used only by effect 'gas-conduction'" in capsys.readouterr().err
+    assert "gas table is read only by the effect 'gas-conduction'" in capsys.readouterr().err
