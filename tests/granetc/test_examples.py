@@ -213,7 +213,7 @@ EXAMPLES = [
     pytest.param("compare", marks=[needs_dolfinx, pytest.mark.dolfinx, pytest.mark.slow]),
     pytest.param("sweep", marks=pytest.mark.slow),
     pytest.param("bed_reactor", marks=[needs_dolfinx, pytest.mark.dolfinx]),
-    pytest.param("gas_sweep", marks=needs_upscale),
+    pytest.param("gas_sweep"),
 ]
 
 
