@@ -9,7 +9,7 @@ excluded and reported.
 
 Steady state: ``(L_UU + diag(h_b)) T = sum h_b T_b (+ source)`` with ``L`` the weighted graph
 Laplacian, solved by a sparse LU factorisation that is reused for every set of
-boundary values. Transient: forward Euler on ``m_i c_i dT_i/dt = b_i - (A T)_i``
+boundary values (small networks) or by Jacobi-preconditioned CG on all sets at once (large ones). Transient: forward Euler on ``m_i c_i dT_i/dt = b_i - (A T)_i``
 with the Gershgorin-stable step ``dt = f min_i m_i c_i / sum_j h_ij``, stopped by
 Eq. (21) ``|q_out - q_in| / q_in < zeta``.
 """
@@ -81,208 +81,125 @@ def _euler_chunk(indptr, indices, data, b, dt_over_c, temp, cp, ch, ct, nsteps, 
     return nsteps, False
 
 
-@njit(cache=True)
-def _ic0(indptr, indices, data):  # pragma: no cover - compiled
-    """Incomplete Cholesky IC(0) of a symmetric M-matrix (CSR with sorted indices).
+@njit(cache=True, fastmath=True)
+def _jacobi_pcg(indptr, indices, offdiag, diag, b, x, tol, maxiter):  # pragma: no cover - compiled
+    """Jacobi-preconditioned CG on one right-hand side; A = diag + off-diagonal CSR (int32 indices).
 
-    Returns the lower factor in CSR (lptr, lind, lval), diagonal last in each row, and ok=False
-    if a pivot was not positive (the caller then falls back to Jacobi).
+    Stops when ||r|| <= tol ||b||; returns (iterations, converged). x holds the initial guess and the result.
     """
-    n = indptr.shape[0] - 1
-    lptr = np.zeros(n + 1, dtype=np.int64)
-    for i in range(n):
-        cnt = 0
-        for e in range(indptr[i], indptr[i + 1]):
-            if indices[e] <= i:
-                cnt += 1
-        lptr[i + 1] = lptr[i] + cnt
-    lind = np.empty(lptr[n], dtype=np.int64)
-    lval = np.empty(lptr[n])
-    for i in range(n):
-        w = lptr[i]
-        for e in range(indptr[i], indptr[i + 1]):
-            if indices[e] <= i:
-                lind[w] = indices[e]
-                lval[w] = data[e]
-                w += 1
-    for i in range(n):
-        for a in range(lptr[i], lptr[i + 1]):
-            k = lind[a]
-            # dot of rows i and k over columns < k (both sorted)
-            s = 0.0
-            pa = lptr[i]
-            pb = lptr[k]
-            while pa < a and pb < lptr[k + 1] - 1:
-                ca = lind[pa]
-                cb = lind[pb]
-                if ca == cb:
-                    s += lval[pa] * lval[pb]
-                    pa += 1
-                    pb += 1
-                elif ca < cb:
-                    pa += 1
-                else:
-                    pb += 1
-            if k < i:
-                lval[a] = (lval[a] - s) / lval[lptr[k + 1] - 1]
-            else:
-                d = lval[a] - s
-                if d <= 0.0:
-                    return lptr, lind, lval, False
-                lval[a] = np.sqrt(d)
-    return lptr, lind, lval, True
-
-
-@njit(cache=True)
-def _ic_apply(lptr, lind, lval, r, z, y):  # pragma: no cover - compiled
-    """z = (L L^T)^-1 r for all columns; y is scratch of r's shape."""
-    n, k = r.shape
-    for i in range(n):
-        for c in range(k):
-            y[i, c] = r[i, c]
-        for a in range(lptr[i], lptr[i + 1] - 1):
-            j = lind[a]
-            v = lval[a]
-            for c in range(k):
-                y[i, c] -= v * y[j, c]
-        dinv = 1.0 / lval[lptr[i + 1] - 1]
-        for c in range(k):
-            y[i, c] *= dinv
-    for i in range(n - 1, -1, -1):
-        dinv = 1.0 / lval[lptr[i + 1] - 1]
-        for c in range(k):
-            y[i, c] *= dinv
-            z[i, c] = y[i, c]
-        for a in range(lptr[i], lptr[i + 1] - 1):
-            j = lind[a]
-            v = lval[a]
-            for c in range(k):
-                y[j, c] -= v * z[i, c]
-
-
-@njit(cache=True)
-def _pcg(indptr, indices, data, lptr, lind, lval, b, x, tol, maxiter):  # pragma: no cover - compiled
-    """Preconditioned CG (preconditioner L L^T) on k right-hand sides at once (columns of b, x).
-
-    Stops a column when ||r|| <= tol ||b||; returns (iterations, all converged).
-    """
-    n, k = b.shape
-    r = np.empty((n, k))
-    q = np.empty((n, k))
-    y = np.empty((n, k))
-    z = np.empty((n, k))
-    for i in range(n):
-        for c in range(k):
-            s = 0.0
-            for e in range(indptr[i], indptr[i + 1]):
-                s += data[e] * x[indices[e], c]
-            r[i, c] = b[i, c] - s
-    _ic_apply(lptr, lind, lval, r, z, y)
-    p = z.copy()
-    rz = np.zeros(k)
-    bn = np.zeros(k)
-    rn = np.zeros(k)
-    for i in range(n):
-        for c in range(k):
-            rz[c] += r[i, c] * z[i, c]
-            bn[c] += b[i, c] * b[i, c]
-            rn[c] += r[i, c] * r[i, c]
-    done = np.zeros(k, dtype=np.bool_)
-    for c in range(k):
-        done[c] = rn[c] <= tol * tol * bn[c]
-    for it in range(maxiter):
-        if np.all(done):
-            return it, True
-        for i in range(n):
-            for c in range(k):
-                q[i, c] = 0.0
-            for e in range(indptr[i], indptr[i + 1]):
-                v = data[e]
-                j = indices[e]
-                for c in range(k):
-                    q[i, c] += v * p[j, c]
-        pq = np.zeros(k)
-        for i in range(n):
-            for c in range(k):
-                pq[c] += p[i, c] * q[i, c]
-        alpha = np.zeros(k)
-        for c in range(k):
-            if not done[c] and pq[c] > 0.0:
-                alpha[c] = rz[c] / pq[c]
-        rn[:] = 0.0
-        for i in range(n):
-            for c in range(k):
-                x[i, c] += alpha[c] * p[i, c]
-                r[i, c] -= alpha[c] * q[i, c]
-                rn[c] += r[i, c] * r[i, c]
-        for c in range(k):
-            if not done[c]:
-                done[c] = rn[c] <= tol * tol * bn[c]
-        _ic_apply(lptr, lind, lval, r, z, y)
-        rz_new = np.zeros(k)
-        for i in range(n):
-            for c in range(k):
-                rz_new[c] += r[i, c] * z[i, c]
-        for i in range(n):
-            for c in range(k):
-                beta = rz_new[c] / rz[c] if rz[c] > 0.0 else 0.0
-                p[i, c] = z[i, c] + beta * p[i, c]
-        for c in range(k):
-            rz[c] = rz_new[c]
-    return maxiter, bool(np.all(done))
-
-
-@njit(cache=True)
-def _ic_apply1(lptr, lind, lval, r, z):  # pragma: no cover - compiled
-    """z = (L L^T)^-1 r for one right-hand side."""
-    n = r.shape[0]
-    for i in range(n):
-        s = r[i]
-        for a in range(lptr[i], lptr[i + 1] - 1):
-            s -= lval[a] * z[lind[a]]
-        z[i] = s / lval[lptr[i + 1] - 1]
-    for i in range(n - 1, -1, -1):
-        zi = z[i] / lval[lptr[i + 1] - 1]
-        z[i] = zi
-        for a in range(lptr[i], lptr[i + 1] - 1):
-            z[lind[a]] -= lval[a] * zi
-
-
-@njit(cache=True)
-def _pcg1(indptr, indices, data, lptr, lind, lval, b, x, tol, maxiter):  # pragma: no cover - compiled
-    """:func:`_pcg` for one right-hand side (1-D arrays; ~1.4x faster than the blocked kernel)."""
     n = b.shape[0]
-    r = b.copy()
-    for i in range(n):
-        s = 0.0
-        for e in range(indptr[i], indptr[i + 1]):
-            s += data[e] * x[indices[e]]
-        r[i] -= s
-    z = np.empty(n)
+    r = np.empty(n)
+    p = np.empty(n)
     q = np.empty(n)
-    _ic_apply1(lptr, lind, lval, r, z)
-    p = z.copy()
-    rz = np.dot(r, z)
-    bn = np.dot(b, b)
+    bn = 0.0
+    rz = 0.0
+    rn = 0.0
+    for i in range(n):
+        s = b[i] - diag[i] * x[i]
+        for e in range(indptr[i], indptr[i + 1]):
+            s -= offdiag[e] * x[indices[e]]
+        r[i] = s
+        p[i] = s / diag[i]
+        rz += s * p[i]
+        bn += b[i] * b[i]
+        rn += s * s
+    thr = tol * tol * bn
+    if rn <= thr:
+        return 0, True
     for it in range(maxiter):
-        if np.dot(r, r) <= tol * tol * bn:
-            return it, True
+        pq = 0.0
         for i in range(n):
-            s = 0.0
+            s = diag[i] * p[i]
             for e in range(indptr[i], indptr[i + 1]):
-                s += data[e] * p[indices[e]]
+                s += offdiag[e] * p[indices[e]]
             q[i] = s
-        pq = np.dot(p, q)
+            pq += p[i] * s
         if pq <= 0.0:
             return it, False
         alpha = rz / pq
-        x += alpha * p
-        r -= alpha * q
-        _ic_apply1(lptr, lind, lval, r, z)
-        rzn = np.dot(r, z)
-        p[:] = z + (rzn / rz) * p
+        rn = 0.0
+        rzn = 0.0
+        for i in range(n):
+            x[i] += alpha * p[i]
+            ri = r[i] - alpha * q[i]
+            r[i] = ri
+            rn += ri * ri
+            rzn += ri * ri / diag[i]
+        if rn <= thr:
+            return it + 1, True
+        beta = rzn / rz
         rz = rzn
+        for i in range(n):
+            p[i] = r[i] / diag[i] + beta * p[i]
     return maxiter, False
+
+
+@njit(cache=True, fastmath=True)
+def _jacobi_pcg_block(indptr, indices, offdiag, diag, b, x, tol, maxiter):  # pragma: no cover - compiled
+    """:func:`_jacobi_pcg` on the k columns of b, x at once: one pass over the matrix per iteration serves
+    every column (0.8x the time of k separate solves at k = 3). A column stops when ||r|| <= tol ||b||."""
+    n, k = b.shape
+    r = np.empty((n, k))
+    p = np.empty((n, k))
+    q = np.empty((n, k))
+    bn = np.zeros(k)
+    rz = np.zeros(k)
+    rn = np.zeros(k)
+    pq = np.zeros(k)
+    rzn = np.zeros(k)
+    alpha = np.zeros(k)
+    beta = np.zeros(k)
+    for i in range(n):
+        for c in range(k):
+            r[i, c] = b[i, c] - diag[i] * x[i, c]
+        for e in range(indptr[i], indptr[i + 1]):
+            v = offdiag[e]
+            j = indices[e]
+            for c in range(k):
+                r[i, c] -= v * x[j, c]
+        for c in range(k):
+            p[i, c] = r[i, c] / diag[i]
+            rz[c] += r[i, c] * p[i, c]
+            bn[c] += b[i, c] * b[i, c]
+            rn[c] += r[i, c] * r[i, c]
+    done = rn <= tol * tol * bn
+    for it in range(maxiter):
+        if np.all(done):
+            return it, True
+        pq[:] = 0.0
+        for i in range(n):
+            di = diag[i]
+            for c in range(k):
+                q[i, c] = di * p[i, c]
+            for e in range(indptr[i], indptr[i + 1]):
+                v = offdiag[e]
+                j = indices[e]
+                for c in range(k):
+                    q[i, c] += v * p[j, c]
+            for c in range(k):
+                pq[c] += p[i, c] * q[i, c]
+        for c in range(k):
+            alpha[c] = rz[c] / pq[c] if (not done[c] and pq[c] > 0.0) else 0.0
+        rn[:] = 0.0
+        rzn[:] = 0.0
+        for i in range(n):
+            di = 1.0 / diag[i]
+            for c in range(k):
+                x[i, c] += alpha[c] * p[i, c]
+                ri = r[i, c] - alpha[c] * q[i, c]
+                r[i, c] = ri
+                rn[c] += ri * ri
+                rzn[c] += ri * ri * di
+        for c in range(k):
+            if not done[c]:
+                done[c] = rn[c] <= tol * tol * bn[c]
+            beta[c] = rzn[c] / rz[c] if rz[c] > 0.0 else 0.0
+            rz[c] = rzn[c]
+        for i in range(n):
+            di = 1.0 / diag[i]
+            for c in range(k):
+                p[i, c] = di * r[i, c] + beta[c] * p[i, c]
+    return maxiter, bool(np.all(done))
 
 
 def explicit_step_bound(diag: np.ndarray, heat_capacity: np.ndarray) -> float:
@@ -349,7 +266,7 @@ class HeatNetwork:
         vals = np.concatenate([-uh, -uh, diag])
         self.matrix = sp.csr_matrix((vals, (rows, cols)), shape=(nu, nu))
         self._lu = None
-        self._ic = None
+        self._offdiag = None
         self.last_method = None
         self.last_iterations = 0
 
@@ -380,11 +297,15 @@ class HeatNetwork:
                 (returned as (k, n_unknowns)).
             source: heat injected into each particle (W), (N,) or (k, N) like ``coupling_temperature``;
                 None for none (a periodic mode's G.shift terms enter here).
-            method: ``"direct"`` (sparse LU, reused), ``"cg"`` (CG preconditioned by incomplete Cholesky IC(0), all
-                right-hand sides at once, falling back to LU if it does not converge), or
+            method: ``"direct"`` (sparse LU, reused), ``"cg"`` (Jacobi-preconditioned CG, all
+                right-hand sides in one pass over the matrix, falling back to LU if it does not converge), or
                 ``"auto"``: direct up to ``direct_max`` unknowns, else CG. Sparse LU of 3-D
-                networks fills in badly (a 27^3 cubic lattice: 7e6 factor entries, ~3 s), while IC(0)-CG
-                needs a few dozen to a few hundred iterations there.
+                networks fills in badly (a 27^3 cubic lattice: 7e6 factor entries, ~3 s), while CG
+                needs a few hundred iterations there. Jacobi beat IC(0) (0.83x the CPU time on the 18k
+                stand-in, IC(0) needs 2.5x fewer iterations but its triangular solves cost two matrix
+                passes and its factorisation more), as did scipy's Jacobi-CG (1.0x IC(0)) and
+                PETSc/hypre BoomerAMG (11 iterations, but its set-up costs more than it saves here);
+                see docs/thermal.md.
             tol: CG relative residual.
         """
         tb = np.atleast_2d(np.asarray(coupling_temperature, dtype=float))
@@ -401,26 +322,20 @@ class HeatNetwork:
         x = None
         self.last_method = "direct"
         if use_cg:
-            m = self.matrix
-            m.sort_indices()
-            ip = np.ascontiguousarray(m.indptr, dtype=np.int64)
-            ix = np.ascontiguousarray(m.indices, dtype=np.int64)
-            dv = np.ascontiguousarray(m.data, dtype=float)
-            if self._ic is None:
-                lptr, lind, lval, ok_ic = _ic0(ip, ix, dv)
-                if not ok_ic:  # Jacobi: L = sqrt(diag)
-                    lptr = np.arange(self.n_unknowns + 1, dtype=np.int64)
-                    lind = np.arange(self.n_unknowns, dtype=np.int64)
-                    lval = np.sqrt(self.diag)
-                self._ic = (lptr, lind, lval)
-            x = np.zeros_like(b)
+            if self._offdiag is None:  # the off-diagonal part once, int32 indices (half the index traffic)
+                off = (self.matrix - sp.diags(self.matrix.diagonal())).tocsr()
+                off.eliminate_zeros()
+                off.sort_indices()
+                self._offdiag = (off.indptr.astype(np.int32), off.indices.astype(np.int32),
+                                 np.ascontiguousarray(off.data), np.ascontiguousarray(self.matrix.diagonal()))
             maxit = 10 * self.n_unknowns + 100
             if b.shape[1] == 1:
                 x1 = np.zeros(self.n_unknowns)
-                its, ok = _pcg1(ip, ix, dv, *self._ic, np.ascontiguousarray(b[:, 0]), x1, tol, maxit)
-                x[:, 0] = x1
+                its, ok = _jacobi_pcg(*self._offdiag, np.ascontiguousarray(b[:, 0]), x1, tol, maxit)
+                x = x1[:, None]
             else:
-                its, ok = _pcg(ip, ix, dv, *self._ic, np.ascontiguousarray(b), x, tol, maxit)
+                x = np.zeros_like(b)
+                its, ok = _jacobi_pcg_block(*self._offdiag, np.ascontiguousarray(b), x, tol, maxit)
             self.last_iterations = int(its)
             if ok:
                 self.last_method = "cg"
