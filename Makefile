@@ -35,7 +35,7 @@ test-slow: setup
 	$(MPI_ENV) $(PY) -m pytest -q -m slow
 
 bench: setup
-	$(PY) benchmarks/run_all.py
+	$(PY) benchmarks/run_all.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) .pytest_cache build *.egg-info

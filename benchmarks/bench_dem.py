@@ -121,6 +121,7 @@ def main() -> None:
     ap.add_argument("--only", choices=("compress", "neighbours", "effects"), default=None)
     ap.add_argument("--threads", type=int, default=None, help="Numba threads")
     ap.add_argument("--max-steps", type=int, default=2_000_000, help="cap of the 18k compression")
+    ap.add_argument("--out", default=None, help="JSON file (default benchmarks/results/bench_dem[_ONLY][_tN].json)")
     args = ap.parse_args()
     import numba
 
@@ -136,7 +137,7 @@ def main() -> None:
     if args.only in (None, "compress") and not args.skip_compress:
         res["compress"] = bench_compress(2000 if args.quick else 18112, max_steps=args.max_steps)
     name = "bench_dem" + (f"_{args.only}" if args.only else "") + (f"_t{args.threads}" if args.threads else "")
-    out = Path(__file__).resolve().parent / "results" / f"{name}.json"
+    out = Path(args.out) if args.out else Path(__file__).resolve().parent / "results" / f"{name}.json"
     out.parent.mkdir(exist_ok=True)
     tmp = out.with_suffix(".tmp")
     tmp.write_text(json.dumps(res, indent=2))

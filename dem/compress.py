@@ -78,6 +78,10 @@ class CompressionSettings:
         threads: Numba threads (None = Numba's default).
         parallel_min_particles: packings with fewer particles use the serial kernel (thread start-up per step
             costs more than it gains below a few thousand particles).
+        minimiser: ``"none"`` (plain damped time stepping) or ``"fire"``: FIRE (``dem.fire``, Bitzek et al.
+            2006) on top of it, with a time step that adapts between 0.02 and ``fire_dt_max_factor`` times the
+            one above. Same static criteria; see docs/dem.md for the replicate statistics and times.
+        fire_dt_max_factor: FIRE's longest time step as a multiple of the Rayleigh-based one (-), >= 1.
     """
 
     contact_model: str = "hertz"
@@ -100,6 +104,8 @@ class CompressionSettings:
     wall_friction: float = 0.0
     threads: int | None = None
     parallel_min_particles: int = 4000
+    minimiser: str = "none"
+    fire_dt_max_factor: float = 3.0
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -138,6 +144,11 @@ class CompressionSettings:
                 raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
         if self.threads is not None and not (isinstance(self.threads, int) and self.threads >= 1):
             raise ValueError(f"threads must be an integer >= 1 or None, got {self.threads!r}")
+        if self.minimiser not in ("none", "fire"):
+            raise ValueError(f"minimiser must be 'none' or 'fire', got {self.minimiser!r}")
+        if not (isinstance(self.fire_dt_max_factor, (int, float)) and math.isfinite(self.fire_dt_max_factor)
+                and self.fire_dt_max_factor >= 1.0):
+            raise ValueError(f"fire_dt_max_factor must be a finite number >= 1, got {self.fire_dt_max_factor!r}")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -588,6 +599,11 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
         eng = _Engine(packing, materials, target, mech, settings)
+        stepper = eng
+        if settings.minimiser == "fire":
+            from .fire import FireMinimiser
+
+            stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         timings["setup"] = time.perf_counter() - t0
         steps = 0
         t_run = time.perf_counter()
@@ -597,7 +613,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         while steps < settings.max_steps:
             todo = min(settings.check_interval, settings.max_steps - steps)
             while todo > 0:
-                done, moved = eng.run(todo)
+                done, moved = stepper.run(todo)
                 steps += done
                 todo -= done
                 if moved:

@@ -1,0 +1,94 @@
+"""Static packings sooner: today's protocol against FIRE (``CompressionSettings(minimiser="fire")``) on replicates.
+
+For each seed, the same loose packing (``dem.random_loose``, d = 6 mm, std 0.25 d, solid fraction 0.35)
+is compressed to the target stress with walls by both protocols, each to the same static criteria;
+then the steady ETC tensor (border mode, xyz) of each final state. Prints a table of mean +- std over
+the seeds of solid fraction, coordination number, mean ETC eigenvalue, steps, wall and CPU seconds, and
+whether each FIRE mean lies within the replicate spread (2 standard errors of the difference) of
+today's protocol; the two protocols alternate per seed, so the time ratios are side by side.
+
+    PYTHONPATH=$PWD python benchmarks/bench_fire.py [--n 500] [--seeds 10] [--stress 1e5] [--out FILE.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import dem  # noqa: E402
+from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
+
+MAT = dem.get_material("zhang2011")
+
+
+def one(packing, stress, settings) -> dict:
+    t0, c0 = time.perf_counter(), time.process_time()
+    r = dem.compress(packing, (MAT,), stress, settings=settings)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    etc = compute_etc(r.packing, r.contacts, MAT, ThermalSettings(bc="border", directions="xyz"))
+    return {"wall_s": wall, "cpu_s": cpu, "steps": r.n_steps, "converged": r.converged,
+            "solid_fraction": r.solid_fraction, "coordination": r.coordination_number,
+            "etc_mean": float(np.mean(etc.eigenvalues)), "mean_stress": r.mean_stress,
+            "unbalanced_force_ratio": r.unbalanced_force_ratio}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=500)
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--stress", type=float, default=1e5, help="target stress (Pa)")
+    ap.add_argument("--fire-dt-max", type=float, default=3.0, help="fire_dt_max_factor")
+    ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
+    args = ap.parse_args(argv)
+    protocols = {"today": dem.CompressionSettings(),
+                 "fire": dem.CompressionSettings(minimiser="fire", fire_dt_max_factor=args.fire_dt_max)}
+    warm = dem.random_loose(200, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=999)
+    for s in protocols.values():  # JIT / cache load, not timed
+        one(warm, args.stress, s)
+    rows = {k: [] for k in protocols}
+    load0 = os.getloadavg()
+    for seed in range(args.seeds):
+        p = dem.random_loose(args.n, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=seed)
+        for name, s in protocols.items():
+            r = one(p, args.stress, s)
+            rows[name].append(r)
+            print(f"seed {seed} {name:6s} {r['wall_s']:7.2f} s wall {r['cpu_s']:7.2f} s cpu {r['steps']:7d} steps "
+                  f"phi {r['solid_fraction']:.4f} Z {r['coordination']:.3f} K {r['etc_mean']:.4f} "
+                  f"converged {r['converged']}", flush=True)
+    stats = {}
+    print(f"\n{args.n} spheres to {args.stress:g} Pa, {args.seeds} seeds, load {load0} -> {os.getloadavg()}")
+    print(f"{'figure':16s} {'today':>20s} {'fire':>20s} {'fire/today':>11s} {'within spread':>14s}")
+    for key in ("solid_fraction", "coordination", "etc_mean", "steps", "wall_s", "cpu_s"):
+        a = np.array([r[key] for r in rows["today"]], float)
+        b = np.array([r[key] for r in rows["fire"]], float)
+        se = np.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size) if a.size > 1 else np.nan
+        within = bool(abs(b.mean() - a.mean()) <= 2 * se) if key in ("solid_fraction", "coordination",
+                                                                      "etc_mean") else None
+        stats[key] = {"today_mean": a.mean(), "today_std": a.std(ddof=1) if a.size > 1 else 0.0,
+                      "fire_mean": b.mean(), "fire_std": b.std(ddof=1) if b.size > 1 else 0.0,
+                      "ratio": b.mean() / a.mean(), "within_2se": within}
+        st = stats[key]
+        print(f"{key:16s} {st['today_mean']:11.4g} +- {st['today_std']:7.2g} {st['fire_mean']:11.4g} +- "
+              f"{st['fire_std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s}")
+    out = {"machine": platform.platform(), "cpus": os.cpu_count(), "n": args.n, "stress": args.stress,
+           "seeds": args.seeds, "fire_dt_max_factor": args.fire_dt_max, "load_average": load0,
+           "load_average_end": os.getloadavg(), "rows": rows, "stats": stats}
+    path = Path(args.out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    os.replace(tmp, path)
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
