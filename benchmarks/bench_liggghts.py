@@ -1,0 +1,194 @@
+"""Step throughput side by side with LIGGGHTS (Debian's ``liggghts``): the same bed, physics, time step and steps.
+
+The bed: the FCC bed of ``bench_step.py`` (r = 3 mm, radii jittered by -0.5 %, squeezed 1 % between six
+fixed walls), zhang2011 (E = 68.9 GPa, nu = 0.23, e = 0.5, mu = 0.5 on spheres and walls), Hertz-Mindlin
+with tangential history and Coulomb friction, gravity, no rolling resistance, no local damping; the
+time step is granetc's automatic one (0.7 r_min / lambda_R) and the skin 0.1 d. granetc runs in a
+subprocess with NUMBA threads = T, LIGGGHTS with ``mpirun -np T`` (its Debian build is MPI-parallel);
+both are timed over the same ``--steps`` steps after a warm-up (granetc: JIT loaded from cache and 5
+steps; LIGGGHTS: its ``Loop time``). Prints granetc / LIGGGHTS throughput (> 1: granetc is faster) per
+size and thread count, alternating the two codes ``--repeats`` times (median ratio). Skipped with a
+message where ``liggghts`` is not on PATH.
+
+    PYTHONPATH=$PWD python benchmarks/bench_liggghts.py [--sizes 5000 20000] [--threads 1 2] [--steps 2000]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def bed(n: int):
+    """The packing of bench_step.py (same construction)."""
+    import numpy as np
+
+    import dem
+
+    c = max(2, round((n / 4) ** (1 / 3)))
+    p = dem.fcc((c, c, c), 3e-3)
+    rng = np.random.default_rng(0)
+    rad = p.radii * (1 - 0.005 * rng.random(p.n))
+    pos = p.positions * (1 - 0.01)
+    return dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+
+
+def settings():
+    import dem
+
+    return dem.CompressionSettings(contact_model="hertz", wall_friction=0.5, local_damping=0.0, wall_damping=0.0)
+
+
+def write_lammps_data(path, packing, density: float) -> None:
+    """LAMMPS data file, atom_style granular (id type diameter density x y z).
+    LOCAL WRITER: to be replaced by dem.io's data-file exporter when it merges."""
+    lo, hi = packing.box_lo, packing.box_hi
+    lines = ["granetc bed (bench_liggghts.py)", "", f"{packing.n} atoms", "1 atom types", ""]
+    lines += [f"{lo[a]:.12g} {hi[a]:.12g} {'xyz'[a]}lo {'xyz'[a]}hi" for a in range(3)]
+    lines += ["", "Atoms", ""]
+    lines += [f"{k + 1} 1 {2 * r:.12g} {density:.12g} {x:.12g} {y:.12g} {z:.12g}"
+              for k, (r, (x, y, z)) in enumerate(zip(packing.radii, packing.positions))]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def liggghts_input(data: str, packing, mat, dt: float, skin: float, steps: int) -> str:
+    lo, hi = packing.box_lo, packing.box_hi
+    walls = "\n".join(
+        f"fix w{a}{side} all wall/gran model hertz tangential history primitive type 1 {'xyz'[a]}plane "
+        f"{(lo if side == 0 else hi)[a]:.12g}" for a in range(3) for side in (0, 1))
+    return f"""atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+hard_particles yes
+read_data {data}
+neighbor {skin:.12g} bin
+neigh_modify delay 0
+pair_style gran model hertz tangential history
+pair_coeff * *
+fix m1 all property/global youngsModulus peratomtype {mat.youngs_modulus:.12g}
+fix m2 all property/global poissonsRatio peratomtype {mat.poisson_ratio:.12g}
+fix m3 all property/global coefficientRestitution peratomtypepair 1 {mat.restitution:.12g}
+fix m4 all property/global coefficientFriction peratomtypepair 1 {mat.friction:.12g}
+{walls}
+fix grav all gravity 9.81 vector 0.0 0.0 -1.0
+fix integr all nve/sphere
+timestep {dt:.12g}
+thermo 1000
+run 5
+run {steps}
+"""
+
+
+def run_granetc(n: int, threads: int, steps: int) -> dict:
+    import time
+
+    import numba
+    import numpy as np
+
+    import dem
+    from dem.compress import _Engine, _mechanics_flags
+
+    numba.set_num_threads(threads)
+    p = bed(n)
+    mech, *_ = _mechanics_flags(("friction", "gravity"))
+    eng = _Engine(p, (dem.get_material("zhang2011"),), np.full(3, 1e5), mech, settings())
+    eng.wall_mode[:] = 2
+    eng.run(5)
+    t0, c0 = time.perf_counter(), time.process_time()
+    done = 0
+    while done < steps:
+        d, moved = eng.run(steps - done)
+        done += d
+        if moved:
+            eng.rebuild()
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"n": p.n, "wall_s": wall, "cores_used": cpu / wall, "dt": eng.dt, "skin": eng.skin,
+            "particle_steps_per_s": p.n * steps / wall}
+
+
+def run_liggghts(exe: str, n: int, threads: int, steps: int, dt: float, skin: float, work: Path) -> dict:
+    import dem
+
+    mat = dem.get_material("zhang2011")
+    p = bed(n)
+    data = work / f"bed_{n}.data"
+    if not data.exists():
+        write_lammps_data(data, p, mat.density)
+    inp = work / f"in_{n}.liggghts"
+    inp.write_text(liggghts_input(str(data), p, mat, dt, skin, steps))
+    cmd = [exe, "-in", str(inp), "-log", str(work / "log.liggghts"), "-echo", "none"]
+    if threads > 1:
+        cmd = ["mpirun", "-np", str(threads), *cmd]
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
+    out = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out.stdout)
+    if out.returncode or len(loops) < 2:
+        raise RuntimeError(f"LIGGGHTS failed (exit {out.returncode}): {(out.stdout + out.stderr)[-2000:]}")
+    t, procs, st, atoms = loops[-1]
+    return {"n": int(atoms), "wall_s": float(t), "procs": int(procs), "steps": int(st),
+            "particle_steps_per_s": int(atoms) * int(st) / float(t)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", nargs="+", type=int, default=[5000, 20000])
+    ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--run", nargs=3, type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "bench_liggghts.json"))
+    args = ap.parse_args(argv)
+    if args.run:
+        print(json.dumps(run_granetc(*args.run)))
+        return 0
+    exe = shutil.which("liggghts")
+    if exe is None:
+        print("bench_liggghts: skipped, 'liggghts' is not on PATH (Debian: apt-get install -y liggghts)")
+        return 0
+    rows = []
+    load0 = os.getloadavg()
+    with tempfile.TemporaryDirectory(prefix="bench_liggghts_") as tmp:
+        work = Path(tmp)
+        for n in args.sizes:
+            for t in args.threads:
+                g, lg = [], []
+                for _ in range(args.repeats):
+                    o = subprocess.run([sys.executable, __file__, "--run", str(n), str(t), str(args.steps)],
+                                       env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True,
+                                       check=True)
+                    g.append(json.loads(o.stdout.strip().splitlines()[-1]))
+                    lg.append(run_liggghts(exe, n, t, args.steps, g[-1]["dt"], g[-1]["skin"], work))
+                ratios = [a["particle_steps_per_s"] / b["particle_steps_per_s"] for a, b in zip(g, lg)]
+                row = {"n": g[0]["n"], "threads": t, "steps": args.steps, "dt": g[0]["dt"],
+                       "granetc_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in g),
+                       "liggghts_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in lg),
+                       "granetc_cores_used": statistics.median(r["cores_used"] for r in g),
+                       "ratio_granetc_over_liggghts": statistics.median(ratios), "ratios": ratios}
+                rows.append(row)
+                print(f"N={row['n']:7d} threads={t}: granetc {row['granetc_particle_steps_per_s']:.3g}, LIGGGHTS "
+                      f"{row['liggghts_particle_steps_per_s']:.3g} particle-steps/s; granetc/LIGGGHTS "
+                      f"{row['ratio_granetc_over_liggghts']:.2f} (runs {', '.join(f'{x:.2f}' for x in ratios)}; "
+                      f"granetc cores used {row['granetc_cores_used']:.2f})", flush=True)
+    res = {"load_average": load0, "load_average_end": os.getloadavg(), "rows": rows}
+    path = Path(args.out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(res, indent=1) + "\n")
+    print(f"load {load0} -> {res['load_average_end']}; wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
