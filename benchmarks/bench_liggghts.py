@@ -7,7 +7,7 @@ time step is granetc's automatic one (0.7 r_min / lambda_R) and the skin 0.1 d. 
 subprocess with NUMBA threads = T, LIGGGHTS with ``mpirun -np T`` (its Debian build is MPI-parallel);
 both are timed over the same ``--steps`` steps after a warm-up (granetc: JIT loaded from cache and 5
 steps; LIGGGHTS: its ``Loop time``). Prints granetc / LIGGGHTS throughput (> 1: granetc is faster) per
-size and thread count, alternating the two codes ``--repeats`` times (median ratio). Skipped with a
+size and thread count, by wall clock and per CPU-second (the latter with LIGGGHTS' set-up included), alternating the two codes ``--repeats`` times (median ratio). Skipped with a
 message where ``liggghts`` is not on PATH.
 
     PYTHONPATH=$PWD python benchmarks/bench_liggghts.py [--sizes 5000 20000] [--threads 1 2] [--steps 2000]
@@ -115,8 +115,8 @@ def run_granetc(n: int, threads: int, steps: int) -> dict:
         if moved:
             eng.rebuild()
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    return {"n": p.n, "wall_s": wall, "cores_used": cpu / wall, "dt": eng.dt, "skin": eng.skin,
-            "particle_steps_per_s": p.n * steps / wall}
+    return {"n": p.n, "wall_s": wall, "cpu_s": cpu, "cores_used": cpu / wall, "dt": eng.dt, "skin": eng.skin,
+            "particle_steps_per_s": p.n * steps / wall, "particle_steps_per_cpu_s": p.n * steps / cpu}
 
 
 def run_liggghts(exe: str, n: int, threads: int, steps: int, dt: float, skin: float, work: Path) -> dict:
@@ -133,13 +133,19 @@ def run_liggghts(exe: str, n: int, threads: int, steps: int, dt: float, skin: fl
     if threads > 1:
         cmd = ["mpirun", "-np", str(threads), *cmd]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
+    import resource
+
+    c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (c1.ru_utime + c1.ru_stime) - (c0.ru_utime + c0.ru_stime)  # whole run, set-up included
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out.stdout)
     if out.returncode or len(loops) < 2:
         raise RuntimeError(f"LIGGGHTS failed (exit {out.returncode}): {(out.stdout + out.stderr)[-2000:]}")
     t, procs, st, atoms = loops[-1]
     return {"n": int(atoms), "wall_s": float(t), "procs": int(procs), "steps": int(st),
-            "particle_steps_per_s": int(atoms) * int(st) / float(t)}
+            "particle_steps_per_s": int(atoms) * int(st) / float(t), "cpu_s_whole_run": cpu,
+            "particle_steps_per_cpu_s": int(atoms) * int(st) / cpu}
 
 
 def main(argv=None) -> int:
@@ -176,12 +182,16 @@ def main(argv=None) -> int:
                        "granetc_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in g),
                        "liggghts_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in lg),
                        "granetc_cores_used": statistics.median(r["cores_used"] for r in g),
-                       "ratio_granetc_over_liggghts": statistics.median(ratios), "ratios": ratios}
+                       "ratio_granetc_over_liggghts": statistics.median(ratios), "ratios": ratios,
+                       # per CPU-second (LIGGGHTS' CPU includes its set-up, so this favours granetc slightly):
+                       # less sensitive to the load of a shared machine than the wall-clock ratio
+                       "ratio_per_cpu_s": statistics.median(a["particle_steps_per_cpu_s"] / b["particle_steps_per_cpu_s"]
+                                                            for a, b in zip(g, lg))}
                 rows.append(row)
                 print(f"N={row['n']:7d} threads={t}: granetc {row['granetc_particle_steps_per_s']:.3g}, LIGGGHTS "
                       f"{row['liggghts_particle_steps_per_s']:.3g} particle-steps/s; granetc/LIGGGHTS "
                       f"{row['ratio_granetc_over_liggghts']:.2f} (runs {', '.join(f'{x:.2f}' for x in ratios)}; "
-                      f"granetc cores used {row['granetc_cores_used']:.2f})", flush=True)
+                      f"granetc cores used {row['granetc_cores_used']:.2f}; per CPU-s {row['ratio_per_cpu_s']:.2f})", flush=True)
     res = {"load_average": load0, "load_average_end": os.getloadavg(), "rows": rows}
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)
