@@ -185,22 +185,28 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 rj = rad[j]
                 s = ri + rj
                 if d2 >= s * s:
-                    pfn[k] = 0.0
-                    pov[k] = s - math.sqrt(d2)
-                    pf[k, 0] = 0.0
-                    pf[k, 1] = 0.0
-                    pf[k, 2] = 0.0
+                    # cheap rejection: a candidate that did not touch in the last step (pov <= 0) has zero
+                    # force entries already (a rebuild starts them at zero), so only its gap is written; the
+                    # shear history is cleared only where some is left (e.g. carried over by a rebuild)
+                    if pov[k] > 0.0:
+                        pfn[k] = 0.0
+                        pf[k, 0] = 0.0
+                        pf[k, 1] = 0.0
+                        pf[k, 2] = 0.0
+                        if FRICTION:
+                            pc[k, 0] = 0.0
+                            pc[k, 1] = 0.0
+                            pc[k, 2] = 0.0
+                        if ROLLING:
+                            pr[k, 0] = 0.0
+                            pr[k, 1] = 0.0
+                            pr[k, 2] = 0.0
                     if FRICTION:
-                        pc[k, 0] = 0.0
-                        pc[k, 1] = 0.0
-                        pc[k, 2] = 0.0
-                        shear[k, 0] = 0.0
-                        shear[k, 1] = 0.0
-                        shear[k, 2] = 0.0
-                    if ROLLING:
-                        pr[k, 0] = 0.0
-                        pr[k, 1] = 0.0
-                        pr[k, 2] = 0.0
+                        if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
+                            shear[k, 0] = 0.0
+                            shear[k, 1] = 0.0
+                            shear[k, 2] = 0.0
+                    pov[k] = s - math.sqrt(d2)
                     continue
                 d = math.sqrt(d2)
                 mi = mass[i]

@@ -105,5 +105,7 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
             "K": K.tolist(), "k_e": {str(k): float(v) for k, v in dict(etc.k_e).items()},
             "asymmetry": float(etc.asymmetry),
             "converged": bool(getattr(res, "converged", True)), "n_steps": int(getattr(res, "n_steps", 0)),
-            "timings": {"compress": t1 - t0, "thermal": t2 - t1},
+            "timings": {"compress": t1 - t0, "thermal": t2 - t1,
+                        **{f"compress_{k}": float(v) for k, v in dict(res.timings).items()},
+                        **{f"thermal_{k}": float(v) for k, v in dict(etc.timings).items()}},
         })

@@ -73,6 +73,13 @@ def _tensor_report(th: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _stage_timings(res, etc) -> dict[str, float]:
+    """Per-stage seconds: compress_{setup, time_integration, neighbour_lists, averages (contacts + stress), total},
+    thermal_{conductance, assemble, solve, averages, total}."""
+    return {**{f"compress_{k}": float(v) for k, v in dict(res.timings).items()},
+            **{f"thermal_{k}": float(v) for k, v in dict(etc.timings).items()}}
+
+
 def one(scene, out: Path | None, progress: bool) -> dict[str, Any]:
     mech = stages.mechanics(scene, progress)
     etc, dt = stages.thermal(scene, mech)
@@ -81,7 +88,8 @@ def one(scene, out: Path | None, progress: bool) -> dict[str, Any]:
     th["etc_tensor_measured"] = full
     res: dict[str, Any] = {"mechanics": mech["summary"], "thermal": th, "k_e": dict(etc.k_e),
                            "etc_tensor": np.asarray(etc.tensor).tolist() if full else None,
-                           "timings": {**mech["timings"], "thermal": dt}, "status": pack.status(mech["summary"])}
+                           "timings": {**mech["timings"], "thermal": dt, **_stage_timings(mech["result"], etc)},
+                           "status": pack.status(mech["summary"])}
     res["report"] = pack.mechanics_report(mech["summary"]) + _tensor_report(th)
     axis = etc.directions[next(iter(etc.directions))].axis
     temps = np.asarray(etc.directions["xyz"[axis]].temperatures, dtype=float)

@@ -117,3 +117,23 @@ def test_tangential_history_survives_a_list_rebuild():
     eng.rebuild()
     eng.pfn[:] = np.nan
     assert np.array_equal(eng.shear, before)
+
+
+@pytest.mark.parametrize("rebuild_first", [False, True])
+def test_separating_pair_loses_force_and_shear_history(rebuild_first):
+    # the non-touching branch writes only what is non-zero: a pair that separates right after a rebuild
+    # (history carried over, pov reset) must still lose its spring, and its force entries must be zero
+    r = 1e-3
+    eng = engine([[0, 0, 0], [2 * r - 1e-6, 0, 0]], [r, r], (MAT,), effects=("friction",))
+    v = np.zeros((2, 3))
+    v[1, 1] = 1e-2
+    eng.vel[:] = v[eng.order]
+    eng.run(3)
+    assert np.abs(eng.shear).max() > 0 and eng.pfn.max() > 0
+    if rebuild_first:
+        eng.rebuild()
+    eng.pos[:, 0] = np.array([0.0, 2 * r + 1e-5])[eng.order]  # engine order; a gap of 10 um
+    eng.vel[:] = 0.0
+    eng.run(1)
+    assert not eng.shear.any() and not eng.pf.any() and not eng.pc.any() and not eng.pfn.any()
+    np.testing.assert_allclose(eng.pov, -1e-5, rtol=1e-6)
