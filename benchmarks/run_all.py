@@ -62,10 +62,9 @@ def timings(tree, prefix="") -> dict[str, tuple[float, str]]:
         for i, v in enumerate(tree):
             label = i
             if isinstance(v, dict):  # label rows by their size where they have one
-                for key in ("n_particles", "n", "case", "name", "dofs"):
-                    if key in v:
-                        label = f"{key}={v[key]}"
-                        break
+                parts = [f"{key}={v[key]}" for key in ("n_particles", "n", "case", "name", "dofs", "threads", "ranks")
+                         if key in v and not isinstance(v[key], (dict, list))]
+                label = ",".join(parts) if parts else i
             out.update(timings(v, f"{prefix}[{label}]"))
     return out
 
