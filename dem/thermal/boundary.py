@@ -273,7 +273,7 @@ class Periodic(BoundaryMode):
     unknowns are the fluctuations u (exactly 0 on a Bravais lattice); their Laplacian is singular up
     to one constant per connected component, which pins one particle per component at u = 0 (its
     edges become couplings at u = 0); every edge adds the source +h G.l_e at i and -h G.l_e at j.
-    One system (one LU or IC(0)) serves every direction (a batched solve). The mean gradient of a
+    One system (one LU or one CG preconditioner) serves every direction (a batched solve). The mean gradient of a
     periodic-up-to-G field is G exactly, so ``gradient`` returns G; K = -<q> G^-1 with the contact
     form <q> = (1/V) sum_e q_e l_e over the cell (V = cell volume) and, as boundary form, the heat
     crossing the cell faces (1/V) sum_e q_e shift_e. All particles count (no border shell);

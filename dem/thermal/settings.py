@@ -52,7 +52,7 @@ class ThermalSettings:
             min_i m_i c_i / sum_j h_ij, in (0, 1].
         max_steps: step limit of the explicit solver; reaching it is reported, not an error.
         linear_solver: steady solver for the sparse system: ``"auto"`` (direct LU up to 4,000
-            unknowns, else CG preconditioned by incomplete Cholesky IC(0), with LU fallback), ``"direct"`` or ``"cg"``.
+            unknowns, else Jacobi-preconditioned CG, with LU fallback), ``"direct"`` or ``"cg"``.
         cg_tol: relative residual of CG.
         explicit_initial: initial field of the explicit solver: ``"uniform"`` (the cold
             temperature T0 - delta_t/2 everywhere, the paper's procedure) or ``"linear"`` (the imposed linear field; converges faster).
