@@ -144,6 +144,7 @@ def load_packing(path) -> tuple[Packing, ContactNetwork | None, tuple[Material, 
             raise ValueError(f"packing file {str(path)!r}: bad contacts: {exc}") from None
         if contacts.n_contacts and max(int(contacts.i.max()), int(contacts.j.max())) >= pk.n:
             raise ValueError(f"packing file {str(path)!r}: contacts refer to particles beyond N = {pk.n}")
+        _check_contacts_match(path, pk, contacts)
     materials = None
     if "materials" in d:
         try:
@@ -154,6 +155,26 @@ def load_packing(path) -> tuple[Packing, ContactNetwork | None, tuple[Material, 
         except (json.JSONDecodeError, TypeError) as exc:
             raise ValueError(f"packing file {str(path)!r}: bad materials entry: {exc}") from None
     return pk, contacts, materials
+
+
+def _check_contacts_match(path, pk: Packing, contacts: ContactNetwork) -> None:
+    """Stored contacts must describe these positions: branch vectors are the (minimum-image) centre
+    differences and overlaps are r_i + r_j - |l|, to a part in 1e6 of the mean diameter."""
+    if not contacts.n_contacts:
+        return
+    tol = 1e-6 * 2.0 * float(pk.radii.mean())
+    d = pk.positions[contacts.j] - pk.positions[contacts.i]
+    per = np.asarray(pk.periodic, dtype=bool)
+    L = pk.box_hi - pk.box_lo
+    d[:, per] -= L[per] * np.round(d[:, per] / L[per])
+    bad = np.flatnonzero(np.abs(d - contacts.branch).max(axis=1) > tol)
+    ov = pk.radii[contacts.i] + pk.radii[contacts.j] - np.linalg.norm(contacts.branch, axis=1)
+    bad_ov = np.flatnonzero(np.abs(ov - contacts.overlap) > tol)
+    if bad.size or bad_ov.size:
+        k = int(bad[0] if bad.size else bad_ov[0])
+        raise ValueError(f"packing file {str(path)!r}: {max(bad.size, bad_ov.size)} stored contact(s) contradict the "
+                         f"positions (first: spheres {int(contacts.i[k])}-{int(contacts.j[k])}); the file was edited "
+                         "or mixed up, re-detect its contacts (granetc pack FILE --frozen) or re-save it")
 
 
 def _read_text(path, what: str) -> list[str]:

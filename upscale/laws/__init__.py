@@ -19,6 +19,7 @@ reads any of them back. Importing this package imports neither dem nor dolfinx.
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any, Mapping
@@ -44,12 +45,35 @@ def law_variables(law: Any) -> tuple[str, ...]:
     return ("stress", "porosity") if v is None else tuple(v)
 
 
+#: entries of a law's dict that hold its coefficients (fit statistics may be NaN/null: they are not read)
+_COEFFICIENT_KEYS = ("k", "tensor", "params", "data", "branches", "G0", "G1")
+
+
+def _non_finite(x: Any) -> bool:
+    if isinstance(x, Mapping):
+        return any(_non_finite(v) for v in x.values())
+    if isinstance(x, (list, tuple)):
+        return any(_non_finite(v) for v in x)
+    if x is None:
+        return False
+    return isinstance(x, float) and not math.isfinite(x)
+
+
 def law_from_dict(d: Mapping[str, Any]) -> Any:
-    """A law from its ``to_dict()`` form."""
+    """A law from its ``to_dict()`` form; a missing entry or a non-finite coefficient is a ValueError."""
     form = d.get("form")
     if form not in LAW_FORMS:
         raise ValueError(f"unknown law form {form!r}; forms: {', '.join(LAW_FORMS)}")
-    return LAW_FORMS[form].from_dict(d)
+    bad = [k for k in _COEFFICIENT_KEYS if k in d and _non_finite(d[k])]
+    if bad:
+        raise ValueError(f"{form} law: {bad[0]!r} holds a NaN or infinite coefficient; refit the law")
+    try:
+        return LAW_FORMS[form].from_dict(d)
+    except KeyError as exc:
+        raise ValueError(f"{form} law: the entry {exc.args[0]!r} is missing; is this a file from "
+                         "'granetc law fit' (law.save)?") from None
+    except (TypeError, IndexError) as exc:
+        raise ValueError(f"{form} law: malformed entries ({exc})") from None
 
 
 def load_law(path: str | os.PathLike) -> Any:
