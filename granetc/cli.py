@@ -43,6 +43,10 @@ def run(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> i
         return int(exc.code or 0)
     level = logging.WARNING - 10 * min(getattr(args, "verbose", 0), 2)
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    # setuptools, which FFCx uses to compile forms, lowers the root logger to INFO while it builds; the
+    # handler's own level keeps its compiler lines out unless -v/-vv asked for them
+    for handler in logging.getLogger().handlers:
+        handler.setLevel(level)
     try:
         return int(args.func(args) or 0)
     except (ValueError, OSError) as exc:

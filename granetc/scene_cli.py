@@ -73,7 +73,7 @@ def _run(args) -> int:
             scene = scene.with_sections(bed=bed)
         else:
             scene = scene.with_sections(output=OutputSpec(**{**_fields(scene.output), "dir": args.out}))
-    if not args.json:
+    if not (args.json or args.quiet):
         print(describe(scene), file=sys.stderr)
     summary, _ = execute(scene, "default", progress=_progress(args))
     _print(scene, summary, args, scene.out_dir)
@@ -121,7 +121,7 @@ def _kind_command(module):
         data, name, base_dir = module.scene_from_args(args)
         scene = scene_from_mapping(data, name=name, base_dir=base_dir)
         out = scene.out_dir if module.CLI_OUT_DIR else None
-        if not args.json and out is not None:
+        if not (args.json or args.quiet) and out is not None:
             print(describe(scene), file=sys.stderr)
         summary, state = execute(scene, out, progress=_progress(args))
         code = module.finish_cli(scene, summary, state, args)

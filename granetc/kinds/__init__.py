@@ -3,7 +3,8 @@
 A kind module owns everything about its kind and nothing else:
 
 - ``NAME``, ``SUMMARY`` (one line), ``SECTIONS`` (the top-level tables it accepts, or None when it
-  checks its tables itself), ``EFFECTS`` (the effects it accepts, from :mod:`dem.effects` layers);
+  checks its tables itself), ``LAYERS`` (the layers it runs) and ``EFFECTS`` (the effects it accepts,
+  from those :mod:`dem.effects` layers);
 - ``build(data, effects, *, name, base_dir) -> dict``: validate its sections into parameter objects
   (the :class:`~granetc.scene.core.Scene`'s ``sections``; may return ``effects`` and ``cases`` too);
 - ``run(scene, out, progress) -> dict``: run it; ``out`` is a directory or None (write no files);

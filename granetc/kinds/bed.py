@@ -18,7 +18,9 @@ from ..scene.options import add_common_arguments, overrides
 NAME = "bed"
 SUMMARY = "bed-scale heat conduction (dolfinx) with a conductivity law"
 SECTIONS = None  # continuum.BedConfig checks its own tables
-EFFECTS = effects_of_layers("continuum")
+#: the layers this kind runs (dem.effects.LAYERS)
+LAYERS = ("continuum",)
+EFFECTS = effects_of_layers(*LAYERS)
 #: the ``granetc bed`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = True
 

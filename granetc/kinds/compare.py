@@ -42,7 +42,9 @@ NAME = "compare"
 SUMMARY = "a DEM-only bed vs the multiscale answer (RVE law + continuum) of the same box"
 SECTIONS = ("material", "packing", "loading", "compression", "thermal", "compare", "output") + stages.path_sections()
 #: a steady comparison: the explicit (transient) RVE solver is not part of it
-EFFECTS = effects_of_layers("mechanics", "thermal") - {"transient"}
+#: the layers this kind runs (dem.effects.LAYERS)
+LAYERS = ("mechanics", "thermal")
+EFFECTS = effects_of_layers(*LAYERS) - {"transient"}
 #: the ``granetc compare`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = True
 NEEDS = ("contact-conduction", "wall-conduction")

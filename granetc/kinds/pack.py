@@ -16,7 +16,9 @@ from ..scene.templates import MATERIAL, OUTPUT, commented_fields
 NAME = "pack"
 SUMMARY = "generate (or import) a packing and compress it to a target stress (or relax it, or take it as it is)"
 SECTIONS = ("material", "packing", "loading", "compression", "output")
-EFFECTS = effects_of_layers("mechanics")
+#: the layers this kind runs (dem.effects.LAYERS)
+LAYERS = ("mechanics",)
+EFFECTS = effects_of_layers(*LAYERS)
 #: the ``granetc pack`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = False
 

@@ -18,7 +18,9 @@ from . import pack
 NAME = "rve"
 SUMMARY = "the ETC tensor (or the scalar k_e) of one RVE; [[cases]] runs a small study"
 SECTIONS = ("material", "packing", "loading", "compression", "thermal", "output", "cases") + stages.path_sections()
-EFFECTS = effects_of_layers("mechanics", "thermal")
+#: the layers this kind runs (dem.effects.LAYERS)
+LAYERS = ("mechanics", "thermal")
+EFFECTS = effects_of_layers(*LAYERS)
 #: the ``granetc rve`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = False
 NEEDS = ("contact-conduction",)

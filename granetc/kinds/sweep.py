@@ -20,7 +20,9 @@ SUMMARY = "many RVEs over a grid of stresses/...; tabulate and fit a law K(stres
 #: [gas] and [radiation] are the base tables of the gas-conduction and radiation effects; the sweep's
 #: gas_pressure and temperature axes override their pressure and temperature
 SECTIONS = ("material", "compression", "thermal", "gas", "radiation", "sweep", "law", "execution", "output")
-EFFECTS = effects_of_layers("mechanics", "thermal")
+#: the layers this kind runs (dem.effects.LAYERS)
+LAYERS = ("mechanics", "thermal")
+EFFECTS = effects_of_layers(*LAYERS)
 #: the ``granetc sweep`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = True
 #: a sweep of DEM RVEs (point = "dem") cannot run without these

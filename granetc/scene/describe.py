@@ -17,7 +17,7 @@ def plan(scene: Scene) -> dict:
     from ..kinds import KINDS
 
     module = KINDS[scene.kind]
-    layers = {layer for e in module.EFFECTS for layer in EFFECTS[e].layers}
+    layers = set(module.LAYERS)
     out: dict = {"kind": scene.kind, "effects": sorted(scene.effects)}
     arrays: list[str] = []
     frozen = bool(scene.sections.get("frozen", False))

@@ -20,7 +20,8 @@ def test_every_kind_effect_is_registered_in_a_layer_the_kind_runs():
 
     for name, module in KINDS.items():
         assert module.EFFECTS <= set(EFFECTS), name
-        for attr in ("NAME", "SUMMARY", "SECTIONS", "CLI_OUT_DIR", "DESCRIPTION", "EPILOG", "build", "run", "plan",
+        assert module.EFFECTS <= {e for e, eff in EFFECTS.items() if set(eff.layers) & set(module.LAYERS)}, name
+        for attr in ("NAME", "SUMMARY", "SECTIONS", "LAYERS", "CLI_OUT_DIR", "DESCRIPTION", "EPILOG", "build", "run", "plan",
                      "default_out_dir", "template", "add_arguments", "scene_from_args", "finish_cli"):
             assert hasattr(module, attr), (name, attr)
         assert module.NAME == name
