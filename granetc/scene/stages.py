@@ -214,6 +214,20 @@ def _region(scene: Scene, packing, is_dump: bool) -> tuple[np.ndarray, np.ndarra
     return lo, hi, "the particles' extent (within the file's box)"
 
 
+def _refuse_coincident(name: str, packing) -> None:
+    """Two spheres at one centre have no contact normal (the force kernel would divide by zero): an input error."""
+    from scipy.spatial import cKDTree
+
+    if packing.n < 2:
+        return
+    tol = 1e-9 * 2.0 * float(packing.radii.mean())
+    pairs = cKDTree(packing.positions).query_pairs(tol, output_type="ndarray")
+    if pairs.size:
+        i, j = (int(v) for v in pairs[0])
+        raise ValueError(f"packing file {name!r}: {len(pairs)} pair(s) of spheres share a centre (first: {i} and {j}, "
+                         f"at {packing.positions[i].tolist()} m); remove the duplicates")
+
+
 def build_packing(scene: Scene, details: dict | None = None):
     """The initial packing of a scene: generated or read (and cut to its region). Returns
     (Packing, ContactNetwork or None); ``details`` (if given) receives the region report and, for a
@@ -225,6 +239,7 @@ def build_packing(scene: Scene, details: dict | None = None):
         from dem.frozen import box_excess, crop
 
         packing, contacts, ids = _read_file(scene)
+        _refuse_coincident(scene.packing.file, packing)
         lo, hi, where = _region(scene, packing, ids is not None)
         info: dict[str, Any] = {"file_box_lo": packing.box_lo.tolist(), "file_box_hi": packing.box_hi.tolist(),
                                 "region_lo": lo.tolist(), "region_hi": hi.tolist(), "region_source": where,

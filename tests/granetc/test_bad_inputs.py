@@ -79,6 +79,9 @@ CASES = [
     ("dump-negative-radius", {"n.dump": DUMP_HEAD + "ITEM: ATOMS id type x y z radius\n1 1 0.002 0.002 0.002 -1e-3\n"
                                                     "2 1 0.006 0.006 0.006 1e-3\n"}, ["pack", "{d}/n.dump"], "radii"),
     ("dump-missing", {}, ["pack", "{d}/none.dump"], "does not exist"),
+    ("dump-coincident-centres", {"c.dump": DUMP_HEAD + "ITEM: ATOMS id type x y z radius\n1 1 0.005 0.005 0.005 0.001\n"
+                                                      "2 1 0.005 0.005 0.005 0.001\n"},
+     ["rve", "{d}/c.dump", "--stress", "1e5"], "share a centre"),
     # ---- scenes through run/check
     ("run-missing-scene", {}, ["run", "{d}/none.toml"], "does not exist"),
     ("run-not-toml", {"s.toml": "kind = \n"}, ["run", "{d}/s.toml"], "not valid TOML"),
