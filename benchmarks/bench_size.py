@@ -174,9 +174,11 @@ def plot(table: dict, png: Path) -> None:
         shift = 1.0 + 0.03 * (i - 1)  # offset the error bars so they do not overlap
         a1.errorbar(ns * shift, [rows[n]["k_mean"] for n in ns], yerr=np.nan_to_num([rows[n]["k_std"] for n in ns]),
                     marker="o", capsize=3, label=m)
-        wall_like = m != "periodic"
-        a2.plot(ns, [rows[n]["compress_s"] + rows[n]["thermal_s"] for n in ns], marker="o",
-                label=f"{m}: compress + thermal" + (" (shared walls packing)" if wall_like else ""))
+        if m != "border":  # walls and border share the packing between walls: one compression line
+            a2.plot(ns, [rows[n]["compress_s"] for n in ns], marker="o", color=f"C{i}",
+                    label="compress, " + ("walls packing (walls, border)" if m == "walls" else "periodic cell"))
+        a2.plot(ns, [rows[n]["thermal_s"] for n in ns], marker="s", ls="--", color=f"C{i}",
+                label=f"thermal, bc={m} (xyz)")
     a1.set_xscale("log")
     a1.set_xlabel("N (spheres)")
     a1.set_ylabel("k = tr(K)/3 (W/m/K), mean +- std over seeds")
@@ -185,7 +187,7 @@ def plot(table: dict, png: Path) -> None:
     a2.set_xscale("log")
     a2.set_yscale("log")
     a2.set_xlabel("N (spheres)")
-    a2.set_ylabel("seconds per RVE (shared 2-core machine)")
+    a2.set_ylabel("seconds per RVE (2 cores shared with other jobs)")
     a2.legend(fontsize=7)
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
