@@ -12,8 +12,8 @@ Recorded per (N, seed, mode): the isotropic k = trace(K)/3, the eigenvalues of K
 (max - min)/k, the compression seconds and the thermal seconds. Compressed packings are cached as .npz
 in ``--cache`` so a rerun of the thermal part is cheap. Results are written after every RVE (so a
 partial run keeps what finished) to ``--out`` JSON, and the figure (k against N with error bars, seconds
-per RVE in a second panel) to ``--png``. The reference value is the mean k of the largest N that
-finished in each mode.
+per RVE in a second panel) to ``--png``. The reference value is the mean k at the largest N
+with at least ``--min-ref-seeds`` (3) seeds, per mode and (for all modes) that of periodic.
 
 Usage:
     PYTHONPATH=$PWD python benchmarks/bench_size.py --sizes 250 500 1000 2000 --seeds 0 1 2
@@ -118,8 +118,11 @@ def run(args) -> dict:
     return data
 
 
-def summary(data: dict) -> dict:
-    """Per mode and N: mean, std (ddof=1) and standard error of k, mean spread, mean seconds."""
+def summary(data: dict, min_ref_seeds: int = 3) -> dict:
+    """Per mode and N: mean, std (ddof=1) and standard error of k, mean spread, mean seconds.
+
+    The reference of a mode is its mean at the largest N with at least ``min_ref_seeds`` seeds.
+    """
     table = {}
     for m in MODES:
         rows = [r for r in data.get("records", []) if r["mode"] == m]
@@ -135,14 +138,22 @@ def summary(data: dict) -> dict:
                 "all_converged": all(r["converged"] for r in rs),
                 "porosity": float(np.mean([r["porosity"] for r in rs]))}
     # references: each mode's own largest-N mean, and the periodic largest-N mean (no boundary layer) for all
-    common = table["periodic"][max(table["periodic"])]["k_mean"] if "periodic" in table else float("nan")
+    def ref_n(rows):
+        full = [n for n, r in rows.items() if r["seeds"] >= min_ref_seeds]
+        return max(full) if full else max(rows)
+
+    common = table["periodic"][ref_n(table["periodic"])]["k_mean"] if "periodic" in table else float("nan")
     for m, rows in table.items():
-        ref = rows[max(rows)]["k_mean"]
+        ref = rows[ref_n(rows)]["k_mean"]
         for n, row in rows.items():
             row["dev_from_own_ref"] = row["k_mean"] / ref - 1.0
             row["dev_from_periodic_ref"] = row["k_mean"] / common - 1.0
             row["sem"] = row["k_std"] / np.sqrt(row["seeds"])
     return table
+
+
+def _f(x: float) -> str:
+    return "–" if not np.isfinite(x) else f"{x:.4f}"
 
 
 def print_table(table: dict) -> str:
@@ -151,7 +162,7 @@ def print_table(table: dict) -> str:
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for m in MODES:
         for n, r in sorted(table.get(m, {}).items()):
-            lines.append(f"| {m} | {n} | {r['seeds']} | {r['k_mean']:.4f} | {r['k_std']:.4f} | {r['sem']:.4f} | "
+            lines.append(f"| {m} | {n} | {r['seeds']} | {r['k_mean']:.4f} | {_f(r['k_std'])} | {_f(r['sem'])} | "
                          f"{100 * r['dev_from_own_ref']:+.1f} % | {100 * r['dev_from_periodic_ref']:+.1f} % | "
                          f"{100 * r['eig_spread']:.1f} % | {r['porosity']:.3f} | "
                          f"{r['compress_s']:.1f} | {r['thermal_s']:.2f} |"
@@ -205,10 +216,12 @@ def main(argv=None):
     p.add_argument("--fresh", action="store_true", help="ignore records already in --out")
     p.add_argument("--redo-thermal", action="store_true", help="recompute the thermal part (packings from cache)")
     p.add_argument("--no-warmup", action="store_true")
+    p.add_argument("--min-ref-seeds", type=int, default=3,
+                   help="reference = mean k at the largest N with at least this many seeds [default: 3]")
     p.add_argument("--plot-only", action="store_true", help="only the table and figure from --out")
     args = p.parse_args(argv)
     data = json.loads(Path(args.out).read_text()) if args.plot_only else run(args)
-    table = summary(data)
+    table = summary(data, args.min_ref_seeds)
     data["summary"] = {m: {str(n): r for n, r in rows.items()} for m, rows in table.items()}
     Path(args.out).write_text(json.dumps(data, indent=1))
     print_table(table)
