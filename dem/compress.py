@@ -12,6 +12,7 @@ user time step above that bound (b > 1) is refused.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import logging
 import math
@@ -630,14 +631,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     materials = _check_materials(packing, materials)
     target = _stress_vector(stress)
     mech, *_ = _mechanics_flags(effects)
-    import numba
-
-    old_threads = numba.get_num_threads()
-    if settings.threads is not None:
-        numba.set_num_threads(min(settings.threads, numba.config.NUMBA_NUM_THREADS))
-    elif packing.n < settings.parallel_min_particles:
-        numba.set_num_threads(1)  # small packings: thread hand-offs in the list builds cost more than they gain
-    try:
+    with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
         eng = _Engine(packing, materials, target, mech, settings)
@@ -647,32 +641,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
 
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         timings["setup"] = time.perf_counter() - t0
-        steps = 0
-        t_run = time.perf_counter()
-        t_nb = 0.0
-        converged = False
-        st = eng.state()
-        while steps < settings.max_steps:
-            todo = min(settings.check_interval, settings.max_steps - steps)
-            while todo > 0:
-                done, moved = stepper.run(todo)
-                steps += done
-                todo -= done
-                if moved:
-                    t1 = time.perf_counter()
-                    eng.rebuild()
-                    t_nb += time.perf_counter() - t1
-            st = eng.state()
-            if progress is not None:
-                progress(steps, dict(st, step=steps, wall_stress=eng.wall_stress().tolist(),
-                                     cell_stress=np.where(eng.cell_mode == 1, eng.cell_stress, np.nan).tolist()))
-            if (st["n_contacts"] > 0 and st["unbalanced_force_ratio"] < settings.unbalanced_force_tol
-                    and st["kinetic_energy_ratio"] < settings.kinetic_energy_tol
-                    and st["stress_error"] < settings.stress_tol):
-                converged = True
-                break
-        timings["time_integration"] = time.perf_counter() - t_run - t_nb
-        timings["neighbour_lists"] = t_nb
+        steps, converged, st = _integrate(eng, stepper, settings, settings.max_steps, True, progress, timings)
         if not converged:
             logger.warning("compress: not static after %d steps (unbalanced force ratio %.3g, kinetic energy ratio "
                            "%.3g, stress error %.3g); raise max_steps", steps, st["unbalanced_force_ratio"],
@@ -680,8 +649,61 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         res = _result(eng, st, materials, mech, settings, converged, steps, timings)
         res.timings["total"] = time.perf_counter() - t_start
         return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds))
+
+
+@contextlib.contextmanager
+def _numba_threads(n: int, settings: CompressionSettings):
+    """Numba threads for a run of ``n`` spheres (restored afterwards)."""
+    import numba
+
+    old = numba.get_num_threads()
+    if settings.threads is not None:
+        numba.set_num_threads(min(settings.threads, numba.config.NUMBA_NUM_THREADS))
+    elif n < settings.parallel_min_particles:
+        numba.set_num_threads(1)  # small packings: thread hand-offs in the list builds cost more than they gain
+    try:
+        yield
     finally:
-        numba.set_num_threads(old_threads)
+        numba.set_num_threads(old)
+
+
+def _is_static(st: dict, settings: CompressionSettings) -> bool:
+    """The static criteria: contacts exist and the unbalanced force, kinetic energy and stress errors are small."""
+    return bool(st["n_contacts"] > 0 and st["unbalanced_force_ratio"] < settings.unbalanced_force_tol
+                and st["kinetic_energy_ratio"] < settings.kinetic_energy_tol
+                and st["stress_error"] < settings.stress_tol)
+
+
+def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: int, stop_when_static: bool,
+               progress, timings: dict) -> tuple[int, bool, dict]:
+    """Run ``stepper`` (the engine or a minimiser on it) for up to ``limit`` steps, rebuilding the neighbour
+    list when the kernel asks, checking the state every ``check_interval`` steps (and stopping there once
+    static if ``stop_when_static``). Returns (steps done, static at the last check, that state); adds
+    ``time_integration`` and ``neighbour_lists`` to ``timings``."""
+    steps, t_nb = 0, 0.0
+    t_run = time.perf_counter()
+    st = eng.state()
+    static = _is_static(st, settings)
+    while steps < limit:
+        todo = min(settings.check_interval, limit - steps)
+        while todo > 0:
+            done, moved = stepper.run(todo)
+            steps += done
+            todo -= done
+            if moved:
+                t1 = time.perf_counter()
+                eng.rebuild()
+                t_nb += time.perf_counter() - t1
+        st = eng.state()
+        if progress is not None:
+            progress(steps, dict(st, step=steps, wall_stress=eng.wall_stress().tolist(),
+                                 cell_stress=np.where(eng.cell_mode == 1, eng.cell_stress, np.nan).tolist()))
+        static = _is_static(st, settings)
+        if static and stop_when_static:
+            break
+    timings["time_integration"] = time.perf_counter() - t_run - t_nb
+    timings["neighbour_lists"] = t_nb
+    return steps, static, st
 
 
 def detect_contacts(packing: Packing, materials, *, contact_model: str = "hertz",

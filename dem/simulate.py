@@ -18,8 +18,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .compress import (CompressionResult, CompressionSettings, _check_materials, _Engine, _mechanics_flags, _result,
-                       _stress_vector)
+from .compress import (CompressionResult, CompressionSettings, _check_materials, _Engine, _integrate, _mechanics_flags,
+                       _numba_threads, _result, _stress_vector)
 from .packing import Packing
 
 __all__ = ["SimulationState", "SimulationResult", "simulate", "WALL_MODES"]
@@ -239,7 +239,9 @@ def simulate(packing: Packing | SimulationState, materials, *, steps: int | None
         if stress is None:
             raise ValueError("walls='servo' needs a target stress (Pa)")
         if np.all(pk.periodic):
-            raise ValueError("every axis is periodic: there is no wall to servo; use walls='fixed'")
+            # a SimulationState does not carry the cell's servo velocity, so a periodic servo run could not resume
+            raise ValueError("every axis is periodic: there is no wall to servo; use walls='fixed', or dem.compress "
+                             "for a stress-controlled periodic cell")
         target = _stress_vector(stress)
     else:
         if stress is not None:
@@ -250,52 +252,16 @@ def simulate(packing: Packing | SimulationState, materials, *, steps: int | None
     if dt is not None:
         settings = settings.replace(time_step=float(dt))
     mech, *_ = _mechanics_flags(effects)
-    import numba
-
-    old_threads = numba.get_num_threads()
-    if settings.threads is not None:
-        numba.set_num_threads(min(settings.threads, numba.config.NUMBA_NUM_THREADS))
-    elif pk.n < settings.parallel_min_particles:
-        numba.set_num_threads(1)
-    try:
+    with _numba_threads(pk.n, settings):
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
         eng = _Engine(pk, materials, target, mech, settings)
         _restore(eng, state)
         timings["setup"] = time.perf_counter() - t0
         limit = settings.max_steps if steps is None else int(steps)
-        done_total, t_nb = 0, 0.0
-        t_run = time.perf_counter()
-        st = eng.state()
-        converged = False
-        while done_total < limit:
-            todo = min(settings.check_interval, limit - done_total)
-            while todo > 0:
-                done, moved = eng.run(todo)
-                done_total += done
-                todo -= done
-                if moved:
-                    t1 = time.perf_counter()
-                    eng.rebuild()
-                    t_nb += time.perf_counter() - t1
-            st = eng.state()
-            if progress is not None:
-                progress(done_total, dict(st, step=done_total, wall_stress=eng.wall_stress().tolist()))
-            converged = (st["n_contacts"] > 0 and st["unbalanced_force_ratio"] < settings.unbalanced_force_tol
-                         and st["kinetic_energy_ratio"] < settings.kinetic_energy_tol
-                         and st["stress_error"] < settings.stress_tol)
-            if converged and steps is None:
-                break
-        if done_total == 0:
-            converged = (st["n_contacts"] > 0 and st["unbalanced_force_ratio"] < settings.unbalanced_force_tol
-                         and st["kinetic_energy_ratio"] < settings.kinetic_energy_tol
-                         and st["stress_error"] < settings.stress_tol)
-        timings["time_integration"] = time.perf_counter() - t_run - t_nb
-        timings["neighbour_lists"] = t_nb
+        done_total, converged, st = _integrate(eng, eng, settings, limit, steps is None, progress, timings)
         res = _result(eng, st, materials, mech, settings, converged, done_total, timings)
         res.timings["total"] = time.perf_counter() - t_start
         res = dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds))
         new_state = _capture(eng, res.packing, state.time + done_total * eng.dt, state.step + done_total)
         return SimulationResult(new_state, res, done_total)
-    finally:
-        numba.set_num_threads(old_threads)
