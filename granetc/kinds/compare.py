@@ -33,7 +33,7 @@ from dem.effects import effects_of_layers
 from ..scene import stages
 from ..scene.files import save_figure
 from ..scene.options import add_common_arguments, overrides
-from ..scene.schema import _finite_positive, build_dataclass
+from ..scene.schema import finite_positive, build_dataclass
 from ..scene.templates import MATERIAL, OUTPUT
 
 __all__ = ["CompareSpec", "slab_average"]
@@ -78,8 +78,8 @@ class CompareSpec:
     def __post_init__(self) -> None:
         if self.axis not in (0, 1, 2):
             raise ValueError(f"axis must be 0, 1 or 2, got {self.axis}")
-        _finite_positive("hot_temperature", self.hot_temperature, "K")
-        _finite_positive("cold_temperature", self.cold_temperature, "K")
+        finite_positive("hot_temperature", self.hot_temperature, "K")
+        finite_positive("cold_temperature", self.cold_temperature, "K")
         if self.hot_temperature <= self.cold_temperature:
             raise ValueError(f"hot_temperature ({self.hot_temperature} K) must exceed cold_temperature "
                              f"({self.cold_temperature} K)")
@@ -102,9 +102,16 @@ def build(data, effects, *, name, base_dir) -> dict:
         if key in thermal:
             raise ValueError(f"[thermal].{key} is set by the comparison itself (walls along [compare].axis for the "
                              "bed, border regions in three directions for the RVEs); remove it")
-    out["thermal_table"] = thermal
-    stages.thermal_section({"thermal": {**thermal, "bc": "border"}}, effects - {"wall-conduction"})
-    out["compare"] = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
+    cmp = out["compare"] = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
+    # the two set-ups the comparison runs, validated before anything does: the bed between its hot and cold
+    # walls, and the RVEs with border regions in three directions
+    bed_table = {k: v for k, v in thermal.items() if k != "border_thickness"}  # the RVEs' key
+    out["bed_thermal"], _ = stages.thermal_section(
+        {"thermal": {**bed_table, "bc": "walls", "directions": "xyz"[cmp.axis],
+                     "delta_t": cmp.hot_temperature - cmp.cold_temperature,
+                     "t0": 0.5 * (cmp.hot_temperature + cmp.cold_temperature)}}, effects)
+    out["rve_thermal"], out["border_diameters"] = stages.thermal_section(
+        {"thermal": {**thermal, "bc": "border", "directions": "xyz"}}, effects - {"wall-conduction"})
     out["path_settings"] = stages.path_settings_section(data, effects)
     return out
 
@@ -140,21 +147,12 @@ def slab_average(coord: np.ndarray, values: np.ndarray, lo: float, hi: float, n:
         return 0.5 * (edges[1:] + edges[:-1]), xsum / wsum, vsum / wsum
 
 
-def _thermal_settings(**kw):
-    from dem.thermal import ThermalSettings
-
-    return ThermalSettings.from_mapping(kw)
-
-
 def _dem_bed(scene, progress: bool) -> dict[str, Any]:
     cmp = scene.compare
     t0 = time.perf_counter()
     mech = stages.mechanics(scene, progress)
     t_mech = time.perf_counter() - t0
-    dt = cmp.hot_temperature - cmp.cold_temperature
-    settings = _thermal_settings(**{**scene.thermal_table, "bc": "walls", "directions": "xyz"[cmp.axis],
-                                    "delta_t": dt, "t0": 0.5 * (cmp.hot_temperature + cmp.cold_temperature)})
-    etc, t_th = stages.thermal(scene, mech, settings)
+    etc, t_th = stages.thermal(scene, mech, scene.bed_thermal)
     temps = np.asarray(etc.directions["xyz"[cmp.axis]].temperatures, dtype=float)
     p = mech["packing"]
     lo, hi = float(p.box_lo[cmp.axis]), float(p.box_hi[cmp.axis])
@@ -169,14 +167,13 @@ def _rve_law(scene, progress: bool) -> dict[str, Any]:
 
     cmp = scene.compare
     tensors, porosities, t_rves = [], [], 0.0
-    settings = _thermal_settings(**{**scene.thermal_table, "bc": "border", "directions": "xyz"})
     for rep in range(cmp.rve_replicates):
         pk = dataclasses.replace(scene.packing, n=cmp.rve_n, aspect=None,
                                  seed=(scene.packing.seed or 0) + 1000 + rep)
-        rve = scene.with_sections(packing=pk)
+        rve = scene.with_sections(packing=pk, thermal=scene.rve_thermal)
         t0 = time.perf_counter()
         mech = stages.mechanics(rve, progress)
-        etc, _ = stages.thermal(rve, mech, settings)
+        etc, _ = stages.thermal(rve, mech)
         t_rves += time.perf_counter() - t0
         tensors.append(np.asarray(etc.tensor, dtype=float))
         porosities.append(float(mech["packing"].porosity))

@@ -128,7 +128,7 @@ def build_dataclass(cls, table: Any, where: str):
         raise ValueError(f"{where}: {exc}") from None
 
 
-def _finite_positive(where: str, v: float | None, unit: str, allow_zero: bool = False) -> None:
+def finite_positive(where: str, v: float | None, unit: str, allow_zero: bool = False) -> None:
     if v is None:
         return
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
@@ -212,13 +212,13 @@ class PackingSpec:
             raise ValueError(f"n must be >= 1 sphere, got {self.n}")
         if self.cells is not None and min(self.cells) < 1:
             raise ValueError(f"cells must be >= 1 on every axis, got {list(self.cells)}")
-        _finite_positive("diameter", self.diameter, "m")
-        _finite_positive("diameter_std", self.diameter_std, "(fraction of the diameter)", allow_zero=True)
+        finite_positive("diameter", self.diameter, "m")
+        finite_positive("diameter_std", self.diameter_std, "(fraction of the diameter)", allow_zero=True)
         if self.solid_fraction is not None and not (0.0 < self.solid_fraction < 0.74):
             raise ValueError(f"solid_fraction must be in (0, 0.74), got {self.solid_fraction}")
         if self.aspect is not None:
             for a in self.aspect:
-                _finite_positive("aspect", a, "(-)")
+                finite_positive("aspect", a, "(-)")
         if self.axis is not None and self.axis not in (0, 1, 2):
             raise ValueError(f"axis must be 0, 1 or 2, got {self.axis}")
         if self.region is not None:
@@ -275,7 +275,7 @@ class LoadingSpec:
             if self.mode == "frozen":
                 raise ValueError("steps is unused with mode = \"frozen\" (no mechanics runs); remove it")
         if self.gap_tolerance is not None:
-            _finite_positive("gap_tolerance", self.gap_tolerance, "m", allow_zero=True)
+            finite_positive("gap_tolerance", self.gap_tolerance, "m", allow_zero=True)
             if self.mode != "frozen":
                 raise ValueError("gap_tolerance is only used with mode = \"frozen\" (contacts from overlaps)")
 

@@ -450,9 +450,7 @@ def thermal(scene: Scene, mech: Mapping[str, Any], settings=None):
     s = settings if settings is not None else (scene.thermal or ThermalSettings())
     if scene.sections.get("border_diameters") is not None and settings is None:
         s = s.replace(border_thickness=scene.border_diameters * 2.0 * float(packing.radii.mean()))
-    path_settings = scene.sections.get("path_settings")
-    if path_settings is None:
-        path_settings = path_settings_section(scene.data, scene.effects)
+    path_settings = scene.path_settings  # built with the kind's sections (path_settings_section)
     t0 = time.perf_counter()
     etc = compute_etc(packing, contacts, mech["materials"], s, effects=scene.effects & THERMAL_EFFECTS,
                       roughness=_roughness(scene, packing, contacts, mech["materials"]), path_settings=path_settings)
@@ -460,9 +458,12 @@ def thermal(scene: Scene, mech: Mapping[str, Any], settings=None):
 
 
 def thermal_summary(etc) -> dict[str, Any]:
-    """The ETC summary with only the measured entries of the tensor (NaN -> null elsewhere)."""
+    """The ETC summary without timings; with fewer than three gradient directions the tensor is not
+    measured (its minimum-norm estimate has meaningless columns), so ``etc_tensor``/``etc_symmetric`` are null."""
     s = etc.summary()
     s.pop("timings", None)
+    if len(etc.directions) < 3:
+        s["etc_tensor"] = s["etc_symmetric"] = None
     return s
 
 

@@ -113,7 +113,7 @@ def test_a_sweep_scene_takes_a_top_level_gas_table(tmp_path, capsys):
     assert main(["sweep", str(scene), "--out", str(tmp_path / "o"), "--executor", "serial", "--json", "--quiet"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["sweep"]["n_done"] == 2 and s["status"] == "ok"
-    assert main(["scene", "check", str(scene).replace("s.toml", "s.toml")]) == 0
+    assert main(["scene", "check", str(scene)]) == 0
     capsys.readouterr()
     scene.write_text(scene.read_text().replace(', "gas-conduction"]', "]").replace("gas_pressure = [1e3, 1e5]\n", ""))
     assert main(["scene", "check", str(scene)]) == 2

@@ -146,3 +146,10 @@ def test_unwritable_outputs_are_refused_before_running(tmp_path, capsys):
         target = ro / "t.vtu"
     assert main(["rve", str(f), "--vtu", str(target)]) == 2
     assert "cannot write" in capsys.readouterr().err
+
+
+def test_one_direction_has_no_tensor_in_the_thermal_summary_either(tmp_path, capsys):
+    f, _, _ = _sc_file(tmp_path)
+    assert main(["rve", str(f), "--direction", "y", "--json"]) == 0
+    th = json.loads(capsys.readouterr().out)["thermal"]
+    assert th["etc_tensor"] is None and th["etc_symmetric"] is None and list(th["k_e"]) == ["y"]
