@@ -153,7 +153,7 @@ def test_stiff_tiny_spheres_and_stresses_from_10_pa_to_100_mpa():
         # walls move: the contact force is sigma times the face area per sphere column, d_eff^2, with the
         # actual (compressed) lattice spacing
         spacing = (res.packing.box_hi - res.packing.box_lo)[0] / 2
-        np.testing.assert_allclose(f, sigma * spacing ** 2, rtol=2e-3)
+        np.testing.assert_allclose(f, sigma * spacing ** 2, rtol=5e-4)  # stress_tol and unbalanced_force_tol 1e-4
         ratio = float((res.contacts.overlap / (d / 2)).max())
         expected_delta = (3 * sigma * spacing ** 2 / (4 * steel.youngs_modulus / (2 * (1 - 0.09)))
                           / math.sqrt(d / 4)) ** (2 / 3)
