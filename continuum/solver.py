@@ -602,8 +602,11 @@ def solve_steady(config: BedConfig, comm: Any = None, write: bool = True) -> Ste
     return result
 
 
-def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> TransientResult:
-    """Theta-scheme time stepping from ``config.time``; A is assembled and preconditioned once."""
+def solve_transient(config: BedConfig, comm: Any = None, write: bool = True, progress=None) -> TransientResult:
+    """Theta-scheme time stepping from ``config.time``; A is assembled and preconditioned once.
+
+    ``progress``: optional ``progress(step, info)`` after every time step; info has ``t`` (s), ``n_steps``
+    and ``mean_T`` (K)."""
     import ufl
     from dolfinx import fem
 
@@ -696,6 +699,8 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True) -> 
                 K, kinfo = conductivity_field(mesh_data, config, law, temperature=T_it, out=K)
         picard_steps.append(n_it)
         last_step_changes = picard.changes[step_start:]
+        if progress is not None:
+            progress(step, {"t": t, "n_steps": ts.n_steps, "picard_iterations": n_it})
         if step == ts.n_steps:
             with timer("heat_flows"):
                 flows = heat_flows(mesh_data, V, lambda w: residual(T, w), theta * T + (1 - theta) * Tn, bnd)

@@ -182,7 +182,7 @@ def _f(v) -> float | None:
 
 def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | None = None, *,
                 effects=frozenset({"contact-conduction"}), roughness=None, wall_material=None,
-                path_settings: Mapping[str, Any] | None = None) -> EtcResult:
+                path_settings: Mapping[str, Any] | None = None, progress=None) -> EtcResult:
     """The ETC tensor of a packing with a known contact network.
 
     Args:
@@ -198,6 +198,8 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
         path_settings: effect name -> settings of that heat path (an instance of its
             ``HEAT_PATHS[name].settings_class``, e.g. ``{"gas-conduction": GasSettings(pressure=1e3)}``, or a
             mapping for its ``from_mapping``); an enabled path without an entry uses its defaults.
+        progress: optional ``progress(direction, steps, info)`` of the explicit solver (see
+            ``HeatNetwork.solve_explicit``); the steady solver does not call it.
 
     Returns:
         EtcResult.
@@ -268,7 +270,9 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
             # at T0 would make q_in = q_out by symmetry at t = 0 and meet Eq. (21) at once)
             init = linears[a] if s.explicit_initial == "linear" else np.full(n, -0.5 * s.delta_t)
             t_u, tr = systems[a].solve_explicit(loads[a].temperature, cap, init, zeta=s.zeta, dt_factor=s.dt_factor,
-                                                max_steps=s.max_steps, source=loads[a].source)
+                                                max_steps=s.max_steps, source=loads[a].source,
+                                                progress=None if progress is None else
+                                                (lambda st, info, _d="xyz"[a]: progress(_d, st, info)))
             snaps = np.array([mode.temperatures(a, sn, linears[a]) + s.t0 for sn in tr.snapshots])
             solved_values[a] = t_u
             transients[a] = dataclasses.replace(tr, snapshots=snaps)

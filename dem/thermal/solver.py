@@ -15,6 +15,7 @@ Eq. (21) ``|q_out - q_in| / q_in < zeta``.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -357,7 +358,7 @@ class HeatNetwork:
 
     def solve_explicit(self, coupling_temperature, heat_capacity, initial, *, zeta: float, dt_factor: float,
                        max_steps: int, source=None, chunk: int = 4096, n_snapshots: int = 6,
-                       samples_per_chunk: int = 64) -> tuple[np.ndarray, TransientRecord]:
+                       samples_per_chunk: int = 64, progress=None) -> tuple[np.ndarray, TransientRecord]:
         """Integrate Eq. (8) from ``initial`` until Eq. (21) holds.
 
         Args:
@@ -369,6 +370,8 @@ class HeatNetwork:
             max_steps: step limit.
             source ((N,) ndarray | None): heat injected into each particle (W); its positive part counts
                 as heat in and its negative part as heat out in Eq. (21).
+            progress: optional ``progress(steps, info)`` after every chunk; info has ``imbalance``
+                (|q_out - q_in| / q_in, the quantity Eq. (21) compares with ``zeta``), ``zeta``, ``max_steps``.
 
         Returns:
             (temperatures of solved particles in index order, TransientRecord).
@@ -403,6 +406,10 @@ class HeatNetwork:
             hin.extend(qi_buf[sel].tolist())
             hout.extend(qo_buf[sel].tolist())
             steps += int(done)
+            if progress is not None and done > 0:
+                qi, qo = float(qi_buf[done - 1]), float(qo_buf[done - 1])
+                progress(steps, {"imbalance": abs(qo - qi) / qi if qi > 0 else math.inf, "zeta": zeta,
+                                 "max_steps": max_steps})
             if steps >= next_snap or converged or steps >= max_steps:
                 snaps.append(temp.copy())
                 snap_t.append(steps * dt)

@@ -67,10 +67,16 @@ def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:
     """Solve; under MPI an error on one rank aborts all ranks (after a one-line message), so mpirun never
     hangs on a rank that gave up."""
     rank, size = _rank_and_size()
+    show = None
+    if progress and rank == 0 and "transient" in scene.effects and scene.bed.time is not None:
+        from ..scene.progress import printer
+
+        show = printer(f"transient bed '{scene.bed.name}'", lambda st, info: f"step {st}/{info['n_steps']}, "
+                       f"t = {info['t']:.4g} s", total_steps=scene.bed.time.n_steps)
     if size == 1:
-        return _solve(scene, out)
+        return _solve(scene, out, show)
     try:
-        return _solve(scene, out)
+        return _solve(scene, out, show)
     except Exception as exc:
         from mpi4py import MPI
 
@@ -80,7 +86,7 @@ def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:
         raise
 
 
-def _solve(scene, out: Path | None) -> dict[str, Any]:
+def _solve(scene, out: Path | None, show=None) -> dict[str, Any]:
     import dataclasses
 
     from continuum import solve_steady, solve_transient
@@ -90,7 +96,9 @@ def _solve(scene, out: Path | None) -> dict[str, Any]:
         cfg = cfg.replace(output=dataclasses.replace(cfg.output, directory=str(out)))
     else:
         cfg = cfg.replace(output=dataclasses.replace(cfg.output, xdmf=False, plots=False, summary=False))
-    result = solve_transient(cfg) if "transient" in scene.effects else solve_steady(cfg)
+    result = solve_transient(cfg, progress=show) if "transient" in scene.effects else solve_steady(cfg)
+    if show is not None and sys.stderr.isatty():
+        print(file=sys.stderr)
     s = result.summary
     rank, _ = _rank_and_size()
     flows = ", ".join(f"{k} {v:.6g} W" for k, v in s["heat_flow_W"].items())

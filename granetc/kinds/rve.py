@@ -95,7 +95,7 @@ def one(scene, out: Path | None, progress: bool) -> dict[str, Any]:
                     "[compression].max_steps, or give --allow-unconverged ([output].allow_unconverged = true) to "
                     "compute it anyway"],
                 "_state": {**mech, "etc": None}}
-    etc, dt = stages.thermal(scene, mech)
+    etc, dt = stages.thermal(scene, mech, progress=progress)
     th = stages.thermal_summary(etc)
     full = len(etc.directions) == 3
     th["etc_tensor_measured"] = full

@@ -314,22 +314,18 @@ def _stress_argument(scene: Scene):
     return stress[0] if len(set(stress)) == 1 else stress
 
 
-def _progress_printer(label: str, every_s: float = 5.0):
-    """Convergence on stderr: redrawn in place on a terminal, one line every ``every_s`` seconds otherwise
-    (logs of batch jobs)."""
-    tty = sys.stderr.isatty()
-    head = "\r" if tty else ""
-    last = [-1e9]
+def _progress_printer(label: str, settings, total_steps: int | None = None):
+    """Convergence on stderr with an ETA: from the trend of the static criteria, or the step count."""
+    from .progress import printer
 
-    def show(step: int, info: dict) -> None:
-        now = time.monotonic()
-        if not tty and now - last[0] < every_s:
-            return
-        last[0] = now
-        print(f"{head}{label}: step {step}, unbalanced force ratio "
-              f"{info.get('unbalanced_force_ratio', float('nan')):.2e}, stress error "
-              f"{info.get('stress_error', float('nan')):.2e}", end="" if tty else "\n", file=sys.stderr, flush=True)
-    return show
+    def describe(step: int, info: Mapping) -> str:
+        return (f"step {step}, unbalanced force ratio {info.get('unbalanced_force_ratio', float('nan')):.2e}, "
+                f"stress error {info.get('stress_error', float('nan')):.2e}")
+
+    tol = None if total_steps is not None else {
+        "unbalanced_force_ratio": settings.unbalanced_force_tol, "kinetic_energy_ratio": settings.kinetic_energy_tol,
+        "stress_error": settings.stress_tol}
+    return printer(label, describe, tolerances=tol, total_steps=total_steps)
 
 
 def _freeze(scene: Scene, packing, contacts, materials, settings, details):
@@ -376,7 +372,7 @@ def mechanics(scene: Scene, progress: bool = False) -> dict[str, Any]:
     mode = scene.sections.get("mode", "frozen" if scene.frozen else "compress")
     frozen_report = None
     steps = scene.loading.steps
-    show = _progress_printer(f"{mode} {packing.n} spheres") if progress else None
+    show = _progress_printer(f"{mode} {packing.n} spheres", settings, steps) if progress else None
     where = "file" if scene.packing.lattice == "file" else "generated"
     t1 = time.perf_counter()
     if mode == "frozen":
@@ -442,7 +438,7 @@ def rough_mask(contacts, pairs, n: int) -> np.ndarray:
     return np.isin(key, want)
 
 
-def thermal(scene: Scene, mech: Mapping[str, Any], settings=None):
+def thermal(scene: Scene, mech: Mapping[str, Any], settings=None, progress: bool = False):
     """``dem.thermal.compute_etc`` with the scene's thermal effects; returns (EtcResult, seconds)."""
     from dem.thermal import ThermalSettings, compute_etc
 
@@ -451,9 +447,23 @@ def thermal(scene: Scene, mech: Mapping[str, Any], settings=None):
     if scene.sections.get("border_diameters") is not None and settings is None:
         s = s.replace(border_thickness=scene.border_diameters * 2.0 * float(packing.radii.mean()))
     path_settings = scene.path_settings  # built with the kind's sections (path_settings_section)
+    show = None
+    if progress and s.solver == "explicit":
+        from .progress import printer
+
+        shows = {d: printer(f"explicit heat ({d}) {packing.n} spheres",
+                            lambda st, info: f"step {st}, |q_out - q_in|/q_in {info['imbalance']:.2e} (zeta "
+                                             f"{info['zeta']:.1e})", tolerances={"imbalance": s.zeta})
+                 for d in "xyz"}
+
+        def show(direction: str, step: int, info: Mapping) -> None:
+            shows[direction](step, info)
     t0 = time.perf_counter()
     etc = compute_etc(packing, contacts, mech["materials"], s, effects=scene.effects & THERMAL_EFFECTS,
-                      roughness=_roughness(scene, packing, contacts, mech["materials"]), path_settings=path_settings)
+                      roughness=_roughness(scene, packing, contacts, mech["materials"]), path_settings=path_settings,
+                      progress=show)
+    if show is not None and sys.stderr.isatty():
+        print(file=sys.stderr)
     return etc, time.perf_counter() - t0
 
 

@@ -225,3 +225,19 @@ def test_border_with_a_degenerate_inner_region_is_refused(zhang):
     r = compute_etc(p4, lattice_network(p4, 1.0), zhang, ThermalSettings(bc="border", border_thickness=2e-3,
                                                                           directions="xyz"))
     np.testing.assert_allclose(np.diag(r.tensor), r.k_e["x"], rtol=1e-9)
+
+
+def test_explicit_progress_reports_the_eq21_imbalance_until_it_meets_zeta(zhang):
+    pk, net = random_network(300, seed=5, jitter=0.25)
+    st = ThermalSettings(bc="walls", directions="xy", solver="explicit", zeta=1e-3)
+    calls = []
+    res = compute_etc(pk, net, zhang, st, progress=lambda d, step, info: calls.append((d, step, info)))
+    for d in "xy":
+        mine = [c for c in calls if c[0] == d]
+        tr = res.directions[d].transient
+        assert mine and mine[-1][1] == tr.steps  # the last call is at the last step
+        assert [c[1] for c in mine] == sorted(c[1] for c in mine)
+        assert mine[-1][2]["imbalance"] < st.zeta <= mine[0][2]["imbalance"] or len(mine) == 1
+        assert mine[-1][2]["zeta"] == st.zeta
+    # the steady solver does not call it
+    compute_etc(pk, net, zhang, st.replace(solver="steady"), progress=lambda *a: pytest.fail("called"))
