@@ -80,6 +80,19 @@ def atomic_write(path, write) -> Path:
     return path
 
 
+def write_npz(path, arrays) -> None:
+    """``np.savez_compressed`` of ``arrays`` (name -> array) into the file ``path``, without pickles.
+
+    numpy's own writer leaves its ZipFile open when a write fails (a full disk), and the interpreter later
+    prints "Exception ignored in ZipFile.__del__" with a traceback; here the archive is closed by a
+    ``with`` block, so a failure is one clean OSError.
+    """
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, allowZip64=True) as zf:
+        for name, value in arrays.items():
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(value), allow_pickle=False)
+
+
 def save_packing(path, packing: Packing, contacts: ContactNetwork | None = None,
                  materials: tuple[Material, ...] | None = None) -> None:
     """Write ``packing`` (and optionally its contacts and materials) to a ``.npz`` file, atomically."""
@@ -97,11 +110,7 @@ def save_packing(path, packing: Packing, contacts: ContactNetwork | None = None,
         for key, attr in _CONTACT_KEYS.items():
             data[key] = getattr(contacts, attr)
 
-    def write(tmp):
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **data)
-
-    atomic_write(path, write)
+    atomic_write(path, lambda tmp: write_npz(tmp, data))
 
 
 def load_packing(path) -> tuple[Packing, ContactNetwork | None, tuple[Material, ...] | None]:

@@ -79,7 +79,7 @@ class SimulationState:
 
     def save(self, path) -> Path:
         """Write the state to a ``.npz`` file (atomically)."""
-        from .io import atomic_write
+        from .io import atomic_write, write_npz
 
         path = Path(path)
         if path.suffix.lower() != ".npz":
@@ -91,11 +91,7 @@ class SimulationState:
                 **{f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                    if f.name not in ("packing", "time", "step")}}
 
-        def write(tmp):
-            with open(tmp, "wb") as f:
-                np.savez_compressed(f, **data)
-
-        return atomic_write(path, write)
+        return atomic_write(path, lambda tmp: write_npz(tmp, data))
 
     @classmethod
     def load(cls, path) -> "SimulationState":

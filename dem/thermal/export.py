@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import atomic_write
+from ..io import atomic_write, write_npz
 
 __all__ = ["export_network", "write_vtu", "plot_result"]
 
@@ -43,11 +43,7 @@ def export_network(path, packing, contacts, result, direction: str | None = None
         arrays[f"heat_flow_{name}"] = rr.contact_heat_flow
         arrays[f"k_e_{name}"] = np.array(rr.k_e)
 
-    def write(tmp):
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, **arrays)
-
-    return atomic_write(path, write)
+    return atomic_write(path, lambda tmp: write_npz(tmp, arrays))
 
 
 def write_vtu(path, packing, contacts, result, direction: str | None = None) -> Path:

@@ -1,4 +1,6 @@
 """Packing files: .npz round trip, LAMMPS dump import, VTU export, malformed files."""
+import errno
+import io
 import numpy as np
 import pytest
 
@@ -95,3 +97,44 @@ def test_vtu_export(tmp_path):
     np.testing.assert_allclose(m.points, p.positions)
     np.testing.assert_allclose(m.point_data["radius"], p.radii)
     np.testing.assert_allclose(m.point_data["temperature"], [1.0, 2.0])
+
+
+class _FullDisk(io.BytesIO):
+    """A seekable binary file that fails like a full disk once it would hold more than ``room`` bytes."""
+
+    def __init__(self, room: int) -> None:
+        super().__init__()
+        self.room = room
+
+    def write(self, b) -> int:
+        if self.tell() + len(b) > self.room:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return super().write(b)
+
+
+def test_write_npz_on_a_full_disk_is_one_clean_oserror(monkeypatch):
+    import gc
+    import sys
+
+    from dem.io import write_npz
+
+    unraisable = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: unraisable.append(u))
+    arrays = {"a": np.random.default_rng(0).random(20000), "b": np.arange(10)}
+    with pytest.raises(OSError) as exc:
+        with _FullDisk(4096) as f:  # closed before the archive object is collected, as a real file is
+            write_npz(f, arrays)
+    assert exc.value.errno == errno.ENOSPC
+    gc.collect()
+    assert not unraisable  # numpy's savez left "Exception ignored in ZipFile.__del__" here
+
+
+def test_write_npz_reads_back_as_npz(tmp_path):
+    from dem.io import write_npz
+
+    arrays = {"x": np.linspace(0, 1, 7), "s": np.array("text"), "i": np.arange(3, dtype=np.int64)}
+    write_npz(tmp_path / "a.npz", arrays)
+    with np.load(tmp_path / "a.npz", allow_pickle=False) as f:
+        assert sorted(f.files) == ["i", "s", "x"]
+        for k, v in arrays.items():
+            assert np.array_equal(f[k], v) and f[k].dtype == v.dtype
