@@ -80,7 +80,10 @@ def add_packing_arguments(parser: argparse.ArgumentParser) -> None:
     m.add_argument("--rolling-resistance", action="store_true",
                    help="effect rolling-resistance, with the material's rolling_friction")
     n = parser.add_argument_group("numerics -> [compression] (dem.CompressionSettings)")
-    n.add_argument("--contact-model", default=None, help="contact law of Eq. (2): hertz or linear [default: hertz]")
+    from dem.contact import CONTACT_MODELS
+
+    n.add_argument("--contact-model", default=None, help=f"contact law of Eq. (2): {' or '.join(CONTACT_MODELS)} "
+                   "[default: hertz]")
     n.add_argument("--time-step-factor", type=float, default=None, metavar="B",
                    help="b in dt = b r_min / lambda_Rayleigh, <= 1 [default: 0.7]")
     n.add_argument("--max-steps", type=int, default=None, help="give up after this many steps [default: 2000000]")
