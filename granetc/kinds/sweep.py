@@ -145,7 +145,10 @@ def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:
 
 
 def plan(scene) -> dict[str, Any]:
-    return {"sweep": {"point": scene.sweep.point, "n_rves": scene.sweep.n_rves}}
+    out: dict[str, Any] = {"sweep": {"point": scene.sweep.point, "n_rves": scene.sweep.n_rves}}
+    if scene.sweep.point == "synthetic":  # no DEM runs: no particles, no mechanics or heat network
+        out.update(mechanics="synthetic", thermal="synthetic", arrays=[])
+    return out
 
 
 def template() -> str:

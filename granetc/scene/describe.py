@@ -54,6 +54,8 @@ def plan(scene: Scene) -> dict:
 
 def _lines(p: dict) -> list[str]:
     lines = []
+    if p.get("mechanics") == "synthetic":
+        return ["mechanics, thermal: none (synthetic points: an analytic k per grid point, upscale/synthetic.py)"]
     if "mechanics" in p:
         if p["mechanics"] is None:
             lines.append("mechanics: skipped (frozen packing: contacts and forces from the file or its overlaps)")

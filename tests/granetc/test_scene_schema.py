@@ -216,3 +216,18 @@ def test_new_unknown_kind(capsys):
 def test_template_names_every_kind():
     for kind in ("pack", "rve", "sweep", "bed", "compare"):
         assert f'kind = "{kind}"' in template(kind)
+
+
+def test_synthetic_sweep_plan_allocates_no_particles(tmp_path, capsys):
+    p = tmp_path / "s.toml"
+    p.write_text('kind = "sweep"\neffects = ["friction", "contact-conduction"]\n[sweep]\npoint = "synthetic"\n'
+                 'stress = [1e4, 1e5]\nn_particles = 300\n')
+    assert main(["scene", "check", str(p), "--json"]) == 0
+    plan = json.loads(capsys.readouterr().out)
+    assert plan["mechanics"] == plan["thermal"] == "synthetic" and plan["arrays"] == []
+    assert main(["scene", "check", str(p)]) == 0
+    text = capsys.readouterr().out
+    assert "synthetic points" in text and "arrays:" not in text and "velocities" not in text
+    p.write_text(p.read_text().replace('point = "synthetic"\n', '') + '[thermal]\nbc = "border"\n')  # DEM: particles
+    assert main(["scene", "check", str(p), "--json"]) == 0
+    assert "velocities (N,3)" in json.loads(capsys.readouterr().out)["arrays"]
