@@ -94,11 +94,13 @@ def test_process_pool_matches_serial(tmp_path, synthetic_spec):
 def test_ctrl_c_leaves_a_consistent_store_and_rerun_completes(tmp_path, synthetic_spec):
     """SIGINT to the whole process group (a terminal Ctrl-C) half way, then resume."""
     # the scene lists no effects, so its sweep carries none (the fingerprint includes them)
-    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 0.1}, mechanics_effects=(), thermal_effects=())
+    # 0.3 s per RVE: the 18 RVEs left after the 6th take ~3 s on 2 workers, so the SIGINT lands first even
+    # when a loaded machine is slow to notice the 6th record
+    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 0.3}, mechanics_effects=(), thermal_effects=())
     scene = tmp_path / "s.toml"
     lines = ['[sweep]', 'name = "synth"', 'point = "synthetic"', 'stress = [1e4, 1e5, 1e6, 1e7]',
              'replicates = 3', 'packing = [{kind = "random", friction = 0.0}, {kind = "random", friction = 0.5}]',
-             '[sweep.synthetic]', 'noise = 0.02', 'sleep = 0.1']
+             '[sweep.synthetic]', 'noise = 0.02', 'sleep = 0.3']
     scene.write_text("\n".join(lines) + "\n")
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "granetc", "sweep", str(scene), "--out", str(out), "--workers", "2",
