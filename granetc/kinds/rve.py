@@ -85,6 +85,10 @@ def _stage_timings(res, etc) -> dict[str, float]:
 
 def one(scene, out: Path | None, progress: bool) -> dict[str, Any]:
     mech = stages.mechanics(scene, progress)
+    files: list[str] = []
+    if out is not None:  # the packing is the costly part: kept even if the heat stage fails
+        files = stages.write_packing_files(scene, out, mech["packing"], mech["contacts"], mech["materials"],
+                                           parts=("packing",))
     if not mech["summary"]["converged"] and not scene.output.allow_unconverged:
         # an ETC of a packing that is still moving is not the ETC of any static state: report none
         s = mech["summary"]
@@ -94,7 +98,7 @@ def one(scene, out: Path | None, progress: bool) -> dict[str, Any]:
                     "no ETC: the packing did not reach a static state (see the convergence figures above); raise "
                     "[compression].max_steps, or give --allow-unconverged ([output].allow_unconverged = true) to "
                     "compute it anyway"],
-                "_state": {**mech, "etc": None}}
+                "files": files, "_state": {**mech, "etc": None}}
     etc, dt = stages.thermal(scene, mech, progress=progress)
     th = stages.thermal_summary(etc)
     full = len(etc.directions) == 3
@@ -116,8 +120,8 @@ def one(scene, out: Path | None, progress: bool) -> dict[str, Any]:
             + (f"; largest smooth-contact jump {res['max_smooth_jump']:.6g} K"
                if res["max_smooth_jump"] is not None else ""))
     if out is not None:
-        res["files"] = stages.write_packing_files(scene, out, mech["packing"], mech["contacts"], mech["materials"],
-                                                  {"temperature": temps})
+        res["files"] = files + stages.write_packing_files(scene, out, mech["packing"], mech["contacts"],
+                                                          mech["materials"], {"temperature": temps}, parts=("vtu",))
         if scene.output.png:
             stages.plot_profile(out / "temperature.png", mech["packing"], temps, axis,
                                 f"{scene.name}: particle temperatures")

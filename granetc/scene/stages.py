@@ -479,14 +479,17 @@ def thermal_summary(etc) -> dict[str, Any]:
 
 # ------------------------------------------------------------------------------------------- files
 def write_packing_files(scene: Scene, out: Path, packing, contacts, materials,
-                        fields: Mapping[str, np.ndarray] | None = None) -> list[str]:
+                        fields: Mapping[str, np.ndarray] | None = None,
+                        parts: tuple[str, ...] = ("packing", "vtu")) -> list[str]:
+    """The packing files [output] asks for, of ``parts``: ``packing.npz`` (with contacts and materials)
+    and ``packing.vtu`` (with ``fields`` as point data)."""
     import dem.io
 
     written = []
-    if scene.output.packing:
+    if scene.output.packing and "packing" in parts:
         atomic_write(out / "packing.npz", lambda p: dem.io.save_packing(p, packing, contacts, tuple(materials)))
         written.append("packing.npz")
-    if scene.output.vtu:
+    if scene.output.vtu and "vtu" in parts:
         atomic_write(out / "packing.vtu", lambda p: dem.io.write_vtu(p, packing, dict(fields or {})))
         written.append("packing.vtu")
     return written

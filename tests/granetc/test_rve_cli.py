@@ -153,3 +153,22 @@ def test_one_direction_has_no_tensor_in_the_thermal_summary_either(tmp_path, cap
     assert main(["rve", str(f), "--direction", "y", "--json"]) == 0
     th = json.loads(capsys.readouterr().out)["thermal"]
     assert th["etc_tensor"] is None and th["etc_symmetric"] is None and list(th["k_e"]) == ["y"]
+
+
+def test_a_late_failure_keeps_the_compressed_packing(tmp_path, capsys, monkeypatch):
+    """Single runs write progressively: the packing is on disk before the heat stage starts."""
+    from granetc.scene import stages
+
+    def broken(*a, **k):
+        raise ValueError("heat stage broke")
+
+    monkeypatch.setattr(stages, "thermal", broken)
+    scene = tmp_path / "s.toml"
+    scene.write_text('kind = "rve"\neffects = ["friction", "contact-conduction", "wall-conduction"]\n'
+                     '[packing]\nlattice = "sc"\ncells = [2, 2, 2]\ndiameter = 4e-3\n[output]\nvtu = true\n')
+    out = tmp_path / "o"
+    assert main(["run", str(scene), "--out", str(out)]) == 2
+    assert "heat stage broke" in capsys.readouterr().err
+    pk, contacts, _ = dem.io.load_packing(out / "packing.npz")
+    assert pk.n == 8 and contacts is not None and contacts.n_contacts == 12
+    assert not (out / "packing.vtu").exists()  # written with the temperatures, after the heat stage
