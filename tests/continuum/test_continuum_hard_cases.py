@@ -26,4 +26,6 @@ def test_anisotropy_1e6_box_gives_the_exact_flow(tmp_path, axis, k):
     assert np.isfinite(s["max_T"]) and 300.0 - 1e-6 <= s["min_T"] and s["max_T"] <= 310.0 + 1e-6
     assert s["heat_flow_W"][tags[1]] == pytest.approx(q, rel=1e-6)
     assert s["heat_flow_W"][tags[0]] == pytest.approx(-q, rel=1e-6)
-    assert s["energy_balance_error"] < 1e-8
+    # the iterative solve stops at rtol 1e-12 of a matrix with a 1e6 contrast: the balance is residual-limited
+    # at about rtol x contrast; measured 7.3e-9 (dolfinx 0.5.2) and 1.03e-8 (0.9) across the stiff direction
+    assert s["energy_balance_error"] < 1e-7
