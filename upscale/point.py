@@ -1,4 +1,4 @@
-"""The DEM point function: one packing compressed through a stress ladder, the ETC at every rung.
+"""The DEM point function: one packing compressed through a stress ladder, the ETC of each (p, T) state at every rung.
 
 ``dem`` is imported inside the function, so importing :mod:`upscale` never pulls
 in the DEM (nor compiles anything).
@@ -101,11 +101,18 @@ def _compressive_mean(stress_tensor: np.ndarray) -> float:
     return abs(p)
 
 
-def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None], skip: set[int]) -> None:
-    """Compress one packing through ``task["stress"]`` (ascending) and compute the ETC at each rung.
+def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None],
+               skip: Mapping[str, set[int]]) -> None:
+    """Compress one packing through ``task["stress"]`` (ascending); at each rung, the ETC of every (p, T) state.
 
-    Rungs in ``skip`` are compressed (the next rung continues from their state)
-    but not solved thermally nor recorded.
+    The job's ladders (``task["states"]``) share the packing: it is compressed once per rung, then
+    each state not yet recorded there (``skip``: ladder key -> recorded rungs) builds its heat
+    network (the gas lens and radiation edges depend on p and T, the contacts do not) and solves
+    it. Rungs recorded for every state are compressed (the next rung continues from their state)
+    but not solved. Each state's numbers are those of a ladder computed alone.
+
+    Timings of a record: ``compress`` is the rung's compression divided among the states solved
+    there (``compress_rung`` the whole of it, ``n_states`` the divisor); ``thermal`` is the state's own.
     """
     import dem
     import dem.thermal as thermal
@@ -116,38 +123,45 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
     tsettings = thermal.ThermalSettings.from_mapping(thermal_mapping(task.get("thermal")))
     measured = list(tsettings.axes)
     mech_effects = frozenset(task["mechanics_effects"])
-    thermal_effects = thermal_effects_of(task)
-    # only gas/radiation sweeps pass path settings (a dem without those paths takes none)
-    extra = {"path_settings": path_settings(task)} if path_settings_mappings(task) else {}
-    todo = [k for k in range(len(task["stress"])) if k not in skip]
-    if not todo:
-        return
+    states = []
+    for st in task["states"]:
+        view = {"thermal_effects": task["thermal_effects"], "gas": task.get("gas"),
+                "radiation": task.get("radiation"), "gas_pressure": st.get("gas_pressure"),
+                "temperature": st.get("temperature")}
+        # only gas/radiation sweeps pass path settings (a dem without those paths takes none)
+        extra = {"path_settings": path_settings(view)} if path_settings_mappings(view) else {}
+        states.append((st["key"], thermal_effects_of(view), extra, set(skip.get(st["key"], ()))))
+    n = len(task["stress"])
+    todo = {rung: [s for s in states if rung not in s[3]] for rung in range(n)}
+    last = max((rung for rung, ss in todo.items() if ss), default=-1)
     for rung, sigma in enumerate(task["stress"]):
-        if rung > max(todo):
+        if rung > last:
             break
         t0 = time.perf_counter()
         res = dem.compress(packing, (mech_mat,), float(sigma), effects=mech_effects, settings=csettings)
-        t1 = time.perf_counter()
+        t_comp = time.perf_counter() - t0
         packing = res.packing
-        if rung in skip:
-            continue
-        etc = thermal.compute_etc(res.packing, res.contacts, (mat,), tsettings, effects=thermal_effects, **extra)
-        t2 = time.perf_counter()
-        st = np.asarray(res.stress_tensor, dtype=float)
-        K = np.asarray(etc.tensor, dtype=float).copy()
-        # with fewer than three gradients only the measured columns of K mean anything
-        unmeasured = [a for a in range(3) if a not in measured]
-        K[:, unmeasured] = np.nan
-        on_record({
-            "rung": rung, "target_stress": float(sigma),
-            "stress_tensor": st.tolist(), "mean_stress": _compressive_mean(st),
-            "solid_fraction": float(res.solid_fraction), "porosity": float(res.porosity),
-            "coordination_number": float(res.coordination_number), "n_rattlers": int(res.n_rattlers),
-            "n_particles": int(res.packing.n), "n_floating": int(etc.n_floating),
-            "K": K.tolist(), "k_e": {str(k): float(v) for k, v in dict(etc.k_e).items()},
-            "asymmetry": float(etc.asymmetry),
-            "converged": bool(getattr(res, "converged", True)), "n_steps": int(getattr(res, "n_steps", 0)),
-            "timings": {"compress": t1 - t0, "thermal": t2 - t1,
-                        **{f"compress_{k}": float(v) for k, v in dict(res.timings).items()},
-                        **{f"thermal_{k}": float(v) for k, v in dict(etc.timings).items()}},
-        })
+        st_tensor = np.asarray(res.stress_tensor, dtype=float)
+        for key, thermal_effects, extra, _ in todo[rung]:
+            t1 = time.perf_counter()
+            etc = thermal.compute_etc(res.packing, res.contacts, (mat,), tsettings, effects=thermal_effects,
+                                      **extra)
+            t2 = time.perf_counter()
+            K = np.asarray(etc.tensor, dtype=float).copy()
+            # with fewer than three gradients only the measured columns of K mean anything
+            unmeasured = [a for a in range(3) if a not in measured]
+            K[:, unmeasured] = np.nan
+            on_record({
+                "ladder": key, "rung": rung, "target_stress": float(sigma),
+                "stress_tensor": st_tensor.tolist(), "mean_stress": _compressive_mean(st_tensor),
+                "solid_fraction": float(res.solid_fraction), "porosity": float(res.porosity),
+                "coordination_number": float(res.coordination_number), "n_rattlers": int(res.n_rattlers),
+                "n_particles": int(res.packing.n), "n_floating": int(etc.n_floating),
+                "K": K.tolist(), "k_e": {str(k): float(v) for k, v in dict(etc.k_e).items()},
+                "asymmetry": float(etc.asymmetry),
+                "converged": bool(getattr(res, "converged", True)), "n_steps": int(getattr(res, "n_steps", 0)),
+                "timings": {"compress": t_comp / len(todo[rung]), "compress_rung": t_comp,
+                            "n_states": len(todo[rung]), "thermal": t2 - t1,
+                            **{f"compress_{k}": float(v) for k, v in dict(res.timings).items()},
+                            **{f"thermal_{k}": float(v) for k, v in dict(etc.timings).items()}},
+            })

@@ -6,9 +6,13 @@ A sweep is the product of its axes
     x  roughness (m)  x  hardness (Pa)  x  gas pressure (Pa)  x  temperature (K)  x  replicate
 
 The stress axis is special: one packing is compressed step by step through the
-increasing stresses, so a *ladder* (all stresses of one replicate of one
-combination of the other axes) is the unit of work sent to a worker, and every
-rung of the ladder is one RVE (one record in the store, one row of one grid point).
+increasing stresses. A *ladder* is all stresses of one replicate of one combination
+of the other axes; every rung of a ladder is one RVE (one record in the store, one
+row of one grid point). The gas-pressure and temperature axes do not change the
+packing (its seed leaves them out), so the unit of work sent to a worker is a
+:class:`Job`: one packing compressed once through the stresses, with every
+(gas pressure, temperature) ladder of it evaluated at each rung (one heat-network
+build and solve per state). Without gas axes a job is one ladder.
 
 Seeds are derived from the base ``seed`` and the *values* of the non-stress axes
 and the replicate number (SHA-256, see :func:`ladder_seed`), so they do not
@@ -27,7 +31,7 @@ import numpy as np
 
 from ._mapping import canonical_json, check_keys, dataclass_keys, stable_hash
 
-__all__ = ["PackingProtocol", "SweepSpec", "Ladder", "ladder_seed", "PACKING_KINDS", "POINT_FUNCTION_NAMES"]
+__all__ = ["PackingProtocol", "SweepSpec", "Ladder", "Job", "ladder_seed", "PACKING_KINDS", "POINT_FUNCTION_NAMES"]
 
 #: packing kinds: a random polydisperse loose packing or a lattice
 PACKING_KINDS = ("random", "sc", "bcc", "fcc")
@@ -139,7 +143,10 @@ def _axis(name: str, v: Any, *, unit: str, allow_none: bool = False) -> tuple[An
 
 @dataclass(frozen=True, slots=True)
 class Ladder:
-    """One unit of work: one packing compressed through every stress of the sweep.
+    """One series of RVEs: one packing at every stress of the sweep, in one (gas pressure, temperature) state.
+
+    The records of the store are per ladder and rung; the ladders that differ only in the gas
+    axes share their packing and are computed together (a :class:`Job`).
 
     Attributes:
         key: file-name-safe identifier of the ladder (``p0-d0-m0-r0-h0-rep0``; with gas-pressure or
@@ -153,6 +160,29 @@ class Ladder:
     index: tuple[int, int, int, int, int, int, int]
     replicate: int
     seed: int
+
+
+@dataclass(frozen=True, slots=True)
+class Job:
+    """The unit of work: one packing compressed once through every stress, its ladders evaluated at each rung.
+
+    Attributes:
+        key: identifier of the job: the ladder key without the ``g<i>-t<j>-`` part
+            (``p0-d0-m0-r0-h0-rep0``); it names no file (records and failures are per ladder).
+        ladders: the ladders sharing the packing, one per (gas pressure, temperature) state, in the
+            order of :meth:`SweepSpec.ladders`; all have the same seed and replicate.
+    """
+
+    key: str
+    ladders: tuple[Ladder, ...]
+
+    @property
+    def seed(self) -> int:
+        return self.ladders[0].seed
+
+    @property
+    def replicate(self) -> int:
+        return self.ladders[0].replicate
 
 
 def ladder_seed(base_seed: int, axis_values: Mapping[str, Any], replicate: int) -> int:
@@ -375,6 +405,23 @@ class SweepSpec:
                                                           ladder_seed(self.seed, values, rep)))
         return out
 
+    def jobs(self, *, share_packings: bool = True) -> list[Job]:
+        """The units of work: the ladders grouped by packing (same non-gas axes and replicate).
+
+        ``share_packings=False`` gives one job per ladder (the layout before the (p, T) states
+        shared a compression: every state recompresses the same packing; for comparisons).
+        """
+        lads = self.ladders()
+        if not share_packings:
+            return [Job(L.key, (L,)) for L in lads]
+        groups: dict[tuple[Any, ...], list[Ladder]] = {}
+        for L in lads:
+            groups.setdefault(L.index[:5] + (L.replicate,), []).append(L)
+        out = []
+        for (ip, idd, im, ir, ih, rep), ls in groups.items():
+            out.append(Job(f"p{ip}-d{idd}-m{im}-r{ir}-h{ih}-rep{rep}", tuple(ls)))
+        return out
+
     def lattice_cells(self, kind: str) -> tuple[int, int, int]:
         """Unit cells per axis giving about ``n_particles`` lattice sites."""
         c = max(1, round((self.n_particles / _SITES[kind]) ** (1.0 / 3.0)))
@@ -393,17 +440,23 @@ class SweepSpec:
                 d.pop(key)
         return stable_hash(d)
 
-    def task(self, ladder: Ladder, out_dir: str | None = None) -> dict[str, Any]:
-        """The plain-dict job sent to a worker for one ladder (picklable, JSON-able)."""
-        ip, idd, im, ir, ih, ig, it = ladder.index
+    def task(self, job: Job | Ladder, out_dir: str | None = None) -> dict[str, Any]:
+        """The plain-dict job sent to a worker (picklable, JSON-able); a :class:`Ladder` is a one-ladder job.
+
+        ``states`` lists the job's ladders: ``{"key", "index", "gas_pressure", "temperature"}``.
+        """
+        if isinstance(job, Ladder):
+            job = Job(job.key, (job,))
+        ip, idd, im, ir, ih = job.ladders[0].index[:5]
         return {
-            "key": ladder.key, "index": list(ladder.index), "replicate": ladder.replicate, "seed": ladder.seed,
+            "key": job.key, "replicate": job.replicate, "seed": job.seed,
+            "states": [{"key": L.key, "index": list(L.index), "gas_pressure": self.gas_pressure[L.index[5]],
+                        "temperature": self.temperature[L.index[6]]} for L in job.ladders],
             "point": self.point, "stress": list(self.stress),
             "packing": dataclasses.asdict(self.packing[ip]),
             "cells": list(self.lattice_cells(self.packing[ip].kind)) if self.packing[ip].kind != "random" else None,
             "diameter": self.diameter[idd], "diameter_std": self.diameter_std,
             "material": self.material[im], "roughness": self.roughness[ir], "hardness": self.hardness[ih],
-            "gas_pressure": self.gas_pressure[ig], "temperature": self.temperature[it],
             "n_particles": self.n_particles, "periodic": list(self.periodic), "aspect": list(self.aspect),
             "mechanics_effects": list(self.mechanics_effects), "thermal_effects": list(self.thermal_effects),
             "compression": dict(self.compression), "thermal": dict(self.thermal),

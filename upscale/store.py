@@ -2,10 +2,15 @@
 
 Layout of ``OUT/``::
 
-    sweep.json                 manifest: spec, fingerprint, ladders with seeds, versions
+    sweep.json                 manifest: spec, fingerprint, ladders with seeds, jobs, versions
     rves/<ladder>-s<k>.json    one record per finished RVE (rung k of a stress ladder)
     rves/<ladder>.failed.json  the error and traceback of a failed ladder (rungs before it are kept)
     table.h5                   the ETC table built from the records (upscale.table)
+
+Version 2 (the manifest's ``version``) adds ``jobs``: the ladders that share one packing (they
+differ only in gas pressure and temperature) are computed by one job, which compresses the
+packing once per rung and evaluates every (p, T) state there. Records and failures are per
+ladder as in version 1, so a version-1 directory resumes as it is (its manifest is kept).
 
 Every file is written atomically (temporary file in the same directory, then
 ``os.replace``), so a crash or Ctrl-C leaves either the old or the new file,
@@ -27,7 +32,7 @@ from ._mapping import plain
 __all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "SweepStore", "STORE_FORMAT"]
 
 STORE_FORMAT = "granetc-sweep-store"
-STORE_VERSION = 1
+STORE_VERSION = 2
 _RECORD_RE = re.compile(r"^[^.].*-s\d+\.json$")
 
 

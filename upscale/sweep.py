@@ -30,8 +30,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from .progress import ProgressBar
-from .spec import SweepSpec
-from .store import SweepStore, now_utc
+from .spec import Job, SweepSpec
+from .store import STORE_VERSION, SweepStore, now_utc
 
 __all__ = ["run_sweep", "run_task", "SweepReport", "POINT_FUNCTIONS", "EXECUTORS", "versions"]
 
@@ -52,7 +52,10 @@ def _synthetic_point(task, on_record, skip):
     return synthetic_ladder(task, on_record, skip)
 
 
-#: point-function registry: name -> fn(task, on_record, skip). Module-level so workers resolve it by name.
+#: point-function registry: name -> fn(task, on_record, skip). ``task`` is a job (:meth:`SweepSpec.task`),
+#: ``skip`` maps each of its ladder keys (``task["states"]``) to the rungs already recorded, and every record
+#: passed to ``on_record`` names its ladder (``"ladder"``) and ``"rung"``. Module-level so workers resolve it
+#: by name.
 POINT_FUNCTIONS: dict[str, Callable[..., None]] = {"dem": _dem_point, "synthetic": _synthetic_point}
 
 
@@ -72,47 +75,60 @@ def versions() -> dict[str, str]:
     return out
 
 
-def _ladder_fields(task: Mapping[str, Any]) -> dict[str, Any]:
-    return {"ladder": task["key"], "index": list(task["index"]), "replicate": task["replicate"],
-            "seed": task["seed"]}
+def _state_task(task: Mapping[str, Any], state: Mapping[str, Any]) -> dict[str, Any]:
+    """The job ``task`` seen as the one ladder ``state`` (its key, index, gas pressure and temperature)."""
+    out = {k: v for k, v in task.items() if k != "states"}
+    out.update(state)
+    return out
 
 
 def run_task(task: dict[str, Any]) -> dict[str, Any]:
-    """Run one stress ladder in a worker; write each RVE record (or the failure) into ``task["out_dir"]``.
+    """Run one job (a packing's stress ladder and its (p, T) ladders) in a worker; write its records.
 
-    Returns a small summary dict: ``{"key", "ok", "written", "error", "elapsed"}``.
-    An exception inside the point function is caught and recorded with its
-    traceback; ``KeyboardInterrupt``/``SystemExit`` are not (an interrupted RVE is
-    simply not done).
+    Each RVE record (or, on an error, one failure per unfinished ladder) goes into
+    ``task["out_dir"]`` (see :class:`upscale.store.SweepStore`). Rungs already recorded are
+    not recomputed (a rung some state still needs is compressed, and only those states solved).
+    Returns a small summary dict: ``{"key", "ok", "written", "error", "elapsed"}``
+    (``written``: ``[ladder key, rung]`` pairs). An exception inside the point function is
+    caught and recorded with its traceback; ``KeyboardInterrupt``/``SystemExit`` are not
+    (an interrupted RVE is simply not done).
     """
     t0 = time.perf_counter()
     store = SweepStore(task["out_dir"])
     n = len(task["stress"])
-    skip = set(store.done_rungs(task["key"], n))
-    written: list[int] = []
-    base = _ladder_fields(task)
+    states = {st["key"]: st for st in task["states"]}
+    skip = {key: set(store.done_rungs(key, n)) for key in states}
+    written: list[tuple[str, int]] = []
 
     def on_record(rec: dict[str, Any]) -> None:
-        full = dict(base)
+        st = states[rec["ladder"]]
+        full = {"ladder": st["key"], "index": list(st["index"]), "replicate": task["replicate"],
+                "seed": task["seed"]}
         full.update(rec)
         full["date"] = now_utc()
         store.write_record(full)
-        written.append(int(rec["rung"]))
+        written.append((st["key"], int(rec["rung"])))
 
     try:
         POINT_FUNCTIONS[task["point"]](task, on_record, skip)
     except Exception as exc:
-        done = skip | set(written)
-        rung = next((k for k in range(n) if k not in done), n - 1)
         err = f"{type(exc).__name__}: {exc}"
-        failure = dict(base)
-        failure.update({"rung": rung, "target_stress": task["stress"][rung], "error": err,
-                        "traceback": traceback.format_exc(), "date": now_utc(), "host": platform.node(),
-                        "task": {k: v for k, v in task.items() if k != "out_dir"}})
-        store.write_failure(failure)
+        tb = traceback.format_exc()
+        done = {(k, r) for k, rs in skip.items() for r in rs} | set(written)
+        for key, st in states.items():
+            rung = next((k for k in range(n) if (key, k) not in done), None)
+            if rung is None:
+                store.clear_failure(key)
+                continue
+            failure = {"ladder": key, "index": list(st["index"]), "replicate": task["replicate"],
+                       "seed": task["seed"], "rung": rung, "target_stress": task["stress"][rung], "error": err,
+                       "traceback": tb, "date": now_utc(), "host": platform.node(),
+                       "task": {k: v for k, v in _state_task(task, st).items() if k != "out_dir"}}
+            store.write_failure(failure)
         return {"key": task["key"], "ok": False, "written": written, "error": err,
                 "elapsed": time.perf_counter() - t0}
-    store.clear_failure(task["key"])
+    for key in states:
+        store.clear_failure(key)
     return {"key": task["key"], "ok": True, "written": written, "error": None, "elapsed": time.perf_counter() - t0}
 
 
@@ -244,7 +260,8 @@ def _check_dem_settings(spec: SweepSpec) -> None:
 
 def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *, workers: int | None = None,
               executor: str = "local", threads_per_worker: int | None = None, progress: bool = True,
-              retry_failed: bool = True, build_table: bool = True, max_ladders: int | None = None) -> SweepReport:
+              retry_failed: bool = True, build_table: bool = True, max_ladders: int | None = None,
+              share_packings: bool = True) -> SweepReport:
     """Run (or resume) ``spec`` into ``out_dir`` and build ``out_dir/table.h5``.
 
     Args:
@@ -256,7 +273,12 @@ def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *
         progress: draw the progress bar on stderr.
         retry_failed: re-run ladders that failed in an earlier run (default); False skips them.
         build_table: write ``table.h5`` at the end.
-        max_ladders: stop submitting after this many ladders (to test resumption).
+        max_ladders: stop submitting after this many jobs (to test resumption; without gas axes a job
+            is one ladder).
+        share_packings: the (gas pressure, temperature) ladders of a packing are one job (default): the
+            packing is compressed once per rung, and each state only builds and solves its heat network.
+            False runs every ladder as its own job (each recompresses the same packing: the layout before
+            version 2 of the store; same numbers, for comparisons).
 
     Returns:
         a :class:`SweepReport`.
@@ -285,59 +307,69 @@ def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *
         raise
     try:
         return _run_locked(spec, store, out, ex, executor, progress, retry_failed, build_table, max_ladders,
-                           t_start)
+                           t_start, share_packings)
     finally:
         store.release()
 
 
 def _run_locked(spec, store, out, ex, executor, progress, retry_failed, build_table, max_ladders,
-                t_start) -> "SweepReport":
+                t_start, share_packings=True) -> "SweepReport":
     ladders = spec.ladders()
-    manifest = {"format": "granetc-sweep-store", "version": 1, "fingerprint": spec.fingerprint(),
+    jobs = spec.jobs(share_packings=share_packings)
+    manifest = {"format": "granetc-sweep-store", "version": STORE_VERSION, "fingerprint": spec.fingerprint(),
                 "spec": spec.to_dict(), "created": now_utc(), "versions": versions(),
                 "ladders": [{"key": L.key, "index": list(L.index), "replicate": L.replicate, "seed": L.seed}
-                            for L in ladders]}
-    store.open(manifest)
+                            for L in ladders],
+                "jobs": [{"key": J.key, "ladders": [L.key for L in J.ladders]} for J in jobs]}
+    store.open(manifest)  # a directory of an older version resumes: its records are per ladder, as now
     n_rungs = len(spec.stress)
     failed_before = {f["ladder"] for f in store.failures()}
     pending = []
     n_skipped = 0
-    for L in ladders:
-        done = len(store.done_rungs(L.key, n_rungs))
-        n_skipped += done
-        if done < n_rungs and (retry_failed or L.key not in failed_before):
-            pending.append(L)
+    for J in jobs:
+        todo = []
+        for L in J.ladders:
+            done = len(store.done_rungs(L.key, n_rungs))
+            n_skipped += done
+            if done < n_rungs and (retry_failed or L.key not in failed_before):
+                todo.append(L)
+        if todo:
+            pending.append(Job(J.key, tuple(todo)))
     if max_ladders is not None:
         pending = pending[:max_ladders]
     total = spec.n_rves
     bar = ProgressBar(total, initial=n_skipped, label=spec.name, enabled=progress)
     failures: dict[str, dict[str, Any]] = {}
     if pending:
-        logger.info("sweep %s: %d of %d ladders to run (%d RVEs done before)", spec.name, len(pending),
-                    len(ladders), n_skipped)
-        futures: dict[cf.Future, str] = {}
+        logger.info("sweep %s: %d of %d jobs to run (%d RVEs done before)", spec.name, len(pending),
+                    len(jobs), n_skipped)
+        futures: dict[cf.Future, Job] = {}
         try:
-            for L in pending:
-                futures[ex.submit(run_task, spec.task(L, str(out)))] = L.key
+            for J in pending:
+                futures[ex.submit(run_task, spec.task(J, str(out)))] = J
                 if executor == "serial":
                     bar.update(store.count_records(), len(failures))
             remaining = set(futures)
             while remaining:
                 finished, remaining = cf.wait(remaining, timeout=0.5, return_when=cf.FIRST_COMPLETED)
                 for f in finished:
-                    key = futures[f]
+                    J = futures[f]
                     try:
                         res = f.result()
                     except Exception as exc:  # the worker itself died (e.g. killed, out of memory)
                         err = f"{type(exc).__name__}: {exc}"
-                        rung = next((k for k in range(n_rungs) if not store.record_path(key, k).is_file()), 0)
-                        rec = {"ladder": key, "rung": rung, "error": err, "traceback": traceback.format_exc(),
-                               "date": now_utc()}
-                        store.write_failure(rec)
-                        res = {"key": key, "ok": False, "error": err}
+                        for L in J.ladders:
+                            rung = next((k for k in range(n_rungs) if not store.record_path(L.key, k).is_file()),
+                                        None)
+                            if rung is None:
+                                continue
+                            store.write_failure({"ladder": L.key, "rung": rung, "error": err,
+                                                 "traceback": traceback.format_exc(), "date": now_utc()})
+                        res = {"key": J.key, "ok": False, "error": err}
                     if not res["ok"]:
-                        failures[key] = {"ladder": key, "error": res["error"]}
-                        logger.warning("ladder %s failed: %s", key, res["error"])
+                        for L in J.ladders:
+                            failures[L.key] = {"ladder": L.key, "error": res["error"]}
+                        logger.warning("job %s failed: %s", J.key, res["error"])
                 n_failed_rves = sum(n_rungs - len(store.done_rungs(k, n_rungs)) for k in failures)
                 bar.update(store.count_records(), n_failed_rves)
         except KeyboardInterrupt:

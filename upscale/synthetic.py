@@ -83,25 +83,32 @@ def _fails(ladder: str, rung: int) -> bool:
     return False
 
 
-def synthetic_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None], skip: set[int]) -> None:
-    """Compute every rung of ``task`` not in ``skip`` and pass each record to ``on_record``."""
+def synthetic_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None],
+                     skip: dict[str, set[int]]) -> None:
+    """Compute every rung of every ladder of the job ``task`` not in ``skip`` and pass each record to ``on_record``."""
     p = dict(task.get("synthetic") or {})
     check_keys("synthetic", p, SYNTHETIC_KEYS)
     form = p.get("form", "power")
     if form not in ("power", "series"):
         raise ValueError(f"synthetic form must be 'power' or 'series', got {form!r}")
-    ip = int(task["index"][0])
+    for state in task["states"]:
+        _synthetic_state(task, state, p, on_record, skip.get(state["key"], set()))
+
+
+def _synthetic_state(task: dict[str, Any], state: dict[str, Any], p: dict[str, Any],
+                     on_record: Callable[[dict[str, Any]], None], skip: set[int]) -> None:
+    ip = int(state["index"][0])
     noise = float(p.get("noise", 0.0))
     phi0 = float(p.get("porosity", 0.36)) + 0.03 * ip
     for rung, sigma in enumerate(task["stress"]):
         if rung in skip:
             continue
-        if _fails(task["key"], rung):
-            raise RuntimeError(f"synthetic failure injected at {task['key']}:{rung}")
+        if _fails(state["key"], rung):
+            raise RuntimeError(f"synthetic failure injected at {state['key']}:{rung}")
         if p.get("sleep"):
             time.sleep(float(p["sleep"]))
         k = synthetic_k(p, sigma, branch=ip, diameter=float(task["diameter"]),
-                        gas_pressure=task.get("gas_pressure"), temperature=task.get("temperature"))
+                        gas_pressure=state.get("gas_pressure"), temperature=state.get("temperature"))
         rng = np.random.default_rng([int(task["seed"]) % 2**63, rung])
         eps = rng.normal(0.0, 1.0, 6) * noise
         K = k * np.eye(3)
@@ -110,7 +117,7 @@ def synthetic_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]],
             K[a, b] = K[b, a] = 0.1 * k * e
         phi = phi0 - 0.005 * math.log10(sigma) + 0.002 * noise * rng.normal()
         on_record({
-            "rung": rung, "target_stress": sigma,
+            "ladder": state["key"], "rung": rung, "target_stress": sigma,
             "stress_tensor": (sigma * (1.0 + 0.01 * noise * rng.normal()) * np.eye(3)).tolist(),
             "solid_fraction": 1.0 - phi, "porosity": phi,
             "coordination_number": 4.0 + 2.0 * (1 - phi) + noise * rng.normal(),
