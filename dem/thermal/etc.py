@@ -94,6 +94,9 @@ class EtcResult:
             ``"explicit"``, ``"steady-direct"`` or ``"steady-cg"``).
         timings (Mapping[str, float]): wall-clock seconds per stage.
         conductances: the per-contact conductances of the solid contact path.
+        path_settings (Mapping[str, Any]): the settings each enabled heat path with settings used
+            (``GasSettings``, ``RadiationSettings``; the defaults where none were given); empty when
+            those paths are off. ``summary()`` reports them under ``"gas"`` and ``"radiation"``.
     """
 
     tensor: np.ndarray
@@ -117,6 +120,7 @@ class EtcResult:
     effects: tuple[str, ...]
     timings: Mapping[str, float]
     conductances: ContactConductances = field(repr=False)
+    path_settings: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}), repr=False)
 
     @property
     def heat_in(self) -> dict:
@@ -145,6 +149,16 @@ class EtcResult:
             "timings": dict(self.timings), "heat_in": {k: _f(v) for k, v in self.heat_in.items()},
             "heat_out": {k: _f(v) for k, v in self.heat_out.items()}, "directions": {},
         }
+        gas = self.path_settings.get("gas-conduction")
+        if gas is not None:  # the gas state the lens conductances used (SI: W/(m K), Pa, K, m)
+            d["gas"] = {"species": gas.species, "k_f": _f(gas.k_f), "pressure": _f(gas.pressure),
+                        "temperature": _f(gas.temperature),
+                        "accommodation": None if gas.alpha is None else _f(gas.alpha),
+                        "jump_length": _f(gas.jump_length), "cutoff": _f(gas.cutoff)}
+        rad = self.path_settings.get("radiation")
+        if rad is not None:  # W/(m^2 K) for the linearised exchange coefficient
+            d["radiation"] = {"emissivity": _f(rad.emissivity), "temperature": _f(rad.temperature),
+                              "exchange": _f(rad.exchange), "cutoff": _f(rad.cutoff)}
         for name, r in self.directions.items():
             dd = {"k_e": _f(r.k_e), "flux_contact": lst(r.flux_contact), "flux_boundary": lst(r.flux_boundary),
                   "gradient": lst(r.gradient), "imposed_gradient": lst(r.imposed_gradient),
@@ -312,4 +326,7 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
                      n_contacts=contacts.n_contacts, n_wall_contacts=contacts.n_wall_contacts,
                      n_floating=int(floating_any.sum()), n_inner=mode.n_inner(floating_any), bc=s.bc,
                      solver=solver_name, modulus_form=s.modulus_form, border_thickness=mode.border_thickness,
-                     effects=tuple(sorted(eff)), timings=MappingProxyType(timings), conductances=cond)
+                     effects=tuple(sorted(eff)), timings=MappingProxyType(timings), conductances=cond,
+                     path_settings=MappingProxyType({name: ctx.settings_for(name, HEAT_PATHS[name].settings_class)
+                                                     for name in sorted(eff) if name in HEAT_PATHS
+                                                     and HEAT_PATHS[name].settings_class is not None}))
