@@ -40,9 +40,9 @@ def test_cli_example_outputs(tmp_path):
     for key in ("max_T", "min_T", "heat_flow_W", "energy_balance_error", "n_dofs", "solver_iterations", "timings"):
         assert key in s
     assert s["min_T"] >= 450.0 - 1e-9 and s["max_T"] > 500.0  # heated by the reaction above the 500 K wall
-    # air at 1 bar, 500-540 K: the law gives k ~ 0.46-0.49 W/(m K), more than the 0.35 W/(m K) of the
-    # former constant-law example, which peaked at 553.2 K; the hot spot rises ~1/k less (~540 K)
-    assert 530.0 < s["max_T"] < 550.0
+    # air at 1 bar, 500-526 K: the DEM law (examples/gas_sweep.toml) gives k ~ 0.58-0.78 W/(m K), more than
+    # the 0.35 W/(m K) of the former constant-law example, which peaked at 553.2 K; the hot spot is ~526 K
+    assert 515.0 < s["max_T"] < 535.0
     assert s["picard"]["nonlinear"] and s["picard"]["converged"] and s["picard"]["iterations"] >= 3
     assert s["gas_pressure_range"] == [1e5, 1e5] and s["temperature_range"][1] <= s["max_T"] + 1e-9
     assert s["energy_balance_error"] < 1e-6

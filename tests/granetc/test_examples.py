@@ -176,7 +176,7 @@ def check_bed_reactor(tmp_path):
     assert s["bed"]["energy_balance_error"] < 1e-6
     # a gas-filled bed: the law of T and p_gas (examples/laws/air_bed_law.json) makes it nonlinear
     assert s["bed"]["picard"]["converged"] and s["bed"]["picard"]["final_change"] < 1e-8
-    assert 530.0 < s["bed"]["max_T"] < 550.0  # k ~ 0.47 W/(m K) at 1 bar, 500-540 K (see test_bed_cli)
+    assert 515.0 < s["bed"]["max_T"] < 535.0  # k ~ 0.58-0.78 W/(m K) at 1 bar, 500-526 K (see test_bed_cli)
 
 
 def check_gas_sweep(tmp_path):
