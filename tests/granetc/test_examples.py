@@ -179,28 +179,80 @@ def check_bed_reactor(tmp_path):
     assert 515.0 < s["bed"]["max_T"] < 535.0  # k ~ 0.58-0.78 W/(m K) at 1 bar, 500-526 K (see test_bed_cli)
 
 
-def check_gas_sweep(tmp_path):
-    """The sweep that made the bed example's law: it reproduces the shipped law file, and the law
-    follows the synthetic point's exact S-curve in gas pressure and its temperature dependence."""
-    from upscale.laws import load_law
-    from upscale.synthetic import synthetic_k
+def _branch_cells(law: dict, label: str) -> dict:
+    """(T, p) -> the interp law's node data (stress, porosity, values) of branch ``label``."""
+    d = law["data"]
+    out = {}
+    for it, T in enumerate(d["temperature"]):
+        for ig, p in enumerate(d["gas_pressure"]):
+            br = {b["label"]: b for b in d["cells"][it][ig]["branches"]}
+            out[(T, p)] = br[label]
+    return out
 
-    s, out = _run(tmp_path, "gas_sweep")
+
+def check_gas_sweep(tmp_path):
+    """The DEM sweep that made the reactor's law, reduced to its first packing branch and two (p, T) states
+    (the seeds depend on the axis values, not on which other points a sweep holds): its RVEs are those of
+    the shipped law, node for node."""
+    from upscale.laws import load_law
+
+    def reduce(d):
+        d["sweep"]["packing"] = d["sweep"]["packing"][:1]
+        d["sweep"]["gas_pressure"] = [1.0e5]
+        d["sweep"]["temperature"] = [300.0, 900.0]
+
+    s, out = _run(tmp_path, "gas_sweep", edit=reduce)
     assert s["sweep"]["n_failed"] == 0
     made = json.loads((out / s["law"]["file"]).read_text())
     shipped = json.loads((EX / "laws" / "air_bed_law.json").read_text())
-    for d in (made, shipped):
-        d["source"].pop("table_created")
-    assert made == shipped, "examples/laws/air_bed_law.json is stale: rerun the command in examples/gas_sweep.toml"
+    label = made["quality"]["branches"][0]
+    assert made["quality"]["branches"] == [label] == shipped["quality"]["branches"][:1]
+    got, ref = _branch_cells(made, label), _branch_cells(shipped, label)
+    assert set(got) == {(300.0, 1e5), (900.0, 1e5)}
+    for key, b in got.items():
+        for f in ("stress", "porosity", "values"):
+            np.testing.assert_allclose(b[f], ref[key][f], rtol=1e-12, atol=0.0, err_msg=f"{key} {f}")
+    law = load_law(out / s["law"]["file"])
+    phi = got[(300.0, 1e5)]["porosity"][1]
+    assert float(law.k(1e3, phi, temperature=900.0, gas_pressure=1e5)) > \
+        float(law.k(1e3, phi, temperature=300.0, gas_pressure=1e5))  # k_f(T) of air rises with T
+
+
+def test_shipped_gas_law_is_the_gas_sweep_scenes():
+    """examples/laws/air_bed_law.json is what examples/gas_sweep.toml makes (same spec fingerprint), a law of
+    (stress, porosity, T, p_gas) over the scene's axes that covers the reactor's Janssen stresses."""
+    from granetc.scene.core import load_scene
+    from upscale.laws import load_law
+
+    spec = load_scene(EX / "gas_sweep.toml").sweep
+    assert spec.point == "dem" and "gas-conduction" in spec.thermal_effects
+    raw = json.loads((EX / "laws" / "air_bed_law.json").read_text())
+    assert raw["source"]["fingerprint"] == spec.fingerprint(), \
+        "examples/laws/air_bed_law.json is stale: rerun the command in examples/gas_sweep.toml"
+    assert raw["source"]["sweep"] == spec.name
+    assert raw["quality"]["branches"] == [p.label for p in spec.packing]
+    assert raw["data"]["temperature"] == list(spec.temperature)
+    assert raw["data"]["gas_pressure"] == list(spec.gas_pressure)
     law = load_law(EX / "laws" / "air_bed_law.json")
-    syn = tomllib.loads((EX / "gas_sweep.toml").read_text())["sweep"]["synthetic"]
-    phi = 0.37 - 0.005 * 3  # branch 0 at sigma = 1 kPa (upscale.synthetic)
-    for T in (300.0, 500.0, 700.0, 900.0):
-        for p in (1e3, 1e4, 1e5, 3e5):
-            k = float(law.k(1e3, phi, temperature=T, gas_pressure=p))
-            assert k == pytest.approx(synthetic_k(syn, 1e3, gas_pressure=p, temperature=T), rel=1e-12)
-    ks = law.k(1e3, phi, temperature=300.0, gas_pressure=np.geomspace(1e3, 3e5, 30))
-    assert np.all(np.diff(ks) > 0)  # monotone S-curve between the nodes (PCHIP in log p)
+    assert law.variables == ("stress", "porosity", "temperature", "gas_pressure")
+    v = law.validity
+    assert tuple(v["stress"]) == (spec.stress[0], spec.stress[-1])
+    assert tuple(v["temperature"]) == (300.0, 900.0) and tuple(v["gas_pressure"]) == (1e4, 3e5)
+    # the reactor's mean Janssen stress, (1 + 2 K_J) sigma_v / 3, runs from the surcharge's at the top to
+    # below the asymptote rho g D / (4 mu_w K_J): the law covers it without clamping in stress
+    bed = tomllib.loads((EX / "bed_reactor.toml").read_text())
+    st, geo = bed["stress"], bed["geometry"]
+    kj = st["lateral_ratio"]
+    top = st["surcharge"] * (1 + 2 * kj) / 3
+    deep = st["bulk_density"] * 9.81 * 2 * geo["radius"] / (4 * st["wall_friction"] * kj) * (1 + 2 * kj) / 3
+    assert v["stress"][0] <= min(top, deep) and max(top, deep) <= v["stress"][1], (top, deep, v["stress"])
+    lo, hi = v["porosity"]
+    assert lo < bed["porosity"]["bulk"] < hi  # the bulk porosity lies between the packing branches
+    # gas: k rises along the S-curve in p and with T (k_f of air), at the bed's stress and porosity
+    ks = law.k(700.0, 0.38, temperature=500.0, gas_pressure=np.geomspace(1e4, 3e5, 20))
+    assert np.all(np.diff(ks) > 0)
+    kt = law.k(700.0, 0.38, temperature=np.linspace(300.0, 900.0, 7), gas_pressure=1e5)
+    assert np.all(np.diff(kt) > 0)
 
 
 needs_dolfinx = pytest.mark.skipif(not _have_dolfinx(), reason="dolfinx (python3-dolfinx) is not installed")
@@ -213,7 +265,7 @@ EXAMPLES = [
     pytest.param("compare", marks=[needs_dolfinx, pytest.mark.dolfinx, pytest.mark.slow]),
     pytest.param("sweep", marks=pytest.mark.slow),
     pytest.param("bed_reactor", marks=[needs_dolfinx, pytest.mark.dolfinx]),
-    pytest.param("gas_sweep"),
+    pytest.param("gas_sweep", marks=pytest.mark.slow),  # ~1 min (reduced: 2 packings down to 300 Pa)
 ]
 
 
