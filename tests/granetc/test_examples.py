@@ -191,14 +191,14 @@ def _branch_cells(law: dict, label: str) -> dict:
 
 
 def check_gas_sweep(tmp_path):
-    """The DEM sweep that made the reactor's law, reduced to its first packing branch and two (p, T) states
+    """The DEM sweep that made the reactor's law, reduced to its first packing branch and 2 x 2 (p, T) states
     (the seeds depend on the axis values, not on which other points a sweep holds): its RVEs are those of
     the shipped law, node for node."""
     from upscale.laws import load_law
 
     def reduce(d):
         d["sweep"]["packing"] = d["sweep"]["packing"][:1]
-        d["sweep"]["gas_pressure"] = [1.0e5]
+        d["sweep"]["gas_pressure"] = [1.0e4, 1.0e5]  # two of each: the law keeps both state axes
         d["sweep"]["temperature"] = [300.0, 900.0]
 
     s, out = _run(tmp_path, "gas_sweep", edit=reduce)
@@ -208,7 +208,7 @@ def check_gas_sweep(tmp_path):
     label = made["quality"]["branches"][0]
     assert made["quality"]["branches"] == [label] == shipped["quality"]["branches"][:1]
     got, ref = _branch_cells(made, label), _branch_cells(shipped, label)
-    assert set(got) == {(300.0, 1e5), (900.0, 1e5)}
+    assert set(got) == {(T, p) for T in (300.0, 900.0) for p in (1e4, 1e5)}
     for key, b in got.items():
         for f in ("stress", "porosity", "values"):
             np.testing.assert_allclose(b[f], ref[key][f], rtol=1e-12, atol=0.0, err_msg=f"{key} {f}")
