@@ -1,4 +1,5 @@
-"""Run a sweep: dispatch stress ladders to a ``concurrent.futures`` executor, store every RVE at once.
+"""Run a sweep: dispatch jobs (a packing's stress ladder and its (p, T) states) to a ``concurrent.futures``
+executor, store every RVE at once.
 
 Executors (``executor=``):
 
@@ -11,7 +12,7 @@ Executors (``executor=``):
 - ``"serial"``: in this process, no pool (debugging, profiling, tiny sweeps).
 
 The unit of work is :func:`run_task`, a module-level function of a plain dict
-(picklable for both pools). Workers write their records into the output
+(:meth:`upscale.spec.SweepSpec.task` of a :class:`upscale.spec.Job`; picklable for both pools). Workers write their records into the output
 directory themselves (atomically), so a finished RVE is on disk the moment it is
 done, whatever happens to the parent afterwards.
 """
