@@ -3,6 +3,7 @@
 - :mod:`upscale.spec`: :class:`SweepSpec` (the grid, replicates, seeds).
 - :mod:`upscale.sweep`: :func:`run_sweep` (concurrent.futures: local processes or mpi4py.futures).
 - :mod:`upscale.table`: the HDF5 ETC table (:func:`load_table`, :func:`format_table`).
+- :mod:`upscale.cache`: :func:`cached_law` (a sweep's law, computed once per spec fingerprint).
 - :mod:`upscale.laws`: K(sigma, phi) laws (interp, power, series) and :func:`load_law`; the interp
   law of a sweep with gas-pressure/temperature axes is K(sigma, phi, T, p_gas).
 
@@ -10,6 +11,7 @@ Importing ``upscale`` imports neither dem, numba nor dolfinx.
 """
 from .laws import ConductivityLaw, ConstantLaw, InterpLaw, PowerLaw, SeriesLaw, fit_law, load_law
 from .spec import PackingProtocol, SweepSpec
+from .cache import cached_law
 
 
 def run_sweep(*args, **kwargs):  # noqa: D401 - thin lazy wrapper
@@ -27,4 +29,4 @@ def load_table(path):
 
 
 __all__ = ["ConductivityLaw", "ConstantLaw", "InterpLaw", "PowerLaw", "SeriesLaw", "fit_law", "load_law",
-           "PackingProtocol", "SweepSpec", "run_sweep", "load_table"]
+           "PackingProtocol", "SweepSpec", "run_sweep", "load_table", "cached_law"]
