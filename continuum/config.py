@@ -17,7 +17,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 __all__ = [
     "Geometry", "StressField", "PorosityField", "GasField", "Material", "BoundaryCondition", "Source",
-    "SolverSettings", "TimeSettings", "Output", "BedConfig", "STRESS_MEASURES",
+    "SolverSettings", "TimeSettings", "Output", "BedConfig", "STRESS_MEASURES", "PROFILE_COORDINATES",
 ]
 
 #: how the (vertical, horizontal) stress pair becomes the scalar the law takes (Pa)
@@ -51,6 +51,36 @@ def _positive(what: str, value: float | None, unit: str, allow_none: bool = True
     v = float(value)
     if not math.isfinite(v) or (v <= 0 if strict else v < 0):
         raise ValueError(f"{what} must be {'>' if strict else '>='} 0 {unit}, got {value}")
+
+
+#: coordinates a ``kind = "profile"`` field may be given along: x, y, z (m), r (distance from the tube axis
+#: or the box's vertical centre line, m) and wall_distance (to the nearest side wall, m: R - r in a tube,
+#: the nearest x/y face in a box)
+PROFILE_COORDINATES = ("x", "y", "z", "r", "wall_distance")
+
+
+def _check_profile(where: str, coordinate: str, at: Any, values: Any, *, what: str, lo: float, hi: float | None,
+                   unit: str) -> None:
+    """A profile's coordinates (strictly increasing, finite, m) and values (same length, in [lo, hi))."""
+    _check_choice(f"{where}.coordinate", coordinate, PROFILE_COORDINATES)
+    if at is None or values is None:
+        raise ValueError(f"{where}.kind = 'profile' needs {where}.at (coordinates along {where}.coordinate, m) and "
+                         f"{where}.{what} (one value per coordinate)")
+    try:
+        a = [float(v) for v in at]
+        b = [float(v) for v in values]
+    except (TypeError, ValueError):
+        raise ValueError(f"{where}.at and {where}.{what} must be lists of numbers") from None
+    if len(a) < 2 or len(a) != len(b):
+        raise ValueError(f"{where}.at and {where}.{what} need the same length >= 2, got {len(a)} and {len(b)}")
+    if not all(math.isfinite(v) for v in a + b):
+        raise ValueError(f"{where}.at and {where}.{what} must be finite")
+    if any(y <= x for x, y in zip(a, a[1:])):
+        raise ValueError(f"{where}.at must be strictly increasing (m), got {a}")
+    bad = [v for v in b if v < lo or (hi is not None and v >= hi)]
+    if bad:
+        rng = f"[{lo:g}, {hi:g})" if hi is not None else f">= {lo:g}"
+        raise ValueError(f"{where}.{what} must be {rng} {unit}, got {bad[0]}")
 
 
 def _is_value(v: Any) -> bool:
@@ -144,8 +174,13 @@ class StressField(_FromMapping):
     :math:`R_h = A/P` (m; D/4 for a tube) and top surcharge q (Pa). Janssen, H.A. (1895)
     "Versuche über Getreidedruck in Silozellen", Z. Ver. Dtsch. Ing. 39, 1045-1049.
 
+    ``kind = "profile"`` is data: sigma_v (``values``) and sigma_h (``horizontal_values``, default the
+    same) given at the coordinates ``at`` along one ``coordinate`` (x, y, z, r or wall_distance, m),
+    linearly interpolated between them and held constant (the end values) outside them; e.g. the binned
+    stress of a DEM bed (granetc's compare kind).
+
     Attributes:
-        kind: "uniform", "janssen" or "expression"/"function" (user-given).
+        kind: "uniform", "janssen", "profile" or "expression"/"function" (user-given).
         value: uniform stress (Pa), used as both sigma_v and sigma_h.
         bulk_density: rho_b (kg/m^3).
         gravity: g (m/s^2).
@@ -157,6 +192,10 @@ class StressField(_FromMapping):
         vertical: sigma_v(x, y, z, r) expression (Pa) for kind "expression".
         horizontal: sigma_h expression (Pa); default = vertical.
         function: Python callable f(x) with x (3, N) returning sigma (N,) or (sigma_v, sigma_h).
+        coordinate: the profile's coordinate: "x", "y", "z" (default), "r" or "wall_distance".
+        at: the profile's coordinates (m), strictly increasing.
+        values: sigma_v (Pa) at ``at``.
+        horizontal_values: sigma_h (Pa) at ``at``; default ``values``.
         measure: scalar fed to the law: "mean" (sigma_v + 2 sigma_h)/3 (default), "vertical",
             "horizontal", "max" or "min".
     """
@@ -173,10 +212,22 @@ class StressField(_FromMapping):
     vertical: str | None = None
     horizontal: str | None = None
     function: Callable[..., Any] | None = None
+    coordinate: str = "z"
+    at: tuple[float, ...] | None = None
+    values: tuple[float, ...] | None = None
+    horizontal_values: tuple[float, ...] | None = None
     measure: str = "mean"
 
     def __post_init__(self) -> None:
-        _check_choice("stress.kind", self.kind, ("uniform", "janssen", "expression", "function"))
+        _check_choice("stress.kind", self.kind, ("uniform", "janssen", "profile", "expression", "function"))
+        if self.kind == "profile":
+            _check_profile("stress", self.coordinate, self.at, self.values, what="values", lo=0.0, hi=None, unit="Pa")
+            if self.horizontal_values is not None:
+                _check_profile("stress", self.coordinate, self.at, self.horizontal_values, what="horizontal_values",
+                               lo=0.0, hi=None, unit="Pa")
+        elif self.at is not None or self.values is not None or self.horizontal_values is not None:
+            raise ValueError("stress.at, stress.values and stress.horizontal_values are read only by "
+                             "stress.kind = 'profile'")
         _check_choice("stress.measure", self.measure, STRESS_MEASURES)
         _positive("stress.value", self.value, "Pa", strict=False)
         _positive("stress.bulk_density", self.bulk_density, "kg/m^3", strict=False)
@@ -207,15 +258,20 @@ class PorosityField(_FromMapping):
     ``kind = "exponential"`` is Vortmeyer & Schuster (1983), Chem. Eng. Sci. 38, 1691:
     :math:`\phi = \phi_b [1 + \frac{1-\phi_b}{\phi_b} e^{-N s}]` with N = ``decay`` (6), so phi = 1
     at the wall. For a box the wall distance is to the nearest side (x/y) face.
+    ``kind = "profile"`` is data: phi given at the coordinates ``at`` along one ``coordinate``
+    (x, y, z, r or wall_distance, m), linearly interpolated and held constant (the end values) outside.
 
     Attributes:
-        kind: "uniform", "mueller1992", "exponential", "expression" or "function".
+        kind: "uniform", "mueller1992", "exponential", "profile", "expression" or "function".
         value: uniform porosity (-); the exponential profile's bulk value unless ``bulk`` is set.
         bulk: bulk porosity far from the wall (-); for mueller1992 None means the correlation's.
         particle_diameter: d (m) for the near-wall profiles.
         decay: N (-) of the exponential profile.
         expression: phi(x, y, z, r) for kind "expression".
         function: callable f(x) with x (3, N) returning phi (N,).
+        coordinate: the profile's coordinate: "x", "y", "z" (default), "r" or "wall_distance".
+        at: the profile's coordinates (m), strictly increasing.
+        values: phi (-) at ``at``, each in [0, 1).
     """
 
     kind: str = "uniform"
@@ -225,9 +281,18 @@ class PorosityField(_FromMapping):
     decay: float = 6.0
     expression: str | None = None
     function: Callable[..., Any] | None = None
+    coordinate: str = "z"
+    at: tuple[float, ...] | None = None
+    values: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        _check_choice("porosity.kind", self.kind, ("uniform", "mueller1992", "exponential", "expression", "function"))
+        _check_choice("porosity.kind", self.kind,
+                      ("uniform", "mueller1992", "exponential", "profile", "expression", "function"))
+        if self.kind == "profile":
+            _check_profile("porosity", self.coordinate, self.at, self.values, what="values", lo=0.0, hi=1.0,
+                           unit="(-)")
+        elif self.at is not None or self.values is not None:
+            raise ValueError("porosity.at and porosity.values are read only by porosity.kind = 'profile'")
         if self.value is not None and not 0.0 <= float(self.value) < 1.0:
             raise ValueError(f"porosity.value must be in [0, 1), got {self.value}")
         if self.kind == "uniform" and self.value is None:

@@ -20,7 +20,7 @@ from .config import Geometry, PorosityField, StressField
 __all__ = [
     "GeometryInfo", "evaluate_expression", "janssen_stress", "stress_pair", "stress_measure",
     "mueller1992_porosity", "exponential_porosity", "porosity", "resolve_law", "conductivity_values",
-    "law_state_axes",
+    "law_state_axes", "profile_coordinate", "profile_values",
 ]
 
 
@@ -102,6 +102,22 @@ def value_function(value: Any, info: GeometryInfo | None = None) -> Callable[[np
     return lambda x: np.full(x.shape[1], v)
 
 
+def profile_coordinate(coordinate: str, x: np.ndarray, info: GeometryInfo) -> np.ndarray:
+    """The coordinate (m) a ``kind = "profile"`` field is given along, at points x (3, N)."""
+    if coordinate in ("x", "y", "z"):
+        return np.asarray(x["xyz".index(coordinate)], dtype=np.float64)
+    if coordinate == "r":
+        return info.radial(x)
+    if coordinate == "wall_distance":
+        return info.wall_distance(x)
+    raise ValueError(f"unknown profile coordinate {coordinate!r}")
+
+
+def profile_values(at: Any, values: Any, coord: np.ndarray) -> np.ndarray:
+    """Piecewise-linear interpolation of (at, values) at ``coord``, constant (the end values) outside."""
+    return np.interp(coord, np.asarray(at, dtype=np.float64), np.asarray(values, dtype=np.float64))
+
+
 def janssen_stress(depth: np.ndarray, *, bulk_density: float, gravity: float, wall_friction: float,
                    lateral_ratio: float, hydraulic_radius: float, surcharge: float = 0.0
                    ) -> tuple[np.ndarray, np.ndarray]:
@@ -132,6 +148,11 @@ def stress_pair(field: StressField, x: np.ndarray, info: GeometryInfo) -> tuple[
         return janssen_stress(top - x[2], bulk_density=field.bulk_density, gravity=field.gravity,
                               wall_friction=field.wall_friction, lateral_ratio=field.lateral_ratio,
                               hydraulic_radius=rh, surcharge=field.surcharge)
+    if field.kind == "profile":
+        c = profile_coordinate(field.coordinate, x, info)
+        sv = profile_values(field.at, field.values, c)
+        sh = sv.copy() if field.horizontal_values is None else profile_values(field.at, field.horizontal_values, c)
+        return sv, sh
     if field.kind == "expression":
         sv = evaluate_expression(field.vertical or "0", x, info)
         sh = evaluate_expression(field.horizontal, x, info) if field.horizontal else sv.copy()
@@ -198,6 +219,8 @@ def porosity(field: PorosityField, x: np.ndarray, info: GeometryInfo) -> np.ndar
         return exponential_porosity(info.wall_distance(x), float(field.particle_diameter),  # type: ignore[arg-type]
                                     float(field.bulk if field.bulk is not None else field.value),  # type: ignore[arg-type]
                                     field.decay)
+    if field.kind == "profile":
+        return profile_values(field.at, field.values, profile_coordinate(field.coordinate, x, info))
     if field.kind == "expression":
         return evaluate_expression(field.expression or "0", x, info)
     return np.broadcast_to(np.asarray(field.function(x), dtype=np.float64), (n,)).copy()  # type: ignore[misc]
