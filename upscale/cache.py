@@ -5,6 +5,7 @@ Layout of the cache directory::
     <cache_dir>/sweeps/<spec.fingerprint()>/      a sweep store (upscale.store), resumed by run_sweep
         sweep.json, rves/..., table.h5
         law-<form>.json                          the fitted law (law.save; upscale.laws.load_law)
+        law-<form>.cost.json                     seconds of the call that made it (sweep + fit)
 
 The key is :meth:`upscale.spec.SweepSpec.fingerprint` (everything that changes the results, not the
 name), so a changed spec gets another directory and an unchanged one computes nothing: run_sweep finds
@@ -13,6 +14,8 @@ failed RVE), so a law in the cache is always the fit of the whole sweep.
 """
 from __future__ import annotations
 
+import json
+import math
 import os
 import time
 from pathlib import Path
@@ -47,12 +50,15 @@ def cached_law(spec: SweepSpec | Mapping[str, Any], form: str, cache_dir: str | 
     Returns:
         ``(law, info)`` with info ``{"cached": bool (True: nothing was computed or fitted),
         "time_s": s (this call), "key": fingerprint, "dir": str, "n_computed": RVEs run by this call,
-        "law_file": str}``.
+        "law_file": str, "compute_time_s": s of the call that made the law (sweep + fit; from
+        ``law-<form>.cost.json`` when cached), "rve_seconds": the RVEs' own compress + thermal seconds summed
+        over the store (serial-equivalent, whatever the workers and resumptions)}``.
 
     Raises:
         ValueError: an unknown form, an invalid spec, or RVEs of the sweep that failed (their first error).
     """
     from .laws import FIT_FORMS, fit_law, load_law
+    from .store import SweepStore, atomic_write_json, now_utc
     from .sweep import run_sweep
 
     t0 = time.perf_counter()
@@ -75,15 +81,21 @@ def cached_law(spec: SweepSpec | Mapping[str, Any], form: str, cache_dir: str | 
     table = root / "table.h5"
     fresh = bool(n_computed) or not table.is_file()
     if fresh:
-        from .store import SweepStore
         from .table import build_table, save_table
 
         save_table(build_table(SweepStore(root)), table)
     fitted = fresh or not law_file.is_file()
+    cost_file = law_file.with_suffix(".cost.json")
     if fitted:
         law = fit_law(table, form, **fit_options)
         law.save(law_file)
+        cost = time.perf_counter() - t0
+        atomic_write_json(cost_file, {"compute_time_s": cost, "n_computed": int(n_computed), "created": now_utc()})
     else:
         law = load_law(law_file)
+        cost = float(json.loads(cost_file.read_text())["compute_time_s"]) if cost_file.is_file() else math.nan
+    rve_s = sum(float((r.get("timings") or {}).get("compress", 0.0)) + float((r.get("timings") or {}).get("thermal", 0.0))
+                for r in SweepStore(root).records())
     return law, {"cached": not fitted, "time_s": time.perf_counter() - t0, "key": key,
-                 "dir": str(root), "n_computed": int(n_computed), "law_file": str(law_file)}
+                 "dir": str(root), "n_computed": int(n_computed), "law_file": str(law_file),
+                 "compute_time_s": cost, "rve_seconds": rve_s}

@@ -73,3 +73,10 @@ def test_failed_rves_are_an_error_and_leave_no_law(tmp_path, monkeypatch):
 
 def test_exported():
     assert upscale.cached_law is cached_law
+
+
+def test_cost_of_the_law_is_kept(tmp_path):
+    _, a = cached_law({**SPEC, "synthetic": {"sleep": 0.02}}, "power", tmp_path, workers=1)
+    _, b = cached_law({**SPEC, "synthetic": {"sleep": 0.02}}, "power", tmp_path, workers=1)
+    assert a["compute_time_s"] >= 6 * 0.02 and b["compute_time_s"] == a["compute_time_s"]
+    assert b["time_s"] < a["compute_time_s"]
