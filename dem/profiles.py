@@ -1,0 +1,376 @@
+"""Binned profiles of a bed (solid fraction, coordination, stress, temperature), its steady heat solve, windows'
+ETC tensors and the wall heat transfer coefficient alpha_w (SI units; issue 13).
+
+Everything is vectorised over particles and contacts (``np.bincount``): the bins are slabs normal to
+``axis`` between ``lo`` and ``hi``; the spread of a bin is the standard deviation (ddof = 1) of the same
+quantity over ``groups`` sub-columns of the cross-section (a gx x gy grid, gx gy = groups, a particle in the
+sub-column of its centre). Conventions (docs/dem.md, "The reference bed"):
+
+- solid fraction: the exact volume of every sphere inside the slab (sphere-slab intersection, overlaps of
+  touching spheres not subtracted) over the slab volume; per sub-column, the slab part of spheres whose centre
+  is in the sub-column over the sub-column's slab volume.
+- coordination: contacts with a normal force > 0 (sphere-sphere and sphere-wall) per particle, over the
+  particles whose centre is in the bin (rattlers included).
+- stress: the Love-Weber stress of the particles whose centre is in the bin, over the slab volume:
+  sigma = (1/V) sum_p sum_c f_c (x) (x_c - x_p) with each sphere-sphere contact split between its two
+  particles in proportion to their radii (the parts add up to f (x) l), each wall contact given to its
+  particle; compressive positive. sigma_v = sigma_aa on the profile axis, sigma_h the mean of the other two.
+- T: the mean temperature of the particles with centres in the bin (NaN = floating: skipped).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from .frozen import crop
+from .materials import Material
+from .network import ContactNetwork
+from .packing import Packing
+from .thermal.etc import EtcResult, compute_etc
+from .thermal.settings import ThermalSettings
+
+__all__ = ["Profile", "bed_profiles", "sphere_slab_volumes", "BedHeat", "bed_heat", "packing_heat", "window_etc",
+           "WallCoefficient", "wall_coefficient", "PROFILE_UNITS"]
+
+#: profile name -> unit
+PROFILE_UNITS = {"solid_fraction": "-", "coordination": "-", "sigma_v": "Pa", "sigma_h": "Pa", "T": "K"}
+
+
+@dataclass(frozen=True)
+class Profile:
+    """One binned profile.
+
+    Attributes:
+        name: "solid_fraction", "coordination", "sigma_v", "sigma_h" or "T".
+        unit: "-", "-", "Pa", "Pa", "K".
+        centres ((B,)): bin centres along the profile axis (m, in the packing's coordinates).
+        mean ((B,)): the value per bin (NaN where a bin holds nothing to average).
+        std ((B,)): spread per bin: std (ddof=1) over the ``groups`` sub-columns (NaN with one group).
+        count ((B,)): particles (centres) per bin.
+    """
+
+    name: str
+    unit: str
+    centres: np.ndarray = field(repr=False)
+    mean: np.ndarray = field(repr=False)
+    std: np.ndarray = field(repr=False)
+    count: np.ndarray = field(repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        def lst(a):
+            return [float(v) if math.isfinite(float(v)) else None for v in a]
+
+        return {"name": self.name, "unit": self.unit, "centres": lst(self.centres), "mean": lst(self.mean),
+                "std": lst(self.std), "count": [int(v) for v in self.count]}
+
+
+def sphere_slab_volumes(centres: np.ndarray, radii: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(N, B) exact volume of each sphere between consecutive planes ``edges`` (m^3), along one axis.
+
+    The part of a sphere of radius r below a plane at depth u = clip(t - (c - r), 0, 2r) into it is the cap
+    pi u^2 (3 r - u) / 3; the slab part is the difference of two caps.
+    """
+    c = np.asarray(centres, float)[:, None]
+    r = np.asarray(radii, float)[:, None]
+    u = np.clip(np.asarray(edges, float)[None, :] - (c - r), 0.0, 2.0 * r)
+    cap = math.pi * u * u * (3.0 * r - u) / 3.0
+    return np.diff(cap, axis=1)
+
+
+def _grid(groups: int) -> tuple[int, int]:
+    if isinstance(groups, bool) or not isinstance(groups, (int, np.integer)) or groups < 1:
+        raise ValueError(f"groups must be an integer >= 1 (sub-columns of the cross-section), got {groups!r}")
+    gx = max(d for d in range(1, int(math.isqrt(int(groups))) + 1) if groups % d == 0)
+    return gx, int(groups) // gx
+
+
+def _std_over_groups(cell: np.ndarray) -> np.ndarray:
+    """(B,) std (ddof=1) over the finite entries of each row of (B, G); NaN with fewer than two."""
+    ok = np.isfinite(cell)
+    k = ok.sum(axis=1)
+    x = np.where(ok, cell, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        m = x.sum(axis=1) / k
+        var = np.where(ok, (cell - m[:, None]) ** 2, 0.0).sum(axis=1) / (k - 1)
+    return np.where(k >= 2, np.sqrt(var), np.nan)
+
+
+def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, bins: int = 20,
+                 lo: float | None = None, hi: float | None = None, temperatures: np.ndarray | None = None,
+                 groups: int = 4, forces: np.ndarray | None = None,
+                 wall_forces: np.ndarray | None = None) -> dict[str, Profile]:
+    """Profiles along ``axis`` in ``bins`` slabs between ``lo`` and ``hi`` (default: the box), see the module doc.
+
+    Args:
+        packing, contacts: the bed and its contact network (normal forces).
+        axis: profile axis (0, 1, 2).
+        bins: number of slabs.
+        lo, hi: the profile's range along ``axis`` (m); default the box faces.
+        temperatures: (N,) particle temperatures (K, NaN = floating) for a "T" profile.
+        groups: sub-columns of the cross-section for the spread (a gx x gy grid with gx gy = groups).
+        forces ((M, 3), optional): full force i exerts on j per contact (N), e.g. ``CompressionResult.contact_forces``;
+            default the normal force along the branch.
+        wall_forces ((W, 3), optional): full force each sphere exerts on its wall (N); default the normal force.
+
+    Returns:
+        {"solid_fraction", "coordination", "sigma_v", "sigma_h"[, "T"]: Profile}.
+    """
+    if axis not in (0, 1, 2):
+        raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+    if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 1:
+        raise ValueError(f"bins must be an integer >= 1, got {bins!r}")
+    gx, gy = _grid(groups)
+    lo = float(packing.box_lo[axis]) if lo is None else float(lo)
+    hi = float(packing.box_hi[axis]) if hi is None else float(hi)
+    if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+        raise ValueError(f"profile range must have hi > lo (m), got lo={lo!r} hi={hi!r}")
+    n = packing.n
+    X, R = packing.positions, packing.radii
+    edges = np.linspace(lo, hi, bins + 1)
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    # bin of each centre (outside the range: -1, left out)
+    b = np.floor((X[:, axis] - lo) / (hi - lo) * bins).astype(np.int64)
+    b = np.where(X[:, axis] == hi, bins - 1, b)
+    inside = (b >= 0) & (b < bins)
+    # sub-column of each centre
+    lat = [a for a in range(3) if a != axis]
+    blo, L = packing.box_lo, packing.lengths
+    cx = np.clip(np.floor((X[:, lat[0]] - blo[lat[0]]) / L[lat[0]] * gx).astype(np.int64), 0, gx - 1)
+    cy = np.clip(np.floor((X[:, lat[1]] - blo[lat[1]]) / L[lat[1]] * gy).astype(np.int64), 0, gy - 1)
+    grp = cx * gy + cy
+    G = gx * gy
+    area = float(L[lat[0]] * L[lat[1]])
+    thick = (hi - lo) / bins
+    v_bin = area * thick
+    v_cell = v_bin / G
+    bi = np.where(inside, b, 0)
+    cell = bi * G + grp
+    w_in = inside.astype(float)
+
+    def per_bin(values):  # (N,) -> (B,) sums over centres in bins, and (B, G) per sub-column
+        v = values * w_in
+        return (np.bincount(bi, v, minlength=bins)[:bins],
+                np.bincount(cell, v, minlength=bins * G)[:bins * G].reshape(bins, G))
+
+    count, count_cell = per_bin(np.ones(n))
+    out: dict[str, Profile] = {}
+    # solid fraction: every sphere's exact slab parts (whole bins), per sub-column by centre
+    vol = sphere_slab_volumes(X[:, axis], R, edges)  # (N, B)
+    phi = vol.sum(axis=0) / v_bin
+    phi_cell = np.zeros((bins, G))
+    np.add.at(phi_cell.T, grp, vol)  # (G, B) += per particle rows: vectorised scatter over particles
+    phi_cell /= v_cell
+    out["solid_fraction"] = Profile("solid_fraction", "-", centres, phi, _std_over_groups(phi_cell),
+                                    count.astype(np.int64))
+    # coordination: force-carrying contacts per particle
+    c = contacts
+    act = c.normal_force > 0
+    wact = c.wall_normal_force > 0
+    deg = (np.bincount(c.i[act], minlength=n) + np.bincount(c.j[act], minlength=n)
+           + np.bincount(c.wall_particle[wact], minlength=n)).astype(float)
+    zs, zc = per_bin(deg)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        z = np.where(count > 0, zs / count, np.nan)
+        z_cell = np.where(count_cell > 0, zc / count_cell, np.nan)
+    out["coordination"] = Profile("coordination", "-", centres, z, _std_over_groups(z_cell), count.astype(np.int64))
+    # stress: per-particle Love-Weber sums (only the needed components: aa and the two lateral diagonals)
+    if forces is None:
+        ln = np.linalg.norm(c.branch, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            f = np.where(ln[:, None] > 0, c.normal_force[:, None] * c.branch / ln[:, None], 0.0)
+    else:
+        f = np.asarray(forces, float).reshape(c.n_contacts, 3)
+    if wall_forces is None:
+        lw = np.linalg.norm(c.wall_branch, axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            fw = np.where(lw[:, None] > 0, c.wall_normal_force[:, None] * c.wall_branch / lw[:, None], 0.0)
+    else:
+        fw = np.asarray(wall_forces, float).reshape(c.n_wall_contacts, 3)
+    diag = f * c.branch                     # (M, 3): f_a l_a
+    wdiag = fw * c.wall_branch
+    wi = R[c.i] / (R[c.i] + R[c.j])
+    sig = np.zeros((n, 3))
+    for a in range(3):  # three components, each one bincount over all contacts
+        sig[:, a] = (np.bincount(c.i, diag[:, a] * wi, minlength=n) + np.bincount(c.j, diag[:, a] * (1.0 - wi),
+                                                                                   minlength=n)
+                     + np.bincount(c.wall_particle, wdiag[:, a], minlength=n))
+    sv, sv_cell = per_bin(sig[:, axis])
+    sh, sh_cell = per_bin(0.5 * (sig[:, lat[0]] + sig[:, lat[1]]))
+    out["sigma_v"] = Profile("sigma_v", "Pa", centres, sv / v_bin, _std_over_groups(sv_cell / v_cell),
+                             count.astype(np.int64))
+    out["sigma_h"] = Profile("sigma_h", "Pa", centres, sh / v_bin, _std_over_groups(sh_cell / v_cell),
+                             count.astype(np.int64))
+    if temperatures is not None:
+        t = np.asarray(temperatures, float)
+        if t.shape != (n,):
+            raise ValueError(f"temperatures must have shape ({n},) (K per particle), got {t.shape}")
+        ok = np.isfinite(t) & inside
+        tq = np.where(ok, t, 0.0)
+        wk = ok.astype(float)
+        ts = np.bincount(bi, tq, minlength=bins)[:bins]
+        tn = np.bincount(bi, wk, minlength=bins)[:bins]
+        tc = np.bincount(cell, tq, minlength=bins * G)[:bins * G].reshape(bins, G)
+        tcn = np.bincount(cell, wk, minlength=bins * G)[:bins * G].reshape(bins, G)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            tm = np.where(tn > 0, ts / tn, np.nan)
+            tm_cell = np.where(tcn > 0, tc / tcn, np.nan)
+        out["T"] = Profile("T", "K", centres, tm, _std_over_groups(tm_cell), tn.astype(np.int64))
+    return out
+
+
+# ----------------------------------------------------------------------------- heat
+
+
+@dataclass(frozen=True)
+class BedHeat:
+    """A steady heat solve of a bed between a hot and a cold wall.
+
+    Attributes:
+        temperatures ((N,)): particle temperatures (K), NaN for floating particles.
+        heat_flow_W: {"hot": W into the bed through the hot wall, "cold": W out through the cold wall}.
+        axis: the axis normal to the two walls (hot = the lower wall, cold = the upper one).
+        hot_temperature, cold_temperature: the walls' temperatures (K).
+        etc: the underlying network solve (``dem.thermal.compute_etc``, bc = "walls").
+    """
+
+    temperatures: np.ndarray = field(repr=False)
+    heat_flow_W: dict
+    axis: int
+    hot_temperature: float
+    cold_temperature: float
+    etc: EtcResult = field(repr=False)
+
+
+def _thermal_settings(settings: ThermalSettings | None, bc: str, **changes) -> ThermalSettings:
+    s = ThermalSettings() if settings is None else settings
+    if not isinstance(s, ThermalSettings):
+        raise ValueError("settings must be a dem.thermal.ThermalSettings")
+    if settings is not None and s.bc != bc:
+        raise ValueError(f"this solve uses bc={bc!r}; the given thermal settings have bc={s.bc!r}")
+    return s.replace(bc=bc, **changes)
+
+
+def packing_heat(packing: Packing, contacts: ContactNetwork, material, *, axis: int = 0, hot_temperature: float,
+                 cold_temperature: float, effects=frozenset({"contact-conduction"}),
+                 settings: ThermalSettings | None = None, path_settings=None) -> BedHeat:
+    """The steady solve of ``bed_heat`` on any packing with walls on ``axis`` (lower wall hot, upper cold, other
+    walls adiabatic)."""
+    if axis not in (0, 1, 2):
+        raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+    th, tc = hot_temperature, cold_temperature
+    if not (isinstance(th, (int, float)) and isinstance(tc, (int, float)) and math.isfinite(th)
+            and math.isfinite(tc) and tc > 0 and th > tc):
+        raise ValueError(f"hot_temperature must be above cold_temperature (> 0 K), got hot={th!r} cold={tc!r}")
+    s = _thermal_settings(settings, "walls", directions="xyz"[axis], delta_t=float(th - tc),
+                          t0=0.5 * float(th + tc))
+    etc = compute_etc(packing, contacts, material, s, effects=effects, path_settings=path_settings)
+    d = etc.directions["xyz"[axis]]
+    return BedHeat(d.temperatures, {"hot": float(d.heat_in), "cold": float(d.heat_out)}, int(axis), float(th),
+                   float(tc), etc)
+
+
+def bed_heat(bed, material, *, axis: int = 0, hot_temperature: float, cold_temperature: float,
+             effects=frozenset({"contact-conduction"}), settings: ThermalSettings | None = None,
+             path_settings=None) -> BedHeat:
+    """Steady heat flow through a ``ColumnBed`` between its lower (hot) and upper (cold) wall on ``axis``.
+
+    The other walls are adiabatic. ``axis = 2`` (hot bottom, cold top) needs a lid (``spec.surcharge > 0``): a
+    free surface touches no top wall. ``settings`` (bc "walls") gives the solver options; its directions,
+    delta_t and t0 are set from ``axis`` and the two temperatures.
+    """
+    from .column import ColumnBed
+
+    if not isinstance(bed, ColumnBed):
+        raise ValueError("bed must be a dem.column.ColumnBed (settle_column or ColumnBed.load)")
+    if axis == 2 and bed.spec.surcharge <= 0:
+        raise ValueError("axis=2 (hot bottom, cold top) needs a lid on the bed: settle it with surcharge > 0, "
+                         "or heat it across a side (axis 0 or 1)")
+    return packing_heat(bed.packing, bed.contacts, material, axis=axis, hot_temperature=hot_temperature,
+                        cold_temperature=cold_temperature, effects=effects, settings=settings,
+                        path_settings=path_settings)
+
+
+def _sub_network(contacts: ContactNetwork, keep: np.ndarray, n_old: int) -> ContactNetwork:
+    new = np.full(n_old, -1, np.int64)
+    new[keep] = np.arange(keep.size)
+    ok = (new[contacts.i] >= 0) & (new[contacts.j] >= 0)
+    i, j = new[contacts.i[ok]], new[contacts.j[ok]]
+    zi, z3, z = np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0)
+    # crop keeps the original order, so i < j stays i < j, sorted by i
+    return ContactNetwork(i, j, contacts.branch[ok], contacts.normal_force[ok], contacts.overlap[ok],
+                          zi, zi, z3, z, z)
+
+
+def window_etc(packing: Packing, contacts: ContactNetwork, material, lo, hi, *,
+               settings: ThermalSettings | None = None, effects=frozenset({"contact-conduction"}),
+               path_settings=None) -> EtcResult:
+    """The ETC tensor of the spheres with centres in the box [lo, hi] (m): three gradient directions, border
+    regions (``bc = "border"``; ``settings`` gives the border thickness and solver options). The window's
+    sphere-sphere contacts keep their forces; its faces are not walls (no wall contacts)."""
+    sub, keep = crop(packing, lo, hi)
+    net = _sub_network(contacts, keep, packing.n)
+    s = _thermal_settings(settings, "border", directions="xyz")
+    return compute_etc(sub, net, material, s, effects=effects, path_settings=path_settings)
+
+
+@dataclass(frozen=True)
+class WallCoefficient:
+    """The wall heat transfer coefficient of the two-parameter model, from a bed's steady temperature profile.
+
+    Attributes:
+        alpha_w: (Q / A) / |T_wall - T_line(wall)| (W/(m^2 K)).
+        bulk_k: the bulk conductivity (Q / A) / |dT/dx| from the same fit (W/(m K)).
+        bulk_gradient: the fitted bulk gradient dT/dx (K/m).
+        wall_jump: T_wall - T_line(wall) (K).
+        residual: rms deviation of the fitted bins from the line (K).
+        n_bins: bins in the fit.
+    """
+
+    alpha_w: float
+    bulk_k: float
+    bulk_gradient: float
+    wall_jump: float
+    residual: float
+    n_bins: int = 0
+
+    def to_dict(self) -> dict[str, float]:
+        return {"alpha_w": self.alpha_w, "bulk_k": self.bulk_k, "bulk_gradient": self.bulk_gradient,
+                "wall_jump": self.wall_jump, "residual": self.residual, "n_bins": self.n_bins}
+
+
+def wall_coefficient(packing: Packing, heat: BedHeat, *, side: str = "hot", bins: int = 20,
+                     margin: float = 2.0) -> WallCoefficient:
+    """alpha_w of the hot (lower) or cold (upper) wall on ``heat.axis``.
+
+    The bed is cut into ``bins`` slabs between the two walls; a line is fitted (least squares, one point per
+    non-empty bin: its mean particle temperature at the bin centre) to the bins whose centres lie farther than
+    ``margin`` mean diameters from both walls, and extrapolated to the wall plane:
+    alpha_w = (Q / A) / |T_wall - T_line(wall)|, Q = ``heat.heat_flow_W[side]``, A the wall's area.
+    """
+    if side not in ("hot", "cold"):
+        raise ValueError(f"side must be 'hot' or 'cold', got {side!r}")
+    if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin must be a finite number >= 0 (mean diameters), got {margin!r}")
+    a = heat.axis
+    prof = bed_profiles(packing, ContactNetwork.empty(), axis=a, bins=bins, temperatures=heat.temperatures,
+                        groups=1)["T"]
+    d = 2.0 * float(packing.radii.mean())
+    lo, hi = float(packing.box_lo[a]), float(packing.box_hi[a])
+    x = prof.centres
+    sel = (x - lo > margin * d) & (hi - x > margin * d) & np.isfinite(prof.mean)
+    if sel.sum() < 2:
+        raise ValueError(f"only {int(sel.sum())} bin(s) lie farther than {margin:g} mean diameters from both walls; "
+                         "use more bins, a smaller margin, or a wider bed")
+    slope, icpt = np.polyfit(x[sel], prof.mean[sel], 1)
+    resid = float(np.sqrt(np.mean((prof.mean[sel] - (icpt + slope * x[sel])) ** 2)))
+    x_w, t_w = (lo, heat.hot_temperature) if side == "hot" else (hi, heat.cold_temperature)
+    jump = float(t_w - (icpt + slope * x_w))
+    area = float(np.prod(np.delete(packing.lengths, a)))
+    q = float(heat.heat_flow_W[side]) / area
+    with np.errstate(divide="ignore"):
+        alpha = q / abs(jump) if jump != 0 else math.inf
+        k = q / abs(slope) if slope != 0 else math.inf
+    return WallCoefficient(float(alpha), float(k), float(slope), jump, resid, int(sel.sum()))

@@ -1,0 +1,137 @@
+"""settle_column: a small gravity-settled column (a soft material, so it settles in seconds)."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import dem
+from dem.column import ColumnBed, ColumnSpec, free_surface_height, settle_column
+from dem.profiles import bed_profiles
+
+D = 6e-3
+#: a soft material: the real modulus is only 10x the settling modulus, so one restore stage
+SOFT = dem.get_material("zhang2011").replace(youngs_modulus=5e7)
+TIGHT = dem.CompressionSettings(unbalanced_force_tol=1e-3)
+
+
+def _spec(**kw):
+    return ColumnSpec(**{"n": 150, "width": 5 * D, "settle_modulus": 5e6, **kw})
+
+
+@pytest.fixture(scope="module")
+def frictionless():
+    return settle_column(_spec(wall_friction=0.0), SOFT, settings=TIGHT)
+
+
+@pytest.fixture(scope="module")
+def janssen():
+    # settled at the material's own modulus: restoring a modulus lifts the bed and reverses the wall friction
+    return settle_column(_spec(wall_friction=0.5, settle_modulus=None), SOFT, settings=TIGHT)
+
+
+def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):
+    bed = frictionless
+    c = bed.contacts
+    w = bed.weight_of(SOFT)
+    assert bed.result.converged and all(s["converged"] for s in bed.info["stages"])
+    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1"]
+    assert bed.info["stages"][-1]["youngs_modulus"] == SOFT.youngs_modulus
+    bottom = c.wall_normal_force[c.wall_id == 4].sum()
+    assert math.isclose(bottom, w, rel_tol=1e-3)
+    assert not np.any(c.wall_id == 5)  # the free surface touches no top plane
+    # the top plane is just above the highest sphere
+    top = np.max(bed.packing.positions[:, 2] + bed.packing.radii)
+    assert 0 < bed.packing.box_hi[2] - top <= 1.01e-3 * 2 * bed.packing.radii.mean()
+    np.testing.assert_allclose(bed.packing.lengths[:2], 5 * D, rtol=1e-12)
+
+
+def test_wall_friction_carries_part_of_the_weight_janssen(janssen):
+    bed = janssen
+    c, r = bed.contacts, bed.result
+    w = bed.weight_of(SOFT)
+    bot = c.wall_id == 4
+    side = c.wall_id < 4
+    # the sphere-on-wall forces: bottom (normal) plus side-wall tangential (z) balance the weight
+    total = -(r.wall_contact_forces[bot, 2].sum() + r.wall_contact_forces[side, 2].sum())
+    assert math.isclose(total, w, rel_tol=1e-3)
+    assert c.wall_normal_force[bot].sum() < 0.97 * w
+    assert r.wall_contact_forces[side, 2].sum() < 0  # the walls hold the bed up
+
+
+def test_surface_height_agrees_with_the_solid_fraction(frictionless):
+    bed = frictionless
+    h = bed.surface_height
+    prof = bed_profiles(bed.packing, bed.contacts, bins=10, lo=0.0, hi=h)
+    # the solid volume spread over the cross-section up to the surface: a mean solid fraction close to the
+    # bins' (the bed's top bins are looser, so this is a bound, not an identity)
+    phi_eq = bed.packing.solid_volume / (np.prod(bed.packing.lengths[:2]) * h)
+    assert 0.45 < phi_eq < 0.65
+    assert abs(phi_eq - prof["solid_fraction"].mean.mean()) < 0.05
+    assert h == free_surface_height(bed.packing)
+    assert h < bed.packing.box_hi[2] < h + D
+
+
+def test_deterministic_per_seed_and_round_trip(tmp_path):
+    spec = ColumnSpec(n=40, width=4 * D, settle_modulus=None, seed=3)
+    a = settle_column(spec, SOFT)
+    b = settle_column(spec, SOFT)
+    np.testing.assert_array_equal(a.packing.positions, b.packing.positions)
+    np.testing.assert_array_equal(a.contacts.normal_force, b.contacts.normal_force)
+    c = settle_column(dataclasses.replace(spec, seed=4), SOFT)
+    assert not np.array_equal(a.packing.radii, c.packing.radii)
+    p = a.save(tmp_path / "bed.npz")
+    back = ColumnBed.load(p)
+    assert back.spec == a.spec and back.surface_height == a.surface_height
+    for f in dataclasses.fields(dem.ContactNetwork):
+        np.testing.assert_array_equal(getattr(back.contacts, f.name), getattr(a.contacts, f.name))
+    for name in ("positions", "radii", "box_lo", "box_hi", "periodic", "material_ids"):
+        np.testing.assert_array_equal(getattr(back.packing, name), getattr(a.packing, name))
+    for f in dataclasses.fields(dem.CompressionResult):
+        x, y = getattr(back.result, f.name), getattr(a.result, f.name)
+        if isinstance(y, np.ndarray):
+            np.testing.assert_array_equal(x, y)
+        elif f.name not in ("packing", "contacts"):
+            assert x == y or (isinstance(y, float) and math.isnan(y) and math.isnan(x)), f.name
+    assert back.timings == a.timings and back.info == a.info
+    # another file is refused
+    dem.io.save_packing(tmp_path / "p.npz", a.packing)
+    with pytest.raises(ValueError, match="not a granetc column bed"):
+        ColumnBed.load(tmp_path / "p.npz")
+    with pytest.raises(ValueError, match="does not exist"):
+        ColumnBed.load(tmp_path / "none.npz")
+
+
+def test_surcharge_lid(tmp_path):
+    bed = settle_column(ColumnSpec(n=60, width=4 * D, settle_modulus=None, surcharge=2e3, wall_friction=0.0), SOFT)
+    c = bed.contacts
+    area = np.prod(bed.packing.lengths[:2])
+    lid = c.wall_normal_force[c.wall_id == 5].sum() / area
+    assert math.isclose(lid, 2e3, rel_tol=3e-3)
+    bottom = c.wall_normal_force[c.wall_id == 4].sum()
+    assert math.isclose(bottom, bed.weight_of(SOFT) + 2e3 * area, rel_tol=2e-3)
+    assert bed.surface_height == bed.packing.box_hi[2] - bed.packing.box_lo[2]
+    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "lid"]
+
+
+@pytest.mark.parametrize("kw, msg", [
+    ({"n": 1}, "n must be"), ({"diameter": -1.0}, "diameter must"), ({"diameter_std": 0.9}, "diameter_std"),
+    ({"width": 1e-3}, "width must"), ({"wall_friction": -0.1}, "wall_friction"), ({"surcharge": -1.0}, "surcharge"),
+    ({"settle_modulus": 0.0}, "settle_modulus"), ({"seed": -1}, "seed"),
+])
+def test_bad_specs_are_one_line_value_errors(kw, msg):
+    with pytest.raises(ValueError, match=msg) as exc:
+        ColumnSpec(**kw)
+    assert "\n" not in str(exc.value)
+
+
+def test_from_mapping_and_fingerprint():
+    s = ColumnSpec.from_mapping({"n": 100, "wall_friction": 0.2})
+    assert s.n == 100 and s.fingerprint() == ColumnSpec(n=100, wall_friction=0.2).fingerprint()
+    assert s.fingerprint() != ColumnSpec(n=100, wall_friction=0.3).fingerprint()
+    with pytest.raises(ValueError, match="did you mean 'wall_friction'"):
+        ColumnSpec.from_mapping({"wall_fricton": 0.2})
+    with pytest.raises(ValueError, match="above the material"):
+        settle_column(ColumnSpec(n=20, settle_modulus=1e9), SOFT)
+    with pytest.raises(ValueError, match="gravity"):
+        settle_column(ColumnSpec(n=20), SOFT, settings=dem.CompressionSettings(gravity=(0, -9.81, 0)))
