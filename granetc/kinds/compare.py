@@ -1,125 +1,247 @@
-"""Multiscale vs DEM-only: what accuracy costs in time (``kind = "compare"`` scenes).
+"""Multiscale vs DEM-only on the DEM reference bed (``kind = "compare"`` scenes, issue 13).
 
-The same box of spheres is solved twice:
+**DEM-only.** The reference bed is a column of spheres filled and settled under gravity with wall friction
+(:func:`dem.column.settle_column`, ``[column]`` = :class:`dem.column.ColumnSpec`, default 20,000 spheres of
+6 mm), cached on disk keyed by the column spec's fingerprint, the material and the ``[compression]`` table
+(``[compare].cache_dir``; the cached bed is the saved bed, so results are identical with and without the
+cache). Heating ``"lateral"`` (default): the side wall x-lo is hot, x-hi cold, the other walls adiabatic;
+``"vertical"``: the bottom is hot and the servo lid cold (needs ``[column].surcharge > 0``). The steady
+contact-network temperatures are solved (:func:`dem.profiles.bed_heat`); binned profiles of T, sigma_v,
+sigma_h, solid fraction and coordination, each with its spread over sub-columns (:func:`dem.profiles.bed_profiles`),
+are taken along the heat axis and along the height; the wall coefficient alpha_w of each heated wall is fitted
+(:func:`dem.profiles.wall_coefficient`); ``windows`` cubes at several depths give the ETC tensor inside the
+bed (:func:`dem.profiles.window_etc`), next to the law's K at the window's stress and solid fraction.
 
-1. **DEM-only**: a random packing of ``[packing].n`` spheres is compressed to ``[loading].stress``
-   between walls; the walls normal to ``[compare].axis`` are held at ``hot_temperature`` (lower)
-   and ``cold_temperature`` (upper) and the steady contact-network temperatures are solved
-   (``dem.thermal``, bc = walls). Particle temperatures are averaged in ``slabs`` slabs along the
-   axis (volume weighted, floating particles excluded).
-2. **Multiscale**: ``rve_replicates`` RVEs of ``rve_n`` spheres of the same material at the same
-   stress give the ETC tensor (border regions, three directions); their mean is the law (a
-   constant tensor at this one stress, ``upscale.laws.ConstantLaw``); the continuum solver
-   (``continuum.solve_steady``) solves the box of the compressed bed with the same wall
-   temperatures (other faces insulated) and is sampled at the slab centres.
+**Multiscale.** A sweep of periodic RVEs covering the bed's measured stress range (``[compare.sweep]``, a
+``[sweep]`` table over defaults derived from the bed: the column's diameter and material, 4 log-spaced
+stresses, 3 replicates of 300 spheres) gives a law (``law_form``) through :func:`upscale.cache.cached_law`,
+computed once per sweep spec; the continuum solver solves the bed's box with the stress field ``"dem"`` (the
+measured sigma_v, sigma_h profile along the height, ``kind = "profile"``) or ``"janssen"`` (Janssen's
+solution with the lateral ratio fitted to the measured sigma_v) and the measured solid-fraction profile
+along the heat axis (porosity ``kind = "profile"``), once with Dirichlet walls and once with a Robin
+condition h = alpha_w, ambient = the wall temperature, on the hot and the cold wall.
 
-Reported: slab temperatures of both, their max/RMS difference (K), the heat flow through the
-hot wall of both (W) and its relative difference, and the wall-clock time of each path (s).
-The continuum step needs dolfinx.
+Reported (summary.json): ``heat_flow_relative_error``, ``profile_max_error_K`` and
+``profile_fraction_within_spread`` (each ``{"with_alpha_w", "without_alpha_w"}``: the continuum against the
+DEM bins along the heat axis, sampled at each bin's mean particle coordinate, "within" = inside the bin's
+spread), ``time_s`` (``dem_only``: settling + heat + profiles, the settling time as recorded when the bed was
+made; ``law``: sweep + fit as recorded when the law was made; ``multiscale_per_bed``: fields + one continuum
+solve with alpha_w; plus every stage), the profiles, the windows and alpha_w. The continuum needs dolfinx.
 """
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
-from dataclasses import dataclass
+import os
+import tempfile
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
-from dem.effects import effects_of_layers
+from dem.effects import THERMAL_EFFECTS
 
 from ..scene import stages
 from ..scene.files import save_figure
 from ..scene.options import add_common_arguments, overrides
-from ..scene.schema import finite_positive, build_dataclass
+from ..scene.schema import build_dataclass, finite_positive, package_section
 from ..scene.templates import MATERIAL, OUTPUT
 
-__all__ = ["CompareSpec", "slab_average"]
+__all__ = ["CompareSpec", "slab_average", "default_cache_dir", "default_sweep", "fit_janssen"]
 
 NAME = "compare"
-SUMMARY = "a DEM-only bed vs the multiscale answer (RVE law + continuum) of the same box"
-SECTIONS = ("material", "packing", "loading", "compression", "thermal", "compare", "output") + stages.path_sections()
-#: a steady comparison: the explicit (transient) RVE solver is not part of it
-#: the layers this kind runs (dem.effects.LAYERS)
+SUMMARY = "the DEM reference bed (settled column) vs the multiscale answer (periodic-RVE law + continuum)"
+SECTIONS = ("material", "column", "compression", "thermal", "compare", "output") + stages.path_sections()
+#: the layers this kind runs (dem.effects.LAYERS): the column settles under gravity with friction by itself
 LAYERS = ("mechanics", "thermal")
-EFFECTS = effects_of_layers(*LAYERS) - {"transient"}
+#: a steady comparison (no transient); the column always settles with gravity and friction (settle_column)
+EFFECTS = frozenset({"friction"}) | (THERMAL_EFFECTS - {"transient"})
 #: the ``granetc compare`` command writes the scene's output directory (else only what its options ask for)
 CLI_OUT_DIR = True
-NEEDS = ("contact-conduction", "wall-conduction")
+NEEDS = ("friction", "contact-conduction", "wall-conduction")
+HEATINGS = ("lateral", "vertical")
+STRESS_FIELDS = ("dem", "janssen")
+#: the environment variable naming the default cache directory (else ~/.cache/granetc)
+CACHE_ENV = "GRANETC_CACHE_DIR"
+BED_CACHE_VERSION = 1
+
+
+def default_cache_dir() -> Path:
+    """``$GRANETC_CACHE_DIR``, else ``~/.cache/granetc``."""
+    env = os.environ.get(CACHE_ENV)
+    return Path(env).expanduser() if env else Path.home() / ".cache" / "granetc"
 
 
 @dataclass(frozen=True, slots=True)
 class CompareSpec:
-    """The multiscale vs DEM-only comparison: a DEM bed between a hot and a cold wall, and RVEs.
-
-    The DEM bed is the ``[packing]`` (random) compressed to ``[loading].stress``; the RVEs are smaller
-    random packings of the same material at the same stress, with border-region averages.
+    """The comparison on the reference bed (``[compare]``).
 
     Attributes:
-        axis: heat-flow axis (0 = x) between the hot and the cold wall.
+        heating: ``"lateral"`` (hot wall x-lo, cold wall x-hi; no lid needed) or ``"vertical"`` (hot bottom,
+            cold lid; needs ``[column].surcharge > 0``).
         hot_temperature: hot wall temperature (K).
         cold_temperature: cold wall temperature (K).
-        slabs: number of slabs along ``axis`` in which particle temperatures are averaged.
-        rve_n: spheres per RVE.
-        rve_replicates: number of RVEs (different seeds) averaged into the law.
-        mesh_cells: continuum cells along ``axis`` (the box is meshed with hexahedra/tetrahedra).
+        bins: bins of the profiles along the heat axis.
+        height_bins: bins of the profiles along the height (stress, solid fraction, coordination).
+        groups: sub-columns of the cross-section whose bin means give the spread (std, ddof = 1).
+        wall_margin: bins farther than this many mean diameters from both heated walls make the bulk line of
+            the alpha_w fit.
+        windows: ETC windows at evenly spaced depths (0: none).
+        window_size: side of the cubic windows (mean diameters).
+        window_border: thickness of the windows' border regions (mean diameters; the ETC is measured inside).
+        stress: the continuum's stress field: ``"dem"`` (the measured profile along the height) or
+            ``"janssen"`` (Janssen fitted to it).
+        law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
+        mesh_cells: continuum cells along the heat axis.
+        mesh_cells_height: continuum cells along the height for lateral heating (the stress varies with it).
+        cache: keep the bed and the law in ``cache_dir`` (False: make both afresh in a temporary directory).
+        cache_dir: the cache directory; default ``$GRANETC_CACHE_DIR``, else ``~/.cache/granetc``.
+        workers: sweep worker processes (1: in this process; default: one per core).
+        sweep: a ``[sweep]`` table (``upscale.SweepSpec``) over the defaults of :func:`default_sweep`.
     """
 
-    axis: int = 0
+    heating: str = "lateral"
     hot_temperature: float = 283.0
     cold_temperature: float = 273.0
-    slabs: int = 10
-    rve_n: int = 500
-    rve_replicates: int = 2
-    mesh_cells: int = 20
+    bins: int = 16
+    height_bins: int = 10
+    groups: int = 4
+    wall_margin: float = 2.0
+    windows: int = 3
+    window_size: float = 6.0
+    window_border: float = 1.0
+    stress: str = "dem"
+    law_form: str = "power"
+    mesh_cells: int = 48
+    mesh_cells_height: int = 12
+    cache: bool = True
+    cache_dir: str | None = None
+    workers: int | None = None
+    sweep: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.axis not in (0, 1, 2):
-            raise ValueError(f"axis must be 0, 1 or 2, got {self.axis}")
-        finite_positive("hot_temperature", self.hot_temperature, "K")
-        finite_positive("cold_temperature", self.cold_temperature, "K")
+        from upscale.laws import FIT_FORMS
+
+        for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS))):
+            if getattr(self, name) not in choices:
+                raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
+                                 f"got {getattr(self, name)!r}")
+        finite_positive("[compare].hot_temperature", self.hot_temperature, "K")
+        finite_positive("[compare].cold_temperature", self.cold_temperature, "K")
         if self.hot_temperature <= self.cold_temperature:
-            raise ValueError(f"hot_temperature ({self.hot_temperature} K) must exceed cold_temperature "
+            raise ValueError(f"[compare].hot_temperature ({self.hot_temperature} K) must exceed cold_temperature "
                              f"({self.cold_temperature} K)")
-        for k in ("slabs", "rve_n", "rve_replicates", "mesh_cells"):
-            if getattr(self, k) < 1:
-                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)}")
+        for k, least in (("bins", 4), ("height_bins", 2), ("groups", 2), ("windows", 0), ("mesh_cells", 2),
+                         ("mesh_cells_height", 1)):
+            v = getattr(self, k)
+            if isinstance(v, bool) or not isinstance(v, int) or v < least:
+                raise ValueError(f"[compare].{k} must be an integer >= {least}, got {v!r}")
+        finite_positive("[compare].wall_margin", self.wall_margin, "mean diameters")
+        finite_positive("[compare].window_size", self.window_size, "mean diameters")
+        finite_positive("[compare].window_border", self.window_border, "mean diameters")
+        if not 2.0 * self.window_border < self.window_size:
+            raise ValueError(f"[compare].window_border ({self.window_border:g}) must be less than half the "
+                             f"window_size ({self.window_size:g} mean diameters): the ETC is measured inside it")
+        if not isinstance(self.cache, bool):
+            raise ValueError(f"[compare].cache must be true or false, got {self.cache!r}")
+        if self.cache_dir is not None and not (isinstance(self.cache_dir, str) and self.cache_dir):
+            raise ValueError(f"[compare].cache_dir must be a directory path, got {self.cache_dir!r}")
+        if self.workers is not None and (isinstance(self.workers, bool) or not isinstance(self.workers, int)
+                                         or self.workers < 1):
+            raise ValueError(f"[compare].workers must be an integer >= 1, got {self.workers!r}")
+        if not isinstance(self.sweep, Mapping):
+            raise ValueError("[compare].sweep must be a table (a [sweep] table: stress, n_particles, replicates, ...)")
+
+    @property
+    def axis(self) -> int:
+        """The heat axis: 0 (x) for lateral heating, 2 (z) for vertical."""
+        return 0 if self.heating == "lateral" else 2
+
+    @property
+    def delta_t(self) -> float:
+        return self.hot_temperature - self.cold_temperature
+
+
+# ------------------------------------------------------------------------------------------- build
+def default_sweep(column, material, effects: frozenset[str], stress_range: tuple[float, float] | None = None
+                  ) -> dict[str, Any]:
+    """The ``[sweep]`` table the multiscale side runs by default: periodic RVEs of the column's spheres and
+    material, ``stress_range`` (Pa; the bed's measured mean stresses) in 4 log-spaced steps, 3 replicates of
+    300 spheres, seeded by the column's seed, with the scene's thermal effects (walls aside)."""
+    lo, hi = stress_range if stress_range is not None else (1.0e3, 1.0e4)
+    return {"name": "compare-law", "stress": {"min": float(lo), "max": float(hi), "num": 4},
+            "diameter": [float(column.diameter)], "diameter_std": float(column.diameter_std),
+            "material": [{k: v for k, v in dataclasses.asdict(material).items()}],
+            "n_particles": 300, "replicates": 3, "seed": int(column.seed),
+            "periodic": [True, True, True], "thermal": {"bc": "periodic"},
+            # from a loose start to a few hundred Pa FIRE is static in about half the steps of damped stepping
+            "compression": {"minimiser": "fire"},
+            "mechanics_effects": ["friction"],
+            "thermal_effects": sorted(effects & THERMAL_EFFECTS - {"wall-conduction", "transient"})}
+
+
+def _sweep_table(cmp: CompareSpec, column, material, effects, stress_range) -> dict[str, Any]:
+    base = default_sweep(column, material, effects, stress_range)
+    user = dict(cmp.sweep)
+    out = {**base, **user}
+    for key in ("thermal", "compression"):
+        if key in user and isinstance(user[key], Mapping):
+            out[key] = {**base[key], **dict(user[key])}
+    return out
 
 
 def build(data, effects, *, name, base_dir) -> dict:
+    from dem import CompressionSettings
+    from dem.column import ColumnSpec
+    from upscale import SweepSpec
+
     from ..scene.core import check_effect_parameters
+    from ..scene.schema import build_material, OutputSpec
 
     check_effect_parameters(NAME, data, effects, NEEDS)
-    out = stages.mechanics_sections(data, effects, base_dir, NAME)
-    if out["packing"].lattice != "random":
-        raise ValueError("kind = 'compare' needs [packing].lattice = \"random\" (the DEM bed)")
-    if out["packing"].rough_pairs is not None:
-        raise ValueError("[packing].rough_pairs is only used by kind = 'rve'")
+    material = build_material(data.get("material", "zhang2011"), base_dir)
+    if "rough-contact" in effects:
+        if not material.roughness > 0:
+            raise ValueError("effect 'rough-contact' needs [material].roughness > 0 (m), the RMS surface roughness")
+    column_table = data.get("column", {})
+    if not isinstance(column_table, Mapping):
+        raise ValueError("[column] must be a table (dem.column.ColumnSpec: n, diameter, width, ...)")
+    column = ColumnSpec.from_mapping(dict(column_table))
+    stages.check_memory(int(column.n), "[column]")
+    cmp = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
+    if cmp.heating == "vertical" and not column.surcharge > 0:
+        raise ValueError("[compare].heating = \"vertical\" needs a lid: set [column].surcharge > 0 (Pa), or use "
+                         "heating = \"lateral\"")
+    compression = None
+    if data.get("compression"):
+        compression = package_section("compression", CompressionSettings, data["compression"])
     thermal = dict(data.get("thermal") or {})
     for key in ("bc", "directions", "delta_t", "t0"):
         if key in thermal:
-            raise ValueError(f"[thermal].{key} is set by the comparison itself (walls along [compare].axis for the "
-                             "bed, border regions in three directions for the RVEs); remove it")
-    cmp = out["compare"] = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
-    # the two set-ups the comparison runs, validated before anything does: the bed between its hot and cold
-    # walls, and the RVEs with border regions in three directions
-    bed_table = {k: v for k, v in thermal.items() if k != "border_thickness"}  # the RVEs' key
-    out["bed_thermal"], _ = stages.thermal_section(
-        {"thermal": {**bed_table, "bc": "walls", "directions": "xyz"[cmp.axis],
-                     "delta_t": cmp.hot_temperature - cmp.cold_temperature,
+            raise ValueError(f"[thermal].{key} is set by the comparison itself (walls on the heat axis for the "
+                             "bed, border regions for the windows, periodic RVEs for the law); remove it")
+    bed_thermal, _ = stages.thermal_section(
+        {"thermal": {**thermal, "bc": "walls", "directions": "xyz"[cmp.axis], "delta_t": cmp.delta_t,
                      "t0": 0.5 * (cmp.hot_temperature + cmp.cold_temperature)}}, effects)
-    out["rve_thermal"], out["border_diameters"] = stages.thermal_section(
-        {"thermal": {**thermal, "bc": "border", "directions": "xyz"}}, effects - {"wall-conduction"})
-    out["path_settings"] = stages.path_settings_section(data, effects)
-    return out
+    window_thermal, _ = stages.thermal_section({"thermal": {**thermal, "bc": "border", "directions": "xyz"}},
+                                               effects - {"wall-conduction"})
+    # the sweep table: validated now with a placeholder stress range (the real one comes from the bed)
+    SweepSpec.from_mapping(_sweep_table(cmp, column, material, effects, None))
+    return {"material": material, "column": column, "compression": compression, "compare": cmp,
+            "thermal": bed_thermal, "window_thermal": window_thermal,
+            "path_settings": stages.path_settings_section(data, effects),
+            "output": build_dataclass(OutputSpec, data.get("output", {}), "[output]")}
 
 
 def default_out_dir(scene):
     return scene.output.dir
 
 
+# ------------------------------------------------------------------------------------------- helpers
 def slab_average(coord: np.ndarray, values: np.ndarray, lo: float, hi: float, n: int,
                  weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Weighted mean of ``values`` in ``n`` equal slabs of [lo, hi] along one coordinate.
@@ -147,143 +269,466 @@ def slab_average(coord: np.ndarray, values: np.ndarray, lo: float, hi: float, n:
         return 0.5 * (edges[1:] + edges[:-1]), xsum / wsum, vsum / wsum
 
 
-def _dem_bed(scene, progress: bool) -> dict[str, Any]:
-    cmp = scene.compare
+def _stable_key(*parts: Any) -> str:
+    text = json.dumps(parts, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def fit_janssen(depth: np.ndarray, sigma_v: np.ndarray, sigma_h: np.ndarray, *, bulk_density: float,
+                gravity: float, hydraulic_radius: float, surcharge: float = 0.0) -> tuple[float, float]:
+    """Janssen's solution fitted to measured stresses at ``depth`` (m) below the top: returns
+    ``(lateral_ratio K, wall_friction mu)`` (-).
+
+    K is the least-squares ratio of sigma_h = K sigma_v over the bins; mu is then the mobilised wall friction
+    whose sigma_v(depth) (``continuum.fields.janssen_stress``) fits the measured sigma_v best in least
+    squares (bounded to 0 ... 10; a wall friction that is not fully mobilised gives mu below the contact value).
+    """
+    from scipy.optimize import minimize_scalar
+
+    from continuum.fields import janssen_stress
+
+    d, sv, sh = (np.asarray(v, float) for v in (depth, sigma_v, sigma_h))
+    ok = np.isfinite(d) & np.isfinite(sv) & np.isfinite(sh)
+    if ok.sum() < 2:
+        raise ValueError("a Janssen fit needs the stresses in at least two height bins")
+    K = float(np.sum(sh[ok] * sv[ok]) / np.sum(sv[ok] ** 2))
+    if not K > 0:
+        raise ValueError("a Janssen fit needs compressive stresses (sigma_h / sigma_v > 0)")
+
+    def cost(mu):
+        model, _ = janssen_stress(d[ok], bulk_density=bulk_density, gravity=gravity, wall_friction=mu,
+                                  lateral_ratio=K, hydraulic_radius=hydraulic_radius, surcharge=surcharge)
+        return float(np.sum((model - sv[ok]) ** 2))
+
+    res = minimize_scalar(cost, bounds=(0.0, 10.0), method="bounded", options={"xatol": 1e-7})
+    return K, float(res.x)
+
+
+def _profile_dict(p) -> dict[str, Any]:
+    return {"name": p.name, "unit": p.unit, "centres_m": p.centres, "mean": p.mean, "std": p.std, "count": p.count}
+
+
+# ------------------------------------------------------------------------------------------- the DEM bed
+def _bed(scene, cache_root: Path | None, progress: bool) -> tuple[Any, dict[str, Any]]:
+    """The settled column: loaded from the cache, or settled (and saved there)."""
+    from dem.column import ColumnBed, settle_column
+
+    spec = scene.column
+    key = _stable_key(BED_CACHE_VERSION, spec.fingerprint(), dataclasses.asdict(scene.material),
+                      dict(scene.data.get("compression") or {}))
+    path = None if cache_root is None else cache_root / "beds" / f"column-{key}.npz"
     t0 = time.perf_counter()
-    mech = stages.mechanics(scene, progress)
-    t_mech = time.perf_counter() - t0
-    etc, t_th = stages.thermal(scene, mech, scene.bed_thermal)
-    temps = np.asarray(etc.directions["xyz"[cmp.axis]].temperatures, dtype=float)
-    p = mech["packing"]
-    lo, hi = float(p.box_lo[cmp.axis]), float(p.box_hi[cmp.axis])
-    centres, xs, tslab = slab_average(p.positions[:, cmp.axis], temps, lo, hi, cmp.slabs, p.radii ** 3)
-    return {"packing": p, "etc": etc, "centres": centres, "x": xs, "T": tslab, "temps": temps,
-            "heat_in": float(etc.directions["xyz"[cmp.axis]].heat_in), "k_e": float(dict(etc.k_e)["xyz"[cmp.axis]]),
-            "mechanics": mech["summary"], "timings": {"dem_mechanics": t_mech, "dem_thermal": t_th}}
+    if path is not None and path.is_file():
+        bed = ColumnBed.load(path)
+        return bed, {"cached": True, "key": key, "file": str(path), "load_s": time.perf_counter() - t0}
+    printer = stages._progress_printer("column") if progress else None
+    bed = settle_column(spec, scene.material, settings=scene.compression, progress=printer)
+    if not bed.result.converged and not scene.output.allow_unconverged:
+        raise ValueError(f"the column of {spec.n} spheres did not settle to a static state; raise "
+                         "[compression] limits (max_steps) or set [output].allow_unconverged = true")
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        bed.save(path)
+    return bed, {"cached": False, "key": key, "file": None if path is None else str(path),
+                 "settle_s": time.perf_counter() - t0}
 
 
-def _rve_law(scene, progress: bool) -> dict[str, Any]:
-    from upscale.laws import ConstantLaw
-
-    cmp = scene.compare
-    tensors, porosities, t_rves = [], [], 0.0
-    for rep in range(cmp.rve_replicates):
-        pk = dataclasses.replace(scene.packing, n=cmp.rve_n, aspect=None,
-                                 seed=(scene.packing.seed or 0) + 1000 + rep)
-        rve = scene.with_sections(packing=pk, thermal=scene.rve_thermal)
-        t0 = time.perf_counter()
-        mech = stages.mechanics(rve, progress)
-        etc, _ = stages.thermal(rve, mech)
-        t_rves += time.perf_counter() - t0
-        tensors.append(np.asarray(etc.tensor, dtype=float))
-        porosities.append(float(mech["packing"].porosity))
-    K = np.mean(tensors, axis=0)
-    K = 0.5 * (K + K.T)
-    ev = np.linalg.eigvalsh(K)
-    if not np.all(ev > 0):
-        raise ValueError(f"the mean RVE ETC tensor is not positive definite (eigenvalues "
-                         f"{', '.join(f'{v:.3g}' for v in ev)} W/(m K)): the RVEs are too small; raise compare.rve_n")
-    return {"law": ConstantLaw(K), "K": K, "K_spread": np.std(tensors, axis=0, ddof=1) if len(tensors) > 1
-            else np.zeros((3, 3)), "rve_porosity": float(np.mean(porosities)), "timings": {"rves": t_rves}}
+def _walls(bed, axis: int) -> tuple[float, float]:
+    """(lo, hi) (m) of the bed along ``axis``: the box, or bottom .. surface along z."""
+    p = bed.packing
+    lo = float(p.box_lo[axis])
+    hi = float(p.box_hi[axis]) if axis != 2 else lo + float(bed.surface_height)
+    return lo, hi
 
 
-def _continuum(scene, law, packing, x_samples: np.ndarray, out: Path | None) -> dict[str, Any]:
-    """Continuum solve of the bed's box; T sampled at ``x_samples`` along the axis; heat in (W)."""
+def _dem_side(scene, bed) -> dict[str, Any]:
+    from dem.profiles import bed_heat, bed_profiles, wall_coefficient
+
     cmp = scene.compare
     a = cmp.axis
-    lo, hi = packing.box_lo.astype(float), packing.box_hi.astype(float)
-    area = float(np.prod(np.delete(hi - lo, a)))
-    length = float(hi[a] - lo[a])
-    dT = cmp.hot_temperature - cmp.cold_temperature
+    p, c = bed.packing, bed.contacts
     t0 = time.perf_counter()
+    heat = bed_heat(bed, scene.material, axis=a, hot_temperature=cmp.hot_temperature,
+                    cold_temperature=cmp.cold_temperature, effects=scene.effects & THERMAL_EFFECTS,
+                    settings=scene.thermal, path_settings=scene.path_settings)
+    t1 = time.perf_counter()
+    lo, hi = _walls(bed, a)
+    zlo, zhi = _walls(bed, 2)
+    along = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, temperatures=heat.temperatures,
+                         groups=cmp.groups)
+    height = bed_profiles(p, c, axis=2, bins=cmp.height_bins, lo=zlo, hi=zhi,
+                          temperatures=heat.temperatures if a == 2 else None, groups=cmp.groups)
+    # the mean particle coordinate of each heat-axis bin (where the continuum is sampled)
+    _, x_mean, _ = slab_average(p.positions[:, a], heat.temperatures, lo, hi, cmp.bins)
+    t2 = time.perf_counter()
+    walls = {}
+    for side in ("hot", "cold"):
+        w = wall_coefficient(p, heat, side=side, bins=cmp.bins, margin=cmp.wall_margin)
+        walls[side] = w
+    t3 = time.perf_counter()
+    return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "walls": walls, "lo": lo, "hi": hi,
+            "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
+
+
+def _windows(scene, bed, height) -> list[dict[str, Any]]:
+    """ETC windows (cubes of ``window_size`` mean diameters, centred on the cross-section) at evenly spaced
+    depths; each with the local stress and solid fraction of the height profiles at its centre."""
+    from dem.profiles import window_etc
+
+    cmp = scene.compare
+    p = bed.packing
+    d = 2.0 * float(np.mean(p.radii))
+    side = cmp.window_size * d
+    lo_xy = np.asarray(p.box_lo[:2], float)
+    hi_xy = np.asarray(p.box_hi[:2], float)
+    if np.any(hi_xy - lo_xy < side):
+        raise ValueError(f"[compare].window_size ({cmp.window_size:g} mean diameters) is wider than the column "
+                         f"({float(np.min(hi_xy - lo_xy)) / d:.3g} mean diameters); make it smaller or set windows = 0")
+    zlo, zhi = _walls(bed, 2)
+    z_first, z_last = zlo + 0.5 * side + d, zhi - 0.5 * side - d
+    if z_last < z_first:
+        raise ValueError(f"the column ({(zhi - zlo) / d:.3g} mean diameters high) is too low for windows of "
+                         f"{cmp.window_size:g} mean diameters; make them smaller or set windows = 0")
+    centres = np.linspace(z_first, z_last, cmp.windows) if cmp.windows > 1 else np.array([0.5 * (z_first + z_last)])
+    mid = 0.5 * (lo_xy + hi_xy)
+    out = []
+    hc = height["sigma_v"].centres
+    for zc in centres:
+        lo = np.array([mid[0] - side / 2, mid[1] - side / 2, zc - side / 2])
+        hi = np.array([mid[0] + side / 2, mid[1] + side / 2, zc + side / 2])
+        t0 = time.perf_counter()
+        etc = window_etc(p, bed.contacts, scene.material, lo, hi,
+                         settings=scene.window_thermal.replace(border_thickness=cmp.window_border * d),
+                         effects=scene.effects & THERMAL_EFFECTS - {"wall-conduction"},
+                         path_settings=scene.path_settings)
+        K = np.asarray(etc.tensor, float)
+        sv = float(np.interp(zc, hc, height["sigma_v"].mean))
+        sh = float(np.interp(zc, hc, height["sigma_h"].mean))
+        sf = float(np.interp(zc, height["solid_fraction"].centres, height["solid_fraction"].mean))
+        out.append({"z_m": float(zc), "depth_m": float(zhi - zc), "lo_m": lo, "hi_m": hi, "K": K,
+                    "k": float(np.trace(K)) / 3.0, "sigma_v_Pa": sv, "sigma_h_Pa": sh,
+                    "sigma_mean_Pa": (sv + 2.0 * sh) / 3.0, "porosity": 1.0 - sf,
+                    "n_floating": int(getattr(etc, "n_floating", 0)), "seconds": time.perf_counter() - t0})
+    return out
+
+
+def _janssen(scene, bed, height) -> dict[str, Any]:
+    """Janssen fitted to the measured height profiles (see :func:`fit_janssen`), and its field for the continuum."""
+    from continuum.fields import janssen_stress
+
+    zlo, zhi = _walls(bed, 2)
+    p = bed.packing
+    rho_b = float(scene.material.density) * float(np.nanmean(height["solid_fraction"].mean))
+    width = float(np.mean(np.asarray(p.box_hi[:2], float) - np.asarray(p.box_lo[:2], float)))
+    rh = width / 4.0  # A/P of a square
+    gravity = 9.81
+    q = float(scene.column.surcharge)
+    K, mu = fit_janssen(zhi - height["sigma_v"].centres, height["sigma_v"].mean, height["sigma_h"].mean,
+                        bulk_density=rho_b, gravity=gravity, hydraulic_radius=rh, surcharge=q)
+    zz = np.linspace(zlo, zhi, 60)
+    sv, sh = janssen_stress(zhi - zz, bulk_density=rho_b, gravity=gravity, wall_friction=mu, lateral_ratio=K,
+                            hydraulic_radius=rh, surcharge=q)
+    return {"K": K, "wall_friction": mu, "contact_wall_friction": float(scene.column.wall_friction),
+            "bulk_density_kg_m3": rho_b, "hydraulic_radius_m": rh, "z_m": zz, "sigma_v_Pa": sv, "sigma_h_Pa": sh,
+            "field": {"bulk_density": rho_b, "gravity": gravity, "wall_friction": mu, "lateral_ratio": K,
+                      "hydraulic_radius": rh, "surcharge": q, "top": zhi}}
+
+
+# ------------------------------------------------------------------------------------------- the law
+def _stress_range(height) -> tuple[float, float]:
+    """(lo, hi) (Pa) of the bed's measured mean stress (sigma_v + 2 sigma_h)/3 over the height bins, two
+    significant digits; lo at least hi/30 (the free surface's near-zero stresses clamp to it)."""
+    sm = (np.asarray(height["sigma_v"].mean, float) + 2.0 * np.asarray(height["sigma_h"].mean, float)) / 3.0
+    sm = sm[np.isfinite(sm) & (sm > 0)]
+    if sm.size == 0:
+        raise ValueError("the bed carries no compressive stress in any height bin; is it settled?")
+    hi = float(f"{float(sm.max()):.2g}")
+    lo = float(f"{max(float(sm.min()), hi / 30.0):.2g}")
+    if not lo < hi / 1.5:
+        lo = float(f"{hi / 3.0:.2g}")
+    return lo, hi
+
+
+def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
+    from upscale import SweepSpec, cached_law
+    from upscale.table import load_table
+
+    cmp = scene.compare
+    rng = _stress_range(height)
+    spec = SweepSpec.from_mapping(_sweep_table(cmp, scene.column, scene.material, scene.effects, rng))
+    law, info = cached_law(spec, cmp.law_form, cache_root, progress=progress, workers=cmp.workers)
+    table = load_table(Path(info["dir"]) / "table.h5")
+    pts = table.points
+    branches = []
+    for label in dict.fromkeys(np.asarray(pts["packing"]).tolist()):
+        m = np.asarray(pts["packing"]) == label
+        order = np.argsort(np.asarray(pts["target_stress"], float)[m])
+        col = {k: np.asarray(pts[c], float)[m][order] for k, c in (("sigma", "target_stress"), ("k_mean", "k_mean"),
+                                                                    ("k_std", "k_std"), ("porosity", "porosity_mean"),
+                                                                    ("coordination", "coordination_mean"))}
+        branches.append({"label": str(label), **col})
+    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches}
+
+
+def _law_spread(branches: list[dict], sigma: float, porosity: float) -> float:
+    """The RVEs' spread of k (std over replicates, W/(m K)) at ``sigma``: interpolated in log sigma on the
+    branch whose mean porosity is nearest ``porosity`` (clamped to the sweep's stresses)."""
+    b = min(branches, key=lambda b: abs(float(np.mean(b["porosity"])) - porosity))
+    s = float(np.clip(sigma, b["sigma"][0], b["sigma"][-1]))
+    return float(np.interp(np.log(s), np.log(b["sigma"]), b["k_std"]))
+
+
+def _law_k(law, sigma, phi) -> np.ndarray:
+    import warnings
+
+    from upscale.laws import LawRangeWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LawRangeWarning)
+        return np.asarray(law.K(np.atleast_1d(sigma), np.atleast_1d(phi), clamp=True), float)
+
+
+# ------------------------------------------------------------------------------------------- the continuum
+def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, out: Path | None) -> dict[str, Any]:
+    """The continuum on the bed's box with the measured (or Janssen) stress and porosity profiles."""
     from continuum import BedConfig, solve_steady
 
-    tags = (("xmin", "xmax"), ("ymin", "ymax"), ("bottom", "top"))[a]
-    cells = [2, 2, 2]
+    cmp = scene.compare
+    a = cmp.axis
+    p = bed.packing
+    lo = np.asarray(p.box_lo, float).copy()
+    hi = np.asarray(p.box_hi, float).copy()
+    hi[2] = lo[2] + float(bed.surface_height)
+    tags = ("xmin", "xmax") if a == 0 else ("bottom", "top")
+    cells = [1, 1, cmp.mesh_cells_height] if a == 0 else [1, 1, cmp.mesh_cells]
     cells[a] = cmp.mesh_cells
+    h = dem["height"]
+    if cmp.stress == "dem":
+        stress = {"kind": "profile", "coordinate": "z", "at": h["sigma_v"].centres.tolist(),
+                  "values": np.maximum(h["sigma_v"].mean, 0.0).tolist(),
+                  "horizontal_values": np.maximum(h["sigma_h"].mean, 0.0).tolist()}
+    else:
+        stress = {"kind": "janssen", **janssen["field"]}
+    sf = dem["along"]["solid_fraction"]
+    phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
+    if robin:
+        # the two-parameter model: the bulk up to the wall, the near-wall excess resistance all in alpha_w
+        # (the bins wall_coefficient's bulk line ignores get the bulk porosity, else it would count twice)
+        d = 2.0 * float(np.mean(p.radii))
+        near = (sf.centres - dem["lo"] <= cmp.wall_margin * d) | (dem["hi"] - sf.centres <= cmp.wall_margin * d)
+        phi = np.where(near, float(np.mean(phi[~near])), phi)
+    porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
+    if robin:
+        w = dem["walls"]
+        bcs = [{"tag": tags[0], "kind": "robin", "h": float(w["hot"].alpha_w), "ambient": cmp.hot_temperature},
+               {"tag": tags[1], "kind": "robin", "h": float(w["cold"].alpha_w), "ambient": cmp.cold_temperature}]
+    else:
+        bcs = [{"tag": tags[0], "kind": "dirichlet", "temperature": cmp.hot_temperature},
+               {"tag": tags[1], "kind": "dirichlet", "temperature": cmp.cold_temperature}]
+    label = "robin" if robin else "dirichlet"
+    t0 = time.perf_counter()
     cfg = BedConfig.from_mapping({
-        "kind": "bed", "name": f"{scene.name}-continuum",
+        "kind": "bed", "name": f"{scene.name}-continuum-{label}",
         "geometry": {"kind": "box", "lower": lo.tolist(), "upper": hi.tolist(), "cells": cells},
-        "material": {"law": law},
-        "stress": {"kind": "uniform", "value": float(np.mean(scene.loading.stress_xyz))},
-        "porosity": {"kind": "uniform", "value": float(packing.porosity)},
-        "bc": [{"tag": tags[0], "kind": "dirichlet", "temperature": cmp.hot_temperature},
-               {"tag": tags[1], "kind": "dirichlet", "temperature": cmp.cold_temperature}],
-        "output": {"directory": str((out or Path(".")) / "continuum"), "xdmf": out is not None and scene.output.vtu,
-                   "plots": False, "summary": out is not None},
+        "material": {"law": law, "clamp_to_validity": True},
+        "stress": stress, "porosity": porosity, "bc": bcs,
+        "output": {"directory": str((out or Path(".")) / f"continuum-{label}"),
+                   "xdmf": out is not None and scene.output.vtu, "plots": False, "summary": out is not None},
     })
-    sol = solve_steady(cfg)
+    sol = solve_steady(cfg, write=out is not None)
     V = sol.temperature.function_space
     xyz = V.tabulate_dof_coordinates()
     vals = np.asarray(sol.temperature.x.array, dtype=float)[: xyz.shape[0]]
     xs = np.round(xyz[:, a], 12)
     ux, inv = np.unique(xs, return_inverse=True)
     prof = np.bincount(inv, weights=vals) / np.bincount(inv)
-    q_hot = sol.summary["heat_flow_W"][tags[0]]
-    return {"T": np.interp(x_samples, ux, prof), "heat_in": -float(q_hot),
-            "method": "dolfinx", "summary": sol.summary, "timings": {"continuum": time.perf_counter() - t0}}
+    x = np.where(np.isfinite(dem["x_mean"]), dem["x_mean"], dem["along"]["T"].centres)
+    flows = sol.summary["heat_flow_W"]
+    return {"T_at_bins": np.interp(x, ux, prof), "x_m": ux, "T_profile": prof,
+            "heat_flow_W": {"hot": -float(flows[tags[0]]), "cold": float(flows[tags[1]])},
+            "outside_validity_fraction": sol.summary.get("outside_validity_fraction"),
+            "k_range": sol.summary.get("k_range"), "seconds": time.perf_counter() - t0}
 
 
-def _plot(path: Path, name: str, dem: dict, cont: dict, t_dem: float, t_ms: float) -> None:
+def _errors(dem: dict, cont: dict) -> dict[str, float]:
+    T = dem["along"]["T"]
+    diff = np.asarray(cont["T_at_bins"]) - np.asarray(T.mean)
+    ok = np.isfinite(diff) & np.isfinite(T.std)
+    q_dem = float(dem["heat"].heat_flow_W["hot"])
+    return {"heat_flow_relative_error": (cont["heat_flow_W"]["hot"] - q_dem) / abs(q_dem),
+            "profile_max_error_K": float(np.max(np.abs(diff[ok]))),
+            "profile_rms_error_K": float(np.sqrt(np.mean(diff[ok] ** 2))),
+            "profile_fraction_within_spread": float(np.mean(np.abs(diff[ok]) <= T.std[ok]))}
+
+
+# ------------------------------------------------------------------------------------------- plots
+def _plot_profiles(path: Path, name: str, dem: dict, conts: dict, axis: int, janssen: dict | None) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    T = dem["along"]["T"]
+    fig, axs = plt.subplots(1, 3, figsize=(13.0, 4.0))
+    ax = axs[0]
+    x = np.where(np.isfinite(dem["x_mean"]), dem["x_mean"], T.centres)
+    ax.errorbar(x * 1e3, T.mean, yerr=T.std, fmt="o", ms=4, capsize=2, label="DEM bins (spread over sub-columns)")
+    for label, c in conts.items():
+        ax.plot(c["x_m"] * 1e3, c["T_profile"], "-" if label == "with_alpha_w" else "--",
+                label=f"continuum {label.replace('_', ' ')}")
+    ax.set_xlabel(f"{'xyz'[axis]} (mm)")
+    ax.set_ylabel("T (K)")
+    ax.set_title(f"{name}: temperature along the heat flow", fontsize=9)
+    ax.legend(fontsize=7)
+    ax = axs[1]
+    for key in ("sigma_v", "sigma_h"):
+        pr = dem["height"][key]
+        ax.errorbar(pr.centres * 1e3, pr.mean, yerr=pr.std, fmt="o", ms=4, capsize=2, label=f"DEM {key}")
+    if janssen is not None:
+        ax.plot(janssen["z_m"] * 1e3, janssen["sigma_v_Pa"], "-",
+                label=f"Janssen fit sigma_v (K = {janssen['K']:.2f}, mu = {janssen['wall_friction']:.2f})")
+        ax.plot(janssen["z_m"] * 1e3, janssen["sigma_h_Pa"], "--", label="Janssen sigma_h")
+    ax.set_xlabel("height z (mm)")
+    ax.set_ylabel("stress (Pa)")
+    ax.legend(fontsize=7)
+    ax = axs[2]
+    sf = dem["along"]["solid_fraction"]
+    ax.errorbar(sf.centres * 1e3, sf.mean, yerr=sf.std, fmt="o-", ms=4, capsize=2)
+    ax.set_xlabel(f"{'xyz'[axis]} (mm)")
+    ax.set_ylabel("solid fraction (-)")
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def _plot_windows(path: Path, name: str, windows: list[dict], law_info: dict) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    ax.plot(dem["x"] * 1e3, dem["T"], "o", label=f"DEM-only slabs ({t_dem:.1f} s)")
-    ax.plot(dem["x"] * 1e3, cont["T"], "-", label=f"multiscale: RVE law + continuum ({t_ms:.1f} s)")
-    ax.set_xlabel("position along the heat flow (mm)")
-    ax.set_ylabel("T (K)")
-    ax.set_title(name)
-    ax.legend(fontsize=8)
+    s = np.array([w["sigma_mean_Pa"] for w in windows])
+    ax.plot(s, [w["k"] for w in windows], "o", label="windows in the bed: trace(K)/3")
+    ax.errorbar(s, [w["law_k"] for w in windows], yerr=[w["law_k_std"] for w in windows], fmt="s", capsize=3,
+                label="law K(sigma_local, phi_local) with the RVE spread")
+    for b in law_info["branches"]:
+        ax.errorbar(b["sigma"], b["k_mean"], yerr=b["k_std"], fmt="x:", capsize=2,
+                    label=f"periodic RVEs {b['label']} (porosity {float(np.mean(b['porosity'])):.3f})")
+    ax.set_xscale("log")
+    ax.set_xlabel("mean stress (Pa)")
+    ax.set_ylabel("k (W/(m K))")
+    ax.set_title(f"{name}: windows vs the law", fontsize=9)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path)
 
 
+# ------------------------------------------------------------------------------------------- run
 def run(scene, out: Path | None, progress: bool) -> dict[str, Any]:
     """Run a ``kind = "compare"`` scene (see the module docstring); returns its summary."""
+    cmp = scene.compare
+    timings: dict[str, float] = {}
+    tmp = None
+    if cmp.cache:
+        cache_root = Path(cmp.cache_dir).expanduser() if cmp.cache_dir else default_cache_dir()
+        cache_root = scene.resolve(cache_root) if not cache_root.is_absolute() else cache_root
+    else:
+        tmp = tempfile.TemporaryDirectory(prefix="granetc-compare-")
+        cache_root = Path(tmp.name)
+    try:
+        return _run(scene, out, progress, cache_root if cmp.cache else None, cache_root, timings)
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+
+
+def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
+    cmp = scene.compare
+    a = cmp.axis
     t0 = time.perf_counter()
-    dem = _dem_bed(scene, progress)
-    t_dem = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    law = _rve_law(scene, progress)
-    x = np.where(np.isfinite(dem["x"]), dem["x"], dem["centres"])
-    cont = _continuum(scene, law["law"], dem["packing"], x, out)
-    t_ms = time.perf_counter() - t1
-    diff = np.asarray(cont["T"]) - np.asarray(dem["T"])
-    ok = np.isfinite(diff)
-    dT = scene.compare.hot_temperature - scene.compare.cold_temperature
-    q_rel = None
-    if dem["heat_in"] and cont["heat_in"]:
-        q_rel = (cont["heat_in"] - dem["heat_in"]) / abs(dem["heat_in"])
+    bed, bed_info = _bed(scene, bed_cache, progress)
+    timings["dem_bed_load" if bed_info["cached"] else "dem_settle"] = time.perf_counter() - t0
+    dem = _dem_side(scene, bed)
+    timings.update(dem["timings"])
+    settle_s = float(bed.timings.get("total", timings.get("dem_settle", math.nan)))
+    timings["dem_settle_recorded"] = settle_s
+    t0 = time.perf_counter()
+    law_info = _law(scene, dem["height"], law_cache, progress)
+    timings["law_this_run"] = time.perf_counter() - t0
+    law = law_info["law"]
+    law_cost = float(law_info["info"].get("compute_time_s", law_info["info"]["time_s"]))
+    # windows: the ETC inside the bed next to the law at the local state
+    t0 = time.perf_counter()
+    windows = _windows(scene, bed, dem["height"]) if cmp.windows else []
+    for w in windows:
+        w["law_K"] = _law_k(law, w["sigma_mean_Pa"], w["porosity"])[0]
+        w["law_k"] = float(np.trace(w["law_K"])) / 3.0
+        w["law_k_std"] = _law_spread(law_info["branches"], w["sigma_mean_Pa"], w["porosity"])
+        w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
+    timings["windows"] = time.perf_counter() - t0
+    janssen = _janssen(scene, bed, dem["height"])
+    # the continuum, without and with alpha_w
+    conts = {}
+    for label, robin in (("without_alpha_w", False), ("with_alpha_w", True)):
+        conts[label] = _continuum(scene, bed, dem, law, janssen, robin, out)
+        timings[f"continuum_{label}"] = conts[label]["seconds"]
+    errors = {label: _errors(dem, c) for label, c in conts.items()}
+    dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
+    time_s = {"dem_only": dem_only, "law": law_cost, "multiscale_per_bed": timings["continuum_with_alpha_w"],
+              **timings}
+    heat = dem["heat"]
+    walls = {side: dataclasses.asdict(w) for side, w in dem["walls"].items()}
     summary = {
-        "dem": {"n_particles": dem["packing"].n, "porosity": float(dem["packing"].porosity),
-                "k_e": dem["k_e"], "heat_in_W": dem["heat_in"], "slab_x_m": dem["x"], "slab_T_K": dem["T"],
-                "mechanics": dem["mechanics"]},
-        "multiscale": {"rve_n": scene.compare.rve_n, "rve_replicates": scene.compare.rve_replicates,
-                       "rve_porosity": law["rve_porosity"], "K": law["K"], "K_std": law["K_spread"],
-                       "continuum": cont["method"], "heat_in_W": cont["heat_in"], "slab_T_K": cont["T"]},
-        "difference": {"max_abs_K": float(np.max(np.abs(diff[ok]))) if ok.any() else math.nan,
-                       "rms_K": float(np.sqrt(np.mean(diff[ok] ** 2))) if ok.any() else math.nan,
-                       "max_abs_relative_to_dT": float(np.max(np.abs(diff[ok]))) / dT if ok.any() else math.nan,
-                       "heat_flow_relative": q_rel},
-        "timings": {**dem["timings"], **law["timings"], **cont["timings"], "dem_only": t_dem, "multiscale": t_ms},
+        "heating": cmp.heating, "axis": "xyz"[a], "stress_field": cmp.stress,
+        "heat_flow_relative_error": {k: e["heat_flow_relative_error"] for k, e in errors.items()},
+        "profile_max_error_K": {k: e["profile_max_error_K"] for k, e in errors.items()},
+        "profile_rms_error_K": {k: e["profile_rms_error_K"] for k, e in errors.items()},
+        "profile_fraction_within_spread": {k: e["profile_fraction_within_spread"] for k, e in errors.items()},
+        "windows_fraction_within_law_spread": (float(np.mean([w["within_law_spread"] for w in windows]))
+                                               if windows else None),
+        "time_s": time_s,
+        "dem": {"n_particles": int(bed.packing.n), "surface_height_m": float(bed.surface_height),
+                "box_lo_m": bed.packing.box_lo, "box_hi_m": bed.packing.box_hi, "converged": bool(bed.result.converged),
+                "heat_flow_W": dict(heat.heat_flow_W), "alpha_w": walls,
+                "profiles_heat_axis": {k: _profile_dict(v) for k, v in dem["along"].items()},
+                "profiles_height": {k: _profile_dict(v) for k, v in dem["height"].items()},
+                "T_bin_x_m": dem["x_mean"], "bed_cache": {k: v for k, v in bed_info.items() if k != "load_s"},
+                "timings_recorded": dict(bed.timings)},
+        "janssen": {k: v for k, v in janssen.items() if k not in ("field",)},
+        "law": {"form": cmp.law_form, "cached": law_info["info"]["cached"], "key": law_info["info"]["key"],
+                "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
+                "n_particles": law_info["spec"].n_particles, "stress_range_Pa": list(law_info["stress_range"]),
+                "branches": law_info["branches"], "validity": dict(law.validity)},
+        "windows": windows,
+        "continuum": {k: {"heat_flow_W": c["heat_flow_W"], "T_at_bins_K": c["T_at_bins"],
+                          "outside_validity_fraction": c["outside_validity_fraction"], "k_range": c["k_range"]}
+                      for k, c in conts.items()},
     }
     files = []
     if out is not None and scene.output.png:
-        _plot(out / "compare.png", scene.name, dem, cont, t_dem, t_ms)
-        files.append("compare.png")
+        _plot_profiles(out / "profiles.png", scene.name, dem, conts, a, janssen)
+        files.append("profiles.png")
+        if windows:
+            _plot_windows(out / "windows.png", scene.name, windows, law_info)
+            files.append("windows.png")
+    e_w, e_n = errors["with_alpha_w"], errors["without_alpha_w"]
     report = [
-        f"DEM-only: {dem['packing'].n} spheres, k_e = {dem['k_e']:.4g} W/(m K), {t_dem:.2f} s",
-        f"multiscale: {scene.compare.rve_replicates} RVEs x {scene.compare.rve_n} spheres, "
-        f"K_aa = {law['K'][scene.compare.axis, scene.compare.axis]:.4g} W/(m K), continuum {cont['method']}, "
-        f"{t_ms:.2f} s",
-        f"slab temperature difference: max {summary['difference']['max_abs_K']:.3g} K, "
-        f"rms {summary['difference']['rms_K']:.3g} K (of dT = {dT:g} K)"
-        + ("" if q_rel is None else f"; heat flow differs by {100 * q_rel:+.1f} %"),
+        f"DEM-only: {bed.packing.n} spheres ({'cached bed' if bed_info['cached'] else 'settled now'}), heating "
+        f"{cmp.heating}, Q = {heat.heat_flow_W['hot']:.4g} W, alpha_w hot/cold = {dem['walls']['hot'].alpha_w:.4g}/"
+        f"{dem['walls']['cold'].alpha_w:.4g} W/(m^2 K), {dem_only:.1f} s",
+        f"law: {cmp.law_form}, {law_info['spec'].n_rves} periodic RVEs x {law_info['spec'].n_particles} spheres at "
+        f"{law_info['stress_range'][0]:g} .. {law_info['stress_range'][1]:g} Pa "
+        f"({'cached' if law_info['info']['cached'] else 'computed now'}; cost {law_cost:.1f} s)",
+        f"multiscale with alpha_w: heat flow {100 * e_w['heat_flow_relative_error']:+.1f} %, profile max "
+        f"{e_w['profile_max_error_K']:.3g} K, {100 * e_w['profile_fraction_within_spread']:.0f} % of bins within the "
+        f"DEM spread; {time_s['multiscale_per_bed']:.2f} s per bed",
+        f"multiscale without alpha_w: heat flow {100 * e_n['heat_flow_relative_error']:+.1f} %, profile max "
+        f"{e_n['profile_max_error_K']:.3g} K, {100 * e_n['profile_fraction_within_spread']:.0f} % within the spread",
     ]
-    return {**summary, "files": files, "report": report}
+    if windows:
+        report.append("windows: " + "; ".join(f"depth {w['depth_m'] * 1e3:.0f} mm k = {w['k']:.3g} vs law "
+                                              f"{w['law_k']:.3g} +- {w['law_k_std']:.2g}" for w in windows))
+    return {**summary, "files": files, "report": report, "timings": timings}
 
 
 def plan(scene) -> dict[str, Any]:
@@ -292,42 +737,49 @@ def plan(scene) -> dict[str, Any]:
 
 def template() -> str:
     return f"""kind = "compare"
-# A DEM bed between a hot and a cold wall vs the continuum solution with a law fitted from RVEs
+# The DEM reference bed (a settled column) vs the multiscale chain (periodic-RVE law + continuum)
 effects = ["friction", "contact-conduction", "wall-conduction"]
 
 {MATERIAL}
-[packing]
-lattice = "random"      # the DEM bed
-n = 2000
-diameter = 4.0e-3       # m
-diameter_std = 0.25
-aspect = [2.0, 1.0, 1.0]
+[column]                # dem.column.ColumnSpec; omit for the reference bed (20,000 spheres of 6 mm)
+n = 3000
+diameter = 6.0e-3       # m
+width = 0.06            # m, the square cross-section's side
+wall_friction = 0.3     # sphere-wall friction: the Janssen effect
 seed = 1
 
-[loading]
-stress = 1.0e5          # Pa, the same for the bed and the RVEs
-
 [compare]
-axis = 0                # heat flows along x, hot wall at x-lo
+heating = "lateral"     # hot wall x-lo, cold x-hi; "vertical": hot bottom, cold lid (needs [column].surcharge)
 hot_temperature = 283.0 # K
 cold_temperature = 273.0
-slabs = 8               # DEM particle temperatures averaged in slabs along axis
-rve_n = 400             # spheres per RVE
-rve_replicates = 2      # RVEs averaged into the law
-mesh_cells = 16         # continuum cells along axis
+bins = 16               # DEM bins along the heat flow
+stress = "dem"          # the continuum's stress: the measured profile, or "janssen" fitted to it
+law_form = "power"
+windows = 3             # ETC windows at several depths
+# cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
+
+[compare.sweep]         # the periodic RVEs of the law (a [sweep] table; stress defaults to the bed's range)
+n_particles = 300
+replicates = 3
 
 {OUTPUT}"""
 
 
 # ------------------------------------------------------------------------------------------- CLI
-DESCRIPTION = ("Run a multiscale vs DEM-only comparison scene (kind = \"compare\"): the same bed by the DEM network and "
-               "by an RVE law in the continuum solver, with the difference and the time each took. Same as granetc run.")
+DESCRIPTION = ("Run a comparison scene (kind = \"compare\"): the DEM reference bed (a column settled under gravity "
+               "with wall friction, heated from the side or from below) against the multiscale chain on the same "
+               "geometry (a periodic-RVE sweep over the bed's stress range, its law, the continuum with the measured "
+               "stress and porosity profiles, with and without the wall coefficient alpha_w); reports the heat-flow "
+               "and profile errors and the time of each stage. The bed and the law are cached "
+               "([compare].cache_dir, default $GRANETC_CACHE_DIR or ~/.cache/granetc). Same as granetc run.")
 EPILOG = "example: granetc compare examples/compare.toml --out out_compare --json"
 
 
 def add_arguments(p) -> None:
     p.add_argument("scene", help="compare scene TOML file (kind = \"compare\")")
     p.add_argument("--out", metavar="DIR", help="output directory [default: [output].dir, else out_<scene name>]")
+    p.add_argument("--cache-dir", metavar="DIR", help="cache of beds and laws ([compare].cache_dir)")
+    p.add_argument("--no-cache", action="store_true", help="make the bed and the law afresh ([compare].cache = false)")
     add_common_arguments(p)
 
 
@@ -338,6 +790,13 @@ def scene_from_args(args):
     data = read_toml(path)
     if args.out:
         data["output"] = {**dict(data.get("output") or {}), "dir": args.out}
+    if args.cache_dir or args.no_cache:
+        cmp = dict(data.get("compare") or {})
+        if args.cache_dir:
+            cmp["cache_dir"] = str(Path(args.cache_dir).resolve())
+        if args.no_cache:
+            cmp["cache"] = False
+        data["compare"] = cmp
     return overrides(data, args), path.stem, path.resolve().parent
 
 

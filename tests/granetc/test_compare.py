@@ -1,0 +1,205 @@
+"""kind = "compare" on a small reference bed: summary keys, acceptance, determinism, caching, bad input.
+
+One small column (TEST_COLUMN) is settled once per module into a cache directory; the runs below reuse it,
+and one run without the cache (a fresh bed and law in a temporary directory) checks that the cache changes
+nothing.
+"""
+from __future__ import annotations
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx")
+
+import dem.column  # noqa: E402
+import upscale.sweep  # noqa: E402
+from granetc.cli import main  # noqa: E402
+from granetc.kinds import compare  # noqa: E402
+from granetc.scene import run_scene, scene_from_mapping  # noqa: E402
+
+pytestmark = pytest.mark.dolfinx
+
+D = 6e-3
+#: a small column: 7 mean diameters wide, ~14 high
+TEST_COLUMN = {"n": 800, "diameter": D, "width": 7 * D, "seed": 2}
+TEST_COMPARE = {"bins": 10, "height_bins": 6, "groups": 4, "wall_margin": 1.5, "windows": 2, "window_size": 4.5,
+                "mesh_cells": 40, "mesh_cells_height": 8, "workers": 1,
+                "sweep": {"n_particles": 200, "replicates": 2}}
+
+
+def _scene(cache_dir, **compare_changes):
+    data = {"kind": "compare", "effects": ["friction", "contact-conduction", "wall-conduction"],
+            "material": "zhang2011", "column": dict(TEST_COLUMN),
+            "compare": {**copy.deepcopy(TEST_COMPARE), "cache_dir": str(cache_dir), **compare_changes},
+            "output": {"png": True, "vtu": False}}
+    return data
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """The same scene three times: fresh (fills the cache), again (all from the cache), and without the cache."""
+    cache = tmp_path_factory.mktemp("cache")
+    out = tmp_path_factory.mktemp("out")
+    first = run_scene(scene_from_mapping(_scene(cache), name="first"), out / "first", progress=False)
+    calls = {"settle": 0, "rve": 0}
+    settle, point = dem.column.settle_column, upscale.sweep.POINT_FUNCTIONS["dem"]
+    mp = pytest.MonkeyPatch()
+
+    def counting_settle(*a, **k):
+        calls["settle"] += 1
+        return settle(*a, **k)
+
+    def counting_point(task, on_record, skip):
+        calls["rve"] += 1
+        return point(task, on_record, skip)
+    mp.setattr(dem.column, "settle_column", counting_settle)
+    mp.setitem(upscale.sweep.POINT_FUNCTIONS, "dem", counting_point)
+    try:
+        second = run_scene(scene_from_mapping(_scene(cache), name="second"), out / "second", progress=False)
+        again_calls = dict(calls)
+        fresh = run_scene(scene_from_mapping(_scene(cache, cache=False), name="fresh"), None, progress=False)
+    finally:
+        mp.undo()
+    return {"first": first, "second": second, "fresh": fresh, "calls_second": again_calls, "calls": calls,
+            "out": out, "cache": cache}
+
+
+def test_summary_keys_and_files(runs):
+    s = runs["first"]
+    for key in ("heat_flow_relative_error", "profile_max_error_K", "profile_fraction_within_spread"):
+        assert set(s[key]) == {"with_alpha_w", "without_alpha_w"}, key
+        assert all(np.isfinite(v) for v in s[key].values()), key
+    for key in ("dem_only", "law", "multiscale_per_bed", "dem_heat", "dem_profiles", "windows",
+                "continuum_with_alpha_w", "continuum_without_alpha_w"):
+        assert s["time_s"][key] > 0, key
+    assert s["dem"]["n_particles"] == TEST_COLUMN["n"] and s["dem"]["converged"]
+    assert s["dem"]["alpha_w"]["hot"]["alpha_w"] > 0 and s["dem"]["alpha_w"]["cold"]["alpha_w"] > 0
+    assert len(s["windows"]) == 2 and all(w["k"] > 0 and w["law_k"] > 0 for w in s["windows"])
+    assert set(s["files"]) == {"profiles.png", "windows.png"}
+    for f in s["files"]:
+        assert (runs["out"] / "first" / f).stat().st_size > 1000
+    # the law covers the bed's measured stress range
+    lo, hi = s["law"]["stress_range_Pa"]
+    sv = np.array(s["dem"]["profiles_height"]["sigma_v"]["mean"])
+    assert lo < hi and hi == pytest.approx(float(np.max(sv)), rel=0.5)
+
+
+def test_acceptance_on_the_test_bed(runs):
+    """Issue 13's acceptance, with alpha_w: the continuum within the DEM bins' spread, heat flow within 5 %."""
+    s = runs["first"]
+    assert abs(s["heat_flow_relative_error"]["with_alpha_w"]) < 0.05
+    assert s["profile_fraction_within_spread"]["with_alpha_w"] == 1.0
+    # alpha_w matters: without it the wall jump is missing and the heat flow is too large
+    assert s["heat_flow_relative_error"]["without_alpha_w"] > s["heat_flow_relative_error"]["with_alpha_w"]
+    assert s["profile_max_error_K"]["without_alpha_w"] > s["profile_max_error_K"]["with_alpha_w"]
+
+
+def test_second_run_remakes_neither_bed_nor_law(runs):
+    assert runs["calls_second"] == {"settle": 0, "rve": 0}
+    assert runs["second"]["dem"]["bed_cache"]["cached"] and runs["second"]["law"]["cached"]
+    assert not runs["first"]["dem"]["bed_cache"]["cached"] and not runs["first"]["law"]["cached"]
+    # the law's cost is the one recorded when it was made, not the load time
+    assert runs["second"]["time_s"]["law"] == runs["first"]["time_s"]["law"]
+
+
+def _errors(s):
+    return {k: s[k] for k in ("heat_flow_relative_error", "profile_max_error_K", "profile_fraction_within_spread")}
+
+
+def test_same_seeds_same_errors_with_and_without_the_cache(runs):
+    assert runs["calls"]["settle"] == 1 and runs["calls"]["rve"] > 0  # the uncached run made both afresh
+    assert _errors(runs["first"]) == _errors(runs["second"]) == _errors(runs["fresh"])
+    assert runs["first"]["law"]["key"] == runs["fresh"]["law"]["key"]
+
+
+def test_janssen_stress_field(runs, tmp_path):
+    s = run_scene(scene_from_mapping(_scene(runs["cache"], stress="janssen", windows=0), name="j"), None,
+                  progress=False)
+    assert s["stress_field"] == "janssen" and 0.2 < s["janssen"]["K"] < 2.0
+    assert 0 <= s["janssen"]["wall_friction"] <= TEST_COLUMN.get("wall_friction", 0.3) * 1.5
+    assert abs(s["heat_flow_relative_error"]["with_alpha_w"]) < 0.1
+    assert s["law"]["cached"] and s["dem"]["bed_cache"]["cached"]
+
+
+def _toml_value(v):
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return json.dumps(v)
+
+
+def _toml(data, prefix=""):
+    """A small TOML writer for the scenes here: scalars and lists first, then sub-tables."""
+    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, dict)]
+    for k, v in data.items():
+        if isinstance(v, dict):
+            lines += ["", f"[{prefix}{k}]", _toml(v, f"{prefix}{k}.")]
+    return "\n".join(lines)
+
+
+def test_cli_door(runs, tmp_path, capsys):
+    """granetc compare FILE --cache-dir DIR gives what granetc run gives (from the same cache)."""
+    d = _scene(runs["cache"])
+    d["compare"].pop("cache_dir")
+    p = tmp_path / "c.toml"
+    p.write_text(_toml(d) + "\n")
+    argv = ["compare", str(p), "--cache-dir", str(runs["cache"]), "--out", str(tmp_path / "o"), "--json", "-q"]
+    assert main(argv) == 0, capsys.readouterr().err
+    s = json.loads(capsys.readouterr().out)
+    assert s["law"]["cached"] and s["dem"]["bed_cache"]["cached"]
+    assert _errors(s) == _errors(runs["first"])
+    assert main(["compare", str(p), "--set", "compare.heating=\"up\""]) == 2
+    assert "[compare].heating must be one of" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("change, msg", [
+    ({"compare": {"heating": "sideways"}}, r"\[compare\].heating must be one of"),
+    ({"compare": {"heating": "vertical"}}, r"needs a lid: set \[column\].surcharge > 0"),
+    ({"compare": {"stress": "measured"}}, r"\[compare\].stress must be one of"),
+    ({"compare": {"bins": 2}}, r"\[compare\].bins must be an integer >= 4"),
+    ({"compare": {"hot_temperature": 270.0}}, "must exceed cold_temperature"),
+    ({"compare": {"law_form": "spline"}}, r"\[compare\].law_form must be one of"),
+    ({"compare": {"sweep": {"n_particle": 100}}}, "did you mean 'n_particles'"),
+    ({"compare": {"sweep": 3}}, r"\[compare\].sweep must be a table"),
+    ({"compare": {"slabs": 8}}, r"unknown key"),
+    ({"compare": {"workers": 0}}, r"\[compare\].workers must be an integer >= 1"),
+    ({"column": {"n": 1}}, "column n must be"),
+    ({"column": {"widht": 0.05}}, "widht"),
+    ({"thermal": {"bc": "walls"}}, r"\[thermal\].bc is set by the comparison"),
+    ({"packing": {"n": 10}}, r"unknown key|packing"),
+    ({"effects": ["friction", "contact-conduction"]}, "needs effect 'wall-conduction'"),
+])
+def test_bad_compare_input_is_a_one_line_error(tmp_path, change, msg):
+    data = _scene(tmp_path)
+    for k, v in change.items():
+        if isinstance(v, dict) and isinstance(data.get(k), dict):
+            data[k] = {**data[k], **v}
+        else:
+            data[k] = v
+    with pytest.raises(ValueError, match=msg) as exc:
+        scene_from_mapping(data)
+    assert "\n" not in str(exc.value)
+
+
+def test_default_is_the_reference_bed_and_the_cache_dir(monkeypatch, tmp_path):
+    s = scene_from_mapping({"kind": "compare", "effects": ["friction", "contact-conduction", "wall-conduction"]})
+    assert s.column == dem.column.ColumnSpec() and s.column.n == 20_000
+    assert s.compare.heating == "lateral" and s.compare.axis == 0
+    monkeypatch.setenv("GRANETC_CACHE_DIR", str(tmp_path))
+    assert compare.default_cache_dir() == tmp_path
+    monkeypatch.delenv("GRANETC_CACHE_DIR")
+    assert str(compare.default_cache_dir()).endswith(".cache/granetc")
+
+
+def test_janssen_fit_recovers_the_ratio():
+    from continuum.fields import janssen_stress
+
+    depth = np.linspace(0.0, 0.3, 12)
+    kw = {"bulk_density": 1600.0, "gravity": 9.81, "hydraulic_radius": 0.0225, "surcharge": 500.0}
+    sv, sh = janssen_stress(depth, lateral_ratio=0.55, wall_friction=0.3, **kw)
+    K, mu = compare.fit_janssen(depth, sv, sh, **kw)
+    assert K == pytest.approx(0.55, rel=1e-12) and mu == pytest.approx(0.3, rel=1e-4)
