@@ -48,10 +48,12 @@ def figures(name: str, s: dict, out: Path) -> dict:
         return {"T_min_K": round(b["min_T"], 2), "T_max_K": round(b["max_T"], 2),
                 "energy_balance_error": float(f"{b['energy_balance_error']:.1g}")}
     if name == "compare":
-        d = s["difference"]
-        return {"slab_max_abs_K": round(d["max_abs_K"], 3), "slab_rms_K": round(d["rms_K"], 3),
-                "heat_flow_relative": None if d["heat_flow_relative"] is None else round(d["heat_flow_relative"], 3),
-                "dem_only_s": round(s["timings"]["dem_only"], 1), "multiscale_s": round(s["timings"]["multiscale"], 1)}
+        e, t = s["heat_flow_relative_error"], s["time_s"]
+        return {"heat_flow_error_with_alpha_w": round(e["with_alpha_w"], 3),
+                "heat_flow_error_without_alpha_w": round(e["without_alpha_w"], 3),
+                "profile_within_spread_with_alpha_w": round(s["profile_fraction_within_spread"]["with_alpha_w"], 2),
+                "dem_only_s": round(t["dem_only"], 1), "law_s": round(t["law"], 1),
+                "multiscale_per_bed_s": round(t["multiscale_per_bed"], 1)}
     raise ValueError(f"unknown example {name!r}")
 
 

@@ -68,6 +68,8 @@ STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
 BED_CACHE_VERSION = 1
+#: compression friction of the default sweep's loose packing branch (-)
+LOOSE_BRANCH_FRICTION = 2.0
 
 
 def default_cache_dir() -> Path:
@@ -170,16 +172,19 @@ class CompareSpec:
 def default_sweep(column, material, effects: frozenset[str], stress_range: tuple[float, float] | None = None
                   ) -> dict[str, Any]:
     """The ``[sweep]`` table the multiscale side runs by default: periodic RVEs of the column's spheres and
-    material, ``stress_range`` (Pa; the bed's measured mean stresses) in 4 log-spaced steps, 3 replicates of
-    300 spheres, seeded by the column's seed, with the scene's thermal effects (walls aside)."""
+    material, ``stress_range`` (Pa; the bed's measured mean stresses) in 4 log-spaced steps, two packing branches
+    (compressed with the material's friction, and with friction 2: looser), 3 replicates of 300 spheres,
+    seeded by the column's seed, with the scene's thermal effects (walls aside)."""
     lo, hi = stress_range if stress_range is not None else (1.0e3, 1.0e4)
     return {"name": "compare-law", "stress": {"min": float(lo), "max": float(hi), "num": 4},
             "diameter": [float(column.diameter)], "diameter_std": float(column.diameter_std),
             "material": [{k: v for k, v in dataclasses.asdict(material).items()}],
             "n_particles": 300, "replicates": 3, "seed": int(column.seed),
+            # the material's friction (dense) and a loose branch: a poured bed is looser than an isotropically
+            # compressed periodic cell, so the law's porosity range should reach towards the bed's
+            "packing": [{"kind": "random"}, {"kind": "random", "friction": LOOSE_BRANCH_FRICTION}],
             "periodic": [True, True, True], "thermal": {"bc": "periodic"},
-            # from a loose start to a few hundred Pa FIRE is static in about half the steps of damped stepping
-            "compression": {"minimiser": "fire"},
+            "compression": {},
             "mechanics_effects": ["friction"],
             "thermal_effects": sorted(effects & THERMAL_EFFECTS - {"wall-conduction", "transient"})}
 
@@ -370,9 +375,29 @@ def _dem_side(scene, bed) -> dict[str, Any]:
             "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
 
 
+def _window_state(packing, contacts, lo, hi) -> dict[str, float]:
+    """The window's own state: the Love-Weber stress of the contacts between its spheres (centres in [lo, hi]),
+    sigma = (1/V) sum F_n l (x) l / |l| (compressive positive, Pa), and its porosity (1 - the volume of the
+    spheres with centres inside / V: the spheres cut by the faces in and out balance on average)."""
+    from dem.frozen import crop
+
+    sub, keep = crop(packing, lo, hi)
+    vol = float(np.prod(np.asarray(hi, float) - np.asarray(lo, float)))
+    inside = np.zeros(packing.n, bool)
+    inside[keep] = True
+    c = inside[contacts.i] & inside[contacts.j]
+    br = np.asarray(contacts.branch, float)[c]
+    f = np.asarray(contacts.normal_force, float)[c]
+    length = np.linalg.norm(br, axis=1)
+    sigma = np.einsum("c,ci,cj->ij", f / length, br, br) / vol
+    sv, sh = float(sigma[2, 2]), 0.5 * float(sigma[0, 0] + sigma[1, 1])
+    return {"sigma_v_Pa": sv, "sigma_h_Pa": sh, "sigma_mean_Pa": (sv + 2.0 * sh) / 3.0,
+            "porosity": 1.0 - float(sub.solid_volume) / vol, "n_spheres": int(sub.n)}
+
+
 def _windows(scene, bed, height) -> list[dict[str, Any]]:
     """ETC windows (cubes of ``window_size`` mean diameters, centred on the cross-section) at evenly spaced
-    depths; each with the local stress and solid fraction of the height profiles at its centre."""
+    depths; each with its own stress and porosity (:func:`_window_state`)."""
     from dem.profiles import window_etc
 
     cmp = scene.compare
@@ -392,7 +417,6 @@ def _windows(scene, bed, height) -> list[dict[str, Any]]:
     centres = np.linspace(z_first, z_last, cmp.windows) if cmp.windows > 1 else np.array([0.5 * (z_first + z_last)])
     mid = 0.5 * (lo_xy + hi_xy)
     out = []
-    hc = height["sigma_v"].centres
     for zc in centres:
         lo = np.array([mid[0] - side / 2, mid[1] - side / 2, zc - side / 2])
         hi = np.array([mid[0] + side / 2, mid[1] + side / 2, zc + side / 2])
@@ -402,12 +426,9 @@ def _windows(scene, bed, height) -> list[dict[str, Any]]:
                          effects=scene.effects & THERMAL_EFFECTS - {"wall-conduction"},
                          path_settings=scene.path_settings)
         K = np.asarray(etc.tensor, float)
-        sv = float(np.interp(zc, hc, height["sigma_v"].mean))
-        sh = float(np.interp(zc, hc, height["sigma_h"].mean))
-        sf = float(np.interp(zc, height["solid_fraction"].centres, height["solid_fraction"].mean))
+        state = _window_state(p, bed.contacts, lo, hi)
         out.append({"z_m": float(zc), "depth_m": float(zhi - zc), "lo_m": lo, "hi_m": hi, "K": K,
-                    "k": float(np.trace(K)) / 3.0, "sigma_v_Pa": sv, "sigma_h_Pa": sh,
-                    "sigma_mean_Pa": (sv + 2.0 * sh) / 3.0, "porosity": 1.0 - sf,
+                    "k": float(np.trace(K)) / 3.0, **state,
                     "n_floating": int(getattr(etc, "n_floating", 0)), "seconds": time.perf_counter() - t0})
     return out
 
@@ -514,9 +535,8 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, ou
     if robin:
         # the two-parameter model: the bulk up to the wall, the near-wall excess resistance all in alpha_w
         # (the bins wall_coefficient's bulk line ignores get the bulk porosity, else it would count twice)
-        d = 2.0 * float(np.mean(p.radii))
-        near = (sf.centres - dem["lo"] <= cmp.wall_margin * d) | (dem["hi"] - sf.centres <= cmp.wall_margin * d)
-        phi = np.where(near, float(np.mean(phi[~near])), phi)
+        bulk = _bulk_bins(scene, bed, dem)
+        phi = np.where(bulk, phi, float(np.mean(phi[bulk])))
     porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
     if robin:
         w = dem["walls"]
@@ -550,15 +570,29 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, ou
             "k_range": sol.summary.get("k_range"), "seconds": time.perf_counter() - t0}
 
 
-def _errors(dem: dict, cont: dict) -> dict[str, float]:
+def _errors(dem: dict, cont: dict, bulk: np.ndarray) -> dict[str, float]:
+    """The continuum against the DEM: heat flow through the hot wall, and the profile along the heat axis over
+    all bins and over the ``bulk`` bins (farther than wall_margin from both heated walls: the two-parameter model
+    lumps the near-wall layer into alpha_w, it does not predict the temperatures inside that layer)."""
     T = dem["along"]["T"]
     diff = np.asarray(cont["T_at_bins"]) - np.asarray(T.mean)
     ok = np.isfinite(diff) & np.isfinite(T.std)
+    ob = ok & bulk
     q_dem = float(dem["heat"].heat_flow_W["hot"])
     return {"heat_flow_relative_error": (cont["heat_flow_W"]["hot"] - q_dem) / abs(q_dem),
             "profile_max_error_K": float(np.max(np.abs(diff[ok]))),
             "profile_rms_error_K": float(np.sqrt(np.mean(diff[ok] ** 2))),
-            "profile_fraction_within_spread": float(np.mean(np.abs(diff[ok]) <= T.std[ok]))}
+            "profile_fraction_within_spread": float(np.mean(np.abs(diff[ok]) <= T.std[ok])),
+            "profile_max_error_bulk_K": float(np.max(np.abs(diff[ob]))),
+            "profile_fraction_within_spread_bulk": float(np.mean(np.abs(diff[ob]) <= T.std[ob]))}
+
+
+def _bulk_bins(scene, bed, dem) -> np.ndarray:
+    """Bins of the heat-axis profile farther than wall_margin mean diameters from both heated walls."""
+    d = 2.0 * float(np.mean(bed.packing.radii))
+    c = dem["along"]["T"].centres
+    m = scene.compare.wall_margin * d
+    return (c - dem["lo"] > m) & (dem["hi"] - c > m)
 
 
 # ------------------------------------------------------------------------------------------- plots
@@ -672,7 +706,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     for label, robin in (("without_alpha_w", False), ("with_alpha_w", True)):
         conts[label] = _continuum(scene, bed, dem, law, janssen, robin, out)
         timings[f"continuum_{label}"] = conts[label]["seconds"]
-    errors = {label: _errors(dem, c) for label, c in conts.items()}
+    bulk = _bulk_bins(scene, bed, dem)
+    errors = {label: _errors(dem, c, bulk) for label, c in conts.items()}
     dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
     time_s = {"dem_only": dem_only, "law": law_cost, "multiscale_per_bed": timings["continuum_with_alpha_w"],
               **timings}
@@ -684,6 +719,9 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         "profile_max_error_K": {k: e["profile_max_error_K"] for k, e in errors.items()},
         "profile_rms_error_K": {k: e["profile_rms_error_K"] for k, e in errors.items()},
         "profile_fraction_within_spread": {k: e["profile_fraction_within_spread"] for k, e in errors.items()},
+        "profile_max_error_bulk_K": {k: e["profile_max_error_bulk_K"] for k, e in errors.items()},
+        "profile_fraction_within_spread_bulk": {k: e["profile_fraction_within_spread_bulk"]
+                                                for k, e in errors.items()},
         "windows_fraction_within_law_spread": (float(np.mean([w["within_law_spread"] for w in windows]))
                                                if windows else None),
         "time_s": time_s,
@@ -721,7 +759,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         f"({'cached' if law_info['info']['cached'] else 'computed now'}; cost {law_cost:.1f} s)",
         f"multiscale with alpha_w: heat flow {100 * e_w['heat_flow_relative_error']:+.1f} %, profile max "
         f"{e_w['profile_max_error_K']:.3g} K, {100 * e_w['profile_fraction_within_spread']:.0f} % of bins within the "
-        f"DEM spread; {time_s['multiscale_per_bed']:.2f} s per bed",
+        f"DEM spread ({100 * e_w['profile_fraction_within_spread_bulk']:.0f} % of the bulk bins); "
+        f"{time_s['multiscale_per_bed']:.2f} s per bed",
         f"multiscale without alpha_w: heat flow {100 * e_n['heat_flow_relative_error']:+.1f} %, profile max "
         f"{e_n['profile_max_error_K']:.3g} K, {100 * e_n['profile_fraction_within_spread']:.0f} % within the spread",
     ]

@@ -156,10 +156,17 @@ def check_random_rve(tmp_path):
 
 
 def check_compare(tmp_path):
-    s, _ = _run(tmp_path, "compare", ["packing.n=600", "compare.rve_n=300", "compare.rve_replicates=1",
-                                      "compare.slabs=4", "compare.mesh_cells=8"])
-    assert 0 < s["difference"]["max_abs_K"] < 10.0
-    assert s["timings"]["dem_only"] > 0 and s["timings"]["multiscale"] > 0
+    """The compare example's scene on a small soft column (the 20,000-sphere reference bed takes far longer; its
+    figures are in docs/scenes.md with the command): the summary keys, alpha_w helps."""
+    s, out = _run(tmp_path, "compare", ["column.n=600", "column.width=0.042", 'material={preset = "zhang2011", '
+                                        'youngs_modulus = 5.0e6}', "compare.bins=10", "compare.height_bins=6",
+                                        "compare.wall_margin=1.5", "compare.windows=1", "compare.window_size=4.5",
+                                        "compare.sweep.n_particles=200", "compare.sweep.replicates=2",
+                                        f"compare.cache_dir={json.dumps(str(tmp_path / 'cache'))}"])
+    e = s["heat_flow_relative_error"]
+    assert abs(e["with_alpha_w"]) < abs(e["without_alpha_w"])
+    assert s["time_s"]["dem_only"] > 0 and s["time_s"]["law"] > 0 and s["time_s"]["multiscale_per_bed"] > 0
+    assert (out / "profiles.png").is_file() and (out / "windows.png").is_file()
 
 
 def check_sweep(tmp_path):
