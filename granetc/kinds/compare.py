@@ -55,7 +55,8 @@ __all__ = ["CompareSpec", "slab_average", "default_cache_dir", "default_sweep", 
 
 NAME = "compare"
 SUMMARY = "the DEM reference bed (settled column) vs the multiscale answer (periodic-RVE law + continuum)"
-SECTIONS = ("material", "column", "compression", "thermal", "compare", "output") + stages.path_sections()
+SECTIONS = ("material", "column", "compression", "thermal", "compare", "output") + stages.path_sections() \
+    + ("packing", "loading")  # the tables of the old spec: refused in build with a pointer to [column]
 #: the layers this kind runs (dem.effects.LAYERS): the column settles under gravity with friction by itself
 LAYERS = ("mechanics", "thermal")
 #: a steady comparison (no transient); the column always settles with gravity and friction (settle_column)
@@ -97,6 +98,9 @@ class CompareSpec:
         window_border: thickness of the windows' border regions (mean diameters; the ETC is measured inside).
         stress: the continuum's stress field: ``"dem"`` (the measured profile along the height) or
             ``"janssen"`` (Janssen fitted to it).
+        stress_measure: the scalar of (sigma_v, sigma_h) the law takes (``continuum`` ``stress.measure``):
+            "mean" (sigma_v + 2 sigma_h)/3 (default: the periodic RVEs are compressed isotropically), "vertical",
+            "horizontal", "max", "min"; also used for the windows' law values.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
         mesh_cells: continuum cells along the heat axis.
         mesh_cells_height: continuum cells along the height for lateral heating (the stress varies with it).
@@ -117,6 +121,7 @@ class CompareSpec:
     window_size: float = 6.0
     window_border: float = 1.0
     stress: str = "dem"
+    stress_measure: str = "mean"
     law_form: str = "power"
     mesh_cells: int = 48
     mesh_cells_height: int = 12
@@ -128,7 +133,10 @@ class CompareSpec:
     def __post_init__(self) -> None:
         from upscale.laws import FIT_FORMS
 
-        for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS))):
+        from continuum.config import STRESS_MEASURES
+
+        for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
+                              ("stress_measure", STRESS_MEASURES)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -207,6 +215,11 @@ def build(data, effects, *, name, base_dir) -> dict:
     from ..scene.core import check_effect_parameters
     from ..scene.schema import build_material, OutputSpec
 
+    for old in ("packing", "loading"):
+        if old in data:
+            raise ValueError(f"[{old}] is not read by kind = 'compare': the DEM bed is the settled column [column] "
+                             "(dem.column.ColumnSpec: n, diameter, width, wall_friction, surcharge, seed) under its "
+                             "own weight; remove it")
     check_effect_parameters(NAME, data, effects, NEEDS)
     material = build_material(data.get("material", "zhang2011"), base_dir)
     if "rough-contact" in effects:
@@ -530,6 +543,7 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, ou
                   "horizontal_values": np.maximum(h["sigma_h"].mean, 0.0).tolist()}
     else:
         stress = {"kind": "janssen", **janssen["field"]}
+    stress["measure"] = cmp.stress_measure
     sf = dem["along"]["solid_fraction"]
     phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
     if robin:
@@ -641,7 +655,7 @@ def _plot_windows(path: Path, name: str, windows: list[dict], law_info: dict) ->
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    s = np.array([w["sigma_mean_Pa"] for w in windows])
+    s = np.array([w["law_sigma_Pa"] for w in windows])
     ax.plot(s, [w["k"] for w in windows], "o", label="windows in the bed: trace(K)/3")
     ax.errorbar(s, [w["law_k"] for w in windows], yerr=[w["law_k_std"] for w in windows], fmt="s", capsize=3,
                 label="law K(sigma_local, phi_local) with the RVE spread")
@@ -649,7 +663,7 @@ def _plot_windows(path: Path, name: str, windows: list[dict], law_info: dict) ->
         ax.errorbar(b["sigma"], b["k_mean"], yerr=b["k_std"], fmt="x:", capsize=2,
                     label=f"periodic RVEs {b['label']} (porosity {float(np.mean(b['porosity'])):.3f})")
     ax.set_xscale("log")
-    ax.set_xlabel("mean stress (Pa)")
+    ax.set_xlabel("the law's stress (stress_measure, Pa)")
     ax.set_ylabel("k (W/(m K))")
     ax.set_title(f"{name}: windows vs the law", fontsize=9)
     ax.legend(fontsize=7)
@@ -695,9 +709,13 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     t0 = time.perf_counter()
     windows = _windows(scene, bed, dem["height"]) if cmp.windows else []
     for w in windows:
-        w["law_K"] = _law_k(law, w["sigma_mean_Pa"], w["porosity"])[0]
+        from continuum.fields import stress_measure
+
+        w["law_sigma_Pa"] = float(stress_measure(np.array([w["sigma_v_Pa"]]), np.array([w["sigma_h_Pa"]]),
+                                                 cmp.stress_measure)[0])
+        w["law_K"] = _law_k(law, w["law_sigma_Pa"], w["porosity"])[0]
         w["law_k"] = float(np.trace(w["law_K"])) / 3.0
-        w["law_k_std"] = _law_spread(law_info["branches"], w["sigma_mean_Pa"], w["porosity"])
+        w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"])
         w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
     timings["windows"] = time.perf_counter() - t0
     janssen = _janssen(scene, bed, dem["height"])
@@ -714,7 +732,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     heat = dem["heat"]
     walls = {side: dataclasses.asdict(w) for side, w in dem["walls"].items()}
     summary = {
-        "heating": cmp.heating, "axis": "xyz"[a], "stress_field": cmp.stress,
+        "heating": cmp.heating, "axis": "xyz"[a], "stress_field": cmp.stress, "stress_measure": cmp.stress_measure,
         "heat_flow_relative_error": {k: e["heat_flow_relative_error"] for k, e in errors.items()},
         "profile_max_error_K": {k: e["profile_max_error_K"] for k, e in errors.items()},
         "profile_rms_error_K": {k: e["profile_rms_error_K"] for k, e in errors.items()},

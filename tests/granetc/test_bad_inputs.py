@@ -13,6 +13,7 @@ import pytest
 from granetc.cli import main
 
 DUMP_HEAD = ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 0.01\n0 0.01\n0 0.01\n")
+COMPARE = 'kind = "compare"\neffects = ["friction", "contact-conduction", "wall-conduction"]\n'
 GOOD_BED = """kind = "bed"
 [geometry]
 kind = "interval"
@@ -125,6 +126,13 @@ CASES = [
      ["bed", "{d}/b.toml"], "does not exist"),
     ("bed-unsafe-expression", {"b.toml": GOOD_BED + "[source]\nexpression = \"(lambda: 1)()\"\n"},
      ["bed", "{d}/b.toml"], "not an allowed function"),
+    # ---- comparisons (kind = "compare": the reference bed vs the multiscale chain)
+    ("compare-vertical-without-lid", {"c.toml": COMPARE + '[compare]\nheating = "vertical"\n'},
+     ["compare", "{d}/c.toml", "--cache-dir", "{d}/cache"], "needs a lid"),
+    ("compare-old-spec", {"c.toml": COMPARE + "[packing]\nn = 800\n"},
+     ["compare", "{d}/c.toml", "--cache-dir", "{d}/cache"], "[packing]"),
+    ("compare-bad-sweep-key", {"c.toml": COMPARE + "[compare.sweep]\nreplicate = 2\n"},
+     ["compare", "{d}/c.toml", "--cache-dir", "{d}/cache"], "did you mean 'replicates'"),
 ]
 
 

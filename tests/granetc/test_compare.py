@@ -177,7 +177,7 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"column": {"n": 1}}, "column n must be"),
     ({"column": {"widht": 0.05}}, "widht"),
     ({"thermal": {"bc": "walls"}}, r"\[thermal\].bc is set by the comparison"),
-    ({"packing": {"n": 10}}, r"unknown key|packing"),
+    ({"packing": {"n": 10}}, r"\[packing\] is not read by kind = .compare.: the DEM bed is the settled column"),
     ({"effects": ["friction", "contact-conduction"]}, "needs effect 'wall-conduction'"),
 ])
 def test_bad_compare_input_is_a_one_line_error(tmp_path, change, msg):
