@@ -9,6 +9,12 @@ the automatic time step grows as sqrt(E)). The modulus is restored in stages of 
 10, each re-equilibrated until static: one jump of 10^4 at the soft overlaps would blow the bed
 apart. Overlaps shrink, the structure stays (docs/dem.md, "The reference bed", measures both ways).
 
+Restoring the modulus lifts the bed (the soft overlaps of every layer shrink by a factor ~(E/E_soft)^(2/3)),
+and that upward slip along the side walls reverses their friction: the walls then push the bed down and the
+bottom carries more than the weight (measured: 1.06 W on 300 spheres), the opposite of Janssen. So the
+restore stages run at ``reload_gravity`` (0.1) of gravity and a last stage ("reload") brings gravity back:
+the bed compresses, slips down along the walls, and the wall friction holds it up again (0.92 W).
+
 Without a lid the top of the box is lowered after settling to a plane 1e-3 mean diameters above
 the highest sphere: no sphere touches it, and the box is the bed's envelope.
 """
@@ -46,6 +52,8 @@ DEFAULT_WIDTH_DIAMETERS = 15.0
 RESTORE_STAGE_FACTOR = 10.0
 #: gap between the highest sphere and the top plane of a bed without lid, in mean diameters (-)
 TOP_GAP_DIAMETERS = 1e-3
+#: the restore stages run at this fraction of gravity, then a last stage reloads the bed to full gravity
+RELOAD_GRAVITY = 0.1
 #: steps per chunk of a settling stage; the spins are zeroed between chunks (see ``settle_column``)
 SPIN_QUENCH_STEPS = 20_000
 COLUMN_FORMAT = "granetc-column-bed"
@@ -312,7 +320,8 @@ def _restore_moduli(e_soft: float, e_real: float) -> list[float]:
 
 
 def settle_column(spec: ColumnSpec, material: Material, *, settings: CompressionSettings | None = None,
-                  progress: Callable[[int, dict], Any] | None = None) -> ColumnBed:
+                  progress: Callable[[int, dict], Any] | None = None,
+                  reload_gravity: float | None = RELOAD_GRAVITY) -> ColumnBed:
     """Fill, settle under gravity and (optionally) load a column; restore the material's modulus.
 
     Args:
@@ -320,6 +329,8 @@ def settle_column(spec: ColumnSpec, material: Material, *, settings: Compression
         material: the sphere material (its ``youngs_modulus`` is the final one).
         settings: numerical settings of ``dem.simulate`` (their tolerances define "static"); ``wall_friction``
             is set to ``spec.wall_friction``; gravity must point along -z.
+        reload_gravity: the fraction of gravity the restore stages run at before the "reload" stage at full gravity
+            (module doc); None: restore at full gravity, no reload. Unused without a restore.
         progress: passed through to every ``dem.simulate`` call: ``progress(step, info)``, ``info["stage"]`` naming
             the stage ("settle", "lid", "restore 1/k", ...).
 
@@ -343,6 +354,8 @@ def settle_column(spec: ColumnSpec, material: Material, *, settings: Compression
     g = settings.gravity
     if not (g[0] == 0.0 and g[1] == 0.0 and g[2] < 0.0):
         raise ValueError(f"a column settles along -z: settings.gravity must be (0, 0, -g) with g > 0, got {g}")
+    if reload_gravity is not None and not (_finite(reload_gravity) and 0 < reload_gravity < 1):
+        raise ValueError(f"reload_gravity must be a fraction of gravity in (0, 1), or None; got {reload_gravity!r}")
     if spec.settle_modulus is not None and spec.settle_modulus > material.youngs_modulus:
         raise ValueError(f"column settle_modulus {spec.settle_modulus:g} Pa is above the material's Young's modulus "
                          f"{material.youngs_modulus:g} Pa; use a softer one (or None)")
@@ -351,7 +364,7 @@ def settle_column(spec: ColumnSpec, material: Material, *, settings: Compression
     info: dict[str, Any] = {"stages": []}
     timings: dict[str, float] = {}
 
-    def run(state, mat, stage):
+    def run(state, mat, stage, settings=settings):
         cb = None if progress is None else (lambda step, st: progress(step, dict(st, stage=stage)))
         kw = dict(walls="servo", stress=(0.0, 0.0, spec.surcharge)) if (spec.surcharge > 0 and stage != "settle") \
             else dict(walls="fixed")
@@ -397,9 +410,14 @@ def settle_column(spec: ColumnSpec, material: Material, *, settings: Compression
     t0 = time.perf_counter()
     if spec.settle_modulus is not None and spec.settle_modulus < material.youngs_modulus:
         moduli = _restore_moduli(float(spec.settle_modulus), float(material.youngs_modulus))
+        light = settings if reload_gravity is None else settings.replace(
+            gravity=tuple(float(reload_gravity) * x for x in settings.gravity))
         for k, e in enumerate(moduli):
             mat = material if k == len(moduli) - 1 else material.replace(youngs_modulus=e)
-            res = run(state, mat, f"restore {k + 1}/{len(moduli)}")
+            res = run(state, mat, f"restore {k + 1}/{len(moduli)}", light)
+            state = res.state
+        if reload_gravity is not None:
+            res = run(state, material, "reload")
             state = res.state
     timings["restore"] = time.perf_counter() - t0
     final = state.packing

@@ -24,10 +24,18 @@ def frictionless():
     return settle_column(_spec(wall_friction=0.0), SOFT, settings=TIGHT)
 
 
-@pytest.fixture(scope="module")
-def janssen():
-    # settled at the material's own modulus: restoring a modulus lifts the bed and reverses the wall friction
-    return settle_column(_spec(wall_friction=0.5, settle_modulus=None), SOFT, settings=TIGHT)
+@pytest.fixture(scope="module", params=["own modulus", "restored"])
+def janssen(request):
+    sm = None if request.param == "own modulus" else 5e6
+    return settle_column(_spec(wall_friction=0.5, settle_modulus=sm), SOFT, settings=TIGHT)
+
+
+def test_a_restore_without_reload_reverses_the_wall_friction():
+    """Restoring the modulus at full gravity lifts the bed along the walls: their friction then pushes it down."""
+    bed = settle_column(_spec(wall_friction=0.5), SOFT, settings=TIGHT, reload_gravity=None)
+    c = bed.contacts
+    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1"]
+    assert c.wall_normal_force[c.wall_id == 4].sum() > bed.weight_of(SOFT)
 
 
 def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):
@@ -35,7 +43,7 @@ def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):
     c = bed.contacts
     w = bed.weight_of(SOFT)
     assert bed.result.converged and all(s["converged"] for s in bed.info["stages"])
-    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1"]
+    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1", "reload"]
     assert bed.info["stages"][-1]["youngs_modulus"] == SOFT.youngs_modulus
     bottom = c.wall_normal_force[c.wall_id == 4].sum()
     assert math.isclose(bottom, w, rel_tol=1e-3)
@@ -133,5 +141,7 @@ def test_from_mapping_and_fingerprint():
         ColumnSpec.from_mapping({"wall_fricton": 0.2})
     with pytest.raises(ValueError, match="above the material"):
         settle_column(ColumnSpec(n=20, settle_modulus=1e9), SOFT)
+    with pytest.raises(ValueError, match="reload_gravity"):
+        settle_column(ColumnSpec(n=20), SOFT, reload_gravity=1.5)
     with pytest.raises(ValueError, match="gravity"):
         settle_column(ColumnSpec(n=20), SOFT, settings=dem.CompressionSettings(gravity=(0, -9.81, 0)))
