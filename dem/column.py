@@ -14,6 +14,8 @@ and that upward slip along the side walls reverses their friction: the walls the
 bottom carries more than the weight (measured: 1.06 W on 300 spheres), the opposite of Janssen. So the
 restore stages run at ``reload_gravity`` (0.1) of gravity and a last stage ("reload") brings gravity back:
 the bed compresses, slips down along the walls, and the wall friction holds it up again (0.92 W).
+Intermediate stages stop at ``INTERMEDIATE_TOL_FACTOR`` (10) times the static tolerances; the last stage (and
+``result.converged``) uses the given ones.
 
 Without a lid the top of the box is lowered after settling to a plane 1e-3 mean diameters above
 the highest sphere: no sphere touches it, and the box is the bed's envelope.
@@ -54,6 +56,8 @@ RESTORE_STAGE_FACTOR = 10.0
 TOP_GAP_DIAMETERS = 1e-3
 #: the restore stages run at this fraction of gravity, then a last stage reloads the bed to full gravity
 RELOAD_GRAVITY = 0.1
+#: intermediate restore stages stop at this many times the unbalanced-force and kinetic-energy tolerances
+INTERMEDIATE_TOL_FACTOR = 10.0
 #: steps per chunk of a settling stage; the spins are zeroed between chunks (see ``settle_column``)
 SPIN_QUENCH_STEPS = 20_000
 COLUMN_FORMAT = "granetc-column-bed"
@@ -410,11 +414,16 @@ def settle_column(spec: ColumnSpec, material: Material, *, settings: Compression
     t0 = time.perf_counter()
     if spec.settle_modulus is not None and spec.settle_modulus < material.youngs_modulus:
         moduli = _restore_moduli(float(spec.settle_modulus), float(material.youngs_modulus))
-        light = settings if reload_gravity is None else settings.replace(
-            gravity=tuple(float(reload_gravity) * x for x in settings.gravity))
+        # intermediate stages only prepare the next one: looser static tolerances (the last stage has the given ones)
+        loose = settings.replace(unbalanced_force_tol=INTERMEDIATE_TOL_FACTOR * settings.unbalanced_force_tol,
+                                 kinetic_energy_tol=INTERMEDIATE_TOL_FACTOR * settings.kinetic_energy_tol)
+        if reload_gravity is not None:
+            loose = loose.replace(gravity=tuple(float(reload_gravity) * x for x in settings.gravity))
         for k, e in enumerate(moduli):
-            mat = material if k == len(moduli) - 1 else material.replace(youngs_modulus=e)
-            res = run(state, mat, f"restore {k + 1}/{len(moduli)}", light)
+            last = k == len(moduli) - 1
+            mat = material if last else material.replace(youngs_modulus=e)
+            res = run(state, mat, f"restore {k + 1}/{len(moduli)}",
+                      settings if (last and reload_gravity is None) else loose)
             state = res.state
         if reload_gravity is not None:
             res = run(state, material, "reload")
@@ -433,7 +442,7 @@ def settle_column(spec: ColumnSpec, material: Material, *, settings: Compression
     scale = av.packing.volume / pk_out.volume
     result = dataclasses.replace(av, packing=pk_out, stress_tensor=av.stress_tensor * scale,
                                  solid_fraction=pk_out.solid_fraction, porosity=pk_out.porosity,
-                                 converged=bool(all(s["converged"] for s in info["stages"])))
+                                 converged=bool(info["stages"][-1]["converged"]))
     timings["total"] = time.perf_counter() - t_start
     info["n_steps"] = int(sum(s["steps"] for s in info["stages"]))
     return ColumnBed(spec, pk_out, av.contacts, result, surface, timings, info)

@@ -21,7 +21,7 @@ def _spec(**kw):
 
 @pytest.fixture(scope="module")
 def frictionless():
-    return settle_column(_spec(wall_friction=0.0), SOFT, settings=TIGHT)
+    return settle_column(_spec(wall_friction=0.0, settle_modulus=None), SOFT, settings=TIGHT)
 
 
 @pytest.fixture(scope="module", params=["own modulus", "restored"])
@@ -43,8 +43,7 @@ def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):
     c = bed.contacts
     w = bed.weight_of(SOFT)
     assert bed.result.converged and all(s["converged"] for s in bed.info["stages"])
-    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1", "reload"]
-    assert bed.info["stages"][-1]["youngs_modulus"] == SOFT.youngs_modulus
+    assert [s["stage"] for s in bed.info["stages"]] == ["settle"]
     bottom = c.wall_normal_force[c.wall_id == 4].sum()
     assert math.isclose(bottom, w, rel_tol=1e-3)
     assert not np.any(c.wall_id == 5)  # the free surface touches no top plane
@@ -65,6 +64,9 @@ def test_wall_friction_carries_part_of_the_weight_janssen(janssen):
     assert math.isclose(total, w, rel_tol=1e-3)
     assert c.wall_normal_force[bot].sum() < 0.97 * w
     assert r.wall_contact_forces[side, 2].sum() < 0  # the walls hold the bed up
+    assert r.converged and bed.info["stages"][-1]["youngs_modulus"] == SOFT.youngs_modulus
+    if bed.spec.settle_modulus is not None:
+        assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1", "reload"]
 
 
 def test_surface_height_agrees_with_the_solid_fraction(frictionless):
