@@ -87,6 +87,10 @@ def plot(prof, fit, bed: ColumnBed, path: Path) -> None:
     sj = janssen(depth, fit["mu_w_K"], fit["rho_bulk"], 9.81, fit["width"], float(bed.spec.surcharge))
     ax[0].plot(sj, zz, "C0-", label=rf"Janssen fit, $\mu_w K$ = {fit['mu_w_K']:.3f}")
     ax[0].plot(fit["rho_bulk"] * 9.81 * depth + bed.spec.surcharge, zz, "k:", label="hydrostatic")
+    lam_m = fit["wall_friction_spec"] * fit["K_measured_mean"]
+    if lam_m > 0:
+        sm = janssen(depth, lam_m, fit["rho_bulk"], 9.81, fit["width"], float(bed.spec.surcharge))
+        ax[0].plot(sm, zz, "C1--", label=rf"Janssen, $\mu_w$ {fit['wall_friction_spec']:g} x measured K")
     ax[0].set_xlabel("stress (Pa)")
     ax[0].set_ylabel("height above the bottom (m)")
     ax[0].legend(fontsize=8)
