@@ -71,6 +71,34 @@ def fit_janssen(prof, bed: ColumnBed, g: float = 9.81) -> dict:
             "rms_residual_Pa": float(np.sqrt(np.mean((janssen(depth[sel], lam, rho_b, g, w, q) - sv[sel]) ** 2)))}
 
 
+def heat_figures(bed: ColumnBed, bins: int) -> dict:
+    """A heated side wall (x-lo 310 K, x-hi 290 K): heat flow, effective k_x, alpha_w of both walls, and the ETC
+    tensor of windows (the cross-section less 1 d at the walls, 5 d tall) at 1/4, 1/2 and 3/4 of the height."""
+    from dem.profiles import bed_heat, wall_coefficient, window_etc
+
+    t0 = time.perf_counter()
+    heat = bed_heat(bed, MAT, axis=0, hot_temperature=310.0, cold_temperature=290.0)
+    t_heat = time.perf_counter() - t0
+    L = bed.packing.lengths
+    area = float(L[1] * L[2])
+    out = {"seconds_heat": t_heat, "heat_flow_W": heat.heat_flow_W,
+           "k_eff_x": heat.heat_flow_W["hot"] * float(L[0]) / (area * 20.0),
+           "wall": {s: wall_coefficient(bed.packing, heat, side=s, bins=bins).to_dict() for s in ("hot", "cold")},
+           "windows": []}
+    d = bed.spec.diameter
+    h = bed.surface_height
+    for frac in (0.25, 0.5, 0.75):
+        zc = frac * h
+        lo = np.array([bed.packing.box_lo[0] + d, bed.packing.box_lo[1] + d, zc - 2.5 * d])
+        hi = np.array([bed.packing.box_hi[0] - d, bed.packing.box_hi[1] - d, zc + 2.5 * d])
+        t0 = time.perf_counter()
+        e = window_etc(bed.packing, bed.contacts, MAT, lo, hi)
+        out["windows"].append({"z_centre": zc, "lo": lo.tolist(), "hi": hi.tolist(), "n_particles": e.n_particles,
+                               "eigenvalues": e.eigenvalues.tolist(), "K_diag": np.diag(e.tensor).tolist(),
+                               "asymmetry": e.asymmetry, "seconds": time.perf_counter() - t0})
+    return out
+
+
 def plot(prof, fit, bed: ColumnBed, path: Path) -> None:
     import matplotlib
 
@@ -129,6 +157,7 @@ def main(argv=None) -> int:
     ap.add_argument("--load", type=Path, default=None, help="profile a saved ColumnBed instead of settling")
     ap.add_argument("--out", type=Path, default=None, help="bed file (default benchmarks/results/column_n<N>.npz)")
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--no-heat", action="store_true", help="skip the heat solve, alpha_w and the windows")
     ap.add_argument("--png", type=Path, default=ROOT / "docs" / "img" / "column_profiles.png")
     a = ap.parse_args(argv)
     load_before = os.getloadavg()
@@ -173,6 +202,9 @@ def main(argv=None) -> int:
            "bottom_over_weight": bottom / weight, "balance_over_weight": (bottom + side_t) / weight,
            "coordination_mechanical": r.coordination_number, "n_rattlers": r.n_rattlers,
            "janssen": fit, "profiles": {k: p.to_dict() for k, p in prof.items()}}
+    if not a.no_heat:
+        res["heat"] = heat_figures(bed, a.bins)
+        print(json.dumps(res["heat"], indent=1))
     js = a.json or ROOT / "benchmarks" / "results" / f"bench_column_n{bed.packing.n}.json"
     js.parent.mkdir(parents=True, exist_ok=True)
     js.write_text(json.dumps(res, indent=1))
