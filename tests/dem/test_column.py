@@ -7,7 +7,7 @@ import pytest
 
 import dem
 from dem.column import ColumnBed, ColumnSpec, free_surface_height, settle_column
-from dem.profiles import bed_profiles
+from dem.profiles import bed_heat, bed_profiles
 
 D = 6e-3
 #: a soft material: the real modulus is only 10x the settling modulus, so one restore stage
@@ -112,8 +112,23 @@ def test_deterministic_per_seed_and_round_trip(tmp_path):
         ColumnBed.load(tmp_path / "none.npz")
 
 
+def test_heat_across_a_side_wall_balances_and_axis_2_needs_a_lid(frictionless):
+    bed = frictionless
+    heat = bed_heat(bed, SOFT, axis=0, hot_temperature=310.0, cold_temperature=290.0)
+    assert math.isclose(heat.heat_flow_W["hot"], heat.heat_flow_W["cold"], rel_tol=1e-9)
+    assert heat.heat_flow_W["hot"] > 0 and heat.axis == 0
+    t = heat.temperatures[np.isfinite(heat.temperatures)]
+    assert 290.0 < t.min() and t.max() < 310.0
+    prof = bed_profiles(bed.packing, bed.contacts, axis=0, bins=5, temperatures=heat.temperatures)["T"]
+    assert np.all(np.diff(prof.mean) < 0)  # hot x-lo, cold x-hi
+    with pytest.raises(ValueError, match="needs a lid"):
+        bed_heat(bed, SOFT, axis=2, hot_temperature=310.0, cold_temperature=290.0)
+
+
 def test_surcharge_lid(tmp_path):
     bed = settle_column(ColumnSpec(n=60, width=4 * D, settle_modulus=None, surcharge=2e3, wall_friction=0.0), SOFT)
+    heat = bed_heat(bed, SOFT, axis=2, hot_temperature=310.0, cold_temperature=290.0)
+    assert math.isclose(heat.heat_flow_W["hot"], heat.heat_flow_W["cold"], rel_tol=1e-9)
     c = bed.contacts
     area = np.prod(bed.packing.lengths[:2])
     lid = c.wall_normal_force[c.wall_id == 5].sum() / area
