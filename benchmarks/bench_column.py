@@ -135,8 +135,10 @@ def plot(prof, fit, bed: ColumnBed, path: Path) -> None:
         a.axhline(bed.surface_height, color="0.6", lw=0.8)
         a.grid(alpha=0.3)
     s = bed.spec
+    e_final = bed.info.get("stages", [{}])[-1].get("youngs_modulus", float("nan"))
     fig.suptitle(f"Settled column: {bed.packing.n} spheres, d = {s.diameter * 1e3:g} mm, width {fit['width']:.3f} m, "
-                 f"wall friction {s.wall_friction:g}; bars: std over 4 sub-columns", fontsize=9)
+                 f"wall friction {s.wall_friction:g}, final E = {e_final:.3g} Pa; bars: std over 4 sub-columns",
+                 fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -181,7 +183,7 @@ def main(argv=None) -> int:
         out = a.out or ROOT / "benchmarks" / "results" / f"column_n{a.n}.npz"
         bed.save(out)
         print(f"saved {out}")
-    wall = time.perf_counter() - t0
+    wall = time.perf_counter() - t0 if a.load is None else None  # seconds of the settling run (None: loaded)
     r = bed.result
     prof = bed_profiles(bed.packing, bed.contacts, bins=a.bins, lo=0.0, hi=bed.surface_height,
                         forces=r.contact_forces, wall_forces=r.wall_contact_forces)
