@@ -21,16 +21,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .frozen import crop
-from .materials import Material
 from .network import ContactNetwork
 from .packing import Packing
-from .thermal.etc import EtcResult, compute_etc
-from .thermal.settings import ThermalSettings
+
+if TYPE_CHECKING:  # dem.thermal is imported where it is used: ``import dem`` loads no thermal module
+    from .thermal.etc import EtcResult
+    from .thermal.settings import ThermalSettings
 
 __all__ = ["Profile", "bed_profiles", "sphere_slab_volumes", "BedHeat", "bed_heat", "packing_heat", "window_etc",
            "WallCoefficient", "wall_coefficient", "PROFILE_UNITS"]
@@ -245,6 +246,8 @@ class BedHeat:
 
 
 def _thermal_settings(settings: ThermalSettings | None, bc: str, **changes) -> ThermalSettings:
+    from .thermal.settings import ThermalSettings
+
     s = ThermalSettings() if settings is None else settings
     if not isinstance(s, ThermalSettings):
         raise ValueError("settings must be a dem.thermal.ThermalSettings")
@@ -266,6 +269,8 @@ def packing_heat(packing: Packing, contacts: ContactNetwork, material, *, axis: 
         raise ValueError(f"hot_temperature must be above cold_temperature (> 0 K), got hot={th!r} cold={tc!r}")
     s = _thermal_settings(settings, "walls", directions="xyz"[axis], delta_t=float(th - tc),
                           t0=0.5 * float(th + tc))
+    from .thermal.etc import compute_etc
+
     etc = compute_etc(packing, contacts, material, s, effects=effects, path_settings=path_settings)
     d = etc.directions["xyz"[axis]]
     return BedHeat(d.temperatures, {"hot": float(d.heat_in), "cold": float(d.heat_out)}, int(axis), float(th),
@@ -312,6 +317,8 @@ def window_etc(packing: Packing, contacts: ContactNetwork, material, lo, hi, *,
     sphere-sphere contacts keep their forces; its faces are not walls (no wall contacts)."""
     sub, keep = crop(packing, lo, hi)
     net = _sub_network(contacts, keep, packing.n)
+    from .thermal.etc import compute_etc
+
     s = _thermal_settings(settings, "border", directions="xyz")
     return compute_etc(sub, net, material, s, effects=effects, path_settings=path_settings)
 

@@ -162,3 +162,19 @@ def test_from_mapping_and_fingerprint():
         settle_column(ColumnSpec(n=20), SOFT, reload_gravity=1.5)
     with pytest.raises(ValueError, match="gravity"):
         settle_column(ColumnSpec(n=20), SOFT, settings=dem.CompressionSettings(gravity=(0, -9.81, 0)))
+
+
+@pytest.mark.slow
+def test_glass_column_restored_to_its_real_modulus_is_janssen_like():
+    """300 zhang2011 spheres (68.9 GPa) settled at 5 MPa, restored in 5 stages at 0.1 g, reloaded: static, the
+    weight balanced by bottom plus wall shear, the bottom carrying less than the weight, overlaps of a stiff bed."""
+    mat = dem.get_material("zhang2011")
+    bed = settle_column(ColumnSpec(n=300, width=6 * D), mat)
+    c, r = bed.contacts, bed.result
+    w = bed.weight_of(mat)
+    assert r.converged
+    assert [s["stage"] for s in bed.info["stages"]][-2:] == ["restore 5/5", "reload"]
+    total = -r.wall_contact_forces[:, 2].sum()
+    assert math.isclose(total, w, rel_tol=5e-3)
+    assert c.wall_normal_force[c.wall_id == 4].sum() < 0.99 * w
+    assert c.overlap.mean() < 2e-5 * D  # 6e-6 d at 68.9 GPa; the 5 MPa bed had 3e-3 d
