@@ -7,7 +7,7 @@ import pytest
 
 import dem
 from dem.column import ColumnBed, ColumnSpec, free_surface_height, settle_column
-from dem.profiles import bed_profiles
+from dem.profiles import bed_heat, bed_profiles
 
 D = 6e-3
 #: a soft material: the real modulus is only 10x the settling modulus, so one restore stage
@@ -21,13 +21,21 @@ def _spec(**kw):
 
 @pytest.fixture(scope="module")
 def frictionless():
-    return settle_column(_spec(wall_friction=0.0), SOFT, settings=TIGHT)
+    return settle_column(_spec(wall_friction=0.0, settle_modulus=None), SOFT, settings=TIGHT)
 
 
-@pytest.fixture(scope="module")
-def janssen():
-    # settled at the material's own modulus: restoring a modulus lifts the bed and reverses the wall friction
-    return settle_column(_spec(wall_friction=0.5, settle_modulus=None), SOFT, settings=TIGHT)
+@pytest.fixture(scope="module", params=["own modulus", "restored"])
+def janssen(request):
+    sm = None if request.param == "own modulus" else 5e6
+    return settle_column(_spec(wall_friction=0.5, settle_modulus=sm), SOFT, settings=TIGHT)
+
+
+def test_a_restore_without_reload_reverses_the_wall_friction():
+    """Restoring the modulus at full gravity lifts the bed along the walls: their friction then pushes it down."""
+    bed = settle_column(_spec(wall_friction=0.5), SOFT, settings=TIGHT, reload_gravity=None)
+    c = bed.contacts
+    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1"]
+    assert c.wall_normal_force[c.wall_id == 4].sum() > bed.weight_of(SOFT)
 
 
 def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):
@@ -35,8 +43,7 @@ def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):
     c = bed.contacts
     w = bed.weight_of(SOFT)
     assert bed.result.converged and all(s["converged"] for s in bed.info["stages"])
-    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1"]
-    assert bed.info["stages"][-1]["youngs_modulus"] == SOFT.youngs_modulus
+    assert [s["stage"] for s in bed.info["stages"]] == ["settle"]
     bottom = c.wall_normal_force[c.wall_id == 4].sum()
     assert math.isclose(bottom, w, rel_tol=1e-3)
     assert not np.any(c.wall_id == 5)  # the free surface touches no top plane
@@ -57,6 +64,9 @@ def test_wall_friction_carries_part_of_the_weight_janssen(janssen):
     assert math.isclose(total, w, rel_tol=1e-3)
     assert c.wall_normal_force[bot].sum() < 0.97 * w
     assert r.wall_contact_forces[side, 2].sum() < 0  # the walls hold the bed up
+    assert r.converged and bed.info["stages"][-1]["youngs_modulus"] == SOFT.youngs_modulus
+    if bed.spec.settle_modulus is not None:
+        assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1", "reload"]
 
 
 def test_surface_height_agrees_with_the_solid_fraction(frictionless):
@@ -102,8 +112,23 @@ def test_deterministic_per_seed_and_round_trip(tmp_path):
         ColumnBed.load(tmp_path / "none.npz")
 
 
+def test_heat_across_a_side_wall_balances_and_axis_2_needs_a_lid(frictionless):
+    bed = frictionless
+    heat = bed_heat(bed, SOFT, axis=0, hot_temperature=310.0, cold_temperature=290.0)
+    assert math.isclose(heat.heat_flow_W["hot"], heat.heat_flow_W["cold"], rel_tol=1e-9)
+    assert heat.heat_flow_W["hot"] > 0 and heat.axis == 0
+    t = heat.temperatures[np.isfinite(heat.temperatures)]
+    assert 290.0 < t.min() and t.max() < 310.0
+    prof = bed_profiles(bed.packing, bed.contacts, axis=0, bins=5, temperatures=heat.temperatures)["T"]
+    assert np.all(np.diff(prof.mean) < 0)  # hot x-lo, cold x-hi
+    with pytest.raises(ValueError, match="needs a lid"):
+        bed_heat(bed, SOFT, axis=2, hot_temperature=310.0, cold_temperature=290.0)
+
+
 def test_surcharge_lid(tmp_path):
     bed = settle_column(ColumnSpec(n=60, width=4 * D, settle_modulus=None, surcharge=2e3, wall_friction=0.0), SOFT)
+    heat = bed_heat(bed, SOFT, axis=2, hot_temperature=310.0, cold_temperature=290.0)
+    assert math.isclose(heat.heat_flow_W["hot"], heat.heat_flow_W["cold"], rel_tol=1e-9)
     c = bed.contacts
     area = np.prod(bed.packing.lengths[:2])
     lid = c.wall_normal_force[c.wall_id == 5].sum() / area
@@ -133,5 +158,23 @@ def test_from_mapping_and_fingerprint():
         ColumnSpec.from_mapping({"wall_fricton": 0.2})
     with pytest.raises(ValueError, match="above the material"):
         settle_column(ColumnSpec(n=20, settle_modulus=1e9), SOFT)
+    with pytest.raises(ValueError, match="reload_gravity"):
+        settle_column(ColumnSpec(n=20), SOFT, reload_gravity=1.5)
     with pytest.raises(ValueError, match="gravity"):
         settle_column(ColumnSpec(n=20), SOFT, settings=dem.CompressionSettings(gravity=(0, -9.81, 0)))
+
+
+@pytest.mark.slow
+def test_glass_column_restored_to_its_real_modulus_is_janssen_like():
+    """300 zhang2011 spheres (68.9 GPa) settled at 5 MPa, restored in 5 stages at 0.1 g, reloaded: static, the
+    weight balanced by bottom plus wall shear, the bottom carrying less than the weight, overlaps of a stiff bed."""
+    mat = dem.get_material("zhang2011")
+    bed = settle_column(ColumnSpec(n=300, width=6 * D), mat)
+    c, r = bed.contacts, bed.result
+    w = bed.weight_of(mat)
+    assert r.converged
+    assert [s["stage"] for s in bed.info["stages"]][-2:] == ["restore 5/5", "reload"]
+    total = -r.wall_contact_forces[:, 2].sum()
+    assert math.isclose(total, w, rel_tol=5e-3)
+    assert c.wall_normal_force[c.wall_id == 4].sum() < 0.99 * w
+    assert c.overlap.mean() < 2e-5 * D  # 6e-6 d at 68.9 GPa; the 5 MPa bed had 3e-3 d
