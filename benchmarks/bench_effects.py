@@ -86,10 +86,14 @@ def bench_mechanics(bed: Path, n: int, steps: int, tmp: Path) -> list[dict]:
     return rows
 
 
-def bench_thermal(frozen: Path, tmp: Path, repeats: int = 3) -> list[dict]:
+THERMAL_SETS = (("contact-conduction", "wall-conduction"),
+                ("contact-conduction", "wall-conduction", "rough-contact"))
+
+
+def bench_thermal(frozen: Path, tmp: Path, repeats: int = 3, effect_sets=THERMAL_SETS) -> list[dict]:
+    """Best of ``repeats`` ETC tensors (3 directions, walls) of the frozen bed, per thermal effect set."""
     rows = []
-    for eff in (("contact-conduction", "wall-conduction"), ("contact-conduction", "wall-conduction",
-                                                            "rough-contact")):
+    for eff in effect_sets:
         data = {"kind": "rve", "effects": list(eff), "packing": {"lattice": "file", "file": str(frozen)},
                 "thermal": {"bc": "walls", "directions": "xyz"},
                 "output": {"dir": str(tmp / "th"), "png": False, "vtu": False, "packing": False}}
@@ -98,7 +102,7 @@ def bench_thermal(frozen: Path, tmp: Path, repeats: int = 3) -> list[dict]:
         best = None
         for _ in range(repeats):
             out = run_scene(scene)
-            t = out["thermal"]["timings"]
+            t = {k.removeprefix("thermal_"): v for k, v in out["timings"].items() if k.startswith("thermal_")}
             if best is None or t["total"] < best["total"]:
                 best = dict(t)
         rows.append({"effects": list(eff), "conductance_s": best["conductance"], "thermal_total_s": best["total"],
