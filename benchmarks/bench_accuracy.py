@@ -69,7 +69,8 @@ GRIDS = {
                  "diameter": [4e-3, 6e-3], "replicates": 2, "fit_points": [2, 3, 4, 7]},
         "mesh": {"nz": [6, 12, 24, 48, 96]},
         "effects": {"n": 1000},
-        "crossover": {"n": [300, 600, 1200, 2400], "extrapolate_to": [20_000, 100_000, 1_000_000]},
+        "crossover": {"n": [300, 600, 1200, 2400], "extrapolate_to": [20_000, 100_000, 1_000_000],
+                      "fe_measure_max": 20_000},
     },
     "quick": {
         "size": {"sizes": [200, 300], "seeds": [0, 1], "reference_n": 500, "reference_seeds": [0]},
@@ -78,7 +79,7 @@ GRIDS = {
                  "fit_points": [2, 3, 4]},
         "mesh": {"nz": [4, 8]},
         "effects": {"n": 150},
-        "crossover": {"n": [150, 300], "extrapolate_to": [20_000]},
+        "crossover": {"n": [150, 300], "extrapolate_to": [20_000], "fe_measure_max": 0},
     },
 }
 
@@ -269,25 +270,28 @@ def mesh_exact(z: np.ndarray, case: dict = MESH_CASE) -> tuple[np.ndarray, float
     return case["t_hot_k"] - q * resist(np.asarray(z, float)), q
 
 
-def _mesh_config(nz: int, case: dict = MESH_CASE, width: float | None = None, height: float | None = None):
+def _mesh_config(nz: int, case: dict = MESH_CASE, *, upper=None, h: float | None = None,
+                 tags=("bottom", "top")):
+    """The column box (``upper``, default the case's) with nz cells along z (or cells of side ~h), the
+    stress sigma = s_top + rho g (z_top - z), the power law, T_hot on ``tags[0]`` and T_cold on ``tags[1]``."""
     from continuum import (BedConfig, BoundaryCondition, Geometry, Material, Output, PorosityField,
                            StressField)
 
-    w = case["width_m"] if width is None else width
-    h = case["height_m"] if height is None else height
-    nxy = max(1, round(nz * w / h))
-    expr = f"{case['s_top_pa']!r} + {case['rho_g_pa_per_m']!r}*({h!r} - z)"
-    return BedConfig(geometry=Geometry(kind="box", lower=(0.0, 0.0, 0.0), upper=(w, w, h), cells=(nxy, nxy, nz)),
+    upper = (case["width_m"], case["width_m"], case["height_m"]) if upper is None else tuple(upper)
+    hz = upper[2] / nz if h is None else h
+    cells = tuple(max(1, round(u / hz)) for u in upper)
+    expr = f"{case['s_top_pa']!r} + {case['rho_g_pa_per_m']!r}*({upper[2]!r} - z)"
+    return BedConfig(geometry=Geometry(kind="box", lower=(0.0, 0.0, 0.0), upper=upper, cells=cells),
                      material=Material(law=mesh_law(case)),
                      stress=StressField(kind="expression", vertical=expr),
                      porosity=PorosityField(kind="uniform", value=0.4),
-                     bcs=(BoundaryCondition(tag="bottom", kind="dirichlet", temperature=case["t_hot_k"]),
-                          BoundaryCondition(tag="top", kind="dirichlet", temperature=case["t_cold_k"])),
-                     output=Output(xdmf=False, plots=False, summary=False)), (nxy, nxy, nz)
+                     bcs=(BoundaryCondition(tag=tags[0], kind="dirichlet", temperature=case["t_hot_k"]),
+                          BoundaryCondition(tag=tags[1], kind="dirichlet", temperature=case["t_cold_k"])),
+                     output=Output(xdmf=False, plots=False, summary=False)), cells
 
 
 def fe_solve(nz: int, case: dict = MESH_CASE, **geom) -> dict:
-    """One steady solve; its heat flow, T at the dofs and seconds."""
+    """One steady solve (:func:`_mesh_config`); its heat flow, T at the dofs and seconds."""
     from continuum import solve_steady
 
     cfg, cells = _mesh_config(nz, case, **geom)
@@ -340,7 +344,7 @@ def run_effects(g: dict, work: Path) -> dict:
         r["k_relative_to_contact"] = r["k"] / base["k"]
         r["cost_relative_to_contact_s"] = r["thermal_total_s"] / base["thermal_total_s"]
     return {"grid": g, "settle_seconds": settle_s, "table": rows,
-            "settings": "default [gas] (air, 1e5 Pa, 300 K) and [radiation] (300 K) of the rve scene"}
+            "settings": "the default [gas] (air, 1e5 Pa, 300 K) and [radiation] (emissivity 0.9, 300 K) settings"}
 
 
 # ----------------------------------------------------------------------------------------- crossover
@@ -350,7 +354,7 @@ def run_crossover(g: dict, laws: dict | None, mesh: dict | None) -> dict:
     from dem.profiles import bed_heat
 
     mat = _material()
-    rows = []
+    rows, boxes = [], []
     for n in g["n"]:
         spec = ColumnSpec(n=n, seed=1)
         t = time.perf_counter()
@@ -363,43 +367,74 @@ def run_crossover(g: dict, laws: dict | None, mesh: dict | None) -> dict:
                "heat_flow_hot_W": float(heat.heat_flow_W["hot"]), "settle_seconds": t_settle, "heat_seconds": t_heat,
                "dem_only_seconds": t_settle + t_heat, "load": _load()}
         rows.append(row)
+        lo, hi = np.asarray(bed.packing.box_lo, float), np.asarray(bed.packing.box_hi, float)
+        boxes.append((float(hi[0] - lo[0]), float(hi[1] - lo[1]), float(bed.surface_height)))
         print(f"  crossover DEM-only N={n:6d}: settle {t_settle:.1f} s + heat {t_heat:.2f} s (load {row['load']:.1f})",
               flush=True)
-    ns = np.array([r["n"] for r in rows], float)
-    ts = np.array([r["dem_only_seconds"] for r in rows])
-    expo, logc = np.polyfit(np.log(ns), np.log(ts), 1) if len(ns) > 1 else (1.0, math.log(ts[0] / ns[0]))
+    def power_fit(n, t):
+        """(b, a) of t = a n^b by least squares in log-log (b = 1 through one point)."""
+        n, t = np.asarray(n, float), np.asarray(t, float)
+        if len(n) < 2:
+            return 1.0, float(t[0] / n[0])
+        b, la = np.polyfit(np.log(n), np.log(t), 1)
+        return float(b), float(math.exp(la))
+
+    ns = [r["n"] for r in rows]
+    expo, pref = power_fit(ns, [r["dem_only_seconds"] for r in rows])
     law_s = laws["sweep_seconds"] if laws else float("nan")
-    # FE per bed: the mesh of the mesh study whose heat-flow error is below 1 % (else the finest), on each bed's box
+    # FE per bed: the coarsest mesh of the mesh study whose heat-flow error is below 0.1 % (else the finest)
     fe_nz = None
     if mesh:
-        ok = [r["nz"] for r in mesh["table"] if abs(r["heat_flow_error"]) < 0.01]
+        ok = [r["nz"] for r in mesh["table"] if abs(r["heat_flow_error"]) < 1e-3]
         fe_nz = min(ok) if ok else mesh["table"][-1]["nz"]
-    fe = []
-    if fe_nz is not None:
-        for r in rows:
-            w = ColumnSpec(n=r["n"]).width or 15 * ColumnSpec().diameter
-            f = fe_solve(fe_nz, MESH_CASE, width=w, height=r["surface_height_m"])
-            fe.append(f["seconds"])
-            r["fe_seconds"] = f["seconds"]
-    fe_s = float(np.median(fe)) if fe else float("nan")
+    h = MESH_CASE["height_m"] / fe_nz if fe_nz else None
+    # each bed's box (the packing's x-y section, height = its surface), cells of side ~h, hot and cold side walls
+    # on x like bed_heat(axis=0): the FE cost grows with the bed's volume. Beds larger than the measured ones get
+    # the largest bed's section and a height in proportion to N; FE is measured up to g["fe_measure_max"]
+    wx, wy, hz = boxes[-1]
+    fe_boxes = {n: box for n, box in zip(ns, boxes)}
+    for n in g["extrapolate_to"]:
+        if n <= g["fe_measure_max"]:
+            fe_boxes[n] = (wx, wy, hz * n / ns[-1])
+    fe = {}
+    for n, box in sorted(fe_boxes.items()):
+        if h is None:
+            break
+        f = fe_solve(fe_nz, MESH_CASE, upper=box, h=h, tags=("xmin", "xmax"))
+        fe[n] = {"n": n, "box_m": list(box), "cells": f["cells"], "dofs": f["dofs"], "fe_seconds": f["seconds"],
+                 "box_is": "measured bed" if n in ns else "largest bed's section, height in proportion to N"}
+        print(f"  crossover FE N={n:7d}: cells {f['cells']} {f['seconds']:.2f} s", flush=True)
+    fe_expo, fe_pref = power_fit(list(fe), [v["fe_seconds"] for v in fe.values()]) if fe else (float("nan"),) * 2
 
-    def dem_fit(n):
-        return float(math.exp(logc) * n ** expo)
+    def dem_s(n):
+        return pref * n ** expo
+
+    def fe_s(n):
+        return fe[n]["fe_seconds"] if n in fe else fe_pref * n ** fe_expo
 
     curve = []
-    for n in sorted(set(g["n"]) | set(g["extrapolate_to"])):
-        measured = n in g["n"]
-        d = float(ts[list(g["n"]).index(n)]) if measured else dem_fit(n)
-        curve.append({"n": n, "dem_only_s": d, "dem_only_is": "measured" if measured else "extrapolated",
-                      "multiscale_first_bed_s": law_s + fe_s, "multiscale_next_bed_s": fe_s,
-                      "speedup_first_bed": d / (law_s + fe_s), "speedup_next_bed": d / fe_s})
-    # bed size from which multiscale (law + one FE) is cheaper than DEM-only, from the fitted power
-    n_star = (((law_s + fe_s) / math.exp(logc)) ** (1.0 / expo)) if expo > 0 and math.isfinite(law_s + fe_s) \
-        else float("nan")
-    return {"grid": g, "records": rows, "dem_only_exponent": float(expo), "dem_only_prefactor_s": float(math.exp(logc)),
-            "law_seconds": law_s, "fe_nz": fe_nz, "fe_per_bed_seconds": fe_s, "curve": curve,
-            "crossover_n_first_bed": float(n_star),
-            "note": "DEM-only beyond the largest measured N is the fitted power a N^b (extrapolated)"}
+    for n in sorted(set(ns) | set(g["extrapolate_to"])):
+        d = rows[ns.index(n)]["dem_only_seconds"] if n in ns else dem_s(n)
+        f = fe_s(n)
+        curve.append({"n": n, "dem_only_s": d, "dem_only_is": "measured" if n in ns else "extrapolated",
+                      "fe_is": "measured" if n in fe else "extrapolated",
+                      "multiscale_first_bed_s": law_s + f, "multiscale_next_bed_s": f,
+                      "speedup_first_bed": d / (law_s + f), "speedup_next_bed": d / f})
+    # the bed size from which multiscale (law + one FE) is cheaper than DEM-only, on the fitted curves
+    n_star = float("nan")
+    if expo > 0 and math.isfinite(law_s) and fe:
+        gap = lambda x: math.log(dem_s(x)) - math.log(law_s + fe_pref * x ** fe_expo)  # noqa: E731
+        lo, hi = 10.0, 1e9
+        if gap(lo) < 0 < gap(hi):
+            for _ in range(200):
+                mid = math.sqrt(lo * hi)
+                lo, hi = (mid, hi) if gap(mid) < 0 else (lo, mid)
+            n_star = math.sqrt(lo * hi)
+    return {"grid": g, "records": rows, "fe": list(fe.values()), "dem_only_exponent": expo,
+            "dem_only_prefactor_s": pref, "fe_exponent": fe_expo, "fe_prefactor_s": fe_pref,
+            "law_seconds": law_s, "fe_nz": fe_nz, "fe_h_m": h, "curve": curve, "crossover_n_first_bed": n_star,
+            "note": "beyond the largest measured N, DEM-only (and FE beyond fe_measure_max) is the fitted power a N^b "
+                    "(extrapolated)"}
 
 
 # ------------------------------------------------------------------------------------------- figures
@@ -494,8 +529,12 @@ def plot(data: dict, img: Path) -> list[str]:
         ax.loglog(nn, c["dem_only_prefactor_s"] * nn ** c["dem_only_exponent"], "C0--",
                   label=f"DEM-only, fitted N^{c['dem_only_exponent']:.2f} (extrapolated beyond the dots)")
         ax.loglog([x["n"] for x in ext], [x["dem_only_s"] for x in ext], "C0x")
-        ax.axhline(c["law_seconds"] + c["fe_per_bed_seconds"], color="C1", label="multiscale: law + 1 FE solve")
-        ax.axhline(c["fe_per_bed_seconds"], color="C2", label="multiscale: each further bed (FE, law cached)")
+        ax.loglog(nn, c["law_seconds"] + c["fe_prefactor_s"] * nn ** c["fe_exponent"], "C1-",
+                  label="multiscale: law once + 1 FE solve")
+        ax.loglog(nn, c["fe_prefactor_s"] * nn ** c["fe_exponent"], "C2-",
+                  label=f"multiscale, each further bed: FE ~ N^{c['fe_exponent']:.2f} (law cached)")
+        fe_m = [x for x in c["curve"] if x["fe_is"] == "measured"]
+        ax.loglog([x["n"] for x in fe_m], [x["multiscale_next_bed_s"] for x in fe_m], "C2o")
         if math.isfinite(c["crossover_n_first_bed"]):
             ax.axvline(c["crossover_n_first_bed"], color="k", ls=":", lw=0.8)
         ax.set_xlabel("spheres in the bed")
@@ -508,6 +547,10 @@ def plot(data: dict, img: Path) -> list[str]:
 # ---------------------------------------------------------------------------------------------- docs
 def _pct(x) -> str:
     return "–" if x is None or not np.isfinite(x) else f"{100 * x:+.2f} %"
+
+
+def _abs_pct(x) -> str:
+    return "–" if x is None or not np.isfinite(x) else f"{100 * x:.2f} %"
 
 
 def _sec(x) -> str:
@@ -531,7 +574,7 @@ def render(data: dict) -> str:
         out.append("|---|---|---|---|---|---|---|---|")
         for r in s["table"]:
             out.append(f"| {r['mode']} | {r['n']} | {r['seeds']} | {r['k_mean']:.4f} | {_pct(r['error_of_mean'])} | "
-                       f"{_pct(r['rms_error'])} | {_pct(r['seed_std'])} | {_sec(r['rve_seconds'])} |"
+                       f"{_abs_pct(r['rms_error'])} | {_abs_pct(r['seed_std'])} | {_sec(r['rve_seconds'])} |"
                        + ("" if r["all_converged"] else " (not all converged)"))
         out.append("")
     r = data.get("replicates")
@@ -591,17 +634,18 @@ def render(data: dict) -> str:
         out.append("")
     c = data.get("crossover")
     if c:
-        out.append(f"**Crossover** (DEM-only = `settle_column` + `bed_heat`, fitted cost ∝ N^{c['dem_only_exponent']:.2f}; "
-                   f"multiscale = the law's sweep once ({_sec(c['law_seconds'])} s) + one FE solve per bed "
-                   f"({_sec(c['fe_per_bed_seconds'])} s at nz = {c['fe_nz']}); multiscale wins from "
-                   f"N ≈ {c['crossover_n_first_bed']:.0f} spheres for the first bed, from the smallest bed for "
-                   "every further one):\n")
-        out.append("| spheres | DEM-only s | | multiscale s (first bed) | multiscale s (next bed) | "
-                   "DEM-only / multiscale (first) | (next) |")
-        out.append("|---|---|---|---|---|---|---|")
+        ns = f"N ≈ {c['crossover_n_first_bed']:.0f}" if np.isfinite(c["crossover_n_first_bed"]) else "no N in 10–1e9"
+        out.append(f"**Crossover** (DEM-only = `settle_column` + `bed_heat`, fitted cost ∝ N^{c['dem_only_exponent']:.2f} "
+                   f"over the measured beds; multiscale = the law's sweep once ({_sec(c['law_seconds'])} s) + one FE "
+                   f"solve per bed (P1, cells of {1e3 * c['fe_h_m']:.2f} mm, fitted cost ∝ N^{c['fe_exponent']:.2f}). "
+                   f"On these fits multiscale, law included, is cheaper from {ns} spheres on; with the law "
+                   "cached, every bed costs only its FE solve):\n")
+        out.append("| spheres | DEM-only s | | FE s | | multiscale s, law + FE | DEM-only / multiscale | "
+                   "DEM-only / FE (law cached) |")
+        out.append("|---|---|---|---|---|---|---|---|")
         for x in c["curve"]:
             out.append(f"| {x['n']} | {_sec(x['dem_only_s'])} | {x['dem_only_is']} | "
-                       f"{_sec(x['multiscale_first_bed_s'])} | {_sec(x['multiscale_next_bed_s'])} | "
+                       f"{_sec(x['multiscale_next_bed_s'])} | {x['fe_is']} | {_sec(x['multiscale_first_bed_s'])} | "
                        f"{x['speedup_first_bed']:.3g} | {x['speedup_next_bed']:.3g} |")
         out.append("")
     return "\n".join(out).rstrip() + "\n"
