@@ -63,13 +63,13 @@ MARK = "<!-- generated: accuracy -->"
 #: the grids: "full" is the default, "quick" a reduced one for the test (under a minute)
 GRIDS = {
     "full": {
-        "size": {"sizes": [250, 500, 1000, 2000], "seeds": [0, 1, 2], "reference_n": 4000, "reference_seeds": [0]},
+        "size": {"sizes": [250, 500, 1000], "seeds": [0, 1, 2], "reference_n": 2000, "reference_seeds": [0, 1, 2]},
         "replicates": {"n": 250, "seeds": list(range(10))},
         "laws": {"n_particles": 400, "stress": [1e4, 2.15e4, 4.64e4, 1e5, 2.15e5, 4.64e5, 1e6],
                  "diameter": [4e-3, 6e-3], "replicates": 2, "fit_points": [2, 3, 4, 7]},
         "mesh": {"nz": [6, 12, 24, 48, 96]},
         "effects": {"n": 1000},
-        "crossover": {"n": [300, 600, 1200, 2400], "extrapolate_to": [20_000, 100_000, 1_000_000],
+        "crossover": {"n": [500, 1000, 2000], "extrapolate_to": [4000, 20_000, 100_000, 1_000_000],
                       "fe_measure_max": 20_000},
     },
     "quick": {
@@ -79,7 +79,7 @@ GRIDS = {
                  "fit_points": [2, 3, 4]},
         "mesh": {"nz": [4, 8]},
         "effects": {"n": 150},
-        "crossover": {"n": [150, 300], "extrapolate_to": [20_000], "fe_measure_max": 0},
+        "crossover": {"n": [300, 400], "extrapolate_to": [20_000], "fe_measure_max": 0},
     },
 }
 
@@ -113,8 +113,17 @@ def _material():
 
 
 # ---------------------------------------------------------------------------------------------- size
+_RVES: dict = {}
+
+
 def _rve(n: int, seed: int, periodic: bool, cache: Path) -> tuple:
-    return bench_size._packing(n, seed, periodic, _material(), cache, 2_000_000)
+    """bench_size's compressed RVE; kept in memory too, so the replicates reuse the size section's RVEs
+    without reading them back from the cache."""
+    key = (n, seed, periodic, str(cache))
+    if key not in _RVES:
+        _RVES[key] = bench_size._packing(n, seed, periodic, _material(), cache, 2_000_000)
+    pk, net, info = _RVES[key]
+    return pk, net, dict(info)
 
 
 def _rve_records(n: int, seeds, cache: Path, modes=bench_size.MODES) -> list[dict]:
@@ -355,8 +364,11 @@ def run_crossover(g: dict, laws: dict | None, mesh: dict | None) -> dict:
 
     mat = _material()
     rows, boxes = [], []
+    d = ColumnSpec().diameter
     for n in g["n"]:
-        spec = ColumnSpec(n=n, seed=1)
+        # beds similar to the default one (20,000 spheres in a 15 d square column): width 15 d (n / 20,000)^(1/3)
+        # (at least 4 d, so that the smallest beds of --quick can be filled)
+        spec = ColumnSpec(n=n, seed=1, width=max(15 * (n / ColumnSpec().n) ** (1 / 3), 4.0) * d)
         t = time.perf_counter()
         bed = settle_column(spec, mat)
         t_settle = time.perf_counter() - t
@@ -365,7 +377,7 @@ def run_crossover(g: dict, laws: dict | None, mesh: dict | None) -> dict:
         t_heat = time.perf_counter() - t
         row = {"n": n, "converged": bool(bed.result.converged), "surface_height_m": float(bed.surface_height),
                "heat_flow_hot_W": float(heat.heat_flow_W["hot"]), "settle_seconds": t_settle, "heat_seconds": t_heat,
-               "dem_only_seconds": t_settle + t_heat, "load": _load()}
+               "dem_only_seconds": t_settle + t_heat, "bed_timings_s": dict(bed.timings), "load": _load()}
         rows.append(row)
         lo, hi = np.asarray(bed.packing.box_lo, float), np.asarray(bed.packing.box_hi, float)
         boxes.append((float(hi[0] - lo[0]), float(hi[1] - lo[1]), float(bed.surface_height)))
@@ -390,19 +402,18 @@ def run_crossover(g: dict, laws: dict | None, mesh: dict | None) -> dict:
     h = MESH_CASE["height_m"] / fe_nz if fe_nz else None
     # each bed's box (the packing's x-y section, height = its surface), cells of side ~h, hot and cold side walls
     # on x like bed_heat(axis=0): the FE cost grows with the bed's volume. Beds larger than the measured ones get
-    # the largest bed's section and a height in proportion to N; FE is measured up to g["fe_measure_max"]
-    wx, wy, hz = boxes[-1]
+    # the largest bed's box scaled by (N / N_largest)^(1/3) (similar beds); FE is measured up to fe_measure_max
     fe_boxes = {n: box for n, box in zip(ns, boxes)}
     for n in g["extrapolate_to"]:
         if n <= g["fe_measure_max"]:
-            fe_boxes[n] = (wx, wy, hz * n / ns[-1])
+            fe_boxes[n] = tuple(x * (n / ns[-1]) ** (1 / 3) for x in boxes[-1])
     fe = {}
     for n, box in sorted(fe_boxes.items()):
         if h is None:
             break
         f = fe_solve(fe_nz, MESH_CASE, upper=box, h=h, tags=("xmin", "xmax"))
         fe[n] = {"n": n, "box_m": list(box), "cells": f["cells"], "dofs": f["dofs"], "fe_seconds": f["seconds"],
-                 "box_is": "measured bed" if n in ns else "largest bed's section, height in proportion to N"}
+                 "box_is": "measured bed" if n in ns else "the largest bed's box scaled by (N / N_largest)^(1/3)"}
         print(f"  crossover FE N={n:7d}: cells {f['cells']} {f['seconds']:.2f} s", flush=True)
     fe_expo, fe_pref = power_fit(list(fe), [v["fe_seconds"] for v in fe.values()]) if fe else (float("nan"),) * 2
 
