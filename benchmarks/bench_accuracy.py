@@ -79,7 +79,7 @@ GRIDS = {
                  "fit_points": [2, 3, 4]},
         "mesh": {"nz": [4, 8]},
         "effects": {"n": 150},
-        "crossover": {"n": [300, 400], "extrapolate_to": [20_000], "fe_measure_max": 0},
+        "crossover": {"n": [300], "extrapolate_to": [20_000], "fe_measure_max": 0},  # one bed: b = 1
     },
 }
 
