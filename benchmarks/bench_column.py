@@ -71,6 +71,34 @@ def fit_janssen(prof, bed: ColumnBed, g: float = 9.81) -> dict:
             "rms_residual_Pa": float(np.sqrt(np.mean((janssen(depth[sel], lam, rho_b, g, w, q) - sv[sel]) ** 2)))}
 
 
+def heat_figures(bed: ColumnBed, bins: int) -> dict:
+    """A heated side wall (x-lo 310 K, x-hi 290 K): heat flow, effective k_x, alpha_w of both walls, and the ETC
+    tensor of windows (the cross-section less 1 d at the walls, 5 d tall) at 1/4, 1/2 and 3/4 of the height."""
+    from dem.profiles import bed_heat, wall_coefficient, window_etc
+
+    t0 = time.perf_counter()
+    heat = bed_heat(bed, MAT, axis=0, hot_temperature=310.0, cold_temperature=290.0)
+    t_heat = time.perf_counter() - t0
+    L = bed.packing.lengths
+    area = float(L[1] * L[2])
+    out = {"seconds_heat": t_heat, "heat_flow_W": heat.heat_flow_W,
+           "k_eff_x": heat.heat_flow_W["hot"] * float(L[0]) / (area * 20.0),
+           "wall": {s: wall_coefficient(bed.packing, heat, side=s, bins=bins).to_dict() for s in ("hot", "cold")},
+           "windows": []}
+    d = bed.spec.diameter
+    h = bed.surface_height
+    for frac in (0.25, 0.5, 0.75):
+        zc = frac * h
+        lo = np.array([bed.packing.box_lo[0] + d, bed.packing.box_lo[1] + d, zc - 2.5 * d])
+        hi = np.array([bed.packing.box_hi[0] - d, bed.packing.box_hi[1] - d, zc + 2.5 * d])
+        t0 = time.perf_counter()
+        e = window_etc(bed.packing, bed.contacts, MAT, lo, hi)
+        out["windows"].append({"z_centre": zc, "lo": lo.tolist(), "hi": hi.tolist(), "n_particles": e.n_particles,
+                               "eigenvalues": e.eigenvalues.tolist(), "K_diag": np.diag(e.tensor).tolist(),
+                               "asymmetry": e.asymmetry, "seconds": time.perf_counter() - t0})
+    return out
+
+
 def plot(prof, fit, bed: ColumnBed, path: Path) -> None:
     import matplotlib
 
@@ -87,6 +115,10 @@ def plot(prof, fit, bed: ColumnBed, path: Path) -> None:
     sj = janssen(depth, fit["mu_w_K"], fit["rho_bulk"], 9.81, fit["width"], float(bed.spec.surcharge))
     ax[0].plot(sj, zz, "C0-", label=rf"Janssen fit, $\mu_w K$ = {fit['mu_w_K']:.3f}")
     ax[0].plot(fit["rho_bulk"] * 9.81 * depth + bed.spec.surcharge, zz, "k:", label="hydrostatic")
+    lam_m = fit["wall_friction_spec"] * fit["K_measured_mean"]
+    if lam_m > 0:
+        sm = janssen(depth, lam_m, fit["rho_bulk"], 9.81, fit["width"], float(bed.spec.surcharge))
+        ax[0].plot(sm, zz, "C1--", label=rf"Janssen, $\mu_w$ {fit['wall_friction_spec']:g} x measured K")
     ax[0].set_xlabel("stress (Pa)")
     ax[0].set_ylabel("height above the bottom (m)")
     ax[0].legend(fontsize=8)
@@ -103,8 +135,10 @@ def plot(prof, fit, bed: ColumnBed, path: Path) -> None:
         a.axhline(bed.surface_height, color="0.6", lw=0.8)
         a.grid(alpha=0.3)
     s = bed.spec
+    e_final = bed.info.get("stages", [{}])[-1].get("youngs_modulus", float("nan"))
     fig.suptitle(f"Settled column: {bed.packing.n} spheres, d = {s.diameter * 1e3:g} mm, width {fit['width']:.3f} m, "
-                 f"wall friction {s.wall_friction:g}; bars: std over 4 sub-columns", fontsize=9)
+                 f"wall friction {s.wall_friction:g}, final E = {e_final:.3g} Pa; bars: std over 4 sub-columns",
+                 fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -125,6 +159,7 @@ def main(argv=None) -> int:
     ap.add_argument("--load", type=Path, default=None, help="profile a saved ColumnBed instead of settling")
     ap.add_argument("--out", type=Path, default=None, help="bed file (default benchmarks/results/column_n<N>.npz)")
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--no-heat", action="store_true", help="skip the heat solve, alpha_w and the windows")
     ap.add_argument("--png", type=Path, default=ROOT / "docs" / "img" / "column_profiles.png")
     a = ap.parse_args(argv)
     load_before = os.getloadavg()
@@ -148,7 +183,7 @@ def main(argv=None) -> int:
         out = a.out or ROOT / "benchmarks" / "results" / f"column_n{a.n}.npz"
         bed.save(out)
         print(f"saved {out}")
-    wall = time.perf_counter() - t0
+    wall = time.perf_counter() - t0 if a.load is None else None  # seconds of the settling run (None: loaded)
     r = bed.result
     prof = bed_profiles(bed.packing, bed.contacts, bins=a.bins, lo=0.0, hi=bed.surface_height,
                         forces=r.contact_forces, wall_forces=r.wall_contact_forces)
@@ -169,6 +204,9 @@ def main(argv=None) -> int:
            "bottom_over_weight": bottom / weight, "balance_over_weight": (bottom + side_t) / weight,
            "coordination_mechanical": r.coordination_number, "n_rattlers": r.n_rattlers,
            "janssen": fit, "profiles": {k: p.to_dict() for k, p in prof.items()}}
+    if not a.no_heat:
+        res["heat"] = heat_figures(bed, a.bins)
+        print(json.dumps(res["heat"], indent=1))
     js = a.json or ROOT / "benchmarks" / "results" / f"bench_column_n{bed.packing.n}.json"
     js.parent.mkdir(parents=True, exist_ok=True)
     js.write_text(json.dumps(res, indent=1))

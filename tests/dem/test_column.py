@@ -7,7 +7,7 @@ import pytest
 
 import dem
 from dem.column import ColumnBed, ColumnSpec, free_surface_height, settle_column
-from dem.profiles import bed_profiles
+from dem.profiles import bed_heat, bed_profiles
 
 D = 6e-3
 #: a soft material: the real modulus is only 10x the settling modulus, so one restore stage
@@ -112,8 +112,23 @@ def test_deterministic_per_seed_and_round_trip(tmp_path):
         ColumnBed.load(tmp_path / "none.npz")
 
 
+def test_heat_across_a_side_wall_balances_and_axis_2_needs_a_lid(frictionless):
+    bed = frictionless
+    heat = bed_heat(bed, SOFT, axis=0, hot_temperature=310.0, cold_temperature=290.0)
+    assert math.isclose(heat.heat_flow_W["hot"], heat.heat_flow_W["cold"], rel_tol=1e-9)
+    assert heat.heat_flow_W["hot"] > 0 and heat.axis == 0
+    t = heat.temperatures[np.isfinite(heat.temperatures)]
+    assert 290.0 < t.min() and t.max() < 310.0
+    prof = bed_profiles(bed.packing, bed.contacts, axis=0, bins=5, temperatures=heat.temperatures)["T"]
+    assert np.all(np.diff(prof.mean) < 0)  # hot x-lo, cold x-hi
+    with pytest.raises(ValueError, match="needs a lid"):
+        bed_heat(bed, SOFT, axis=2, hot_temperature=310.0, cold_temperature=290.0)
+
+
 def test_surcharge_lid(tmp_path):
     bed = settle_column(ColumnSpec(n=60, width=4 * D, settle_modulus=None, surcharge=2e3, wall_friction=0.0), SOFT)
+    heat = bed_heat(bed, SOFT, axis=2, hot_temperature=310.0, cold_temperature=290.0)
+    assert math.isclose(heat.heat_flow_W["hot"], heat.heat_flow_W["cold"], rel_tol=1e-9)
     c = bed.contacts
     area = np.prod(bed.packing.lengths[:2])
     lid = c.wall_normal_force[c.wall_id == 5].sum() / area
@@ -147,3 +162,19 @@ def test_from_mapping_and_fingerprint():
         settle_column(ColumnSpec(n=20), SOFT, reload_gravity=1.5)
     with pytest.raises(ValueError, match="gravity"):
         settle_column(ColumnSpec(n=20), SOFT, settings=dem.CompressionSettings(gravity=(0, -9.81, 0)))
+
+
+@pytest.mark.slow
+def test_glass_column_restored_to_its_real_modulus_is_janssen_like():
+    """300 zhang2011 spheres (68.9 GPa) settled at 5 MPa, restored in 5 stages at 0.1 g, reloaded: static, the
+    weight balanced by bottom plus wall shear, the bottom carrying less than the weight, overlaps of a stiff bed."""
+    mat = dem.get_material("zhang2011")
+    bed = settle_column(ColumnSpec(n=300, width=6 * D), mat)
+    c, r = bed.contacts, bed.result
+    w = bed.weight_of(mat)
+    assert r.converged
+    assert [s["stage"] for s in bed.info["stages"]][-2:] == ["restore 5/5", "reload"]
+    total = -r.wall_contact_forces[:, 2].sum()
+    assert math.isclose(total, w, rel_tol=5e-3)
+    assert c.wall_normal_force[c.wall_id == 4].sum() < 0.99 * w
+    assert c.overlap.mean() < 2e-5 * D  # 6e-6 d at 68.9 GPa; the 5 MPa bed had 3e-3 d
