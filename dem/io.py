@@ -168,10 +168,14 @@ def load_packing(path) -> tuple[Packing, ContactNetwork | None, tuple[Material, 
 
 def _check_contacts_match(path, pk: Packing, contacts: ContactNetwork) -> None:
     """Stored contacts must describe these positions: branch vectors are the (minimum-image) centre
-    differences and overlaps are r_i + r_j - |l|, to a part in 1e6 of the mean diameter."""
+    differences and overlaps are r_i + r_j - |l|, to 1e-4 of the mean diameter.
+
+    Not tighter: a packing saved by ``dem.compress`` holds the positions after its last step and the overlaps
+    of the force evaluation before it, which differ by up to ~1e-5 d (seen: 1.3e-8 m at d = 4 mm); an
+    edited or mixed-up file is off by a fair part of a diameter."""
     if not contacts.n_contacts:
         return
-    tol = 1e-6 * 2.0 * float(pk.radii.mean())
+    tol = 1e-4 * 2.0 * float(pk.radii.mean())
     d = pk.positions[contacts.j] - pk.positions[contacts.i]
     per = np.asarray(pk.periodic, dtype=bool)
     L = pk.box_hi - pk.box_lo

@@ -138,3 +138,22 @@ def test_write_npz_reads_back_as_npz(tmp_path):
         assert sorted(f.files) == ["i", "s", "x"]
         for k, v in arrays.items():
             assert np.array_equal(f[k], v) and f[k].dtype == v.dtype
+
+
+def test_a_compressed_periodic_packing_survives_save_and_load(tmp_path):
+    """dem.compress stores the overlaps of its last force evaluation and the positions after the last step;
+    they differ by ~1e-8 m, which the contacts-vs-positions check at load must accept (seeds 0 and 3 of this
+    set-up were refused at a 1e-6 d tolerance), while a mixed-up file is still refused."""
+    import dem
+
+    mat = get_material("zhang2011")
+    pk = dem.generate.random_loose(250, 4e-3, seed=0, periodic=(True, True, True))
+    res = dem.compress(pk, mat, 1e5)
+    save_packing(tmp_path / "p.npz", res.packing, res.contacts, (mat,))
+    back, contacts, _ = load_packing(tmp_path / "p.npz")
+    assert np.array_equal(back.positions, res.packing.positions) and contacts.n_contacts == res.contacts.n_contacts
+    shifted = Packing(res.packing.positions + np.array([1e-3, 0.0, 0.0]) * (np.arange(pk.n) % 2)[:, None],
+                      res.packing.radii, res.packing.box_lo, res.packing.box_hi, res.packing.periodic)
+    save_packing(tmp_path / "q.npz", shifted, res.contacts, (mat,))
+    with pytest.raises(ValueError, match="contradict the positions"):
+        load_packing(tmp_path / "q.npz")
