@@ -9,7 +9,8 @@ faces), Hertz-Mindlin with friction, ``--steps`` steps after a warm-up; prints w
                                     [--steps 2000] [--repeats 3] [--cache-root DIR]
 
 ``--compare`` starts one subprocess per measurement with PYTHONPATH=<tree>, alternating old/new, and reports
-the median ratio new/old of the wall time per size and thread count (only ratios measured side by side
+the median ratio new/old of the wall time (and of the CPU time, steadier on a loaded machine) per size and
+thread count (only ratios measured side by side
 count: timings on a shared machine vary by +-25 % run to run). The runs use the public ``dem.simulate`` (walls
 fixed, one convergence check at the end), so both trees must have it (issue 11 on).
 """
@@ -79,15 +80,21 @@ def compare(old: str, new: str, sizes, threads, steps: int, repeats: int, cache_
                     print(f"  {tag} N={r['n']} threads={t}: {r['wall_s']:.2f} s wall, {r['cores_used']:.2f} cores used, "
                           f"{r['particle_steps_per_s']:.3g} particle-steps/s", flush=True)
             ratios = [b["wall_s"] / a["wall_s"] for a, b in zip(res["old"], res["new"])]
+            cpu_ratios = [b["cpu_s"] / a["cpu_s"] for a, b in zip(res["old"], res["new"])]
             row = {"n": res["new"][0]["n"], "threads": t, "steps": steps,
                    "median_ratio_new_over_old": statistics.median(ratios), "ratios": ratios,
+                   "median_cpu_ratio_new_over_old": statistics.median(cpu_ratios), "cpu_ratios": cpu_ratios,
+                   # best of the repeats of each: the least disturbed by other processes on a shared machine
+                   "min_cpu_ratio_new_over_old": min(r["cpu_s"] for r in res["new"]) / min(r["cpu_s"] for r in res["old"]),
                    "old_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in res["old"]),
                    "new_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in res["new"]),
                    "old_cores_used": statistics.median(r["cores_used"] for r in res["old"]),
                    "new_cores_used": statistics.median(r["cores_used"] for r in res["new"])}
             rows.append(row)
             print(f"N={row['n']} threads={t}: median new/old wall time {row['median_ratio_new_over_old']:.3f} "
-                  f"(runs {', '.join(f'{x:.3f}' for x in ratios)}); particle-steps/s old "
+                  f"(runs {', '.join(f'{x:.3f}' for x in ratios)}; CPU time {row['median_cpu_ratio_new_over_old']:.3f}, "
+                  f"best CPU time {row['min_cpu_ratio_new_over_old']:.3f}); "
+                  f"particle-steps/s old "
                   f"{row['old_particle_steps_per_s']:.3g} new {row['new_particle_steps_per_s']:.3g}; cores used "
                   f"old {row['old_cores_used']:.2f} new {row['new_cores_used']:.2f}", flush=True)
     return rows
@@ -108,8 +115,9 @@ def main() -> None:
     if args.run:
         print(json.dumps(run(*args.run)))
     elif args.compare:
+        load0 = os.getloadavg()
         rows = compare(*args.compare, args.sizes, args.threads, args.steps, args.repeats, args.cache_root)
-        print(json.dumps({"load_average": os.getloadavg(), "rows": rows}))
+        print(json.dumps({"load_average_start": load0, "load_average": os.getloadavg(), "rows": rows}))
     else:
         ap.error("give --run or --compare")
 

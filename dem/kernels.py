@@ -151,6 +151,9 @@ def _source_digest(func) -> str:
 def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, parallel: bool):
     law = contact_law(name)
     FRICTION, GRAVITY, ROLLING = friction, gravity, rolling
+    # serial variant: the pair loop adds each contact straight into frc/trq of both particles (no gather pass);
+    # every particle's sum runs over its pairs in ascending k, as the gather does, so the two are bit-identical
+    SCATTER = not parallel
     flags = f"f{int(friction)}g{int(gravity)}r{int(rolling)}p{int(parallel)}"
     # part of the cache key: law, its source, every flag (parallel included)
     VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}"
@@ -185,6 +188,14 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
             sxx = 0.0
             syy = 0.0
             szz = 0.0
+            if SCATTER:
+                for p in range(n):
+                    frc[p, 0] = 0.0
+                    frc[p, 1] = 0.0
+                    frc[p, 2] = 0.0
+                    trq[p, 0] = 0.0
+                    trq[p, 1] = 0.0
+                    trq[p, 2] = 0.0
             # (1) pair forces
             for k in prange(m):
                 i = pi[k]
@@ -227,6 +238,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     pov[k] = s - math.sqrt(d2)
                     continue
                 d = math.sqrt(d2)
+                inv_d = 1.0 / d
                 mi = mass[i]
                 mj = mass[j]
                 ma = mat[i]
@@ -234,7 +246,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                     _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                     ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                    dx / d, dy / d, dz / d,
+                    dx * inv_d, dy * inv_d, dz * inv_d,
                     vel[i, 0] - vel[j, 0] - ex * dx, vel[i, 1] - vel[j, 1] - ey * dy, vel[i, 2] - vel[j, 2] - ez * dz,
                     ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1],
                     ri * omg[i, 2] + rj * omg[j, 2],
@@ -256,6 +268,27 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 pf[k, 2] = fz
                 pfn[k] = fn
                 pov[k] = s - d
+                if SCATTER:
+                    frc[i, 0] += fx
+                    frc[i, 1] += fy
+                    frc[i, 2] += fz
+                    frc[j, 0] -= fx
+                    frc[j, 1] -= fy
+                    frc[j, 2] -= fz
+                    if ROLLING:
+                        trq[i, 0] += rx
+                        trq[i, 1] += ry
+                        trq[i, 2] += rz
+                        trq[j, 0] -= rx
+                        trq[j, 1] -= ry
+                        trq[j, 2] -= rz
+                    if FRICTION:
+                        trq[i, 0] += ri * cx
+                        trq[i, 1] += ri * cy
+                        trq[i, 2] += ri * cz
+                        trq[j, 0] += rj * cx
+                        trq[j, 1] += rj * cy
+                        trq[j, 2] += rj * cz
                 sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
                 syy += fy * dy
                 szz += fz * dz
@@ -263,48 +296,55 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
             cell_stress[0] = -sxx / vol
             cell_stress[1] = -syy / vol
             cell_stress[2] = -szz / vol
-            # (2) gather per particle
-            for p in prange(n):
-                fx = 0.0
-                fy = 0.0
-                fz = 0.0
-                tx = 0.0
-                ty = 0.0
-                tz = 0.0
-                r = rad[p]
-                for e in range(inc_ptr[p], inc_ptr[p + 1]):
-                    k = inc_idx[e]
-                    if k >= 0:
-                        fx += pf[k, 0]
-                        fy += pf[k, 1]
-                        fz += pf[k, 2]
-                        if ROLLING:
-                            tx += pr[k, 0]
-                            ty += pr[k, 1]
-                            tz += pr[k, 2]
-                    else:
-                        k = -k - 1
-                        fx -= pf[k, 0]
-                        fy -= pf[k, 1]
-                        fz -= pf[k, 2]
-                        if ROLLING:
-                            tx -= pr[k, 0]
-                            ty -= pr[k, 1]
-                            tz -= pr[k, 2]
-                    if FRICTION:
-                        tx += r * pc[k, 0]
-                        ty += r * pc[k, 1]
-                        tz += r * pc[k, 2]
+            # (2) gather per particle (parallel variant; the serial one only adds gravity, after the contacts)
+            if SCATTER:
                 if GRAVITY:
-                    fx += mass[p] * grav[0]
-                    fy += mass[p] * grav[1]
-                    fz += mass[p] * grav[2]
-                frc[p, 0] = fx
-                frc[p, 1] = fy
-                frc[p, 2] = fz
-                trq[p, 0] = tx
-                trq[p, 1] = ty
-                trq[p, 2] = tz
+                    for p in range(n):
+                        frc[p, 0] += mass[p] * grav[0]
+                        frc[p, 1] += mass[p] * grav[1]
+                        frc[p, 2] += mass[p] * grav[2]
+            if not SCATTER:
+                for p in prange(n):
+                    fx = 0.0
+                    fy = 0.0
+                    fz = 0.0
+                    tx = 0.0
+                    ty = 0.0
+                    tz = 0.0
+                    r = rad[p]
+                    for e in range(inc_ptr[p], inc_ptr[p + 1]):
+                        k = inc_idx[e]
+                        if k >= 0:
+                            fx += pf[k, 0]
+                            fy += pf[k, 1]
+                            fz += pf[k, 2]
+                            if ROLLING:
+                                tx += pr[k, 0]
+                                ty += pr[k, 1]
+                                tz += pr[k, 2]
+                        else:
+                            k = -k - 1
+                            fx -= pf[k, 0]
+                            fy -= pf[k, 1]
+                            fz -= pf[k, 2]
+                            if ROLLING:
+                                tx -= pr[k, 0]
+                                ty -= pr[k, 1]
+                                tz -= pr[k, 2]
+                        if FRICTION:
+                            tx += r * pc[k, 0]
+                            ty += r * pc[k, 1]
+                            tz += r * pc[k, 2]
+                    if GRAVITY:
+                        fx += mass[p] * grav[0]
+                        fy += mass[p] * grav[1]
+                        fz += mass[p] * grav[2]
+                    frc[p, 0] = fx
+                    frc[p, 1] = fy
+                    frc[p, 2] = fz
+                    trq[p, 0] = tx
+                    trq[p, 1] = ty
+                    trq[p, 2] = tz
             # (3) sphere-wall contacts: a wall is a sphere of infinite radius and mass (r_eff = r, m_eff = m)
             for w in range(6):
                 wall_force[w] = 0.0

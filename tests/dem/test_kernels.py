@@ -137,3 +137,34 @@ def test_separating_pair_loses_force_and_shear_history(rebuild_first):
     eng.run(1)
     assert not eng.shear.any() and not eng.pf.any() and not eng.pc.any() and not eng.pfn.any()
     np.testing.assert_allclose(eng.pov, -1e-5, rtol=1e-6)
+
+
+@pytest.mark.parametrize("effects", [("friction", "gravity"), ("friction", "rolling-resistance"), ()])
+def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects):
+    """The serial kernel adds each contact into both particles in the pair loop, the parallel one gathers per
+    particle: both sum a particle's contacts in ascending pair order, so positions, velocities and springs agree
+    bit for bit (damping, walls and list rebuilds included)."""
+    rng = np.random.default_rng(5)
+    n = 60
+    rad = rng.uniform(0.8e-3, 1.2e-3, n)
+    pos = rng.random((n, 3)) * 5e-3 - 2.5e-3
+    out = []
+    for parallel in (False, True):
+        eng = engine(pos, rad, (MAT,), effects=effects, box=3.2e-3, local_damping=0.3, wall_friction=0.3,
+                     parallel_min_particles=1 if parallel else 10**9)
+        eng.vel[:] = rng.normal(0, 0.05, (n, 3)) if not out else out[0]["v0"]
+        v0 = eng.vel.copy()
+        done = 0
+        while done < 300:
+            d, moved = eng.run(300 - done)
+            done += d
+            if moved:
+                eng.rebuild()
+        assert eng.advance.targetoptions.get("parallel", False) == parallel
+        out.append({"v0": v0, "pos": eng.pos.copy(), "vel": eng.vel.copy(), "omg": eng.omg.copy(),
+                    "shear": eng.shear.copy(), "pfn": eng.pfn.copy(), "builds": eng.n_rebuilds})
+    a, b = out
+    assert (a["pfn"] > 0).sum() > 30
+    for k in ("pos", "vel", "omg", "shear", "pfn"):
+        assert np.array_equal(a[k], b[k]), k
+    assert a["builds"] == b["builds"]
