@@ -30,7 +30,7 @@ MAT = dem.get_material("zhang2011")
 LIGGGHTS = {"one_core": 3.6e6, "two_cores": 7e6}
 
 
-def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000) -> dict:
+def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: dict | None = None) -> dict:
     p = dem.random_loose(n, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=seed)
     t0 = time.perf_counter()
     last = [t0]
@@ -42,13 +42,14 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000) -> dict:
                   f"{info['kinetic_energy_ratio']:.3g} stress error {info['stress_error']:.3g}", flush=True)
 
     c0 = time.process_time()
-    r = dem.compress(p, (MAT,), 1e5, settings=CompressionSettings(max_steps=max_steps), progress=progress)
+    st = CompressionSettings(max_steps=max_steps).replace(**(settings or {}))
+    r = dem.compress(p, (MAT,), 1e5, settings=st, progress=progress)
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     ps = n * r.n_steps / r.timings["time_integration"]
     out = {"n_particles": n, "seconds_to_static": wall, "cpu_seconds": cpu, "cores_used": cpu / wall,
            "converged": r.converged, "n_steps": r.n_steps, "time_step": r.time_step, "particle_steps_per_s": ps,
-           "summary": r.summary()}
+           "settings": settings or {}, "summary": r.summary()}
     print(f"compress {n} spheres to 100 kPa: {wall:.1f} s, {r.n_steps} steps, {ps:.3g} particle-steps/s "
           f"({cpu / wall:.2f} cores used), "
           f"phi {r.solid_fraction:.4f}, Z {r.coordination_number:.3f}, converged {r.converged}", flush=True)
@@ -116,6 +117,8 @@ def main() -> None:
     ap.add_argument("--only", choices=("compress", "neighbours", "effects"), default=None)
     ap.add_argument("--threads", type=int, default=None, help="Numba threads")
     ap.add_argument("--max-steps", type=int, default=2_000_000, help="cap of the 18k compression")
+    ap.add_argument("--settings", default=None, type=json.loads,
+                    help='CompressionSettings changes of the 18k compression as JSON, e.g. \'{"settle_local_damping": 0.1}\'')
     ap.add_argument("--out", default=None, help="JSON file (default benchmarks/results/bench_dem[_ONLY][_tN].json)")
     args = ap.parse_args()
     import numba
@@ -130,7 +133,8 @@ def main() -> None:
     if args.only in (None, "neighbours"):
         res["neighbours"] = bench_neighbours(sizes)
     if args.only in (None, "compress") and not args.skip_compress:
-        res["compress"] = bench_compress(2000 if args.quick else 18112, max_steps=args.max_steps)
+        res["compress"] = bench_compress(2000 if args.quick else 18112, max_steps=args.max_steps,
+                                        settings=args.settings)
     name = "bench_dem" + (f"_{args.only}" if args.only else "") + (f"_t{args.threads}" if args.threads else "")
     out = Path(args.out) if args.out else Path(__file__).resolve().parent / "results" / f"{name}.json"
     out.parent.mkdir(exist_ok=True)

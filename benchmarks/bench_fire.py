@@ -1,13 +1,15 @@
-"""Static packings sooner: today's protocol against FIRE (``CompressionSettings(minimiser="fire")``) on replicates.
+"""Static packings sooner: today's protocol against faster ones (FIRE from the start, FIRE for the final
+settling only) on replicates.
 
 For each seed, the same loose packing (``dem.random_loose``, d = 6 mm, std 0.25 d, solid fraction 0.35)
-is compressed to the target stress with walls by both protocols, each to the same static criteria;
-then the steady ETC tensor (border mode, xyz) of each final state. Prints a table of mean +- std over
-the seeds of solid fraction, coordination number, mean ETC eigenvalue, steps, wall and CPU seconds, and
-whether each FIRE mean lies within the replicate spread (2 standard errors of the difference) of
-today's protocol; the two protocols alternate per seed, so the time ratios are side by side.
+is compressed to the target stress with walls by every protocol, each to the same static criteria;
+then the steady ETC tensor (border mode, xyz) of each final state. Prints, per protocol, a table of
+mean +- std over the seeds of solid fraction, coordination number, mean ETC eigenvalue, steps, wall and
+CPU seconds, and whether each mean lies within the replicate spread (2 standard errors of the
+difference) of today's protocol; the protocols alternate per seed, so the time ratios are side by side.
 
-    PYTHONPATH=$PWD python benchmarks/bench_fire.py [--n 500] [--seeds 10] [--stress 1e5] [--out FILE.json]
+    PYTHONPATH=$PWD python benchmarks/bench_fire.py [--n 500] [--seeds 10] [--stress 1e5]
+                    [--protocols fire fire-settle] [--out FILE.json]
 """
 from __future__ import annotations
 
@@ -27,6 +29,10 @@ import dem  # noqa: E402
 from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
+#: the candidate protocols (CompressionSettings changes from the defaults)
+PROTOCOLS = {"fire": dict(minimiser="fire"), "fire-settle": dict(minimiser="fire-settle"),
+             "damp0.7-settle": dict(settle_local_damping=0.7), "damp0.1-settle": dict(settle_local_damping=0.1),
+             "damp0.2-settle": dict(settle_local_damping=0.2)}
 
 
 def one(packing, stress, settings) -> dict:
@@ -46,10 +52,13 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--stress", type=float, default=1e5, help="target stress (Pa)")
     ap.add_argument("--fire-dt-max", type=float, default=3.0, help="fire_dt_max_factor")
+    ap.add_argument("--protocols", nargs="+", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
+                    help="compared with today's protocol (minimiser='none')")
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
     args = ap.parse_args(argv)
-    protocols = {"today": dem.CompressionSettings(),
-                 "fire": dem.CompressionSettings(minimiser="fire", fire_dt_max_factor=args.fire_dt_max)}
+    protocols = {"today": dem.CompressionSettings()}
+    for name in args.protocols:
+        protocols[name] = dem.CompressionSettings(**PROTOCOLS[name], fire_dt_max_factor=args.fire_dt_max)
     warm = dem.random_loose(200, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=999)
     for s in protocols.values():  # JIT / cache load, not timed
         one(warm, args.stress, s)
@@ -60,26 +69,28 @@ def main(argv=None) -> int:
         for name, s in protocols.items():
             r = one(p, args.stress, s)
             rows[name].append(r)
-            print(f"seed {seed} {name:6s} {r['wall_s']:7.2f} s wall {r['cpu_s']:7.2f} s cpu {r['steps']:7d} steps "
+            print(f"seed {seed} {name:11s} {r['wall_s']:7.2f} s wall {r['cpu_s']:7.2f} s cpu {r['steps']:7d} steps "
                   f"phi {r['solid_fraction']:.4f} Z {r['coordination']:.3f} K {r['etc_mean']:.4f} "
                   f"converged {r['converged']}", flush=True)
     stats = {}
     print(f"\n{args.n} spheres to {args.stress:g} Pa, {args.seeds} seeds, load {load0} -> {os.getloadavg()}")
-    print(f"{'figure':16s} {'today':>20s} {'fire':>20s} {'fire/today':>11s} {'within spread':>14s}")
-    for key in ("solid_fraction", "coordination", "etc_mean", "steps", "wall_s", "cpu_s"):
-        a = np.array([r[key] for r in rows["today"]], float)
-        b = np.array([r[key] for r in rows["fire"]], float)
-        se = np.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size) if a.size > 1 else np.nan
-        within = bool(abs(b.mean() - a.mean()) <= 2 * se) if key in ("solid_fraction", "coordination",
-                                                                      "etc_mean") else None
-        stats[key] = {"today_mean": a.mean(), "today_std": a.std(ddof=1) if a.size > 1 else 0.0,
-                      "fire_mean": b.mean(), "fire_std": b.std(ddof=1) if b.size > 1 else 0.0,
-                      "ratio": b.mean() / a.mean(), "within_2se": within}
-        st = stats[key]
-        print(f"{key:16s} {st['today_mean']:11.4g} +- {st['today_std']:7.2g} {st['fire_mean']:11.4g} +- "
-              f"{st['fire_std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s}")
+    for name in args.protocols:
+        stats[name] = {}
+        print(f"\n{'figure':16s} {'today':>20s} {name:>20s} {'ratio':>11s} {'within spread':>14s}")
+        for key in ("solid_fraction", "coordination", "etc_mean", "steps", "wall_s", "cpu_s"):
+            a = np.array([r[key] for r in rows["today"]], float)
+            b = np.array([r[key] for r in rows[name]], float)
+            se = np.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size) if a.size > 1 else np.nan
+            within = bool(abs(b.mean() - a.mean()) <= 2 * se) if key in ("solid_fraction", "coordination",
+                                                                          "etc_mean") else None
+            stats[name][key] = {"today_mean": a.mean(), "today_std": a.std(ddof=1) if a.size > 1 else 0.0,
+                                "mean": b.mean(), "std": b.std(ddof=1) if b.size > 1 else 0.0,
+                                "ratio": b.mean() / a.mean(), "within_2se": within}
+            st = stats[name][key]
+            print(f"{key:16s} {st['today_mean']:11.4g} +- {st['today_std']:7.2g} {st['mean']:11.4g} +- "
+                  f"{st['std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s}")
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "n": args.n, "stress": args.stress,
-           "seeds": args.seeds, "fire_dt_max_factor": args.fire_dt_max, "load_average": load0,
+           "seeds": args.seeds, "fire_dt_max_factor": args.fire_dt_max, "protocols": args.protocols, "load_average": load0,
            "load_average_end": os.getloadavg(), "rows": rows, "stats": stats}
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -38,6 +38,9 @@ logger = logging.getLogger(__name__)
 
 #: effects the mechanics engine compiles in or out
 
+#: values of ``CompressionSettings.minimiser``
+MINIMISERS = ("none", "fire", "fire-settle")
+
 
 def _from_mapping(cls, d: Mapping[str, Any]):
     reject_unknown_keys(d, cls, cls.__name__)
@@ -82,10 +85,18 @@ class CompressionSettings:
         threads: Numba threads (None = Numba's default).
         parallel_min_particles: packings with fewer particles use the serial kernel (thread start-up per step
             costs more than it gains below a few thousand particles).
-        minimiser: ``"none"`` (plain damped time stepping) or ``"fire"``: FIRE (``dem.fire``, Bitzek et al.
-            2006) on top of it, with a time step that adapts between 0.02 and ``fire_dt_max_factor`` times the
-            one above. Same static criteria; see docs/dem.md for the replicate statistics and times.
+        minimiser: ``"none"`` (plain damped time stepping), ``"fire"``: FIRE (``dem.fire``, Bitzek et al.
+            2006) on top of it from the first step, with a time step that adapts between 0.02 and
+            ``fire_dt_max_factor`` times the one above, or ``"fire-settle"``: plain damped stepping until the
+            packing carries the load (the stress error first below ``settle_stress_error`` at a check),
+            FIRE for the final settling from there. Same static criteria; see docs/dem.md for the replicate
+            statistics and times.
         fire_dt_max_factor: FIRE's longest time step as a multiple of the Rayleigh-based one (-), >= 1.
+        settle_stress_error: the settling phase starts at the first check with every servo stress within this
+            relative error of its target (-), in (0, 1): there ``"fire-settle"`` switches to FIRE and
+            ``settle_local_damping`` takes effect.
+        settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
+            None = ``local_damping`` throughout (damping by phase).
     """
 
     contact_model: str = "hertz"
@@ -110,6 +121,8 @@ class CompressionSettings:
     parallel_min_particles: int = 4000
     minimiser: str = "none"
     fire_dt_max_factor: float = 3.0
+    settle_stress_error: float = 0.05
+    settle_local_damping: float | None = None
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -135,8 +148,10 @@ class CompressionSettings:
         pos("wall_speed_factor", "(-)")
         pos("skin", "m", allow_none=True)
         pos("skin_factor", "(-)")
-        for name in ("local_damping", "wall_damping"):
+        for name in ("local_damping", "wall_damping", "settle_local_damping"):
             v = getattr(self, name)
+            if v is None and name == "settle_local_damping":
+                continue
             if not (isinstance(v, (int, float)) and 0.0 <= v < 1.0):
                 raise ValueError(f"{name} must be in [0, 1), got {v!r}")
         if not (isinstance(self.wall_friction, (int, float)) and math.isfinite(self.wall_friction)
@@ -148,8 +163,10 @@ class CompressionSettings:
                 raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
         if self.threads is not None and not (isinstance(self.threads, int) and self.threads >= 1):
             raise ValueError(f"threads must be an integer >= 1 or None, got {self.threads!r}")
-        if self.minimiser not in ("none", "fire"):
-            raise ValueError(f"minimiser must be 'none' or 'fire', got {self.minimiser!r}")
+        if self.minimiser not in MINIMISERS:
+            raise ValueError(f"minimiser must be one of {', '.join(repr(m) for m in MINIMISERS)}, "
+                             f"got {self.minimiser!r}")
+        pos("settle_stress_error", "(-)", 1.0, inclusive_upper=False)
         if not (isinstance(self.fire_dt_max_factor, (int, float)) and math.isfinite(self.fire_dt_max_factor)
                 and self.fire_dt_max_factor >= 1.0):
             raise ValueError(f"fire_dt_max_factor must be a finite number >= 1, got {self.fire_dt_max_factor!r}")
@@ -443,6 +460,7 @@ class _Engine:
             self.dt = float(settings.time_step)
         else:
             self.dt = settings.time_step_factor * bound
+        self.damp = float(settings.local_damping)  # Cundall local damping now (a phase may change it)
         self.friction = "friction" in mech_effects
         self.rolling = "rolling-resistance" in mech_effects
         import numba
@@ -525,7 +543,7 @@ class _Engine:
                                 self.inc_ptr, self.inc_idx, self.wp, self.ww, self.wshear, self.wf, self.wfn,
                                 self.wov, self.wall_pos, self.wall_vel, self.wall_mass, self.wall_mode,
                                 self.target, self.wall_force, self.lo, self.length, self.periodic, self.grav,
-                                float(s.servo_gain), float(s.local_damping), float(s.wall_damping),
+                                float(s.servo_gain), self.damp, float(s.wall_damping),
                                 float(self.vmax), self.ref_pos, self.ref_wall, self.half_skin2,
                                 self.cell_mode, self.cell_vel, self.cell_mass, self.cell_stress, float(self.cell_vmax),
                                 self.ref_length, float(self.cell_strain_max))
@@ -635,13 +653,16 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
         eng = _Engine(packing, materials, target, mech, settings)
-        stepper = eng
+        stepper, on_check = eng, None
         if settings.minimiser == "fire":
             from .fire import FireMinimiser
 
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
+        if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
+            on_check = _settling_phase(eng, stepper, settings)
         timings["setup"] = time.perf_counter() - t0
-        steps, converged, st = _integrate(eng, stepper, settings, settings.max_steps, True, progress, timings)
+        steps, converged, st = _integrate(eng, stepper, settings, settings.max_steps, True, progress, timings,
+                                          on_check)
         if not converged:
             logger.warning("compress: not static after %d steps (unbalanced force ratio %.3g, kinetic energy ratio "
                            "%.3g, stress error %.3g); raise max_steps", steps, st["unbalanced_force_ratio"],
@@ -674,12 +695,32 @@ def _is_static(st: dict, settings: CompressionSettings) -> bool:
                 and st["stress_error"] < settings.stress_tol)
 
 
+def _settling_phase(eng: "_Engine", stepper, settings: CompressionSettings):
+    """The ``on_check`` hook of the settling phase, which starts when the stress error is first below
+    ``settle_stress_error`` (the skeleton carries the load): from there ``minimiser="fire-settle"`` runs FIRE
+    on the engine and ``settle_local_damping`` (if set) replaces the particles' local damping."""
+    def on_check(st: dict):
+        if not (st["n_contacts"] > 0 and st["stress_error"] < settings.settle_stress_error):
+            return None
+        if settings.settle_local_damping is not None:
+            eng.damp = float(settings.settle_local_damping)
+        if settings.minimiser == "fire-settle":
+            from .fire import FireMinimiser
+
+            return FireMinimiser(eng, settings.fire_dt_max_factor)
+        return stepper
+
+    return on_check
+
+
 def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: int, stop_when_static: bool,
-               progress, timings: dict) -> tuple[int, bool, dict]:
+               progress, timings: dict, on_check=None) -> tuple[int, bool, dict]:
     """Run ``stepper`` (the engine or a minimiser on it) for up to ``limit`` steps, rebuilding the neighbour
     list when the kernel asks, checking the state every ``check_interval`` steps (and stopping there once
-    static if ``stop_when_static``). Returns (steps done, static at the last check, that state); adds
-    ``time_integration`` and ``neighbour_lists`` to ``timings``."""
+    static if ``stop_when_static``). ``on_check(state)``, if given, is called at each check that is not
+    static and may return a new stepper for the following steps (it is then not called again). Returns
+    (steps done, static at the last check, that state); adds ``time_integration`` and ``neighbour_lists``
+    to ``timings``."""
     steps, t_nb = 0, 0.0
     t_run = time.perf_counter()
     st = eng.state()
@@ -701,6 +742,10 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
         static = _is_static(st, settings)
         if static and stop_when_static:
             break
+        if on_check is not None:
+            new = on_check(st)
+            if new is not None:
+                stepper, on_check = new, None
     timings["time_integration"] = time.perf_counter() - t_run - t_nb
     timings["neighbour_lists"] = t_nb
     return steps, static, st

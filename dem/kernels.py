@@ -15,7 +15,9 @@ per-process UUID, which would make the key differ in every process (no cache hit
 
 One step: (1) pair forces over the half Verlet list in parallel, each pair writing only its own slots
 (force on i, the torque cross product, the tangential spring); (2) a per-particle gather over the
-incidence list (no write races, deterministic); (3) sphere-wall contacts (serial: only the particles near
+incidence list (no write races, deterministic). The serial variant instead adds each contact into both
+particles inside the pair loop (one pass fewer over the pair arrays); a particle's contacts are summed in
+ascending pair order either way, so the two variants give bit-identical trajectories; (3) sphere-wall contacts (serial: only the particles near
 walls); (4) semi-implicit Euler integration with optional Cundall local damping; (5) servo walls; (6) the
 servo-controlled periodic cell (only when some ``cell_mode`` is 1): each servo axis a has a length L_a with
 its own velocity, driven like a servo wall by (sigma_aa - sigma_target) V / L_a, where sigma_aa is the

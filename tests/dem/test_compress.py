@@ -134,3 +134,25 @@ def test_random_frictional_compression_reaches_static_state():
     # frictionless walls: Love-Weber stress equals the wall stress at equilibrium
     np.testing.assert_allclose(np.diag(a.stress_tensor), 1e5, rtol=2e-2)
     assert 3.5 < a.coordination_number < 6.5
+
+
+def test_settling_phase_damping_takes_effect_only_after_the_switch_and_keeps_the_static_criteria():
+    """Damping by phase: with the settling damping equal to the global one the run is bit-identical to the
+    default; with a lower one it differs, and ends static under the same criteria at the target stress."""
+    p = random_loose(150, 2e-3, seed=3)
+    crit = dict(unbalanced_force_tol=5e-3, kinetic_energy_tol=1e-3, stress_tol=2e-3)
+    base = compress(p, (MAT,), 1e5, settings=CompressionSettings(**crit))
+    same = compress(p, (MAT,), 1e5, settings=CompressionSettings(settle_local_damping=0.3, **crit))
+    assert same.n_steps == base.n_steps and np.array_equal(same.packing.positions, base.packing.positions)
+    low = compress(p, (MAT,), 1e5, settings=CompressionSettings(settle_local_damping=0.1, **crit))
+    assert low.converged and low.unbalanced_force_ratio < 5e-3 and low.kinetic_energy_ratio < 1e-3
+    np.testing.assert_allclose(low.wall_stress, 1e5, rtol=2e-3)
+    assert not np.array_equal(low.packing.positions, base.packing.positions)
+
+
+@pytest.mark.parametrize("kw", [dict(settle_local_damping=1.0), dict(settle_local_damping=-0.1),
+                                dict(settle_stress_error=0.0), dict(settle_stress_error=1.0),
+                                dict(minimiser="fire_settle")])
+def test_bad_settling_settings_are_rejected(kw):
+    with pytest.raises(ValueError, match="settle_local_damping|settle_stress_error|minimiser"):
+        CompressionSettings(**kw)
