@@ -32,7 +32,7 @@ MAT = dem.get_material("zhang2011")
 #: the candidate protocols (CompressionSettings changes from the defaults)
 PROTOCOLS = {"fire": dict(minimiser="fire"), "fire-settle": dict(minimiser="fire-settle"),
              "damp0.7-settle": dict(settle_local_damping=0.7), "damp0.1-settle": dict(settle_local_damping=0.1),
-             "damp0.2-settle": dict(settle_local_damping=0.2)}
+             "damp0-settle": dict(settle_local_damping=0.0)}
 
 
 def one(packing, stress, settings) -> dict:

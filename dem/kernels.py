@@ -240,7 +240,6 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     pov[k] = s - math.sqrt(d2)
                     continue
                 d = math.sqrt(d2)
-                inv_d = 1.0 / d
                 mi = mass[i]
                 mj = mass[j]
                 ma = mat[i]
@@ -248,7 +247,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                     _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                     ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                    dx * inv_d, dy * inv_d, dz * inv_d,
+                    dx / d, dy / d, dz / d,
                     vel[i, 0] - vel[j, 0] - ex * dx, vel[i, 1] - vel[j, 1] - ey * dy, vel[i, 2] - vel[j, 2] - ez * dz,
                     ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1],
                     ri * omg[i, 2] + rj * omg[j, 2],
