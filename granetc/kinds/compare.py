@@ -339,7 +339,12 @@ def _bed(scene, cache_root: Path | None, progress: bool) -> tuple[Any, dict[str,
     if path is not None and path.is_file():
         bed = ColumnBed.load(path)
         return bed, {"cached": True, "key": key, "file": str(path), "load_s": time.perf_counter() - t0}
-    printer = stages._progress_printer("column") if progress else None
+    if progress:
+        from dem import CompressionSettings
+
+        printer = stages._progress_printer(f"column {spec.n} spheres", scene.compression or CompressionSettings())
+    else:
+        printer = None
     bed = settle_column(spec, scene.material, settings=scene.compression, progress=printer)
     if not bed.result.converged and not scene.output.allow_unconverged:
         raise ValueError(f"the column of {spec.n} spheres did not settle to a static state; raise "
