@@ -139,7 +139,10 @@ def test_separating_pair_loses_force_and_shear_history(rebuild_first):
     np.testing.assert_allclose(eng.pov, -1e-5, rtol=1e-6)
 
 
-@pytest.mark.parametrize("effects", [("friction", "gravity"), ("friction", "rolling-resistance"), ()])
+# the rolling and frictionless variants each compile two more kernels (~1.5 min on 2 cores): slow
+@pytest.mark.parametrize("effects", [("friction", "gravity"),
+                                     pytest.param(("friction", "rolling-resistance"), marks=pytest.mark.slow),
+                                     pytest.param((), marks=pytest.mark.slow)])
 def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects):
     """The serial kernel adds each contact into both particles in the pair loop, the parallel one gathers per
     particle: both sum a particle's contacts in ascending pair order, so positions, velocities and springs agree

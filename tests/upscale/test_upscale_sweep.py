@@ -94,13 +94,13 @@ def test_process_pool_matches_serial(tmp_path, synthetic_spec):
 def test_ctrl_c_leaves_a_consistent_store_and_rerun_completes(tmp_path, synthetic_spec):
     """SIGINT to the whole process group (a terminal Ctrl-C) half way, then resume."""
     # the scene lists no effects, so its sweep carries none (the fingerprint includes them)
-    # 0.3 s per RVE: the 18 RVEs left after the 6th take ~3 s on 2 workers, so the SIGINT lands first even
+    # 0.6 s per RVE: the 18 RVEs left after the 6th take ~5 s on 2 workers, so the SIGINT lands first even
     # when a loaded machine is slow to notice the 6th record
-    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 0.3}, mechanics_effects=(), thermal_effects=())
+    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 0.6}, mechanics_effects=(), thermal_effects=())
     scene = tmp_path / "s.toml"
     lines = ['[sweep]', 'name = "synth"', 'point = "synthetic"', 'stress = [1e4, 1e5, 1e6, 1e7]',
              'replicates = 3', 'packing = [{kind = "random", friction = 0.0}, {kind = "random", friction = 0.5}]',
-             '[sweep.synthetic]', 'noise = 0.02', 'sleep = 0.3']
+             '[sweep.synthetic]', 'noise = 0.02', 'sleep = 0.6']
     scene.write_text("\n".join(lines) + "\n")
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "granetc", "sweep", str(scene), "--out", str(out), "--workers", "2",
@@ -110,9 +110,10 @@ def test_ctrl_c_leaves_a_consistent_store_and_rerun_completes(tmp_path, syntheti
     deadline = time.monotonic() + 60
     while store.count_records() < 6 and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
+    assert proc.poll() is None, "the sweep finished before the SIGINT: the test needs slower RVEs"
     os.killpg(proc.pid, signal.SIGINT)
-    proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err.decode(errors="replace")[-2000:]
     n_first = store.count_records()
     assert 6 <= n_first < 24
     for rec in store.records():  # every file on disk is a complete record
