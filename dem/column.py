@@ -178,7 +178,7 @@ class ColumnBed:
 
     def save(self, path) -> Path:
         """Write the bed to one ``.npz`` file, atomically (``dem.io.atomic_write``)."""
-        from .io import atomic_write
+        from .io import atomic_write, write_npz
 
         path = Path(path)
         if path.suffix.lower() != ".npz":
@@ -215,23 +215,14 @@ class ColumnBed:
                 meta[f.name] = v
         data["result_meta"] = np.array(json.dumps(meta))
 
-        def write(tmp):
-            with open(tmp, "wb") as fh:
-                np.savez_compressed(fh, **data)
-
-        return atomic_write(path, write)
+        return atomic_write(path, lambda tmp: write_npz(tmp, data))
 
     @classmethod
     def load(cls, path) -> "ColumnBed":
         """Read a bed written by ``save``; a file of another format or version is a ValueError."""
-        p = Path(path)
-        if not p.is_file():
-            raise ValueError(f"column bed file {str(path)!r} does not exist")
-        try:
-            with np.load(p, allow_pickle=False) as z:
-                d = {k: z[k] for k in z.files}
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"{str(path)!r} is not a readable .npz file: {exc}") from None
+        from .io import read_npz
+
+        d = read_npz(path, "column bed file")
         if str(d.get("format", "")) != COLUMN_FORMAT:
             raise ValueError(f"{str(path)!r} is not a granetc column bed file (ColumnBed.save)")
         if int(d["version"]) != COLUMN_VERSION:

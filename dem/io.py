@@ -93,6 +93,19 @@ def write_npz(path, arrays) -> None:
                 np.lib.format.write_array(fh, np.asanyarray(value), allow_pickle=False)
 
 
+def read_npz(path, what: str) -> dict[str, np.ndarray]:
+    """Every array of the .npz file ``path`` (no pickles); a missing or unreadable file is a ValueError that
+    names it as ``what`` (e.g. "packing file")."""
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"{what} {str(path)!r} does not exist")
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise ValueError(f"{what} {str(path)!r} is not a readable .npz file: {exc}") from None
+
+
 def save_packing(path, packing: Packing, contacts: ContactNetwork | None = None,
                  materials: tuple[Material, ...] | None = None) -> None:
     """Write ``packing`` (and optionally its contacts and materials) to a ``.npz`` file, atomically."""
@@ -122,14 +135,7 @@ def load_packing(path) -> tuple[Packing, ContactNetwork | None, tuple[Material, 
     Raises:
         ValueError: missing, unreadable or malformed file.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"packing file {str(path)!r} does not exist")
-    try:
-        with np.load(p, allow_pickle=False) as z:
-            d = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise ValueError(f"packing file {str(path)!r} is not a readable .npz file: {exc}") from None
+    d = read_npz(path, "packing file")
     if str(d.get("format", "")) != FORMAT:
         raise ValueError(f"packing file {str(path)!r} is not a granetc packing (no format = {FORMAT!r} key)")
     if int(d.get("version", -1)) != VERSION:

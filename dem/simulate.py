@@ -96,11 +96,9 @@ class SimulationState:
     @classmethod
     def load(cls, path) -> "SimulationState":
         """Read a state written by ``save``."""
-        p = Path(path)
-        if not p.is_file():
-            raise ValueError(f"state file {str(path)!r} does not exist")
-        with np.load(p, allow_pickle=False) as z:
-            d = {k: z[k] for k in z.files}
+        from .io import read_npz
+
+        d = read_npz(path, "state file")
         if str(d.get("format", "")) != _STATE_FORMAT:
             raise ValueError(f"{str(path)!r} is not a granetc DEM state file (SimulationState.save)")
         try:

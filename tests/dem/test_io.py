@@ -157,3 +157,20 @@ def test_a_compressed_periodic_packing_survives_save_and_load(tmp_path):
     save_packing(tmp_path / "q.npz", shifted, res.contacts, (mat,))
     with pytest.raises(ValueError, match="contradict the positions"):
         load_packing(tmp_path / "q.npz")
+
+
+@pytest.mark.parametrize("reader, what", [("packing", "packing file"), ("state", "state file"),
+                                          ("column", "column bed file")])
+def test_every_npz_reader_refuses_a_corrupt_file_in_one_line(tmp_path, reader, what):
+    """One reader (dem.io.read_npz) for packings, simulation states and column beds: a truncated or
+    non-zip file is a ValueError naming the file (SimulationState.load raised BadZipFile before)."""
+    from dem.column import ColumnBed
+    from dem.simulate import SimulationState
+
+    load = {"packing": load_packing, "state": SimulationState.load, "column": ColumnBed.load}[reader]
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"PK\x03\x04 not really a zip archive")
+    with pytest.raises(ValueError, match=f"{what} .* is not a readable .npz file"):
+        load(bad)
+    with pytest.raises(ValueError, match=f"{what} .* does not exist"):
+        load(tmp_path / "none.npz")
