@@ -482,6 +482,11 @@ class TimeSettings(_FromMapping):
         scheme: "backward_euler" (theta = 1) or "crank_nicolson" (theta = 1/2).
         initial_temperature: T(x, 0) (K): a number or an expression in x, y, z, r.
         output_every: write XDMF every this many steps (0: only the last).
+        mass: the heat-capacity (mass) matrix: "lumped" (diagonal, vertex quadrature: with backward Euler on a
+            mesh without obtuse angles no new extremum can appear, e.g. no dip below the initial temperature next
+            to a suddenly heated wall), "consistent" (the exact integral: more accurate for smooth fields, but a
+            step in a boundary temperature undershoots when dt is small against h^2 rho c / k), or "auto" (lumped
+            for degree 1, consistent for degree 2, where vertex lumping gives zero masses).
     """
 
     dt: float = 1.0
@@ -489,11 +494,13 @@ class TimeSettings(_FromMapping):
     scheme: str = "backward_euler"
     initial_temperature: Any = 293.15
     output_every: int = 0
+    mass: str = "auto"
 
     def __post_init__(self) -> None:
         _positive("time.dt", self.dt, "s", allow_none=False)
         _positive("time.t_end", self.t_end, "s", allow_none=False)
         _check_choice("time.scheme", self.scheme, ("backward_euler", "crank_nicolson"))
+        _check_choice("time.mass", self.mass, ("auto", "lumped", "consistent"))
         if not _is_value(self.initial_temperature):
             raise ValueError("time.initial_temperature must be a number (K) or an expression")
         if int(self.output_every) < 0:
@@ -506,6 +513,10 @@ class TimeSettings(_FromMapping):
     @property
     def n_steps(self) -> int:
         return max(1, int(round(self.t_end / self.dt)))
+
+    def lumped(self, degree: int) -> bool:
+        """Whether the mass matrix is lumped for elements of ``degree``."""
+        return self.mass == "lumped" or (self.mass == "auto" and int(degree) == 1)
 
 
 @dataclass(frozen=True, slots=True)
@@ -562,6 +573,9 @@ class BedConfig:
         dup = sorted({t for t in tags if tags.count(t) > 1})
         if dup:
             raise ValueError(f"more than one boundary condition on tag(s) {', '.join(dup)}; give one [[bc]] per tag")
+        if self.time is not None and self.time.mass == "lumped" and int(self.solver.degree) != 1:
+            raise ValueError(f"time.mass = 'lumped' needs solver.degree = 1 (vertex lumping of degree "
+                             f"{self.solver.degree} elements gives zero masses); use 'consistent' or 'auto'")
 
     #: TOML table name -> field (``[[bc]]`` is the list ``bcs``)
     _TABLES = {"geometry": Geometry, "material": Material, "stress": StressField, "porosity": PorosityField,

@@ -387,9 +387,12 @@ def _scalar(form: Any, comm: Any) -> float:
     return float(comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM))
 
 
-def heat_flows(mesh_data: MeshData, V: Any, residual_of: Any, T_flux: Any, bnd: _Boundary) -> dict[str, float]:
-    """Heat leaving through each tag (W); dirichlet tags from the consistent residual."""
+def heat_flows(mesh_data: MeshData, V: Any, residual_of: Any, T_flux: Any, bnd: _Boundary,
+               extra: Any = None) -> dict[str, float]:
+    """Heat leaving through each tag (W); dirichlet tags from the consistent residual (``extra(dofs)``: this
+    rank's part of a residual term kept outside the forms, the lumped heat capacity, on those dofs)."""
     from dolfinx import fem
+    from mpi4py import MPI
 
     comm = mesh_data.mesh.comm
     flows: dict[str, float] = {}
@@ -398,6 +401,8 @@ def heat_flows(mesh_data: MeshData, V: Any, residual_of: Any, T_flux: Any, bnd: 
         w.x.array[dofs] = 1.0
         w.x.scatter_forward()
         flows[tag] = -_scalar(residual_of(w), comm)
+        if extra is not None:
+            flows[tag] -= float(comm.allreduce(extra(dofs), op=MPI.SUM))
     for tag, tid, q in bnd.neumann:
         flows[tag] = _scalar(q * _one(mesh_data) * bnd.ds(tid), comm)
     for tag, tid, h, Ta in bnd.robin:
@@ -405,6 +410,54 @@ def heat_flows(mesh_data: MeshData, V: Any, residual_of: Any, T_flux: Any, bnd: 
     for tag in bnd.insulated:
         flows[tag] = 0.0
     return flows
+
+
+class _LumpedMass:
+    """The row-sum lumped heat-capacity matrix diag(m_i) / dt, m_i = int rho c phi_i dx (J/K), added to the
+    assembled system outside the forms (zero on Dirichlet rows, which keep their identity row)."""
+
+    def __init__(self, V: Any, rc: Any, dt: float, bnd: _Boundary) -> None:
+        import ufl
+        from dolfinx import fem
+
+        form = fem.form(rc * ufl.TestFunction(V) * ufl.dx)
+        vec = _compat.create_vector(form)
+        _compat.assemble_vector_into(vec, form)
+        _compat.ghost_update_reverse_add(vec)
+        _compat.ghost_update_forward(vec)
+        self.n_owned = V.dofmap.index_map.size_local
+        with vec.localForm() as loc:
+            self.m = np.array(loc.array, dtype=float)  # owned + ghosts
+        self.dt = float(dt)
+        self.diag = vec  # m / dt with the Dirichlet rows zeroed
+        with vec.localForm() as loc:
+            loc.array[:] = self.m / self.dt
+            for _, dofs in bnd.dirichlet_tags:
+                loc.array[dofs] = 0.0
+
+    def add_to_matrix(self, A: Any) -> None:
+        PETSc, _ = _compat.petsc_modules()
+        A.setDiagonal(self.diag, addv=PETSc.InsertMode.ADD_VALUES)
+
+    def add_to_rhs(self, b: Any, Tn: Any) -> None:
+        tmp = self.diag.duplicate()
+        tmp.pointwiseMult(self.diag, _compat.petsc_vec(Tn))
+        b.axpy(1.0, tmp)
+        tmp.destroy()
+
+    def rate(self, T: Any, Tn: Any, dofs: np.ndarray) -> float:
+        """This rank's sum of m_i (T_i - T_i^n) / dt over its owned ``dofs`` (W)."""
+        d = np.asarray(dofs)
+        d = d[d < self.n_owned]
+        return float(np.sum(self.m[d] * (T.x.array[d] - Tn.x.array[d]))) / self.dt
+
+    def storage(self, T: Any, Tn: Any, comm: Any) -> float:
+        """Heat stored per unit time, sum_i m_i (T_i - T_i^n) / dt over all dofs (W)."""
+        from mpi4py import MPI
+
+        n = self.n_owned
+        local = float(np.sum(self.m[:n] * (T.x.array[:n] - Tn.x.array[:n]))) / self.dt
+        return float(comm.allreduce(local, op=MPI.SUM))
 
 
 def _one(mesh_data: MeshData) -> Any:
@@ -622,13 +675,20 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True, pro
     idt = fem.Constant(msh, np.float64(1.0 / ts.dt))
     theta = ts.theta
     dx = ufl.Measure("dx", domain=msh)
+    lumped = ts.lumped(_compat.element_degree(V))
     Tn = fem.Function(V, name="T")
     _compat.interpolate_callable(Tn, value_function(ts.initial_temperature, mesh_data.info))
     T = fem.Function(V, name="T")
 
     def residual(Tnew: Any, w: Any) -> Any:
         Tth = theta * Tnew + (1.0 - theta) * Tn
+        if lumped:  # the heat-capacity term is the diagonal m_i (T_i - T_i^n) / dt, added outside the forms
+            return _residual(Tth, w, K, Q, bnd, msh)
         return rc * idt * (Tnew - Tn) * w * dx + _residual(Tth, w, K, Q, bnd, msh)
+
+    # row-sum lumping: m_i = int rho c phi_i dx (for P1 the vertex rule; FFCx 0.5 mis-groups a vertex-rule
+    # integral with a default one of the same degree, so the diagonal is kept out of the forms)
+    mass = _LumpedMass(V, rc, ts.dt, bnd) if lumped else None
 
     with timer("forms"):
         u, v = ufl.TrialFunction(V), ufl.TestFunction(V)
@@ -636,6 +696,8 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True, pro
         a_form, L_form = fem.form(ufl.lhs(F)), fem.form(ufl.rhs(F))
     with timer("assemble"):
         A, b = _assemble_system(a_form, L_form, bnd.dirichlet)
+        if mass is not None:
+            mass.add_to_matrix(A)
     writer = None
     if write and config.output.xdmf:
         from .output import TransientWriter
@@ -676,11 +738,15 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True, pro
                 with timer("assemble"):
                     A.destroy()
                     A = _compat.assemble_matrix(a_form, bnd.dirichlet)
+                    if mass is not None:
+                        mass.add_to_matrix(A)
                 if ksp is not None:
                     ksp.destroy()
                 ksp = None
             with timer("assemble"):
                 _assemble_rhs(b, a_form, L_form, bnd.dirichlet)
+                if mass is not None:
+                    mass.add_to_rhs(b, Tn)
             with timer("solve"):
                 sinfo, ksp = solve_linear(A, b, _compat.petsc_vec(T), config.solver, comm, ksp)
                 T.x.scatter_forward()
@@ -703,8 +769,9 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True, pro
             progress(step, {"t": t, "n_steps": ts.n_steps, "picard_iterations": n_it})
         if step == ts.n_steps:
             with timer("heat_flows"):
-                flows = heat_flows(mesh_data, V, lambda w: residual(T, w), theta * T + (1 - theta) * Tn, bnd)
-                storage_W = _scalar(rc * idt * (T - Tn) * dx, comm)
+                flows = heat_flows(mesh_data, V, lambda w: residual(T, w), theta * T + (1 - theta) * Tn, bnd,
+                                   extra=None if mass is None else lambda dofs: mass.rate(T, Tn, dofs))
+                storage_W = _scalar(rc * idt * (T - Tn) * dx, comm) if mass is None else mass.storage(T, Tn, comm)
                 source_W = _scalar(Q * dx, comm)
         Tn.x.array[:] = T.x.array
         record(Tn, t)
@@ -715,7 +782,8 @@ def solve_transient(config: BedConfig, comm: Any = None, write: bool = True, pro
         writer.write(Tn, t)
         writer.close()
     summary = _common_summary(config, mesh_data, Tn, law, kinfo, V, timer)
-    summary.update(kind="transient", scheme=ts.scheme, dt=ts.dt, n_steps=ts.n_steps, t_end=t,
+    summary.update(kind="transient", scheme=ts.scheme, mass="lumped" if lumped else "consistent", dt=ts.dt,
+                   n_steps=ts.n_steps, t_end=t,
                    heat_flow_W=flows, source_W=source_W, storage_W=storage_W,
                    energy_imbalance_W=sum(flows.values()) + storage_W - source_W,
                    energy_balance_error=_energy_error(flows, source_W, storage_W,
