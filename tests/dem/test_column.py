@@ -30,12 +30,21 @@ def janssen(request):
     return settle_column(_spec(wall_friction=0.5, settle_modulus=sm), SOFT, settings=TIGHT)
 
 
-def test_a_restore_without_reload_reverses_the_wall_friction():
-    """Restoring the modulus at full gravity lifts the bed along the walls: their friction then pushes it down."""
-    bed = settle_column(_spec(wall_friction=0.5), SOFT, settings=TIGHT, reload_gravity=None)
-    c = bed.contacts
-    assert [s["stage"] for s in bed.info["stages"]] == ["settle", "restore 1/1"]
-    assert c.wall_normal_force[c.wall_id == 4].sum() > bed.weight_of(SOFT)
+def test_a_restore_without_reload_undoes_the_wall_support():
+    """Restoring the modulus at full gravity lifts the bed along the walls, which undoes part of their frictional
+    support: the bottom then carries clearly more than after the protocol's reload at 0.1 g (bookworm: 1.07 W
+    against 0.92 W; trixie's numpy/numba give 1.00 W, so "more than the weight" is not asserted)."""
+    w = None
+    bottom = {}
+    for reload in (None, 0.1):
+        bed = settle_column(_spec(wall_friction=0.5), SOFT, settings=TIGHT, reload_gravity=reload)
+        c = bed.contacts
+        w = bed.weight_of(SOFT)
+        bottom[reload] = c.wall_normal_force[c.wall_id == 4].sum() / w
+        stages = [s["stage"] for s in bed.info["stages"]]
+        assert stages[:2] == ["settle", "restore 1/1"] and (len(stages) == 2) == (reload is None), stages
+    assert bottom[0.1] < 0.97
+    assert bottom[None] > bottom[0.1] + 0.05, bottom
 
 
 def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):

@@ -29,7 +29,8 @@ def _v1_spec() -> dict:
 
 
 def _close(a, b, rtol=1e-12):
-    """Every float column of the points and RVE tables equal to ``rtol`` (NaN == NaN), others equal."""
+    """Every float column of the points and RVE tables equal to ``rtol`` of its largest value (NaN == NaN), others
+    equal."""
     for part in ("axes", "points", "rves"):
         x, y = getattr(a, part), getattr(b, part)
         assert set(x) == set(y), part
@@ -39,7 +40,11 @@ def _close(a, b, rtol=1e-12):
             u, v = np.asarray(x[k]), np.asarray(y[k])
             assert u.shape == v.shape, (part, k)
             if u.dtype.kind in "fc":
-                np.testing.assert_allclose(u, v, rtol=rtol, atol=0.0, equal_nan=True, err_msg=f"{part}.{k}")
+                # round-off zeros (off-diagonal K ~ 1e-16) are compared on the column's own scale; the asymmetry
+                # (|K - K^T| / |K|, dimensionless) is round-off itself, so it is compared absolutely
+                fin = np.abs(v[np.isfinite(v)])
+                atol = rtol if "asymmetry" in k else (rtol * float(fin.max()) if fin.size else 0.0)
+                np.testing.assert_allclose(u, v, rtol=rtol, atol=atol, equal_nan=True, err_msg=f"{part}.{k}")
             else:
                 assert np.array_equal(u.astype(str), v.astype(str)), (part, k)
 
