@@ -34,7 +34,13 @@ if TYPE_CHECKING:  # dem.thermal is imported where it is used: ``import dem`` lo
     from .thermal.settings import ThermalSettings
 
 __all__ = ["Profile", "bed_profiles", "sphere_slab_volumes", "BedHeat", "bed_heat", "packing_heat", "window_etc",
+           "segment_fractions", "window_average", "WindowTensor", "in_situ_windows", "WINDOW_ESTIMATORS",
            "WallCoefficient", "wall_coefficient", "PROFILE_UNITS"]
+
+#: how a window's ETC tensor is measured: "in-situ" (the whole bed solved three times, each window's volume
+#: averages of flux and gradient: :func:`in_situ_windows`) or "border" (the window cut out and solved on its
+#: own with border regions: :func:`window_etc`)
+WINDOW_ESTIMATORS = ("in-situ", "border")
 
 #: profile name -> unit
 PROFILE_UNITS = {"solid_fraction": "-", "coordination": "-", "sigma_v": "Pa", "sigma_h": "Pa", "T": "K"}
@@ -321,6 +327,172 @@ def window_etc(packing: Packing, contacts: ContactNetwork, material, lo, hi, *,
 
     s = _thermal_settings(settings, "border", directions="xyz")
     return compute_etc(sub, net, material, s, effects=effects, path_settings=path_settings)
+
+
+def segment_fractions(start, branch, lo, hi) -> np.ndarray:
+    """(M,) fraction of each segment ``start + t branch``, t in [0, 1], that lies inside the box [lo, hi] (m).
+
+    Slab clipping (Liang-Barsky) on the three axes, vectorised over the segments.
+    """
+    x0 = np.asarray(start, float).reshape(-1, 3)
+    d = np.asarray(branch, float).reshape(-1, 3)
+    lo = np.asarray(lo, float).reshape(3)
+    hi = np.asarray(hi, float).reshape(3)
+    t0 = np.zeros(x0.shape[0])
+    t1 = np.ones(x0.shape[0])
+    for a in range(3):
+        da, xa = d[:, a], x0[:, a]
+        par = da == 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ta = (lo[a] - xa) / da
+            tb = (hi[a] - xa) / da
+        enter = np.where(par, -np.inf, np.minimum(ta, tb))
+        leave = np.where(par, np.inf, np.maximum(ta, tb))
+        out = par & ((xa < lo[a]) | (xa > hi[a]))
+        t0 = np.maximum(t0, enter)
+        t1 = np.where(out, -np.inf, np.minimum(t1, leave))
+    return np.clip(t1 - t0, 0.0, 1.0)
+
+
+def window_average(positions, temperatures, edge_i, branch, flow, lo, hi, *, lengths=None,
+                   periodic=None) -> tuple[np.ndarray, np.ndarray, int]:
+    """Volume averages of a solved heat network over the box [lo, hi] (m): ``(q (3,) W/m^2, g (3,) K/m, n)``.
+
+    The flux is the heat carried along the branch segments, cut by the window's faces:
+    q = (1/V) sum_e f_e Q_e l_e, with Q_e the heat along edge e from its particle i (W), l_e its branch (m) from
+    X_i and f_e the fraction of the segment [X_i, X_i + l_e] inside the window (:func:`segment_fractions`; on
+    ``periodic`` axes of period ``lengths`` the segment's images one period either side count too, so a window
+    that is the whole periodic cell gives every edge f = 1). The gradient g is the least-squares fit of the
+    temperatures (K, NaN skipped) against the centres inside the window
+    (:func:`dem.thermal.averages.best_fit_gradient`); n is the number of those centres.
+    """
+    from .thermal.averages import best_fit_gradient
+
+    X = np.asarray(positions, float)
+    lo = np.asarray(lo, float).reshape(3)
+    hi = np.asarray(hi, float).reshape(3)
+    V = float(np.prod(hi - lo))
+    ei = np.asarray(edge_i, np.int64)
+    br = np.asarray(branch, float).reshape(-1, 3)
+    Q = np.asarray(flow, float)
+    start = X[ei]
+    per = np.zeros(3, bool) if periodic is None else np.asarray(periodic, bool).reshape(3)
+    if per.any():
+        L = np.asarray(lengths, float).reshape(3)
+        shifts = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], float)
+        shifts = shifts[np.all((shifts == 0) | per[None, :], axis=1)] * L[None, :]
+    else:
+        shifts = np.zeros((1, 3))
+    f = np.zeros(ei.size)
+    for s in shifts:  # at most 27 images, each a vectorised clip over all edges
+        f += segment_fractions(start + s, br, lo, hi)
+    q = (f * Q) @ br / V
+    T = np.asarray(temperatures, float)
+    sel = np.all((X >= lo) & (X <= hi), axis=1) & np.isfinite(T)
+    g = best_fit_gradient(X[sel], T[sel])
+    return q, g, int(sel.sum())
+
+
+@dataclass(frozen=True)
+class WindowTensor:
+    """The ETC tensor of one window of a solved bed (:func:`in_situ_windows`).
+
+    Attributes:
+        lo, hi ((3,)): the window's corners (m).
+        tensor ((3, 3)): K = -[q_x q_y q_z][g_x g_y g_z]^-1 (W/(m K)), columns = the three solves.
+        symmetric ((3, 3)): (K + K^T)/2.
+        asymmetry: |K - K^T| / |K + K^T| (Frobenius).
+        flux ((3, 3)): column a = the window's mean flux of solve a (W/m^2).
+        gradient ((3, 3)): column a = the window's fitted gradient of solve a (K/m).
+        n_particles: centres inside the window (with a temperature).
+        volume: the window's volume (m^3).
+    """
+
+    lo: np.ndarray = field(repr=False)
+    hi: np.ndarray = field(repr=False)
+    tensor: np.ndarray
+    symmetric: np.ndarray = field(repr=False)
+    asymmetry: float
+    flux: np.ndarray = field(repr=False)
+    gradient: np.ndarray = field(repr=False)
+    n_particles: int
+    volume: float
+
+    @property
+    def k(self) -> float:
+        """trace(K)/3 (W/(m K))."""
+        return float(np.trace(self.tensor)) / 3.0
+
+
+def _tensor_of(qs: np.ndarray, gs: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    if np.all(np.isfinite(gs)) and abs(np.linalg.det(gs)) > 0:
+        K = -qs @ np.linalg.inv(gs)
+    else:
+        K = np.full((3, 3), np.nan)
+    sym = 0.5 * (K + K.T)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        asym = float(np.linalg.norm(K - K.T) / np.linalg.norm(K + K.T))
+    return K, sym, asym
+
+
+def in_situ_windows(packing: Packing, contacts: ContactNetwork, material, windows, *, region_hi=None,
+                    border_thickness: float | None = None, settings: ThermalSettings | None = None,
+                    effects=frozenset({"contact-conduction"}), path_settings=None
+                    ) -> tuple[list[WindowTensor], EtcResult]:
+    """ETC tensors of windows measured inside the whole solved bed (the in-situ estimator).
+
+    The whole bed (the spheres with centres in [box_lo, ``region_hi``], default the box; for a column with a free
+    surface pass the top of its highest sphere) is solved three times with an affine border
+    (``bc = "border"``: the spheres within ``border_thickness`` (m, default 1 mean diameter) of the region's
+    faces held at the linear field of a unit mean gradient along x, y, z); its walls are not heat paths. For each
+    window (lo, hi) (m) the volume averages of :func:`window_average` give K = -[q_x q_y q_z][g_x g_y g_z]^-1:
+    the window conducts as it does inside the bed, with its neighbours around it instead of a border of its own.
+    Returns (one :class:`WindowTensor` per window, the whole bed's ``EtcResult``).
+    """
+    from .thermal.assembly import assemble_network
+    from .thermal.conductance import as_materials
+    from .thermal.etc import _path_settings, compute_etc
+    from .thermal.paths import PathContext
+
+    hi_box = np.asarray(packing.box_hi, float) if region_hi is None else np.minimum(
+        np.asarray(region_hi, float).reshape(3), packing.box_hi)
+    sub, keep = crop(packing, packing.box_lo, hi_box)
+    net = _sub_network(contacts, keep, packing.n)
+    d = 2.0 * float(sub.radii.mean())
+    t = d if border_thickness is None else float(border_thickness)
+    eff = frozenset(effects) - {"wall-conduction"}
+    s = _thermal_settings(settings, "border", directions="xyz", border_thickness=t)
+    etc = compute_etc(sub, net, material, s, effects=eff, path_settings=path_settings)
+    # every heat path's edges (the result carries only the contact path's flows): the same network again
+    from .effects import validate_effects
+    from .thermal.boundary import BOUNDARY_MODES
+
+    full = set(validate_effects(eff)) | BOUNDARY_MODES["border"].implied_effects
+    ctx = PathContext(sub, net, as_materials(material), frozenset(full), s,
+                      path_settings=_path_settings(path_settings, full))
+    tn = assemble_network(ctx)
+    flows = {}
+    for a in "xyz":
+        T = etc.directions[a].temperatures
+        nan = ~np.isfinite(T)
+        tq = np.where(nan, 0.0, T)
+        qe = tn.h * (tq[tn.i] - tq[tn.j])
+        qe[nan[tn.i] | nan[tn.j]] = 0.0
+        flows[a] = (T, qe)
+    out = []
+    for lo, hi in windows:
+        lo = np.asarray(lo, float).reshape(3)
+        hi = np.asarray(hi, float).reshape(3)
+        if not np.all(hi > lo):
+            raise ValueError(f"a window must have hi > lo on every axis (m), got lo={lo.tolist()} hi={hi.tolist()}")
+        qs, gs, ns = np.zeros((3, 3)), np.zeros((3, 3)), []
+        for a, key in enumerate("xyz"):
+            T, qe = flows[key]
+            qs[:, a], gs[:, a], n_in = window_average(sub.positions, T, tn.i, tn.branch, qe, lo, hi)
+            ns.append(n_in)
+        K, sym, asym = _tensor_of(qs, gs)
+        out.append(WindowTensor(lo, hi, K, sym, asym, qs, gs, int(min(ns)), float(np.prod(hi - lo))))
+    return out, etc
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,10 @@ import numpy as np
 import pytest
 
 import dem
-from dem.profiles import bed_profiles, packing_heat, sphere_slab_volumes, wall_coefficient, window_etc
+import dem.profiles
+import dem.thermal.testing
+from dem.profiles import (bed_profiles, in_situ_windows, packing_heat, sphere_slab_volumes, wall_coefficient,
+                          window_average, window_etc)
 from dem.thermal.testing import lattice_etc, lattice_network
 
 R = 1e-3
@@ -131,3 +134,68 @@ def test_heat_needs_hot_above_cold(zhang):
     pk = dem.simple_cubic((3, 3, 3), R)
     with pytest.raises(ValueError, match="hot_temperature must be above"):
         packing_heat(pk, lattice_network(pk, 1.0), zhang, hot_temperature=290.0, cold_temperature=300.0)
+
+
+def test_segment_fractions_by_hand():
+    lo, hi = np.zeros(3), np.ones(3)
+    start = np.array([[0.5, 0.5, 0.5], [-1.0, 0.5, 0.5], [0.5, 0.5, 2.0], [-0.5, -0.5, 0.5], [0.2, 0.2, 0.2]])
+    branch = np.array([[1.0, 0.0, 0.0], [4.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 2.0, 0.0], [0.5, 0.5, 0.5]])
+    # half out through x = 1; the middle quarter of a long one; parallel outside; the corner diagonal's middle
+    # half; wholly inside
+    np.testing.assert_allclose(dem.profiles.segment_fractions(start, branch, lo, hi),
+                               [0.5, 0.25, 0.0, 0.5, 1.0], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("lattice, cells, stress", [("sc", 10, 1.0e4), ("fcc", 7, 3.0e4)])
+def test_in_situ_windows_of_a_lattice_are_the_closed_form(zhang, lattice, cells, stress):
+    """The whole walled lattice solved with an affine border is exactly linear inside, so every window whose
+    side is a whole number of cubic cells (any offset: any translate of it holds the same number of sites, so
+    the cut branch segments add up to one per site and family) gives the periodic lattice's tensor."""
+    per = dem.LATTICES[lattice]((cells,) * 3, R, periodic=(True,) * 3)
+    a = dem.thermal.testing.lattice_constant(lattice, R)
+    pnet = dem.thermal.testing.lattice_stress_network(per, lattice, stress * np.eye(3))
+    # the same lattice as a finite bed: the contacts across the seams left out (they are the border's anyway)
+    inner = np.all(np.isclose(per.positions[pnet.j] - per.positions[pnet.i], pnet.branch, rtol=0, atol=1e-12),
+                   axis=1)
+    pk = dem.Packing(per.positions, per.radii, per.box_lo, per.box_hi)
+    net = dem.ContactNetwork(pnet.i[inner], pnet.j[inner], pnet.branch[inner], pnet.normal_force[inner],
+                             pnet.overlap[inner], *(np.zeros(0, np.int64),) * 2, np.zeros((0, 3)), np.zeros(0),
+                             np.zeros(0))
+    k = lattice_etc(lattice, R, stress * np.eye(3), zhang)
+    lo0 = pk.box_lo + 1.5 * a
+    wins = [(lo0 + off * a, lo0 + off * a + side * a) for off, side in ((0.137, 3), (0.61, 4), (np.array([0.2, 0.7, 1.1]), 2))]
+    res, etc = in_situ_windows(pk, net, zhang, wins, border_thickness=a)
+    assert etc.bc == "border"
+    for w in res:
+        np.testing.assert_allclose(w.tensor, k, rtol=1e-9, atol=1e-9 * k.max())
+        assert w.asymmetry < 1e-9 and w.n_particles > 0
+    assert res[1].n_particles == {"sc": 64, "fcc": 256}[lattice]
+
+
+def test_window_average_over_a_whole_periodic_cell_is_compute_etc_periodic(zhang):
+    """A window that is the whole periodic cell counts every edge once (f = 1 over the segment's images), so its
+    flux is compute_etc's (1/V) sum q l exactly, and -[q][G]^-1 with the imposed gradient G is the periodic
+    tensor. The least-squares gradient of the cell's temperatures is not G: the periodic fluctuation u has a
+    slope over a finite set of centres (measured here), which is why in_situ_windows fits the gradient (a window
+    of a bed has no imposed one) and the periodic mode does not."""
+    pk, net = dem.thermal.testing.random_network(600, periodic=True, seed=4)
+    etc = dem.thermal.compute_etc(pk, net, zhang, dem.thermal.ThermalSettings(bc="periodic", directions="xyz"))
+    qs, gs, G = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3))
+    for a, key in enumerate("xyz"):
+        d = etc.directions[key]
+        q, g, n = window_average(pk.positions, d.temperatures, net.i, net.branch, d.contact_heat_flow, pk.box_lo,
+                                 pk.box_hi, lengths=pk.lengths, periodic=pk.periodic)
+        np.testing.assert_allclose(q, d.flux_contact, rtol=1e-9, atol=1e-9 * np.abs(d.flux_contact).max())
+        assert n == pk.n - etc.n_floating
+        qs[:, a], gs[:, a], G[:, a] = q, g, d.imposed_gradient
+    np.testing.assert_allclose(-qs @ np.linalg.inv(G), etc.tensor, rtol=1e-9, atol=1e-9 * np.abs(etc.tensor).max())
+    # the fitted gradient differs from G by the fluctuation's slope: a few per cent on 600 random spheres
+    rel = np.abs(np.diag(gs) / np.diag(G) - 1.0)
+    assert 1e-4 < rel.max() < 0.2
+
+
+def test_in_situ_windows_reject_an_empty_window(zhang):
+    pk = dem.simple_cubic((6, 6, 6), R)
+    with pytest.raises(ValueError, match="hi > lo"):
+        in_situ_windows(pk, lattice_network(pk, 1.0), zhang, [(pk.box_lo + 3 * A, pk.box_lo + 2 * A)],
+                        border_thickness=A)
