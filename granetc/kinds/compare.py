@@ -10,7 +10,10 @@ contact-network temperatures are solved (:func:`dem.profiles.bed_heat`); binned 
 sigma_h, solid fraction and coordination, each with its spread over sub-columns (:func:`dem.profiles.bed_profiles`),
 are taken along the heat axis and along the height; the wall coefficient alpha_w of each heated wall is fitted
 (:func:`dem.profiles.wall_coefficient`); ``windows`` cubes at several depths give the ETC tensor inside the
-bed (:func:`dem.profiles.window_etc`), next to the law's K at the window's stress and solid fraction.
+bed, next to the law's K at the window's stress and solid fraction: ``window_estimator = "in-situ"`` (default:
+the whole bed solved three times with an affine border, each window's K from its volume-averaged flux and
+fitted gradient, :func:`dem.profiles.in_situ_windows`) or ``"border"`` (each window cut out and solved with
+border regions of its own, :func:`dem.profiles.window_etc`).
 
 **Multiscale.** A sweep of periodic RVEs covering the bed's measured stress range (``[compare.sweep]``, a
 ``[sweep]`` table over defaults derived from the bed: the column's diameter and material, 4 log-spaced
@@ -23,8 +26,9 @@ condition h = alpha_w, ambient = the wall temperature, on the hot and the cold w
 
 Reported (summary.json): ``heat_flow_relative_error``, ``profile_max_error_K`` and
 ``profile_fraction_within_spread`` (each ``{"with_alpha_w", "without_alpha_w"}``: the continuum against the
-DEM bins along the heat axis, sampled at each bin's mean particle coordinate, "within" = inside the bin's
-spread), ``time_s`` (``dem_only``: settling + heat + profiles, the settling time as recorded when the bed was
+DEM bins along the heat axis, sampled as the bins are: the mean of T_FE over the bin's particle centres,
+"within" = inside the bin's spread), ``windows_fraction_within_spread`` (|k_window - k_law| <= 2 sqrt(s_law^2 +
+s_window^2), s_window the RVE spread scaled to the window's spheres) and ``window_estimator``), ``time_s`` (``dem_only``: settling + heat + profiles, the settling time as recorded when the bed was
 made; ``law``: sweep + fit as recorded when the law was made; ``multiscale_per_bed``: fields + one continuum
 solve with alpha_w; plus every stage), the profiles, the windows and alpha_w. The continuum needs dolfinx.
 """
@@ -95,7 +99,9 @@ class CompareSpec:
             the alpha_w fit.
         windows: ETC windows at evenly spaced depths (0: none).
         window_size: side of the cubic windows (mean diameters).
-        window_border: thickness of the windows' border regions (mean diameters; the ETC is measured inside).
+        window_border: thickness of the border regions (mean diameters): the whole bed's affine border for
+            ``window_estimator = "in-situ"``, each window's own for ``"border"`` (the ETC is measured inside).
+        window_estimator: ``"in-situ"`` (default) or ``"border"`` (``dem.profiles.WINDOW_ESTIMATORS``).
         stress: the continuum's stress field: ``"dem"`` (the measured profile along the height) or
             ``"janssen"`` (Janssen fitted to it).
         stress_measure: the scalar of (sigma_v, sigma_h) the law takes (``continuum`` ``stress.measure``):
@@ -120,6 +126,7 @@ class CompareSpec:
     windows: int = 3
     window_size: float = 6.0
     window_border: float = 1.0
+    window_estimator: str = "in-situ"
     stress: str = "dem"
     stress_measure: str = "mean"
     law_form: str = "power"
@@ -134,9 +141,10 @@ class CompareSpec:
         from upscale.laws import FIT_FORMS
 
         from continuum.config import STRESS_MEASURES
+        from dem.profiles import WINDOW_ESTIMATORS
 
         for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
-                              ("stress_measure", STRESS_MEASURES)):
+                              ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -153,7 +161,7 @@ class CompareSpec:
         finite_positive("[compare].wall_margin", self.wall_margin, "mean diameters")
         finite_positive("[compare].window_size", self.window_size, "mean diameters")
         finite_positive("[compare].window_border", self.window_border, "mean diameters")
-        if not 2.0 * self.window_border < self.window_size:
+        if self.window_estimator == "border" and not 2.0 * self.window_border < self.window_size:
             raise ValueError(f"[compare].window_border ({self.window_border:g}) must be less than half the "
                              f"window_size ({self.window_size:g} mean diameters): the ETC is measured inside it")
         if not isinstance(self.cache, bool):
@@ -394,20 +402,24 @@ def _dem_side(scene, bed) -> dict[str, Any]:
 
 
 def _window_state(packing, contacts, lo, hi) -> dict[str, float]:
-    """The window's own state: the Love-Weber stress of the contacts between its spheres (centres in [lo, hi]),
-    sigma = (1/V) sum F_n l (x) l / |l| (compressive positive, Pa), and its porosity (1 - the volume of the
-    spheres with centres inside / V: the spheres cut by the faces in and out balance on average)."""
+    """The window's own state: its Love-Weber stress with the branch segments cut by its faces (the weighting
+    of the in-situ flux), sigma = (1/V) sum_c f_c F_n l (x) l / |l|, f_c the fraction of the segment between
+    the two centres inside the window (compressive positive, Pa; counting only the contacts with both centres
+    inside would leave out the contacts through the faces: ~30 % of a 6-diameter cube's), and its porosity
+    (1 - the volume of the spheres with centres inside / V: the spheres cut by the faces in and out balance on
+    average)."""
     from dem.frozen import crop
+    from dem.profiles import segment_fractions
 
     sub, keep = crop(packing, lo, hi)
     vol = float(np.prod(np.asarray(hi, float) - np.asarray(lo, float)))
-    inside = np.zeros(packing.n, bool)
-    inside[keep] = True
-    c = inside[contacts.i] & inside[contacts.j]
-    br = np.asarray(contacts.branch, float)[c]
+    br = np.asarray(contacts.branch, float)
+    frac = segment_fractions(packing.positions[contacts.i], br, lo, hi)
+    c = frac > 0
+    br, w = br[c], frac[c]
     f = np.asarray(contacts.normal_force, float)[c]
     length = np.linalg.norm(br, axis=1)
-    sigma = np.einsum("c,ci,cj->ij", f / length, br, br) / vol
+    sigma = np.einsum("c,ci,cj->ij", w * f / length, br, br) / vol
     sv, sh = float(sigma[2, 2]), 0.5 * float(sigma[0, 0] + sigma[1, 1])
     return {"sigma_v_Pa": sv, "sigma_h_Pa": sh, "sigma_mean_Pa": (sv + 2.0 * sh) / 3.0,
             "porosity": 1.0 - float(sub.solid_volume) / vol, "n_spheres": int(sub.n)}
@@ -416,7 +428,7 @@ def _window_state(packing, contacts, lo, hi) -> dict[str, float]:
 def _windows(scene, bed, height) -> list[dict[str, Any]]:
     """ETC windows (cubes of ``window_size`` mean diameters, centred on the cross-section) at evenly spaced
     depths; each with its own stress and porosity (:func:`_window_state`)."""
-    from dem.profiles import window_etc
+    from dem.profiles import in_situ_windows, window_etc
 
     cmp = scene.compare
     p = bed.packing
@@ -434,10 +446,37 @@ def _windows(scene, bed, height) -> list[dict[str, Any]]:
                          f"{cmp.window_size:g} mean diameters; make them smaller or set windows = 0")
     centres = np.linspace(z_first, z_last, cmp.windows) if cmp.windows > 1 else np.array([0.5 * (z_first + z_last)])
     mid = 0.5 * (lo_xy + hi_xy)
+    boxes = [(np.array([mid[0] - side / 2, mid[1] - side / 2, zc - side / 2]),
+              np.array([mid[0] + side / 2, mid[1] + side / 2, zc + side / 2])) for zc in centres]
+    if cmp.window_estimator == "in-situ":
+        # the windows' own sampling noise: the same-size windows tiling the cross-section inside the border at
+        # each depth (the same solve), compared with the law each at its own state (see _run)
+        border = cmp.window_border * d
+        m = [max(1, int((hi_xy[a] - lo_xy[a] - 2.0 * border) // side)) for a in range(2)]
+        grid_c = [lo_xy[a] + border + (np.arange(m[a]) + 0.5) * (hi_xy[a] - lo_xy[a] - 2.0 * border) / m[a]
+                  for a in range(2)]
+        tiles = [(np.array([x - side / 2, y - side / 2, zc - side / 2]), np.array([x + side / 2, y + side / 2,
+                                                                                   zc + side / 2]))
+                 for zc in centres for x in grid_c[0] for y in grid_c[1]]
+        t0 = time.perf_counter()
+        res, etc = in_situ_windows(p, bed.contacts, scene.material, boxes + tiles, region_hi=_region_top(bed),
+                                   border_thickness=border, settings=scene.window_thermal,
+                                   effects=scene.effects & THERMAL_EFFECTS - {"wall-conduction"},
+                                   path_settings=scene.path_settings)
+        each = (time.perf_counter() - t0) / len(boxes)
+        per = m[0] * m[1]
+        out = []
+        for i, (zc, w) in enumerate(zip(centres, res)):
+            tw = res[len(boxes) + i * per: len(boxes) + (i + 1) * per]
+            out.append({"z_m": float(zc), "depth_m": float(zhi - zc), "lo_m": w.lo, "hi_m": w.hi, "K": w.tensor,
+                        "k": w.k, "asymmetry": w.asymmetry, "estimator": "in-situ",
+                        **_window_state(p, bed.contacts, w.lo, w.hi), "n_floating": int(etc.n_floating),
+                        "seconds": each,
+                        "tiles": [{"k": t.k, **_window_state(p, bed.contacts, t.lo, t.hi)} for t in tw]})
+        return out
     out = []
-    for zc in centres:
-        lo = np.array([mid[0] - side / 2, mid[1] - side / 2, zc - side / 2])
-        hi = np.array([mid[0] + side / 2, mid[1] + side / 2, zc + side / 2])
+    for lo, hi in boxes:
+        zc = 0.5 * (lo[2] + hi[2])
         t0 = time.perf_counter()
         etc = window_etc(p, bed.contacts, scene.material, lo, hi,
                          settings=scene.window_thermal.replace(border_thickness=cmp.window_border * d),
@@ -446,9 +485,17 @@ def _windows(scene, bed, height) -> list[dict[str, Any]]:
         K = np.asarray(etc.tensor, float)
         state = _window_state(p, bed.contacts, lo, hi)
         out.append({"z_m": float(zc), "depth_m": float(zhi - zc), "lo_m": lo, "hi_m": hi, "K": K,
-                    "k": float(np.trace(K)) / 3.0, **state,
+                    "k": float(np.trace(K)) / 3.0, "asymmetry": float(etc.asymmetry), "estimator": "border", **state,
                     "n_floating": int(getattr(etc, "n_floating", 0)), "seconds": time.perf_counter() - t0})
     return out
+
+
+def _region_top(bed) -> np.ndarray:
+    """(3,) the upper corner of the region the bed fills (m): the box, with the top of its highest sphere on z."""
+    p = bed.packing
+    hi = np.asarray(p.box_hi, float).copy()
+    hi[2] = min(hi[2], float(np.max(p.positions[:, 2] + p.radii)))
+    return hi
 
 
 def _janssen(scene, bed, height) -> dict[str, Any]:
@@ -583,10 +630,32 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, ou
     prof = np.bincount(inv, weights=vals) / np.bincount(inv)
     x = np.where(np.isfinite(dem["x_mean"]), dem["x_mean"], dem["along"]["T"].centres)
     flows = sol.summary["heat_flow_W"]
-    return {"T_at_bins": np.interp(x, ux, prof), "x_m": ux, "T_profile": prof,
+    return {"T_at_bins": _fe_at_bin_particles(xyz, vals, p.positions, dem["heat"].temperatures, a, dem["lo"],
+                                              dem["hi"], cmp.bins),
+            "T_at_bin_x": np.interp(x, ux, prof), "x_m": ux, "T_profile": prof,
             "heat_flow_W": {"hot": -float(flows[tags[0]]), "cold": float(flows[tags[1]])},
             "outside_validity_fraction": sol.summary.get("outside_validity_fraction"),
             "k_range": sol.summary.get("k_range"), "seconds": time.perf_counter() - t0}
+
+
+def _fe_at_bin_particles(dof_xyz, dof_values, positions, temperatures, axis: int, lo: float, hi: float,
+                         bins: int) -> np.ndarray:
+    """(bins,) the continuum sampled as the DEM bins are: the mean of T_FE(x_p) over the particles whose centres
+    lie in the bin (those with a temperature), T_FE linear between the dofs (Delaunay of the dof coordinates;
+    exact for P1 on the box's vertex grid up to the choice of diagonals). Next to a wall the centres sit >= r
+    from it, so the bin's mean is not the field at the bin's centre."""
+    from scipy.interpolate import LinearNDInterpolator
+
+    X = np.asarray(positions, float)
+    ok = np.isfinite(np.asarray(temperatures, float))
+    b = np.floor((X[:, axis] - lo) / (hi - lo) * bins).astype(np.int64)
+    ok &= (b >= 0) & (b < bins)
+    f = LinearNDInterpolator(np.asarray(dof_xyz, float)[:, :3], np.asarray(dof_values, float))
+    t = f(X[ok])
+    good = np.isfinite(t)  # a centre outside the FE box (above the mean surface): left out
+    n = np.bincount(b[ok][good], minlength=bins)[:bins]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.bincount(b[ok][good], t[good], minlength=bins)[:bins] / n
 
 
 def _errors(dem: dict, cont: dict, bulk: np.ndarray) -> dict[str, float]:
@@ -722,6 +791,21 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         w["law_k"] = float(np.trace(w["law_K"])) / 3.0
         w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"])
         w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
+        # the window's own sampling noise: RVEs of n spheres scatter as 1/sqrt(n), scaled from the sweep's; and
+        # measured: the scatter of k / k_law over the same-size windows tiling the cross-section at its depth
+        w["window_k_std_rve_scaled"] = w["law_k_std"] * math.sqrt(law_info["spec"].n_particles
+                                                                  / max(w["n_spheres"], 1))
+        ratios = []
+        for t in w.get("tiles", []):
+            ts = float(stress_measure(np.array([t["sigma_v_Pa"]]), np.array([t["sigma_h_Pa"]]),
+                                      cmp.stress_measure)[0])
+            t["law_k"] = float(np.trace(_law_k(law, ts, t["porosity"])[0])) / 3.0
+            ratios.append(t["k"] / t["law_k"])
+        w["window_k_std_tiles"] = (float(np.std(ratios, ddof=1)) * w["law_k"] if len(ratios) >= 3 else None)
+        # the larger of the two: the tiles' scatter (a handful of windows) is itself uncertain
+        w["window_k_std"] = max(w["window_k_std_rve_scaled"], w["window_k_std_tiles"] or 0.0)
+        w["within_spread"] = bool(abs(w["k"] - w["law_k"])
+                                  <= 2.0 * math.hypot(w["law_k_std"], w["window_k_std"]))
     timings["windows"] = time.perf_counter() - t0
     janssen = _janssen(scene, bed, dem["height"])
     # the continuum, without and with alpha_w
@@ -747,6 +831,9 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                                                 for k, e in errors.items()},
         "windows_fraction_within_law_spread": (float(np.mean([w["within_law_spread"] for w in windows]))
                                                if windows else None),
+        "windows_fraction_within_spread": (float(np.mean([w["within_spread"] for w in windows]))
+                                           if windows else None),
+        "window_estimator": cmp.window_estimator,
         "time_s": time_s,
         "dem": {"n_particles": int(bed.packing.n), "surface_height_m": float(bed.surface_height),
                 "box_lo_m": bed.packing.box_lo, "box_hi_m": bed.packing.box_hi, "converged": bool(bed.result.converged),
@@ -762,6 +849,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "branches": law_info["branches"], "validity": dict(law.validity)},
         "windows": windows,
         "continuum": {k: {"heat_flow_W": c["heat_flow_W"], "T_at_bins_K": c["T_at_bins"],
+                          "T_at_bin_x_K": c["T_at_bin_x"],
                           "outside_validity_fraction": c["outside_validity_fraction"], "k_range": c["k_range"]}
                       for k, c in conts.items()},
     }
@@ -788,8 +876,10 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         f"{e_n['profile_max_error_K']:.3g} K, {100 * e_n['profile_fraction_within_spread']:.0f} % within the spread",
     ]
     if windows:
-        report.append("windows: " + "; ".join(f"depth {w['depth_m'] * 1e3:.0f} mm k = {w['k']:.3g} vs law "
-                                              f"{w['law_k']:.3g} +- {w['law_k_std']:.2g}" for w in windows))
+        report.append(f"windows ({cmp.window_estimator}): " + "; ".join(
+            f"depth {w['depth_m'] * 1e3:.0f} mm k = {w['k']:.3g} +- {w['window_k_std']:.2g} vs law "
+            f"{w['law_k']:.3g} +- {w['law_k_std']:.2g} ({'within' if w['within_spread'] else 'outside'})"
+            for w in windows))
     return {**summary, "files": files, "report": report, "timings": timings}
 
 

@@ -82,6 +82,18 @@ def test_summary_keys_and_files(runs):
     assert s["dem"]["n_particles"] == TEST_COLUMN["n"] and s["dem"]["converged"]
     assert s["dem"]["alpha_w"]["hot"]["alpha_w"] > 0 and s["dem"]["alpha_w"]["cold"]["alpha_w"] > 0
     assert len(s["windows"]) == 2 and all(w["k"] > 0 and w["law_k"] > 0 for w in s["windows"])
+    assert s["window_estimator"] == "in-situ" and all(w["estimator"] == "in-situ" for w in s["windows"])
+    # "within": |k - k_law| <= 2 sqrt(s_law^2 + s_window^2), s_window at least s_law sqrt(n_rve / n_window) (and
+    # the scatter of the tiling windows where three or more fit: not in this 7-diameter column)
+    for w in s["windows"]:
+        assert w["window_k_std_rve_scaled"] == pytest.approx(w["law_k_std"] * (200 / w["n_spheres"]) ** 0.5,
+                                                             rel=1e-12)
+        assert len(w["tiles"]) == 1 and w["window_k_std_tiles"] is None
+        assert w["window_k_std"] == w["window_k_std_rve_scaled"]
+        bound = 2.0 * np.hypot(w["law_k_std"], w["window_k_std"])
+        assert w["within_spread"] == bool(abs(w["k"] - w["law_k"]) <= bound)
+        assert 0 <= w["asymmetry"] < 0.5
+    assert s["windows_fraction_within_spread"] == np.mean([w["within_spread"] for w in s["windows"]])
     assert {"profiles.png", "windows.png", "summary.json"} <= set(s["files"])
     for f in ("profiles.png", "windows.png"):
         assert (runs["out"] / "first" / f).stat().st_size > 1000
@@ -123,9 +135,12 @@ def test_same_seeds_same_errors_with_and_without_the_cache(runs):
 
 
 def test_janssen_stress_field(runs, tmp_path):
-    s = run_scene(scene_from_mapping(_scene(runs["cache"], stress="janssen", windows=0), name="j"), None,
-                  progress=False)
+    s = run_scene(scene_from_mapping(_scene(runs["cache"], stress="janssen", window_estimator="border"), name="j"),
+                  None, progress=False)
     assert s["stress_field"] == "janssen" and 0.2 < s["janssen"]["K"] < 2.0
+    # the windows cut out and solved on their own (border regions): the same windows, another estimator
+    assert s["window_estimator"] == "border" and [w["estimator"] for w in s["windows"]] == ["border"] * 2
+    assert [w["n_spheres"] for w in s["windows"]] == [w["n_spheres"] for w in runs["first"]["windows"]]
     assert 0 <= s["janssen"]["wall_friction"] <= TEST_COLUMN.get("wall_friction", 0.3) * 1.5
     assert abs(s["heat_flow_relative_error"]["with_alpha_w"]) < 0.1
     assert s["law"]["cached"] and s["dem"]["bed_cache"]["cached"]
@@ -170,6 +185,7 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"bins": 2}}, r"\[compare\].bins must be an integer >= 4"),
     ({"compare": {"hot_temperature": 270.0}}, "must exceed cold_temperature"),
     ({"compare": {"law_form": "spline"}}, r"\[compare\].law_form must be one of"),
+    ({"compare": {"window_estimator": "cubes"}}, r"\[compare\].window_estimator must be one of"),
     ({"compare": {"sweep": {"n_particle": 100}}}, "did you mean 'n_particles'"),
     ({"compare": {"sweep": 3}}, r"\[compare\].sweep must be a table"),
     ({"compare": {"slabs": 8}}, r"unknown key"),
