@@ -189,7 +189,7 @@ def test_window_average_over_a_whole_periodic_cell_is_compute_etc_periodic(zhang
         assert n == pk.n - etc.n_floating
         qs[:, a], gs[:, a], G[:, a] = q, g, d.imposed_gradient
     np.testing.assert_allclose(-qs @ np.linalg.inv(G), etc.tensor, rtol=1e-9, atol=1e-9 * np.abs(etc.tensor).max())
-    # the fitted gradient differs from G by the fluctuation's slope: a few per cent on 600 random spheres
+    # the fitted gradient differs from G by the fluctuation's slope: 0.2-7 % on these 600 random spheres
     rel = np.abs(np.diag(gs) / np.diag(G) - 1.0)
     assert 1e-4 < rel.max() < 0.2
 
