@@ -806,6 +806,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         w["window_k_std"] = max(w["window_k_std_rve_scaled"], w["window_k_std_tiles"] or 0.0)
         w["within_spread"] = bool(abs(w["k"] - w["law_k"])
                                   <= 2.0 * math.hypot(w["law_k_std"], w["window_k_std"]))
+        w["within_spread_rve_scaled"] = bool(abs(w["k"] - w["law_k"])
+                                             <= 2.0 * math.hypot(w["law_k_std"], w["window_k_std_rve_scaled"]))
     timings["windows"] = time.perf_counter() - t0
     janssen = _janssen(scene, bed, dem["height"])
     # the continuum, without and with alpha_w
@@ -833,6 +835,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                                                if windows else None),
         "windows_fraction_within_spread": (float(np.mean([w["within_spread"] for w in windows]))
                                            if windows else None),
+        "windows_fraction_within_spread_rve_scaled": (float(np.mean([w["within_spread_rve_scaled"]
+                                                                     for w in windows])) if windows else None),
         "window_estimator": cmp.window_estimator,
         "time_s": time_s,
         "dem": {"n_particles": int(bed.packing.n), "surface_height_m": float(bed.surface_height),

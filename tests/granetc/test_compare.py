@@ -94,6 +94,8 @@ def test_summary_keys_and_files(runs):
         assert w["within_spread"] == bool(abs(w["k"] - w["law_k"]) <= bound)
         assert 0 <= w["asymmetry"] < 0.5
     assert s["windows_fraction_within_spread"] == np.mean([w["within_spread"] for w in s["windows"]])
+    assert s["windows_fraction_within_spread_rve_scaled"] == np.mean([w["within_spread_rve_scaled"]
+                                                                      for w in s["windows"]])
     assert {"profiles.png", "windows.png", "summary.json"} <= set(s["files"])
     for f in ("profiles.png", "windows.png"):
         assert (runs["out"] / "first" / f).stat().st_size > 1000
