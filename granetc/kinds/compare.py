@@ -817,6 +817,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         timings[f"continuum_{label}"] = conts[label]["seconds"]
     bulk = _bulk_bins(scene, bed, dem)
     errors = {label: _errors(dem, c, bulk) for label, c in conts.items()}
+    # the same errors with the continuum sampled at each bin's mean particle coordinate (its y-z mean profile)
+    errors_x = {label: _errors(dem, {**c, "T_at_bins": c["T_at_bin_x"]}, bulk) for label, c in conts.items()}
     dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
     time_s = {"dem_only": dem_only, "law": law_cost, "multiscale_per_bed": timings["continuum_with_alpha_w"],
               **timings}
@@ -831,6 +833,10 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         "profile_max_error_bulk_K": {k: e["profile_max_error_bulk_K"] for k, e in errors.items()},
         "profile_fraction_within_spread_bulk": {k: e["profile_fraction_within_spread_bulk"]
                                                 for k, e in errors.items()},
+        "profile_sampling": "the mean of T_FE over each bin's particle centres",
+        "profile_at_mean_x": {k: {n: e[n] for n in ("profile_max_error_K", "profile_fraction_within_spread",
+                                                    "profile_fraction_within_spread_bulk")}
+                              for k, e in errors_x.items()},
         "windows_fraction_within_law_spread": (float(np.mean([w["within_law_spread"] for w in windows]))
                                                if windows else None),
         "windows_fraction_within_spread": (float(np.mean([w["within_spread"] for w in windows]))

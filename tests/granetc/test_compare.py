@@ -82,6 +82,10 @@ def test_summary_keys_and_files(runs):
     assert s["dem"]["n_particles"] == TEST_COLUMN["n"] and s["dem"]["converged"]
     assert s["dem"]["alpha_w"]["hot"]["alpha_w"] > 0 and s["dem"]["alpha_w"]["cold"]["alpha_w"] > 0
     assert len(s["windows"]) == 2 and all(w["k"] > 0 and w["law_k"] > 0 for w in s["windows"])
+    # the continuum sampled at the bins' particle centres, and (reported beside) at their mean coordinate
+    assert set(s["profile_at_mean_x"]) == {"with_alpha_w", "without_alpha_w"}
+    for c in s["continuum"].values():
+        assert np.max(np.abs(np.subtract(c["T_at_bins_K"], c["T_at_bin_x_K"]))) < 0.05
     assert s["window_estimator"] == "in-situ" and all(w["estimator"] == "in-situ" for w in s["windows"])
     # "within": |k - k_law| <= 2 sqrt(s_law^2 + s_window^2), s_window at least s_law sqrt(n_rve / n_window) (and
     # the scatter of the tiling windows where three or more fit: not in this 7-diameter column)
