@@ -73,7 +73,7 @@ class BoundaryMode:
         border_thickness: shell thickness (m) if the mode has one, else None (reported).
 
     Methods to provide: ``system``, ``load``, ``flows``, ``fabric_edges``, ``n_inner``;
-    ``temperatures``, ``edge_flow`` and ``gradient`` have defaults. ``compute_etc`` solves the axes
+    ``temperatures``, ``initial_guess``, ``edge_flow`` and ``gradient`` have defaults. ``compute_etc`` solves the axes
     whose ``system`` is the same object in one batched steady solve.
 
     ``Periodic`` (below) is the mode for a periodic cell: one pin per connected component, one
@@ -115,6 +115,11 @@ class BoundaryMode:
     def temperatures(self, axis: int, values: np.ndarray, linear: np.ndarray) -> np.ndarray:
         """(N,) relative temperatures from the solved values: NaN on floating particles."""
         return self.system(axis).scatter(values)
+
+    def initial_guess(self, axis: int, linear: np.ndarray) -> np.ndarray | None:
+        """Warm start of the iterative steady solvers (the unknowns of ``system(axis)``), or None for zero:
+        the imposed linear field, which the steady field follows on average."""
+        return linear[self.system(axis).solved]
 
     def edge_flow(self, temp: np.ndarray, gradient: np.ndarray) -> np.ndarray:
         """Heat along every network edge, h (T_i - T_j) (W); 0 where an end is floating (NaN)."""
@@ -333,6 +338,9 @@ class Periodic(BoundaryMode):
         n = self.packing.n
         src = np.bincount(net.i, hg, minlength=n) - np.bincount(net.j, hg, minlength=n)
         return Load(np.zeros(self._coupling_edge.shape[0]), src)
+
+    def initial_guess(self, axis, linear):
+        return None  # the unknowns are the fluctuations u, 0 on average
 
     def temperatures(self, axis, values, linear):
         u = self._system.scatter(values)

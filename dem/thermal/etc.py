@@ -25,7 +25,7 @@ from .boundary import BOUNDARY_MODES
 from .conductance import ContactConductances, as_materials
 from .paths import HEAT_PATHS, PathContext
 from .settings import ThermalSettings
-from .solver import TransientRecord
+from .solver import SolveInfo, TransientRecord, solve_steady_systems
 
 __all__ = ["DirectionResult", "EtcResult", "compute_etc", "best_fit_gradient", "fabric_estimate"]
 
@@ -91,9 +91,15 @@ class EtcResult:
         n_inner: particles in the averaging region (all solved ones for walls and periodic, the inner box for
             border).
         bc, solver, modulus_form, border_thickness, effects: how it was computed (``solver`` is
-            ``"explicit"``, ``"steady-direct"`` or ``"steady-cg"``).
-        timings (Mapping[str, float]): wall-clock seconds per stage.
+            ``"explicit"``, ``"steady-direct"``, ``"steady-cg"`` or ``"steady-amg"``: the linear solver
+            that solved, which ``linear_solve`` details).
+        timings (Mapping[str, float]): wall-clock seconds per stage: ``contacts``, ``conductances``,
+            ``assembly``, ``preconditioner``, ``solves``, ``averages`` and ``total``.
         conductances: the per-contact conductances of the solid contact path.
+        linear_solve (SolveInfo | None): the steady linear solve: method requested and used, iterations per
+            direction, preconditioner and solve seconds, and a note when the method differs from the request
+            (e.g. ``"amg"`` without petsc4py); None for the explicit solver.
+        iterations (Mapping[str, int]): iterations of the steady solver per direction (0 for LU).
         path_settings (Mapping[str, Any]): the settings each enabled heat path with settings used
             (``GasSettings``, ``RadiationSettings``; the defaults where none were given); empty when
             those paths are off. ``summary()`` reports them under ``"gas"`` and ``"radiation"``.
@@ -120,6 +126,8 @@ class EtcResult:
     effects: tuple[str, ...]
     timings: Mapping[str, float]
     conductances: ContactConductances = field(repr=False)
+    linear_solve: SolveInfo | None = None
+    iterations: Mapping[str, int] = field(default_factory=lambda: MappingProxyType({}))
     path_settings: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}), repr=False)
 
     @property
@@ -146,7 +154,11 @@ class EtcResult:
             "n_wall_contacts": self.n_wall_contacts, "n_floating": self.n_floating, "n_inner": self.n_inner,
             "bc": self.bc, "solver": self.solver, "modulus_form": self.modulus_form,
             "border_thickness": self.border_thickness, "effects": list(self.effects),
-            "timings": dict(self.timings), "heat_in": {k: _f(v) for k, v in self.heat_in.items()},
+            "timings": dict(self.timings), "iterations": dict(self.iterations),
+            "linear_solve": None if self.linear_solve is None else {
+                "requested": self.linear_solve.requested, "method": self.linear_solve.method,
+                "note": self.linear_solve.note},
+            "heat_in": {k: _f(v) for k, v in self.heat_in.items()},
             "heat_out": {k: _f(v) for k, v in self.heat_out.items()}, "directions": {},
         }
         gas = self.path_settings.get("gas-conduction")
@@ -232,21 +244,24 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
     n = packing.n
     if contacts.n_contacts and int(max(contacts.j.max(), contacts.i.max())) >= n:
         raise ValueError(f"contact network refers to particle {int(contacts.j.max())} but the packing has {n}")
-    t0 = time.perf_counter()
     ctx = PathContext(packing, contacts, mats, frozenset(eff), s, roughness=roughness, wall_material=wall_material,
                       path_settings=_path_settings(path_settings, eff))
+    t0 = time.perf_counter()
+    # stages (wall-clock s): contacts (checking the given contact network and the heat paths' context; the
+    # network itself comes from dem.compress), conductances (every heat path + their merge), assembly (the
+    # boundary mode's systems and loads), preconditioner (LU / AMG set-up), solves, averages (flows, gradients,
+    # tensor, fabric)
+    timings = {"contacts": t0 - t_start}
     net = assemble_network(ctx)
     cond = net.paths["contact-conduction"].detail
     t1 = time.perf_counter()
-    timings = {"conductance": t1 - t0}
+    timings["conductances"] = t1 - t0
     mode = mode_cls(packing, net, s)
-    timings["assemble"] = time.perf_counter() - t1
     X = packing.positions
     L = packing.box_hi - packing.box_lo
     centre = 0.5 * (packing.box_lo + packing.box_hi)
     rho = np.array([m.density for m in mats])[packing.material_ids]
     cap = rho * np.array([m.specific_heat for m in mats])[packing.material_ids] * (4.0 / 3.0) * np.pi * packing.radii ** 3
-    t_solve = time.perf_counter()
     grads, linears, systems, loads = {}, {}, {}, {}
     for a in s.axes:
         g_imp = np.zeros(3)
@@ -260,25 +275,24 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
         if systems[a].n_unknowns == 0:
             raise ValueError(f"no particle is connected to the boundary along {'xyz'[a]}: the network does not "
                              "conduct (all forces zero?)")
-    solved_values, transients, linear_methods = {}, {}, []
-    solver_kw = dict(method=s.linear_solver, tol=s.cg_tol)
+    solved_values, transients = {}, {}
+    info = None
     if s.solver == "steady":
-        groups: dict[int, list[int]] = {}
-        for a in s.axes:  # axes sharing one system: one factorisation / one batched CG
-            groups.setdefault(id(systems[a]), []).append(a)
-        for axes in groups.values():
-            hn = systems[axes[0]]
-            if len(axes) == 1:
-                ld = loads[axes[0]]
-                solved_values[axes[0]] = hn.solve_steady(ld.temperature, source=ld.source, **solver_kw)
-            else:
-                src = None
-                if any(loads[a].source is not None for a in axes):
-                    src = np.stack([np.zeros(n) if loads[a].source is None else loads[a].source for a in axes])
-                out = hn.solve_steady(np.stack([loads[a].temperature for a in axes]), source=src, **solver_kw)
-                solved_values.update(zip(axes, out))
-            linear_methods.extend([hn.last_method] * len(axes))
+        rhs = [systems[a].rhs(loads[a].temperature, loads[a].source) for a in s.axes]
+        guesses = [mode.initial_guess(a, linears[a]) for a in s.axes]
+        t2 = time.perf_counter()
+        timings["assembly"] = t2 - t1
+        # one call for every direction: axes sharing a system are solved together (one LU / one batched CG /
+        # one AMG hierarchy); walls systems share one AMG hierarchy (solve_steady_systems)
+        xs, info = solve_steady_systems([systems[a] for a in s.axes], rhs, guesses, method=s.linear_solver,
+                                        tol=s.cg_tol)
+        solved_values.update(zip(s.axes, xs))
+        timings["preconditioner"] = info.preconditioner_seconds
+        timings["solves"] = time.perf_counter() - t2 - info.preconditioner_seconds
     else:
+        t2 = time.perf_counter()
+        timings["assembly"] = t2 - t1
+        timings["preconditioner"] = 0.0
         for a in s.axes:
             # "uniform": the whole assembly starts at the cold temperature (the paper's set-up; starting
             # at T0 would make q_in = q_out by symmetry at t = 0 and meet Eq. (21) at once)
@@ -290,6 +304,8 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
             snaps = np.array([mode.temperatures(a, sn, linears[a]) + s.t0 for sn in tr.snapshots])
             solved_values[a] = t_u
             transients[a] = dataclasses.replace(tr, snapshots=snaps)
+        timings["solves"] = time.perf_counter() - t2
+    t_av = time.perf_counter()
     results: dict[str, DirectionResult] = {}
     floating_any = np.zeros(n, dtype=bool)
     for a in s.axes:
@@ -303,9 +319,7 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
         results["xyz"[a]] = DirectionResult(a, temp + s.t0, q, qw, fl.flux_contact, fl.flux_boundary, g, grads[a],
                                             float(k_e), fl.heat_in, fl.heat_out, hn.floating.copy(),
                                             transients.get(a))
-    timings["solve"] = time.perf_counter() - t_solve
-    solver_name = s.solver if s.solver == "explicit" else f"steady-{'+'.join(sorted(set(linear_methods)))}"
-    t_av = time.perf_counter()
+    solver_name = s.solver if s.solver == "explicit" else f"steady-{info.method}"
     Q = np.array([r.flux_contact for r in results.values()]).T
     G = np.array([r.gradient for r in results.values()]).T
     full = len(results) == 3
@@ -331,6 +345,8 @@ def compute_etc(packing, contacts, materials=None, settings: ThermalSettings | N
                      n_floating=int(floating_any.sum()), n_inner=mode.n_inner(floating_any), bc=s.bc,
                      solver=solver_name, modulus_form=s.modulus_form, border_thickness=mode.border_thickness,
                      effects=tuple(sorted(eff)), timings=MappingProxyType(timings), conductances=cond,
+                     linear_solve=info, iterations=MappingProxyType(
+                         {} if info is None else {"xyz"[a]: it for a, it in zip(s.axes, info.iterations)}),
                      path_settings=MappingProxyType({name: ctx.settings_for(name, HEAT_PATHS[name].settings_class)
                                                      for name in sorted(eff) if name in HEAT_PATHS
                                                      and HEAT_PATHS[name].settings_class is not None}))

@@ -10,6 +10,7 @@ from .._mapping import reject_unknown_keys
 from .boundary import BOUNDARY_MODES
 from .rough_resistance import SLOPE_CONVENTIONS
 from .smooth_conductance import MODULUS_FORMS
+from .solver import LINEAR_SOLVERS
 
 __all__ = ["ThermalSettings", "BOUNDARY_CONDITIONS", "SOLVERS", "EXPLICIT_INITIAL"]
 
@@ -51,9 +52,14 @@ class ThermalSettings:
         dt_factor: explicit time step as a fraction of the Gershgorin bound
             min_i m_i c_i / sum_j h_ij, in (0, 1].
         max_steps: step limit of the explicit solver; reaching it is reported, not an error.
-        linear_solver: steady solver for the sparse system: ``"auto"`` (direct LU up to 4,000
-            unknowns, else Jacobi-preconditioned CG, with LU fallback), ``"direct"`` or ``"cg"``.
-        cg_tol: relative residual of CG.
+        linear_solver: steady solver for the sparse systems, a key of ``dem.thermal.solver.LINEAR_SOLVERS``:
+            ``"auto"`` (sparse LU up to 4,000 unknowns, else the Jacobi-CG kernel), ``"direct"`` (sparse LU),
+            ``"cg"`` (Jacobi-preconditioned CG, a Numba kernel, all directions sharing a system in one
+            pass) or ``"amg"`` (PETSc CG + hypre BoomerAMG, one hierarchy for all directions; needs
+            petsc4py, else the CG kernel is used and ``EtcResult.linear_solve.note`` says so). Iterative
+            solves that do not converge fall back to LU. See docs/thermal.md (Steady solver).
+        cg_tol: relative residual ||b - A x|| / ||b|| of the iterative solvers; the default 1e-9 keeps the ETC
+            within 1e-8 of a direct solve (tests/dem/thermal/test_solver_choices.py).
         explicit_initial: initial field of the explicit solver: ``"uniform"`` (the cold
             temperature T0 - delta_t/2 everywhere, the paper's procedure) or ``"linear"`` (the imposed linear field; converges faster).
     """
@@ -71,7 +77,7 @@ class ThermalSettings:
     max_steps: int = 10_000_000
     explicit_initial: str = "uniform"
     linear_solver: str = "auto"
-    cg_tol: float = 1e-12
+    cg_tol: float = 1e-9
 
     def __post_init__(self) -> None:
         def choice(field: str, options) -> None:
@@ -87,7 +93,7 @@ class ThermalSettings:
         choice("modulus_form", MODULUS_FORMS)
         choice("slope_convention", tuple(SLOPE_CONVENTIONS))
         choice("explicit_initial", EXPLICIT_INITIAL)
-        choice("linear_solver", ("auto", "direct", "cg"))
+        choice("linear_solver", LINEAR_SOLVERS)
         if not (isinstance(self.cg_tol, float) and 0 < self.cg_tol < 1e-3):
             raise ValueError(f"thermal cg_tol must be a float in (0, 1e-3), got {self.cg_tol!r}")
         d = self.directions

@@ -16,6 +16,7 @@ Eq. (21) ``|q_out - q_in| / q_in < zeta``.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,8 @@ from numba import njit
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
-__all__ = ["HeatNetwork", "TransientRecord", "explicit_step_bound"]
+__all__ = ["DIRECT_MAX", "HeatNetwork", "LINEAR_SOLVERS", "SolveInfo", "TransientRecord", "explicit_step_bound",
+           "petsc_or_reason", "solve_steady_systems"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,300 @@ class TransientRecord:
     heat_out: np.ndarray
     snapshot_times: np.ndarray
     snapshots: np.ndarray = field(repr=False)
+
+
+#: ``ThermalSettings.linear_solver`` choices (see :func:`solve_steady_systems`)
+LINEAR_SOLVERS = ("auto", "direct", "cg", "amg")
+#: ``"auto"`` factorises (sparse LU) up to this many unknowns
+DIRECT_MAX = 4000
+
+
+@dataclass(frozen=True)
+class SolveInfo:
+    """How one :func:`solve_steady_systems` call solved its systems.
+
+    Attributes:
+        requested: the ``method`` asked for (a key of ``LINEAR_SOLVERS``).
+        method: what solved them: ``"direct"`` (sparse LU), ``"cg"`` (Jacobi-preconditioned CG, the
+            Numba kernel) or ``"amg"`` (PETSc CG preconditioned by hypre BoomerAMG).
+        iterations ((k,) tuple of int): iterations per right-hand side (0 for direct).
+        preconditioner_seconds: building the preconditioners / factorisations (s).
+        solve_seconds: the solves (s).
+        note: why ``method`` differs from the request, or "" (e.g. petsc4py missing, CG not converged).
+    """
+
+    requested: str
+    method: str
+    iterations: tuple
+    preconditioner_seconds: float
+    solve_seconds: float
+    note: str = ""
+
+
+_PETSC = None  # (module, None) or (None, reason), set on first use
+
+
+def petsc_or_reason():
+    """(petsc4py.PETSc, None) if importable with hypre, else (None, why not). Imported lazily: dem needs no PETSc."""
+    global _PETSC
+    if _PETSC is None:
+        try:
+            from petsc4py import PETSc  # optional third-party part (installed with dolfinx)
+        except ImportError as e:
+            _PETSC = (None, f"petsc4py is not importable ({e})")
+        else:
+            if PETSc.ScalarType is not np.float64 and np.dtype(PETSc.ScalarType) != np.float64:
+                _PETSC = (None, f"petsc4py has scalar type {np.dtype(PETSc.ScalarType)}, not float64")
+            else:
+                _PETSC = (PETSc, None)
+    return _PETSC
+
+
+def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: float = 1e-9,
+                         direct_max: int = DIRECT_MAX) -> tuple[list, SolveInfo]:
+    """Solve ``systems[c].matrix x_c = rhs[c]`` for every c; the systems may repeat (same object) or differ.
+
+    Right-hand sides of the same system object are solved together: one LU, one batched Jacobi-CG pass
+    (the block kernel) or one AMG hierarchy. Distinct systems over the same edges and free particles that
+    differ only in their couplings (``bc="walls"``: the hot/cold walls change with the direction) share one
+    AMG hierarchy, built on the union of their unknowns with every coupling (:func:`_padded_group`); CG
+    then converges on each system with that preconditioner (any SPD preconditioner keeps CG exact).
+
+    Args:
+        systems: sequence of ``HeatNetwork``.
+        rhs: one (n_unknowns,) right-hand side per entry of ``systems``.
+        x0: one initial guess (or None for zero) per entry, or None.
+        method: ``"direct"`` (sparse LU, iterative refinement once), ``"cg"`` (the Numba Jacobi-PCG kernel),
+            ``"amg"`` (PETSc CG + hypre BoomerAMG; falls back to ``"cg"`` with a note if petsc4py is not
+            importable) or ``"auto"``: direct up to ``direct_max`` unknowns, else ``"cg"``.
+            An iterative solve that does not converge falls back to LU (noted).
+        tol: relative residual ||b - A x|| <= tol ||b|| of the iterative methods.
+
+    Returns:
+        (solutions in the order of ``systems``, SolveInfo).
+    """
+    if method not in LINEAR_SOLVERS:
+        raise ValueError(f"linear solver must be one of {', '.join(map(repr, LINEAR_SOLVERS))}, got {method!r}")
+    k = len(systems)
+    if len(rhs) != k or (x0 is not None and len(x0) != k):
+        raise ValueError(f"{k} systems need {k} right-hand sides and initial guesses")
+    x0 = [None] * k if x0 is None else list(x0)
+    chosen, note = method, ""
+    if method == "auto":
+        chosen = "direct" if max(hn.n_unknowns for hn in systems) <= direct_max else "cg"
+    if chosen == "amg":
+        petsc, why = petsc_or_reason()
+        if petsc is None:
+            chosen, note = "cg", f"amg requested but {why}: used the Jacobi-CG kernel"
+    groups: dict[int, list[int]] = {}
+    for c, hn in enumerate(systems):
+        groups.setdefault(id(hn), []).append(c)
+    out = [None] * k
+    iters = [0] * k
+    t_pc = t_sol = 0.0
+    failed = []
+    if chosen == "amg":
+        for members, padded in _batches(systems, groups):
+            xs, its, tp, ts = _solve_amg(systems, rhs, x0, members, padded, tol)
+            t_pc, t_sol = t_pc + tp, t_sol + ts
+            for c, x, it in zip(members, xs, its):
+                out[c], iters[c] = x, it
+                if x is None:
+                    failed.append(c)
+    elif chosen == "cg":
+        for members, padded in _batches(systems, groups):
+            xs, its, tp, ts = _solve_cg(systems, rhs, x0, members, padded, tol)
+            t_pc, t_sol = t_pc + tp, t_sol + ts
+            for c, x in zip(members, xs):
+                out[c], iters[c] = x, its
+                if x is None:
+                    failed.append(c)
+    if failed:
+        note = (note + "; " if note else "") + f"{chosen} did not converge to tol {tol:g}: sparse LU instead"
+    for members in groups.values():
+        todo = [c for c in members if out[c] is None]
+        if not todo:
+            continue
+        hn = systems[todo[0]]
+        t0 = time.perf_counter()
+        hn.factorize()
+        t1 = time.perf_counter()
+        b = np.stack([rhs[c] for c in todo], axis=1)
+        x = hn._lu.solve(b)
+        x = x + hn._lu.solve(b - hn.matrix @ x)  # one step of iterative refinement keeps high contrasts accurate
+        t_pc, t_sol = t_pc + t1 - t0, t_sol + time.perf_counter() - t1
+        for col, c in enumerate(todo):
+            out[c], iters[c] = x[:, col], 0
+    used = "direct" if chosen == "direct" or len(failed) == k else chosen
+    info = SolveInfo(method, used, tuple(int(i) for i in iters), t_pc, t_sol, note)
+    for hn in systems:
+        hn.last_method, hn.last_iterations, hn.last_info = used, max(iters), info
+    return out, info
+
+
+def _batches(systems, groups):
+    """[(members, padded)]: one batch per group of right-hand sides solved together (one AMG hierarchy, one
+    pass of the CG kernel).
+
+    Distinct systems whose free particles and kept edges are equal (they differ in couplings only) form one
+    batch with ``padded = _padded_group(...)``; a system on its own has ``padded = None``.
+    """
+    reps = [systems[m[0]] for m in groups.values()]
+    members = list(groups.values())
+    if len(reps) > 1 and all(_same_edges(reps[0], hn) for hn in reps[1:]):
+        return [([c for m in members for c in m], _padded_group(reps))]
+    return [(m, None) for m in members]
+
+
+def _same_edges(a, b) -> bool:
+    return a.n == b.n and all(x is y or np.array_equal(x, y) for x, y in zip(a._edges, b._edges))
+
+
+def _padded_group(reps):
+    """One preconditioner matrix for systems that differ only in their couplings.
+
+    U is the union of their solved particles; P = L_U + diag(all couplings of all systems) (SPD: every
+    component in U has a coupling in some system). System s becomes ``A_s`` on its own unknowns and
+    ``P`` on the particles of U it leaves floating (F_s): those are whole components, disconnected from its
+    unknowns, so the padded matrix is block-diagonal, SPD, and its solution on the unknowns is exactly that
+    of ``A_s`` (0 on F_s for a zero load there). All padded matrices share the off-diagonal part.
+
+    Returns (off-diagonal CSR on U, diagonal of P, {id(system): (diagonal of padded A_s, map)}), map giving
+    the U index of each of the system's unknowns.
+    """
+    n = reps[0].n
+    union = np.zeros(n, dtype=bool)
+    cdiag = np.zeros(n)
+    for hn in reps:
+        union |= hn.solved
+        cdiag += np.bincount(hn._coupling_particle, hn._ch_u, minlength=n)
+    uidx = np.full(n, -1, dtype=np.int64)
+    uidx[union] = np.arange(int(union.sum()))
+    nu = int(union.sum())
+    ei, ej, eh = reps[0]._edges
+    ok = union[ei]
+    ui, uj, uh = uidx[ei[ok]], uidx[ej[ok]], eh[ok]
+    lap_diag = np.bincount(ui, uh, minlength=nu) + np.bincount(uj, uh, minlength=nu)
+    off = sp.csr_matrix((np.concatenate([-uh, -uh]), (np.concatenate([ui, uj]), np.concatenate([uj, ui]))),
+                        shape=(nu, nu))
+    c_all = cdiag[union]
+    padded = {}
+    for hn in reps:
+        own = np.bincount(hn._coupling_particle, hn._ch_u, minlength=n)[union]
+        floating = ~hn.solved[union]
+        padded[id(hn)] = (lap_diag + own + np.where(floating, c_all, 0.0), uidx[np.flatnonzero(hn.solved)])
+    return off, lap_diag + c_all, padded
+
+
+def _solve_cg(systems, rhs, x0, members, padded, tol):
+    """The Jacobi-CG kernel on the right-hand sides ``members`` in one pass (one system, or a padded group).
+
+    Returns (solutions or None if not converged, iterations, set-up s, solve s)."""
+    t0 = time.perf_counter()
+    if padded is None:
+        hn = systems[members[0]]
+        indptr, indices, data, d = hn.jacobi_arrays()
+        diag = np.repeat(d[:, None], len(members), axis=1)
+        maps = [None] * len(members)
+        size = hn.n_unknowns
+    else:
+        off, _, pa = padded
+        off = off.tocsr()
+        off.sort_indices()
+        indptr, indices, data = off.indptr.astype(np.int32), off.indices.astype(np.int32), np.ascontiguousarray(off.data)
+        diag = np.ascontiguousarray(np.stack([pa[id(systems[c])][0] for c in members], axis=1))
+        maps = [pa[id(systems[c])][1] for c in members]
+        size = off.shape[0]
+    b = np.zeros((size, len(members)))
+    x = np.zeros((size, len(members)))
+    for col, (c, umap) in enumerate(zip(members, maps)):
+        sel = slice(None) if umap is None else umap
+        b[sel, col] = rhs[c]
+        if x0[c] is not None and np.any(rhs[c]):  # a zero load has the zero solution
+            x[sel, col] = x0[c]
+    t1 = time.perf_counter()
+    its, ok = _jacobi_pcg(indptr, indices, data, diag, b, x, tol, 10 * size + 100)
+    xs = [(x[:, col].copy() if umap is None else x[umap, col]) if ok else None for col, umap in enumerate(maps)]
+    return xs, int(its), t1 - t0, time.perf_counter() - t1
+
+
+#: BoomerAMG options (prefix-local): HMIS coarsening with ext+i interpolation (P_max 4) set up in 0.75x the
+#: time of the defaults for the same iterations on the 18k networks; one V-cycle per CG iteration
+_AMG_OPTIONS = {"pc_hypre_type": "boomeramg", "pc_hypre_boomeramg_coarsen_type": "HMIS",
+                "pc_hypre_boomeramg_interp_type": "ext+i", "pc_hypre_boomeramg_P_max": "4"}
+
+
+def _petsc_mat(PETSc, A):
+    A = A.tocsr()
+    A.sort_indices()
+    return PETSc.Mat().createAIJ(size=A.shape, csr=(A.indptr.astype(PETSc.IntType), A.indices.astype(PETSc.IntType),
+                                                    np.ascontiguousarray(A.data)), comm=PETSc.COMM_SELF)
+
+
+def _solve_amg(systems, rhs, x0, members, padded, tol):
+    """CG + BoomerAMG on the right-hand sides ``members``: one hierarchy for the batch.
+
+    Returns (solutions or None where not converged, iterations, preconditioner s, solve s)."""
+    PETSc, _ = petsc_or_reason()
+    t0 = time.perf_counter()
+    if padded is None:
+        hn = systems[members[0]]
+        mats = {id(hn): (hn.matrix, None)}
+        pmat = _petsc_mat(PETSc, hn.matrix)
+        size = hn.n_unknowns
+    else:
+        off, pdiag, pa = padded
+        mats = {key: ((off + sp.diags(d)).tocsr(), umap) for key, (d, umap) in pa.items()}
+        pmat = _petsc_mat(PETSc, (off + sp.diags(pdiag)).tocsr())
+        size = off.shape[0]
+    ksp = PETSc.KSP().create(comm=PETSc.COMM_SELF)
+    prefix = "granetc_thermal_"
+    ksp.setOptionsPrefix(prefix)
+    opts = PETSc.Options()
+    for key, v in _AMG_OPTIONS.items():
+        opts[prefix + key] = v
+    ksp.setType("cg")
+    ksp.getPC().setType("hypre")
+    ksp.setFromOptions()
+    for key in _AMG_OPTIONS:
+        opts.delValue(prefix + key)
+    ksp.setNormType(PETSc.KSP.NormType.UNPRECONDITIONED)  # stop on ||b - A x|| <= tol ||b||, as the kernel
+    ksp.setTolerances(rtol=tol, atol=0.0, max_it=max(1000, size))
+    ksp.setInitialGuessNonzero(True)
+    ops = {key: _petsc_mat(PETSc, A) if padded is not None else pmat for key, (A, _) in mats.items()}
+    first = next(iter(ops.values()))
+    ksp.setOperators(first, pmat)
+    ksp.setUp()
+    ksp.getPC().setReusePreconditioner(True)
+    t_pc = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    xs, its = [], []
+    bv, xv = pmat.createVecRight(), pmat.createVecLeft()
+    for c in members:
+        hn = systems[c]
+        A, umap = mats[id(hn)]
+        ksp.setOperators(ops[id(hn)], pmat)
+        b = np.zeros(size)
+        x = np.zeros(size)
+        if umap is None:
+            b[:] = rhs[c]
+            if x0[c] is not None:
+                x[:] = x0[c]
+        else:
+            b[umap] = rhs[c]
+            if x0[c] is not None:
+                x[umap] = x0[c]
+        if not np.any(b):
+            x[:] = 0.0
+        bv.setArray(b)
+        xv.setArray(x)
+        ksp.solve(bv, xv)
+        ok = ksp.getConvergedReason() > 0
+        sol = xv.getArray().copy()
+        xs.append((sol if umap is None else sol[umap]) if ok else None)
+        its.append(int(ksp.getIterationNumber()))
+    ksp.destroy()
+    return xs, its, t_pc, time.perf_counter() - t1
 
 
 @njit(cache=True)
@@ -84,62 +380,16 @@ def _euler_chunk(indptr, indices, data, b, dt_over_c, temp, cp, ch, ct, nsteps, 
 
 @njit(cache=True, fastmath=True)
 def _jacobi_pcg(indptr, indices, offdiag, diag, b, x, tol, maxiter):  # pragma: no cover - compiled
-    """Jacobi-preconditioned CG on one right-hand side; A = diag + off-diagonal CSR (int32 indices).
+    """Jacobi-preconditioned CG on the k columns of b, x at once: A_c = diag(diag[:, c]) + one off-diagonal CSR
+    (int32 indices) shared by every column.
 
-    Stops when ||r|| <= tol ||b||; returns (iterations, converged). x holds the initial guess and the result.
+    One pass over the off-diagonal matrix per iteration serves every column (k = 3: 0.8x the time of three
+    separate solves); k = 1 is the single right-hand side. Columns may have their own diagonal (the walls
+    systems differ in their couplings only). x holds the initial guesses and the results. A column stops
+    when ||r|| <= tol ||b|| (||b|| > 0 expected). Returns (iterations, converged).
     """
-    n = b.shape[0]
-    r = np.empty(n)
-    p = np.empty(n)
-    q = np.empty(n)
-    bn = 0.0
-    rz = 0.0
-    rn = 0.0
-    for i in range(n):
-        s = b[i] - diag[i] * x[i]
-        for e in range(indptr[i], indptr[i + 1]):
-            s -= offdiag[e] * x[indices[e]]
-        r[i] = s
-        p[i] = s / diag[i]
-        rz += s * p[i]
-        bn += b[i] * b[i]
-        rn += s * s
-    thr = tol * tol * bn
-    if rn <= thr:
-        return 0, True
-    for it in range(maxiter):
-        pq = 0.0
-        for i in range(n):
-            s = diag[i] * p[i]
-            for e in range(indptr[i], indptr[i + 1]):
-                s += offdiag[e] * p[indices[e]]
-            q[i] = s
-            pq += p[i] * s
-        if pq <= 0.0:
-            return it, False
-        alpha = rz / pq
-        rn = 0.0
-        rzn = 0.0
-        for i in range(n):
-            x[i] += alpha * p[i]
-            ri = r[i] - alpha * q[i]
-            r[i] = ri
-            rn += ri * ri
-            rzn += ri * ri / diag[i]
-        if rn <= thr:
-            return it + 1, True
-        beta = rzn / rz
-        rz = rzn
-        for i in range(n):
-            p[i] = r[i] / diag[i] + beta * p[i]
-    return maxiter, False
-
-
-@njit(cache=True, fastmath=True)
-def _jacobi_pcg_block(indptr, indices, offdiag, diag, b, x, tol, maxiter):  # pragma: no cover - compiled
-    """:func:`_jacobi_pcg` on the k columns of b, x at once: one pass over the matrix per iteration serves
-    every column (0.8x the time of k separate solves at k = 3). A column stops when ||r|| <= tol ||b||."""
     n, k = b.shape
+    inv = np.empty((n, k))
     r = np.empty((n, k))
     p = np.empty((n, k))
     q = np.empty((n, k))
@@ -152,14 +402,15 @@ def _jacobi_pcg_block(indptr, indices, offdiag, diag, b, x, tol, maxiter):  # pr
     beta = np.zeros(k)
     for i in range(n):
         for c in range(k):
-            r[i, c] = b[i, c] - diag[i] * x[i, c]
+            inv[i, c] = 1.0 / diag[i, c]
+            r[i, c] = b[i, c] - diag[i, c] * x[i, c]
         for e in range(indptr[i], indptr[i + 1]):
             v = offdiag[e]
             j = indices[e]
             for c in range(k):
                 r[i, c] -= v * x[j, c]
         for c in range(k):
-            p[i, c] = r[i, c] / diag[i]
+            p[i, c] = r[i, c] * inv[i, c]
             rz[c] += r[i, c] * p[i, c]
             bn[c] += b[i, c] * b[i, c]
             rn[c] += r[i, c] * r[i, c]
@@ -169,9 +420,8 @@ def _jacobi_pcg_block(indptr, indices, offdiag, diag, b, x, tol, maxiter):  # pr
             return it, True
         pq[:] = 0.0
         for i in range(n):
-            di = diag[i]
             for c in range(k):
-                q[i, c] = di * p[i, c]
+                q[i, c] = diag[i, c] * p[i, c]
             for e in range(indptr[i], indptr[i + 1]):
                 v = offdiag[e]
                 j = indices[e]
@@ -184,22 +434,20 @@ def _jacobi_pcg_block(indptr, indices, offdiag, diag, b, x, tol, maxiter):  # pr
         rn[:] = 0.0
         rzn[:] = 0.0
         for i in range(n):
-            di = 1.0 / diag[i]
             for c in range(k):
                 x[i, c] += alpha[c] * p[i, c]
                 ri = r[i, c] - alpha[c] * q[i, c]
                 r[i, c] = ri
                 rn[c] += ri * ri
-                rzn[c] += ri * ri * di
+                rzn[c] += ri * ri * inv[i, c]
         for c in range(k):
             if not done[c]:
                 done[c] = rn[c] <= tol * tol * bn[c]
             beta[c] = rzn[c] / rz[c] if rz[c] > 0.0 else 0.0
             rz[c] = rzn[c]
         for i in range(n):
-            di = 1.0 / diag[i]
             for c in range(k):
-                p[i, c] = di * r[i, c] + beta[c] * p[i, c]
+                p[i, c] = inv[i, c] * r[i, c] + beta[c] * p[i, c]
     return maxiter, bool(np.all(done))
 
 
@@ -266,10 +514,13 @@ class HeatNetwork:
         cols = np.concatenate([uj, ui, np.arange(nu)])
         vals = np.concatenate([-uh, -uh, diag])
         self.matrix = sp.csr_matrix((vals, (rows, cols)), shape=(nu, nu))
+        self._edges = (ei, ej, eh)  # kept edges (particle indices): a shared preconditioner compares them
+        self._coupling_particle = np.ascontiguousarray(cp_k[ok_c])
         self._lu = None
         self._offdiag = None
         self.last_method = None
         self.last_iterations = 0
+        self.last_info: SolveInfo | None = None
 
     def rhs(self, coupling_temperature, source=None) -> np.ndarray:
         """b = sum over couplings of h_b T_b per unknown, plus the heat ``source`` ((N,), W) if given (W)."""
@@ -289,8 +540,19 @@ class HeatNetwork:
             self._lu = splu(self.matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                             options=dict(SymmetricMode=True))
 
-    def solve_steady(self, coupling_temperature, *, source=None, method: str = "auto", tol: float = 1e-12,
-                     direct_max: int = 4000) -> np.ndarray:
+    def jacobi_arrays(self) -> tuple:
+        """(indptr, indices, off-diagonal values, diagonal) of the matrix for the Jacobi-CG kernel (built once;
+        int32 indices halve the index traffic)."""
+        if self._offdiag is None:
+            off = (self.matrix - sp.diags(self.matrix.diagonal())).tocsr()
+            off.eliminate_zeros()
+            off.sort_indices()
+            self._offdiag = (off.indptr.astype(np.int32), off.indices.astype(np.int32),
+                             np.ascontiguousarray(off.data), np.ascontiguousarray(self.matrix.diagonal()))
+        return self._offdiag
+
+    def solve_steady(self, coupling_temperature, *, source=None, method: str = "auto", tol: float = 1e-9,
+                     direct_max: int = DIRECT_MAX, x0=None) -> np.ndarray:
         """Steady temperatures of the solved particles, in index order (K).
 
         Args:
@@ -298,57 +560,25 @@ class HeatNetwork:
                 (returned as (k, n_unknowns)).
             source: heat injected into each particle (W), (N,) or (k, N) like ``coupling_temperature``;
                 None for none (a periodic mode's G.shift terms enter here).
-            method: ``"direct"`` (sparse LU, reused), ``"cg"`` (Jacobi-preconditioned CG, all
-                right-hand sides in one pass over the matrix, falling back to LU if it does not converge), or
-                ``"auto"``: direct up to ``direct_max`` unknowns, else CG. Sparse LU of 3-D
-                networks fills in badly (a 27^3 cubic lattice: 7e6 factor entries, ~3 s), while CG
-                needs a few hundred iterations there. Jacobi beat IC(0) (0.83x the CPU time on the 18k
-                stand-in, IC(0) needs 2.5x fewer iterations but its triangular solves cost two matrix
-                passes and its factorisation more), as did scipy's Jacobi-CG (1.0x IC(0)) and
-                PETSc/hypre BoomerAMG (11 iterations, but its set-up costs more than it saves here);
-                see docs/thermal.md.
-            tol: CG relative residual.
+            method: a key of ``LINEAR_SOLVERS`` (see :func:`solve_steady_systems`).
+            tol: relative residual ||b - A x|| <= tol ||b|| of the iterative solvers.
+            x0: initial guess, (n_unknowns,) or (k, n_unknowns); None for zero.
+
+        The method used, its iterations and the stage seconds are in ``last_info`` (``last_method``,
+        ``last_iterations``).
         """
         tb = np.atleast_2d(np.asarray(coupling_temperature, dtype=float))
         many = np.ndim(coupling_temperature) == 2
         if not self.n_unknowns:
             return np.zeros((tb.shape[0], 0)) if many else np.zeros(0)
-        if method not in ("auto", "direct", "cg"):
-            raise ValueError(f"linear solver must be 'auto', 'direct' or 'cg', got {method!r}")
         src = [None] * tb.shape[0] if source is None else np.atleast_2d(np.asarray(source, dtype=float))
         if len(src) != tb.shape[0]:
             raise ValueError(f"{len(src)} source vectors for {tb.shape[0]} sets of coupling temperatures")
-        b = np.stack([self.rhs(t, q) for t, q in zip(tb, src)], axis=1)
-        use_cg = method == "cg" or (method == "auto" and self.n_unknowns > direct_max)
-        x = None
-        self.last_method = "direct"
-        if use_cg:
-            if self._offdiag is None:  # the off-diagonal part once, int32 indices (half the index traffic)
-                off = (self.matrix - sp.diags(self.matrix.diagonal())).tocsr()
-                off.eliminate_zeros()
-                off.sort_indices()
-                self._offdiag = (off.indptr.astype(np.int32), off.indices.astype(np.int32),
-                                 np.ascontiguousarray(off.data), np.ascontiguousarray(self.matrix.diagonal()))
-            maxit = 10 * self.n_unknowns + 100
-            if b.shape[1] == 1:
-                x1 = np.zeros(self.n_unknowns)
-                its, ok = _jacobi_pcg(*self._offdiag, np.ascontiguousarray(b[:, 0]), x1, tol, maxit)
-                x = x1[:, None]
-            else:
-                x = np.zeros_like(b)
-                its, ok = _jacobi_pcg_block(*self._offdiag, np.ascontiguousarray(b), x, tol, maxit)
-            self.last_iterations = int(its)
-            if ok:
-                self.last_method = "cg"
-            else:
-                x = None
-        if x is None:
-            self.factorize()
-            x = np.stack([self._lu.solve(b[:, c]) for c in range(b.shape[1])], axis=1)
-            # one step of iterative refinement keeps high conductance contrasts accurate
-            r = b - self.matrix @ x
-            x = x + np.stack([self._lu.solve(r[:, c]) for c in range(b.shape[1])], axis=1)
-        return x.T if many else x[:, 0]
+        guesses = [None] * tb.shape[0] if x0 is None else list(np.atleast_2d(np.asarray(x0, dtype=float)))
+        xs, _ = solve_steady_systems([self] * tb.shape[0], [self.rhs(t, q) for t, q in zip(tb, src)], guesses,
+                                     method=method, tol=tol, direct_max=direct_max)
+        x = np.stack(xs)
+        return x if many else x[0]
 
     def scatter(self, values, fill=np.nan) -> np.ndarray:
         """(N,) array with ``values`` on the solved particles and ``fill`` elsewhere."""

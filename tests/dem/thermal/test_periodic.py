@@ -130,7 +130,7 @@ def test_one_factorisation_serves_three_directions(zhang):
     for a in "xyz":
         one = compute_etc(pk, net, zhang, ThermalSettings(bc="periodic", directions=a))
         assert one.k_e[a] == pytest.approx(all3.k_e[a], rel=1e-10)
-    cg = compute_etc(pk, net, zhang, ThermalSettings(bc="periodic", directions="xyz", linear_solver="cg"))
+    cg = compute_etc(pk, net, zhang, ThermalSettings(bc="periodic", directions="xyz", linear_solver="cg", cg_tol=1e-12))
     np.testing.assert_allclose(cg.tensor, all3.tensor, rtol=1e-8)
 
 
