@@ -35,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import dem  # noqa: E402
 from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 from dem.thermal.boundary import BOUNDARY_MODES  # noqa: E402
+from dem.thermal.solver import LINEAR_SOLVERS  # noqa: E402
 from dem.thermal.testing import random_network  # noqa: E402
 
 
@@ -54,16 +55,29 @@ def bench_steady_vs_explicit(args, mat):
     # warm up the JIT (compile/cache load) on a tiny network so it is not timed
     wp, wn = random_network(200, seed=1)
     compute_etc(wp, wn, mat, ThermalSettings(directions="x", solver="explicit", max_steps=10))
+    compute_etc(wp, wn, mat, ThermalSettings(directions="xyz", linear_solver="cg"))
     out = {"n_particles": pk.n, "n_contacts": net.n_contacts, "source": source, "bc": args.bc,
            "linear_solver": args.linear_solver}
-    st = ThermalSettings(bc=args.bc, directions=args.directions, zeta=1e-4, linear_solver=args.linear_solver)
+    # the contacts stage of an RVE from its positions alone (a sweep gets them from its compression)
+    dem.detect_contacts(wp, (mat,))  # JIT warm-up
     t = time.perf_counter()
-    steady = compute_etc(pk, net, mat, st)
-    t_steady = time.perf_counter() - t
-    print(f"steady ({args.bc}, {args.directions}, {steady.solver}): {t_steady:.3f} s  timings {dict(steady.timings)}")
+    dem.detect_contacts(pk, (mat,))
+    t_contacts = time.perf_counter() - t
+    st = ThermalSettings(bc=args.bc, directions=args.directions, zeta=1e-4, linear_solver=args.linear_solver)
+    t_steady = float("inf")
+    for _ in range(args.steady_repeats):  # the best of a few (the machine is shared)
+        t = time.perf_counter()
+        r = compute_etc(pk, net, mat, st)
+        if time.perf_counter() - t < t_steady:
+            t_steady, steady = time.perf_counter() - t, r
+    print(f"contacts (dem.detect_contacts on the positions): {t_contacts:.3f} s")
+    print(f"steady ({args.bc}, {args.directions}, {steady.solver}, iterations {dict(steady.iterations)}): "
+          f"{t_steady:.3f} s  timings {dict(steady.timings)}")
     print(f"  k_e {dict(steady.k_e)}  eigenvalues {steady.eigenvalues}  floating {steady.n_floating}")
+    out["contacts_detect_seconds"] = t_contacts
     out["steady"] = {"seconds": t_steady, "k_e": dict(steady.k_e), "eigenvalues": steady.eigenvalues.tolist(),
-                     "timings": dict(steady.timings)}
+                     "timings": dict(steady.timings), "iterations": dict(steady.iterations),
+                     "solver": steady.solver}
     if args.no_explicit:
         return out
     t = time.perf_counter()
@@ -124,19 +138,26 @@ for case in spec["cases"]:
     else:
         pk, net = random_network(case["n"], diameter=6e-3, std=0.25, coordination=7.0, mean_force=3.6, seed=0)
         mats = dem.get_material("zhang2011")
-    for bc in ("walls", "border"):
+    for bc in spec["bcs"]:
         st = ThermalSettings(bc=bc, directions="xyz")
         best = None
         for rep in range(spec["repeats"] + 1):  # the first run loads the JIT cache
+            c = time.process_time()
             t = time.perf_counter()
             r = compute_etc(pk, net, mats, st, effects={"contact-conduction", "rough-contact"})
             dt = time.perf_counter() - t
+            cpu = time.process_time() - c
             if rep and (best is None or dt < best["total"]):
-                best = {"total": dt, **{k: r.timings[k] for k in ("conductance", "assemble", "solve", "averages")},
-                        "k_e": dict(r.k_e), "solver": r.solver, "n": pk.n}
+                best = {**{k: float(v) for k, v in r.timings.items()}, "total": dt, "cpu": cpu,
+                        "k_e": dict(r.k_e), "solver": r.solver, "n": pk.n,
+                        "iterations": dict(getattr(r, "iterations", {}))}
         out[case["name"] + "/" + bc] = best
 print(json.dumps(out))
 """
+
+#: stage names of older trees -> today's (their "solve" also held the flows, now in "averages")
+_OLD_STAGES = {"conductance": "conductances", "assemble": "assembly"}
+_STAGES = ("contacts", "conductances", "assembly", "preconditioner", "solves", "averages")
 
 
 def bench_compare_trees(args) -> dict:
@@ -148,8 +169,9 @@ def bench_compare_trees(args) -> dict:
     cases = [{"kind": "file", "name": "compressed_500",
               "path": str(Path(here) / "tests/dem/thermal/data/compressed_500.npz")}]
     cases += [{"kind": "file", "name": Path(f).stem, "path": str(Path(f).resolve())} for f in args.compare_packing]
-    cases.append({"kind": "standin", "name": f"standin_{args.n}", "n": args.n})
-    spec = json.dumps({"cases": cases, "repeats": args.compare_repeats})
+    if args.compare_standin:
+        cases.append({"kind": "standin", "name": f"standin_{args.n}", "n": args.n})
+    spec = json.dumps({"cases": cases, "repeats": args.compare_repeats, "bcs": args.compare_bc})
     trees = {"before": str(Path(args.compare_tree).resolve()), "after": here}
     runs = {k: [] for k in trees}
     for _ in range(args.compare_rounds):
@@ -159,19 +181,34 @@ def bench_compare_trees(args) -> dict:
                                text=True, check=True)
             runs[name].append(json.loads(o.stdout.strip().splitlines()[-1]))
     print("before:", runs["before"][0]["dem"], " after:", runs["after"][0]["dem"])
-    print(f"{'case':28s} {'stage':12s} {'before s':>10s} {'after s':>10s} {'after/before':>12s}")
+    print(f"{'case':28s} {'stage':16s} {'before s':>10s} {'after s':>10s} {'after/before':>12s}")
     table = {}
+
+    def stages(rec):  # today's names; an older tree's "solve" covers preconditioner + solves (+ flows)
+        st = {_OLD_STAGES.get(k, k): v for k, v in rec.items() if isinstance(v, float)}
+        st["solve+averages"] = sum(st.get(k, 0.0) for k in ("solve", "preconditioner", "solves", "averages"))
+        return st
+
     for key in (k for k in runs["before"][0] if k != "dem"):
         row = {}
-        for stage in ("total", "conductance", "assemble", "solve", "averages"):
-            b = min(r[key][stage] for r in runs["before"])
-            a = min(r[key][stage] for r in runs["after"])
-            row[stage] = {"before": b, "after": a, "ratio": a / b}
-            print(f"{key:28s} {stage:12s} {b:10.4f} {a:10.4f} {a / b:12.3f}")
+        sb = [stages(r[key]) for r in runs["before"]]
+        sa = [stages(r[key]) for r in runs["after"]]
+        names = [k for k in ("total", "cpu", *_STAGES, "solve", "solve+averages") if k in sb[0] or k in sa[0]]
+        for stage in names:
+            b = min(r[stage] for r in sb) if stage in sb[0] else None
+            a = min(r[stage] for r in sa) if stage in sa[0] else None
+            ratio = a / b if a is not None and b else None
+            row[stage] = {"before": b, "after": a, "ratio": ratio}
+            fmt = lambda v, w=10: f"{v:{w}.4f}" if v is not None else f"{'-':>{w}s}"  # noqa: E731
+            print(f"{key:28s} {stage:16s} {fmt(b)} {fmt(a)} {fmt(ratio, 12)}")
         kb, ka = runs["before"][0][key]["k_e"], runs["after"][0][key]["k_e"]
         row["k_e_rel_diff"] = max(abs(ka[d] - kb[d]) / abs(kb[d]) for d in kb)
-        print(f"{'':28s} max |k_e after - before| / k_e = {row['k_e_rel_diff']:.1e} "
-              f"({runs['after'][0][key]['solver']}, {runs['after'][0][key]['n']} spheres)")
+        row["solver"] = {"before": runs["before"][0][key]["solver"], "after": runs["after"][0][key]["solver"]}
+        row["iterations"] = {"before": runs["before"][0][key].get("iterations"),
+                             "after": runs["after"][0][key].get("iterations")}
+        print(f"{'':28s} max |k_e after - before| / k_e = {row['k_e_rel_diff']:.1e}; solver "
+              f"{row['solver']['before']} -> {row['solver']['after']}, iterations {row['iterations']['after']} "
+              f"({runs['after'][0][key]['n']} spheres)")
         table[key] = row
     return {"before": trees["before"], "after": trees["after"], "rounds": args.compare_rounds,
             "repeats": args.compare_repeats, "stages": table}
@@ -186,7 +223,8 @@ def main(argv=None) -> int:
     p.add_argument("--directions", default="xyz")
     p.add_argument("--explicit-initial", choices=("uniform", "linear"), default="uniform",
                    help="uniform = the paper's procedure (default)")
-    p.add_argument("--linear-solver", choices=("auto", "direct", "cg"), default="auto")
+    p.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default="auto")
+    p.add_argument("--steady-repeats", type=int, default=5, help="steady runs, the fastest reported")
     p.add_argument("--no-explicit", action="store_true", help="skip the (minutes-long) explicit run")
     p.add_argument("--quick", action="store_true", help="smaller convergence study")
     p.add_argument("--no-convergence", action="store_true", help="skip the border/size convergence study")
@@ -195,9 +233,14 @@ def main(argv=None) -> int:
                    help="only compare compute_etc stage timings of this tree against the dem package under DIR")
     p.add_argument("--compare-packing", action="append", default=[], metavar="FILE",
                    help="extra packing .npz (with contacts) for --compare-tree; repeatable")
+    p.add_argument("--compare-bc", action="append", choices=tuple(BOUNDARY_MODES), default=None,
+                   help="boundary modes for --compare-tree; repeatable [default: walls and border]")
+    p.add_argument("--compare-standin", action=argparse.BooleanOptionalAction, default=True,
+                   help="include the --n random_network stand-in in --compare-tree [default: yes]")
     p.add_argument("--compare-rounds", type=int, default=3)
     p.add_argument("--compare-repeats", type=int, default=6)
     args = p.parse_args(argv)
+    args.compare_bc = args.compare_bc or ["walls", "border"]
     mat = dem.get_material("zhang2011")
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version(),
            "note": "measured on a shared machine; re-measure on an idle one"}

@@ -58,8 +58,9 @@ class ThermalSettings:
             pass) or ``"amg"`` (PETSc CG + hypre BoomerAMG, one hierarchy for all directions; needs
             petsc4py, else the CG kernel is used and ``EtcResult.linear_solve.note`` says so). Iterative
             solves that do not converge fall back to LU. See docs/thermal.md (Steady solver).
-        cg_tol: relative residual ||b - A x|| / ||b|| of the iterative solvers; the default 1e-9 keeps the ETC
-            within 1e-8 of a direct solve (tests/dem/thermal/test_solver_choices.py).
+        cg_tol: relative residual ||b - A x|| / ||b|| of the iterative solvers; the default 1e-8 keeps the ETC
+            tensor within ~2e-8 (of its largest entry) of a direct solve on the 18k packing, 50x inside the
+            1e-6 the averages need (docs/thermal.md, tests/dem/thermal/test_solver_choices.py).
         explicit_initial: initial field of the explicit solver: ``"uniform"`` (the cold
             temperature T0 - delta_t/2 everywhere, the paper's procedure) or ``"linear"`` (the imposed linear field; converges faster).
     """
@@ -77,7 +78,7 @@ class ThermalSettings:
     max_steps: int = 10_000_000
     explicit_initial: str = "uniform"
     linear_solver: str = "auto"
-    cg_tol: float = 1e-9
+    cg_tol: float = 1e-8
 
     def __post_init__(self) -> None:
         def choice(field: str, options) -> None:

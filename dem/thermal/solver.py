@@ -103,7 +103,7 @@ def petsc_or_reason():
     return _PETSC
 
 
-def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: float = 1e-9,
+def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: float = 1e-8,
                          direct_max: int = DIRECT_MAX) -> tuple[list, SolveInfo]:
     """Solve ``systems[c].matrix x_c = rhs[c]`` for every c; the systems may repeat (same object) or differ.
 
@@ -505,15 +505,10 @@ class HeatNetwork:
         self._cp_u = np.ascontiguousarray(idx[cp_k[ok_c]])
         self._ch_u = np.ascontiguousarray(ch_k[ok_c])
         self._coupling_used = np.flatnonzero(kc)[ok_c]  # indices into the original coupling list
-        diag = np.zeros(nu)
-        np.add.at(diag, ui, uh)
-        np.add.at(diag, uj, uh)
-        np.add.at(diag, self._cp_u, self._ch_u)
-        self.diag = diag
-        rows = np.concatenate([ui, uj, np.arange(nu)])
-        cols = np.concatenate([uj, ui, np.arange(nu)])
-        vals = np.concatenate([-uh, -uh, diag])
-        self.matrix = sp.csr_matrix((vals, (rows, cols)), shape=(nu, nu))
+        self.diag = (np.bincount(ui, uh, minlength=nu) + np.bincount(uj, uh, minlength=nu)
+                     + np.bincount(self._cp_u, self._ch_u, minlength=nu))
+        self._uedges = (ui, uj, uh)
+        self._matrix = None  # built on first use (a padded walls solve never needs it)
         self._edges = (ei, ej, eh)  # kept edges (particle indices): a shared preconditioner compares them
         self._coupling_particle = np.ascontiguousarray(cp_k[ok_c])
         self._lu = None
@@ -525,11 +520,21 @@ class HeatNetwork:
     def rhs(self, coupling_temperature, source=None) -> np.ndarray:
         """b = sum over couplings of h_b T_b per unknown, plus the heat ``source`` ((N,), W) if given (W)."""
         t = np.asarray(coupling_temperature, dtype=float)[self._coupling_used]
-        b = np.zeros(self.n_unknowns)
-        np.add.at(b, self._cp_u, self._ch_u * t)
+        b = np.bincount(self._cp_u, self._ch_u * t, minlength=self.n_unknowns).astype(float)
         if source is not None:
             b += np.asarray(source, dtype=float)[self.solved]
         return b
+
+    @property
+    def matrix(self) -> sp.csr_matrix:
+        """The (n_unknowns, n_unknowns) SPD system matrix L_UU + diag(h_b) (W/K), CSR."""
+        if self._matrix is None:
+            ui, uj, uh = self._uedges
+            nu = self.n_unknowns
+            self._matrix = sp.csr_matrix((np.concatenate([-uh, -uh, self.diag]),
+                                          (np.concatenate([ui, uj, np.arange(nu)]),
+                                           np.concatenate([uj, ui, np.arange(nu)]))), shape=(nu, nu))
+        return self._matrix
 
     def factorize(self) -> None:
         """Sparse LU of the system matrix (done once; reused by every :meth:`solve_steady`)."""
@@ -544,14 +549,16 @@ class HeatNetwork:
         """(indptr, indices, off-diagonal values, diagonal) of the matrix for the Jacobi-CG kernel (built once;
         int32 indices halve the index traffic)."""
         if self._offdiag is None:
-            off = (self.matrix - sp.diags(self.matrix.diagonal())).tocsr()
-            off.eliminate_zeros()
-            off.sort_indices()
+            ui, uj, uh = self._uedges
+            nu = self.n_unknowns
+            off = sp.csr_matrix((np.concatenate([-uh, -uh]), (np.concatenate([ui, uj]), np.concatenate([uj, ui]))),
+                                shape=(nu, nu))
+            off.sum_duplicates()  # sorted, no duplicates
             self._offdiag = (off.indptr.astype(np.int32), off.indices.astype(np.int32),
-                             np.ascontiguousarray(off.data), np.ascontiguousarray(self.matrix.diagonal()))
+                             np.ascontiguousarray(off.data), np.ascontiguousarray(self.diag))
         return self._offdiag
 
-    def solve_steady(self, coupling_temperature, *, source=None, method: str = "auto", tol: float = 1e-9,
+    def solve_steady(self, coupling_temperature, *, source=None, method: str = "auto", tol: float = 1e-8,
                      direct_max: int = DIRECT_MAX, x0=None) -> np.ndarray:
         """Steady temperatures of the solved particles, in index order (K).
 

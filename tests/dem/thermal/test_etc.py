@@ -203,7 +203,7 @@ def test_cg_and_direct_solvers_agree(zhang, bc):
     pk, net = random_network(1500, seed=3, periodic=False, jitter=0.25, zero_force_fraction=0.05)
     st = ThermalSettings(bc=bc, border_thickness=4e-3, directions="xyz")
     direct = compute_etc(pk, net, zhang, st.replace(linear_solver="direct"), effects=ROUGH)
-    cg = compute_etc(pk, net, zhang, st.replace(linear_solver="cg"), effects=ROUGH)
+    cg = compute_etc(pk, net, zhang, st.replace(linear_solver="cg", cg_tol=1e-11), effects=ROUGH)
     assert direct.solver == "steady-direct" and cg.solver == "steady-cg"
     np.testing.assert_allclose(cg.tensor, direct.tensor, rtol=1e-8, atol=1e-8 * np.abs(direct.tensor).max())
     for d in cg.directions.values():
