@@ -108,10 +108,12 @@ def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: fl
     """Solve ``systems[c].matrix x_c = rhs[c]`` for every c; the systems may repeat (same object) or differ.
 
     Right-hand sides of the same system object are solved together: one LU, one batched Jacobi-CG pass
-    (the block kernel) or one AMG hierarchy. Distinct systems over the same edges and free particles that
-    differ only in their couplings (``bc="walls"``: the hot/cold walls change with the direction) share one
-    AMG hierarchy, built on the union of their unknowns with every coupling (:func:`_padded_group`); CG
-    then converges on each system with that preconditioner (any SPD preconditioner keeps CG exact).
+    or one AMG hierarchy. Distinct systems over the same edges and free particles that differ only in their
+    couplings (``bc="walls"``: the hot/cold walls change with the direction) are padded onto the union of
+    their unknowns (:func:`_padded_group`) so that one pass of the CG kernel serves them all (per-column
+    diagonals; 0.6x the CPU time of three separate solves on the 18k packing). AMG builds one hierarchy per
+    distinct matrix: one hierarchy of the padded union with every coupling preconditions each walls system
+    too, but CG then needs 24-27 iterations instead of 6, which costs 1.6-2.2x the three set-ups.
 
     Args:
         systems: sequence of ``HeatNetwork``.
@@ -147,8 +149,8 @@ def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: fl
     t_pc = t_sol = 0.0
     failed = []
     if chosen == "amg":
-        for members, padded in _batches(systems, groups):
-            xs, its, tp, ts = _solve_amg(systems, rhs, x0, members, padded, tol)
+        for members in groups.values():  # one hierarchy per distinct matrix (a padded shared one costs more)
+            xs, its, tp, ts = _solve_amg(systems, rhs, x0, members, tol)
             t_pc, t_sol = t_pc + tp, t_sol + ts
             for c, x, it in zip(members, xs, its):
                 out[c], iters[c] = x, it
@@ -186,11 +188,10 @@ def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: fl
 
 
 def _batches(systems, groups):
-    """[(members, padded)]: one batch per group of right-hand sides solved together (one AMG hierarchy, one
-    pass of the CG kernel).
+    """[(members, padded)]: one batch per group of right-hand sides solved in one pass of the CG kernel.
 
-    Distinct systems whose free particles and kept edges are equal (they differ in couplings only) form one
-    batch with ``padded = _padded_group(...)``; a system on its own has ``padded = None``.
+    Distinct systems whose kept edges are equal (they differ in couplings only) form one batch with
+    ``padded = _padded_group(...)``; a system on its own has ``padded = None``.
     """
     reps = [systems[m[0]] for m in groups.values()]
     members = list(groups.values())
@@ -204,7 +205,7 @@ def _same_edges(a, b) -> bool:
 
 
 def _padded_group(reps):
-    """One preconditioner matrix for systems that differ only in their couplings.
+    """One matrix layout for systems that differ only in their couplings (one pass of the CG kernel).
 
     U is the union of their solved particles; P = L_U + diag(all couplings of all systems) (SPD: every
     component in U has a coupling in some system). System s becomes ``A_s`` on its own unknowns and
@@ -212,8 +213,8 @@ def _padded_group(reps):
     unknowns, so the padded matrix is block-diagonal, SPD, and its solution on the unknowns is exactly that
     of ``A_s`` (0 on F_s for a zero load there). All padded matrices share the off-diagonal part.
 
-    Returns (off-diagonal CSR on U, diagonal of P, {id(system): (diagonal of padded A_s, map)}), map giving
-    the U index of each of the system's unknowns.
+    Returns (off-diagonal CSR on U, {id(system): (diagonal of padded A_s, map)}), map giving the U index of
+    each of the system's unknowns.
     """
     n = reps[0].n
     union = np.zeros(n, dtype=bool)
@@ -236,7 +237,7 @@ def _padded_group(reps):
         own = np.bincount(hn._coupling_particle, hn._ch_u, minlength=n)[union]
         floating = ~hn.solved[union]
         padded[id(hn)] = (lap_diag + own + np.where(floating, c_all, 0.0), uidx[np.flatnonzero(hn.solved)])
-    return off, lap_diag + c_all, padded
+    return off, padded
 
 
 def _solve_cg(systems, rhs, x0, members, padded, tol):
@@ -251,7 +252,7 @@ def _solve_cg(systems, rhs, x0, members, padded, tol):
         maps = [None] * len(members)
         size = hn.n_unknowns
     else:
-        off, _, pa = padded
+        off, pa = padded
         off = off.tocsr()
         off.sort_indices()
         indptr, indices, data = off.indptr.astype(np.int32), off.indices.astype(np.int32), np.ascontiguousarray(off.data)
@@ -284,22 +285,14 @@ def _petsc_mat(PETSc, A):
                                                     np.ascontiguousarray(A.data)), comm=PETSc.COMM_SELF)
 
 
-def _solve_amg(systems, rhs, x0, members, padded, tol):
-    """CG + BoomerAMG on the right-hand sides ``members``: one hierarchy for the batch.
+def _solve_amg(systems, rhs, x0, members, tol):
+    """CG + BoomerAMG on the right-hand sides ``members`` (all of one system): one hierarchy for them.
 
     Returns (solutions or None where not converged, iterations, preconditioner s, solve s)."""
     PETSc, _ = petsc_or_reason()
     t0 = time.perf_counter()
-    if padded is None:
-        hn = systems[members[0]]
-        mats = {id(hn): (hn.matrix, None)}
-        pmat = _petsc_mat(PETSc, hn.matrix)
-        size = hn.n_unknowns
-    else:
-        off, pdiag, pa = padded
-        mats = {key: ((off + sp.diags(d)).tocsr(), umap) for key, (d, umap) in pa.items()}
-        pmat = _petsc_mat(PETSc, (off + sp.diags(pdiag)).tocsr())
-        size = off.shape[0]
+    hn = systems[members[0]]
+    mat = _petsc_mat(PETSc, hn.matrix)
     ksp = PETSc.KSP().create(comm=PETSc.COMM_SELF)
     prefix = "granetc_thermal_"
     ksp.setOptionsPrefix(prefix)
@@ -312,41 +305,24 @@ def _solve_amg(systems, rhs, x0, members, padded, tol):
     for key in _AMG_OPTIONS:
         opts.delValue(prefix + key)
     ksp.setNormType(PETSc.KSP.NormType.UNPRECONDITIONED)  # stop on ||b - A x|| <= tol ||b||, as the kernel
-    ksp.setTolerances(rtol=tol, atol=0.0, max_it=max(1000, size))
+    ksp.setTolerances(rtol=tol, atol=0.0, max_it=max(1000, hn.n_unknowns))
     ksp.setInitialGuessNonzero(True)
-    ops = {key: _petsc_mat(PETSc, A) if padded is not None else pmat for key, (A, _) in mats.items()}
-    first = next(iter(ops.values()))
-    ksp.setOperators(first, pmat)
+    ksp.setOperators(mat, mat)
     ksp.setUp()
-    ksp.getPC().setReusePreconditioner(True)
     t_pc = time.perf_counter() - t0
     t1 = time.perf_counter()
     xs, its = [], []
-    bv, xv = pmat.createVecRight(), pmat.createVecLeft()
+    bv, xv = mat.createVecRight(), mat.createVecLeft()
     for c in members:
-        hn = systems[c]
-        A, umap = mats[id(hn)]
-        ksp.setOperators(ops[id(hn)], pmat)
-        b = np.zeros(size)
-        x = np.zeros(size)
-        if umap is None:
-            b[:] = rhs[c]
-            if x0[c] is not None:
-                x[:] = x0[c]
-        else:
-            b[umap] = rhs[c]
-            if x0[c] is not None:
-                x[umap] = x0[c]
-        if not np.any(b):
-            x[:] = 0.0
+        b = np.ascontiguousarray(rhs[c], dtype=float)
+        x = np.zeros(hn.n_unknowns) if x0[c] is None or not np.any(b) else np.array(x0[c], dtype=float)
         bv.setArray(b)
         xv.setArray(x)
         ksp.solve(bv, xv)
-        ok = ksp.getConvergedReason() > 0
-        sol = xv.getArray().copy()
-        xs.append((sol if umap is None else sol[umap]) if ok else None)
+        xs.append(xv.getArray().copy() if ksp.getConvergedReason() > 0 else None)
         its.append(int(ksp.getIterationNumber()))
     ksp.destroy()
+    mat.destroy()
     return xs, its, t_pc, time.perf_counter() - t1
 
 
