@@ -178,7 +178,7 @@ def add_thermal_arguments(p: argparse.ArgumentParser) -> None:
     t.add_argument("--zeta", type=float, default=None, help="Eq. (21) tolerance, explicit solver [default: 1e-4]")
     t.add_argument("--thermal-max-steps", type=int, default=None, help="explicit solver step limit [default: 1e7]")
     t.add_argument("--linear-solver", default=None,
-                   help="steady linear solver: auto (LU up to 4000 unknowns, else Jacobi-preconditioned CG), direct, cg [default: auto]")
+                   help="steady linear solver: auto (LU up to 4000 unknowns, else cg), direct, cg (Jacobi-preconditioned CG), amg (PETSc CG + hypre BoomerAMG) [default: auto]")
     t.add_argument("--explicit-initial", default=None, help="explicit initial field: uniform or linear [default: uniform]")
 
 
