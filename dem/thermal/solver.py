@@ -96,8 +96,10 @@ def petsc_or_reason():
         except ImportError as e:
             _PETSC = (None, f"petsc4py is not importable ({e})")
         else:
-            if PETSc.ScalarType is not np.float64 and np.dtype(PETSc.ScalarType) != np.float64:
+            if np.dtype(PETSc.ScalarType) != np.float64:
                 _PETSC = (None, f"petsc4py has scalar type {np.dtype(PETSc.ScalarType)}, not float64")
+            elif not PETSc.Sys.hasExternalPackage("hypre"):
+                _PETSC = (None, "PETSc was built without hypre")
             else:
                 _PETSC = (PETSc, None)
     return _PETSC
@@ -157,7 +159,10 @@ def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: fl
                 if x is None:
                     failed.append(c)
     elif chosen == "cg":
-        for members, padded in _batches(systems, groups):
+        t0 = time.perf_counter()
+        batches = _batches(systems, groups)
+        t_pc += time.perf_counter() - t0
+        for members, padded in batches:
             xs, its, tp, ts = _solve_cg(systems, rhs, x0, members, padded, tol)
             t_pc, t_sol = t_pc + tp, t_sol + ts
             for c, x in zip(members, xs):
