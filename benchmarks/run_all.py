@@ -32,8 +32,8 @@ QUICK = {
     "bench_continuum.py": ["--sizes", "1e4", "1e5", "--ranks", "1", "2"],
 }
 #: key fragments that mark a timing (seconds: lower is better) or a rate (higher is better)
-SECONDS = ("seconds", "wall", "time", "total", "solve", "compress", "assemble", "conductance", "averages",
-           "setup", "neighbour_lists", "_s")
+SECONDS = ("seconds", "wall", "time", "total", "solve", "compress", "assemble", "assembly", "preconditioner",
+           "conductance", "averages", "setup", "neighbour_lists", "_s")
 RATES = ("per_s", "per_min", "per_cpu", "throughput", "rves_per")
 
 

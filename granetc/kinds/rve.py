@@ -78,7 +78,7 @@ def _tensor_report(th: dict[str, Any]) -> list[str]:
 
 def _stage_timings(res, etc) -> dict[str, float]:
     """Per-stage seconds: compress_{setup, time_integration, neighbour_lists, averages (contacts + stress), total},
-    thermal_{conductance, assemble, solve, averages, total}."""
+    thermal_{contacts, conductances, assembly, preconditioner, solves, averages, total}."""
     return {**{f"compress_{k}": float(v) for k, v in dict(res.timings).items()},
             **{f"thermal_{k}": float(v) for k, v in dict(etc.timings).items()}}
 

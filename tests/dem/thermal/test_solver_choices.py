@@ -148,3 +148,20 @@ def test_linear_solver_setting_is_validated():
         ThermalSettings(linear_solver="lu")
     with pytest.raises(ValueError, match="linear solver must be one of"):
         solve_steady_systems([_chain(3, np.ones(2))], [np.ones(3)], method="petsc")
+
+
+def test_border_and_periodic_share_one_system_walls_do_not(zhang):
+    """The one-preconditioner-per-matrix rule rests on this: border and periodic return one HeatNetwork for
+    every direction (one LU / kernel pass / hierarchy), walls one per direction (padded for the kernel)."""
+    from dem.thermal.assembly import assemble_network
+    from dem.thermal.boundary import BOUNDARY_MODES
+    from dem.thermal.conductance import as_materials
+    from dem.thermal.paths import PathContext
+
+    for bc, periodic in (("border", False), ("periodic", True), ("walls", False)):
+        pk, net = random_network(600, seed=4, periodic=periodic)
+        st = ThermalSettings(bc=bc, directions="xyz")
+        eff = frozenset({"contact-conduction"} | BOUNDARY_MODES[bc].implied_effects)
+        mode = BOUNDARY_MODES[bc](pk, assemble_network(PathContext(pk, net, as_materials(zhang), eff, st)), st)
+        same = mode.system(0) is mode.system(1) is mode.system(2)
+        assert same == (bc != "walls")
