@@ -7,11 +7,12 @@ shell). Free particles in connected components without any coupling are
 *floating*: their temperature is undetermined at steady state, so they are
 excluded and reported.
 
-Steady state: ``(L_UU + diag(h_b)) T = sum h_b T_b (+ source)`` with ``L`` the weighted graph
-Laplacian, solved by a sparse LU factorisation that is reused for every set of
-boundary values (small networks) or by Jacobi-preconditioned CG on all sets at once (large ones). Transient: forward Euler on ``m_i c_i dT_i/dt = b_i - (A T)_i``
-with the Gershgorin-stable step ``dt = f min_i m_i c_i / sum_j h_ij``, stopped by
-Eq. (21) ``|q_out - q_in| / q_in < zeta``.
+Steady state: ``(L_UU + diag(h_b)) T = sum h_b T_b (+ source)`` with ``L`` the weighted graph Laplacian,
+solved for every direction in one :func:`solve_steady_systems` call: a sparse LU reused for every set of
+boundary values (small networks), a Jacobi-preconditioned CG kernel on all directions in one pass (large
+ones), or PETSc CG + hypre BoomerAMG (``"amg"``, optional; see docs/thermal.md for which wins where).
+Transient: forward Euler on ``m_i c_i dT_i/dt = b_i - (A T)_i`` with the Gershgorin-stable step
+``dt = f min_i m_i c_i / sum_j h_ij``, stopped by Eq. (21) ``|q_out - q_in| / q_in < zeta``.
 """
 from __future__ import annotations
 
@@ -113,9 +114,10 @@ def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: fl
     or one AMG hierarchy. Distinct systems over the same edges and free particles that differ only in their
     couplings (``bc="walls"``: the hot/cold walls change with the direction) are padded onto the union of
     their unknowns (:func:`_padded_group`) so that one pass of the CG kernel serves them all (per-column
-    diagonals; 0.6x the CPU time of three separate solves on the 18k packing). AMG builds one hierarchy per
-    distinct matrix: one hierarchy of the padded union with every coupling preconditions each walls system
-    too, but CG then needs 24-27 iterations instead of 6, which costs 1.6-2.2x the three set-ups.
+    diagonals; 0.58-0.74x the CPU time of three separate solves on the 18k packing). AMG builds one
+    hierarchy per distinct matrix: one hierarchy of the padded union with every coupling preconditions
+    each walls system too, but CG then needs 24-27 iterations instead of 6, which costs 1.6-2.1x the
+    three set-ups.
 
     Args:
         systems: sequence of ``HeatNetwork``.
@@ -260,7 +262,8 @@ def _solve_cg(systems, rhs, x0, members, padded, tol):
         off, pa = padded
         off = off.tocsr()
         off.sort_indices()
-        indptr, indices, data = off.indptr.astype(np.int32), off.indices.astype(np.int32), np.ascontiguousarray(off.data)
+        indptr, indices = off.indptr.astype(np.int32), off.indices.astype(np.int32)
+        data = np.ascontiguousarray(off.data)
         diag = np.ascontiguousarray(np.stack([pa[id(systems[c])][0] for c in members], axis=1))
         maps = [pa[id(systems[c])][1] for c in members]
         size = off.shape[0]
