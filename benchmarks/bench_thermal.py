@@ -2,16 +2,17 @@
 
 Also: how k_e converges with the border thickness and the RVE size.
 
-Until ``dem.compress`` can make the paper's 18,112-sphere packing, the assembly is a
-STAND-IN: a random geometric graph of 18,112 spheres (d = 6 mm, std 0.25 d, mean
-coordination ~7, gamma-distributed contact forces) from ``dem.thermal.testing.random_network``.
-Give ``--packing FILE`` (a packing .npz with contacts, e.g. from ``granetc pack``) to use a real one.
+Without ``--packing FILE`` the assembly is a STAND-IN: a random geometric graph of 18,112 spheres (d = 6 mm,
+std 0.25 d, mean coordination ~7, gamma-distributed contact forces) from ``dem.thermal.testing.random_network``.
+``--packing FILE`` (a packing .npz with contacts) uses a real one, e.g. the paper's assembly from
+``granetc pack --random 18112 --diameter 6e-3 --stress 1e5 --seed 1 --out p18k.npz`` (~3 min).
 
 Usage:
     PYTHONPATH=$PWD /usr/bin/python3 benchmarks/bench_thermal.py [--quick] [--out FILE.json]
     PYTHONPATH=$PWD /usr/bin/python3 benchmarks/bench_thermal.py --compare-tree DIR [--compare-packing FILE ...]
 
-``--compare-tree DIR`` times ``compute_etc`` stage by stage (steady, rough, xyz, walls and border) for
+``--compare-tree DIR`` times ``compute_etc`` stage by stage (steady, rough, xyz, walls and border or
+``--compare-bc``; contacts, conductances, assembly, preconditioner, solves, averages, total and CPU) for
 this tree and for the tree at DIR (a directory holding another version's ``dem`` package, e.g. from
 ``git archive main dem | tar -x -C DIR``), each in its own subprocess, alternating, and prints the
 after/before ratios (minimum over repeats and rounds).
