@@ -182,8 +182,9 @@ def solve_steady_systems(systems, rhs, x0=None, *, method: str = "auto", tol: fl
         hn.factorize()
         t1 = time.perf_counter()
         b = np.stack([rhs[c] for c in todo], axis=1)
-        x = hn._lu.solve(b)
-        x = x + hn._lu.solve(b - hn.matrix @ x)  # one step of iterative refinement keeps high contrasts accurate
+        x = np.stack([hn._lu.solve(b[:, col]) for col in range(b.shape[1])], axis=1)
+        r = b - hn.matrix @ x  # one step of iterative refinement keeps high conductance contrasts accurate
+        x = x + np.stack([hn._lu.solve(r[:, col]) for col in range(b.shape[1])], axis=1)
         t_pc, t_sol = t_pc + t1 - t0, t_sol + time.perf_counter() - t1
         for col, c in enumerate(todo):
             out[c], iters[c] = x[:, col], 0
@@ -489,8 +490,10 @@ class HeatNetwork:
         self._cp_u = np.ascontiguousarray(idx[cp_k[ok_c]])
         self._ch_u = np.ascontiguousarray(ch_k[ok_c])
         self._coupling_used = np.flatnonzero(kc)[ok_c]  # indices into the original coupling list
-        self.diag = (np.bincount(ui, uh, minlength=nu) + np.bincount(uj, uh, minlength=nu)
-                     + np.bincount(self._cp_u, self._ch_u, minlength=nu))
+        # one bincount over the concatenation sums each entry in the order the former np.add.at calls did
+        # (i ends, j ends, couplings), so LU results stay bit-identical (sweep tables are compared at 1e-12)
+        self.diag = np.bincount(np.concatenate([ui, uj, self._cp_u]), np.concatenate([uh, uh, self._ch_u]),
+                                minlength=nu).astype(float)
         self._uedges = (ui, uj, uh)
         self._matrix = None  # built on first use (a padded walls solve never needs it)
         self._edges = (ei, ej, eh)  # kept edges (particle indices): a shared preconditioner compares them
