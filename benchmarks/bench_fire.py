@@ -32,7 +32,8 @@ MAT = dem.get_material("zhang2011")
 #: the candidate protocols (CompressionSettings changes from the defaults)
 PROTOCOLS = {"fire": dict(minimiser="fire"), "fire-settle": dict(minimiser="fire-settle"),
              "damp0.7-settle": dict(settle_local_damping=0.7), "damp0.1-settle": dict(settle_local_damping=0.1),
-             "damp0-settle": dict(settle_local_damping=0.0)}
+             "damp0-settle": dict(settle_local_damping=0.0),
+             "dt2": dict(max_time_step_factor=2.0), "dt3": dict(max_time_step_factor=3.0)}
 
 
 def one(packing, stress, settings) -> dict:
@@ -52,13 +53,16 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--stress", type=float, default=1e5, help="target stress (Pa)")
     ap.add_argument("--fire-dt-max", type=float, default=3.0, help="fire_dt_max_factor")
+    ap.add_argument("--contact-dt", type=float, default=dem.CompressionSettings().contact_time_step_factor,
+                    help="contact_time_step_factor of the dt2/dt3 protocols")
     ap.add_argument("--protocols", nargs="+", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
                     help="compared with today's protocol (minimiser='none')")
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
     args = ap.parse_args(argv)
     protocols = {"today": dem.CompressionSettings()}
     for name in args.protocols:
-        protocols[name] = dem.CompressionSettings(**PROTOCOLS[name], fire_dt_max_factor=args.fire_dt_max)
+        protocols[name] = dem.CompressionSettings(**PROTOCOLS[name], fire_dt_max_factor=args.fire_dt_max,
+                                                  contact_time_step_factor=args.contact_dt)
     warm = dem.random_loose(200, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=999)
     for s in protocols.values():  # JIT / cache load, not timed
         one(warm, args.stress, s)

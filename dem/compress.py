@@ -97,6 +97,14 @@ class CompressionSettings:
             ``settle_local_damping`` takes effect.
         settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
             None = ``local_damping`` throughout (damping by phase).
+        max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1;
+            1 (default) keeps it fixed. Above 1 the step is set at every check to
+            min(max_time_step_factor, contact limit) times the Rayleigh-based step, the contact limit being
+            ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
+            (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
+            one; wall contacts included). Same static criteria. Not with a FIRE minimiser (it sets the step).
+        contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
+            in (0, 1].
     """
 
     contact_model: str = "hertz"
@@ -123,6 +131,8 @@ class CompressionSettings:
     fire_dt_max_factor: float = 3.0
     settle_stress_error: float = 0.05
     settle_local_damping: float | None = None
+    max_time_step_factor: float = 1.0
+    contact_time_step_factor: float = 0.4
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -170,6 +180,14 @@ class CompressionSettings:
         if not (isinstance(self.fire_dt_max_factor, (int, float)) and math.isfinite(self.fire_dt_max_factor)
                 and self.fire_dt_max_factor >= 1.0):
             raise ValueError(f"fire_dt_max_factor must be a finite number >= 1, got {self.fire_dt_max_factor!r}")
+        if not (isinstance(self.max_time_step_factor, (int, float)) and not isinstance(self.max_time_step_factor, bool)
+                and math.isfinite(self.max_time_step_factor) and self.max_time_step_factor >= 1.0):
+            raise ValueError(f"max_time_step_factor must be a finite number >= 1 (1 = fixed time step), got "
+                             f"{self.max_time_step_factor!r}")
+        pos("contact_time_step_factor", "(-)", 1.0)
+        if self.max_time_step_factor > 1.0 and self.minimiser != "none":
+            raise ValueError(f"max_time_step_factor > 1 cannot be combined with minimiser={self.minimiser!r} (FIRE "
+                             f"sets the time step itself); use one of them")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -660,9 +678,10 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
             on_check = _settling_phase(eng, stepper, settings)
+        adapt = _TimeStepControl(eng, settings) if settings.max_time_step_factor > 1.0 else None
         timings["setup"] = time.perf_counter() - t0
         steps, converged, st = _integrate(eng, stepper, settings, settings.max_steps, True, progress, timings,
-                                          on_check)
+                                          on_check, adapt)
         if not converged:
             logger.warning("compress: not static after %d steps (unbalanced force ratio %.3g, kinetic energy ratio "
                            "%.3g, stress error %.3g); raise max_steps", steps, st["unbalanced_force_ratio"],
@@ -713,12 +732,47 @@ def _settling_phase(eng: "_Engine", stepper, settings: CompressionSettings):
     return on_check
 
 
+class _TimeStepControl:
+    """The adaptive time step of ``max_time_step_factor`` > 1: called at every check, sets ``eng.dt`` to
+    min(max_time_step_factor dt_R, contact_time_step_factor min_p sqrt(m_p / sum_c k_c)) with dt_R the
+    engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts."""
+
+    def __init__(self, eng: "_Engine", settings: CompressionSettings) -> None:
+        self.eng = eng
+        self.dt_rayleigh = float(eng.dt)
+        self.dt_max = settings.max_time_step_factor * self.dt_rayleigh
+        self.factor = float(settings.contact_time_step_factor)
+        self.lowest = math.inf    # the smallest step set (s)
+
+    def contact_limit(self) -> float:
+        """contact_time_step_factor min_p sqrt(m_p / sum_c k_c) (s); inf without contacts."""
+        e = self.eng
+        n = e.pos.shape[0]
+        a = e.pov > 0.0
+        kc = 1.5 * e.pfn[a] / e.pov[a]
+        k = np.zeros(n)
+        k += np.bincount(e.pi[a], kc, n)
+        k += np.bincount(e.pj[a], kc, n)
+        w = e.wov > 0.0
+        k += np.bincount(e.wp[w], 1.5 * e.wfn[w] / e.wov[w], n)
+        q = k > 0.0
+        if not q.any():
+            return math.inf
+        return self.factor * math.sqrt(float(np.min(e.mass[q] / k[q])))
+
+    def __call__(self) -> None:
+        dt = min(self.dt_max, self.contact_limit())
+        self.eng.dt = max(dt, self.dt_rayleigh)  # never below today's step
+        self.lowest = min(self.lowest, self.eng.dt)
+
+
 def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: int, stop_when_static: bool,
-               progress, timings: dict, on_check=None) -> tuple[int, bool, dict]:
+               progress, timings: dict, on_check=None, adapt=None) -> tuple[int, bool, dict]:
     """Run ``stepper`` (the engine or a minimiser on it) for up to ``limit`` steps, rebuilding the neighbour
     list when the kernel asks, checking the state every ``check_interval`` steps (and stopping there once
     static if ``stop_when_static``). ``on_check(state)``, if given, is called at each check that is not
-    static and may return a new stepper for the following steps (it is then not called again). Returns
+    static and may return a new stepper for the following steps (it is then not called again); ``adapt()``, if
+    given, is called at every check that is not static (it may change ``eng.dt``). Returns
     (steps done, static at the last check, that state); adds ``time_integration`` and ``neighbour_lists``
     to ``timings``."""
     steps, t_nb = 0, 0.0
@@ -746,6 +800,8 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
             new = on_check(st)
             if new is not None:
                 stepper, on_check = new, None
+        if adapt is not None:
+            adapt()
     timings["time_integration"] = time.perf_counter() - t_run - t_nb
     timings["neighbour_lists"] = t_nb
     return steps, static, st
