@@ -42,7 +42,7 @@ from upscale.table import load_table  # noqa: E402
 def _spec(args, n: int, stress, replicates: int, name: str) -> SweepSpec:
     d = {"name": name, "stress": list(stress), "n_particles": n, "replicates": replicates,
          "packing": [{"kind": "random", "friction": args.friction}], "seed": args.seed,
-         "thermal": {"directions": args.directions}, "compression": {"max_steps": args.max_steps}}
+         "thermal": {"directions": args.directions}, "compression": {"max_steps": args.max_steps, **(args.compression or {})}}
     if args.synthetic:
         d.update(point="synthetic", synthetic={"noise": 0.05 / np.sqrt(n / 500.0), "sleep": 0.01})
     return SweepSpec.from_mapping(d)
@@ -119,6 +119,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-steps", type=int, default=500_000,
                     help="compression step limit per stress (an unconverged RVE is kept and flagged)")
+    ap.add_argument("--compression", type=json.loads, default=None,
+                    help='CompressionSettings changes as JSON, e.g. \'{"max_time_step_factor": 2.0}\'')
     ap.add_argument("--synthetic", action="store_true", help="synthetic RVEs: checks the harness, no DEM")
     ap.add_argument("--quick", action="store_true", help="small: N=200, sizes 200,500, 2 replicates")
     ap.add_argument("--skip-throughput", action="store_true")

@@ -156,3 +156,49 @@ def test_settling_phase_damping_takes_effect_only_after_the_switch_and_keeps_the
 def test_bad_settling_settings_are_rejected(kw):
     with pytest.raises(ValueError, match="settle_local_damping|settle_stress_error|minimiser"):
         CompressionSettings(**kw)
+
+
+def _contact_limit(r, factor):
+    """factor min_p sqrt(m_p / sum_c k_c) from the Hertz tangent stiffness k = 2 E* sqrt(R* delta) (N/m)."""
+    from dem.contact import pair_tables
+
+    ptab, wtab = pair_tables((MAT,))
+    rad = r.packing.radii
+    net = r.contacts
+    k = np.zeros(r.packing.n)
+    re = rad[net.i] * rad[net.j] / (rad[net.i] + rad[net.j])
+    kc = 2 * ptab[0, 0, 0] * np.sqrt(re * net.overlap)
+    np.add.at(k, net.i, kc)
+    np.add.at(k, net.j, kc)
+    np.add.at(k, net.wall_particle, 2 * wtab[0, 0] * np.sqrt(rad[net.wall_particle] * net.wall_overlap))
+    mass = 4 / 3 * math.pi * rad ** 3 * MAT.density
+    return factor * math.sqrt(np.min(mass / k))
+
+
+@pytest.mark.parametrize("stress", [2e5, 2e8])
+def test_adaptive_time_step_follows_the_contact_stiffness_and_keeps_the_exact_static_state(stress, sc_state):
+    """max_time_step_factor: the step is min(factor dt_R, contact limit), never below dt_R; the static state is
+    the same fixed point (Hertz forces of the lattice)."""
+    p = simple_cubic((3, 3, 3), 1e-3)
+    s = CompressionSettings(max_time_step_factor=3.0, **TIGHT)
+    r = compress(p, (MAT,), stress, effects=frozenset(), settings=s)
+    assert r.converged
+    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
+    expected = max(dt_r, min(3.0 * dt_r, _contact_limit(r, s.contact_time_step_factor)))
+    assert r.time_step == pytest.approx(expected, rel=1e-3)
+    L = r.packing.lengths
+    np.testing.assert_allclose(r.contacts.normal_force, stress * L[0] * L[1] / 9, rtol=1e-5)
+    if stress == 2e5:
+        assert r.n_steps < sc_state.n_steps and r.time_step > 1.2 * dt_r
+        np.testing.assert_allclose(r.contacts.overlap, sc_state.contacts.overlap, rtol=1e-5)
+    else:  # stiff contacts: the contact limit binds
+        assert r.time_step < 3.0 * dt_r * 0.99
+
+
+@pytest.mark.parametrize("kw, word", [(dict(max_time_step_factor=0.5), "max_time_step_factor"),
+                                      (dict(max_time_step_factor=2.0, minimiser="fire"), "cannot be combined"),
+                                      (dict(contact_time_step_factor=1.5), "contact_time_step_factor"),
+                                      (dict(contact_time_step_factor=0.0), "contact_time_step_factor")])
+def test_bad_time_step_settings_are_rejected(kw, word):
+    with pytest.raises(ValueError, match=word):
+        CompressionSettings(**kw)
