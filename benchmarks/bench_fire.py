@@ -30,9 +30,11 @@ from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
 #: the candidate protocols (CompressionSettings changes from the defaults)
-PROTOCOLS = {"fire": dict(minimiser="fire"), "fire-settle": dict(minimiser="fire-settle"),
-             "damp0.7-settle": dict(settle_local_damping=0.7), "damp0.1-settle": dict(settle_local_damping=0.1),
-             "damp0-settle": dict(settle_local_damping=0.0),
+FIXED = dict(max_time_step_factor=1.0)
+PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimiser="fire-settle", **FIXED),
+             "damp0.7-settle": dict(settle_local_damping=0.7, **FIXED),
+             "damp0.1-settle": dict(settle_local_damping=0.1, **FIXED),
+             "damp0-settle": dict(settle_local_damping=0.0, **FIXED),
              "dt2": dict(max_time_step_factor=2.0), "dt3": dict(max_time_step_factor=3.0)}
 
 
@@ -56,10 +58,11 @@ def main(argv=None) -> int:
     ap.add_argument("--contact-dt", type=float, default=dem.CompressionSettings().contact_time_step_factor,
                     help="contact_time_step_factor of the dt2/dt3 protocols")
     ap.add_argument("--protocols", nargs="+", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
-                    help="compared with today's protocol (minimiser='none')")
+                    help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = the default now")
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
     args = ap.parse_args(argv)
-    protocols = {"today": dem.CompressionSettings()}
+    # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping)
+    protocols = {"today": dem.CompressionSettings(**FIXED)}
     for name in args.protocols:
         protocols[name] = dem.CompressionSettings(**PROTOCOLS[name], fire_dt_max_factor=args.fire_dt_max,
                                                   contact_time_step_factor=args.contact_dt)

@@ -97,12 +97,14 @@ class CompressionSettings:
             ``settle_local_damping`` takes effect.
         settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
             None = ``local_damping`` throughout (damping by phase).
-        max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1;
-            1 (default) keeps it fixed. Above 1 the step is set at every check to
-            min(max_time_step_factor, contact limit) times the Rayleigh-based step, the contact limit being
+        max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
+            (default 2; 1 keeps it fixed, the protocol before issue 12). Above 1 the step is set at every check to
+            min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
             ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
             (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
-            one; wall contacts included). Same static criteria. Not with a FIRE minimiser (it sets the step).
+            one; wall contacts included), and never below dt_R. Same static criteria. Not used
+            with a fixed ``time_step`` nor with a FIRE minimiser (``minimiser`` other than ``"none"``: FIRE
+            sets the step itself).
         contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
             in (0, 1].
     """
@@ -131,7 +133,7 @@ class CompressionSettings:
     fire_dt_max_factor: float = 3.0
     settle_stress_error: float = 0.05
     settle_local_damping: float | None = None
-    max_time_step_factor: float = 1.0
+    max_time_step_factor: float = 2.0
     contact_time_step_factor: float = 0.4
 
     def __post_init__(self) -> None:
@@ -185,9 +187,6 @@ class CompressionSettings:
             raise ValueError(f"max_time_step_factor must be a finite number >= 1 (1 = fixed time step), got "
                              f"{self.max_time_step_factor!r}")
         pos("contact_time_step_factor", "(-)", 1.0)
-        if self.max_time_step_factor > 1.0 and self.minimiser != "none":
-            raise ValueError(f"max_time_step_factor > 1 cannot be combined with minimiser={self.minimiser!r} (FIRE "
-                             f"sets the time step itself); use one of them")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -223,7 +222,7 @@ class CompressionResult:
             / sum_c f_n delta (-); rattlers (0 or 1 contact) are left out, their motion (often a spin
             that no torque stops) cannot load the skeleton.
         converged: all tolerances met.
-        n_steps: time steps taken. time_step: dt (s).
+        n_steps: time steps taken. time_step: dt (s), the last one (it adapts with max_time_step_factor > 1).
         target_stress ((3,) ndarray): target stress per axis (Pa); NaN on periodic axes of fixed length.
         wall_stress ((3,) ndarray): mean stress of the two walls of each axis (Pa); NaN without walls.
         contact_forces ((M, 3) ndarray): full force that i exerts on j for each contact (N).
@@ -678,7 +677,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
             on_check = _settling_phase(eng, stepper, settings)
-        adapt = _TimeStepControl(eng, settings) if settings.max_time_step_factor > 1.0 else None
+        adapt = _TimeStepControl(eng, settings) if (settings.max_time_step_factor > 1.0 and settings.minimiser == "none"
+                                                     and settings.time_step is None) else None
         timings["setup"] = time.perf_counter() - t0
         steps, converged, st = _integrate(eng, stepper, settings, settings.max_steps, True, progress, timings,
                                           on_check, adapt)

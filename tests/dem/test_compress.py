@@ -18,6 +18,14 @@ def sc_state():
     return compress(p, (MAT,), 2e5, effects=frozenset(), settings=CompressionSettings(**TIGHT))
 
 
+@pytest.fixture(scope="module")
+def sc_fixed_step():
+    """The same with the fixed Rayleigh-based step (max_time_step_factor = 1, the protocol before issue 12)."""
+    p = simple_cubic((3, 3, 3), 1e-3)
+    return compress(p, (MAT,), 2e5, effects=frozenset(),
+                    settings=CompressionSettings(max_time_step_factor=1.0, **TIGHT))
+
+
 def test_simple_cubic_carries_sigma_d2_per_contact(sc_state):
     r = sc_state
     sigma, n = 2e5, 3
@@ -176,9 +184,10 @@ def _contact_limit(r, factor):
 
 
 @pytest.mark.parametrize("stress", [2e5, 2e8])
-def test_adaptive_time_step_follows_the_contact_stiffness_and_keeps_the_exact_static_state(stress, sc_state):
+def test_adaptive_time_step_follows_the_contact_stiffness_and_keeps_the_exact_static_state(stress, sc_fixed_step):
     """max_time_step_factor: the step is min(factor dt_R, contact limit), never below dt_R; the static state is
     the same fixed point (Hertz forces of the lattice)."""
+    assert CompressionSettings().max_time_step_factor == 2.0  # the default since issue 12
     p = simple_cubic((3, 3, 3), 1e-3)
     s = CompressionSettings(max_time_step_factor=3.0, **TIGHT)
     r = compress(p, (MAT,), stress, effects=frozenset(), settings=s)
@@ -189,14 +198,14 @@ def test_adaptive_time_step_follows_the_contact_stiffness_and_keeps_the_exact_st
     L = r.packing.lengths
     np.testing.assert_allclose(r.contacts.normal_force, stress * L[0] * L[1] / 9, rtol=1e-5)
     if stress == 2e5:
-        assert r.n_steps < sc_state.n_steps and r.time_step > 1.2 * dt_r
-        np.testing.assert_allclose(r.contacts.overlap, sc_state.contacts.overlap, rtol=1e-5)
+        assert r.n_steps < sc_fixed_step.n_steps and r.time_step > 1.2 * dt_r
+        assert sc_fixed_step.time_step == pytest.approx(dt_r, rel=1e-12)
+        np.testing.assert_allclose(r.contacts.overlap, sc_fixed_step.contacts.overlap, rtol=1e-5)
     else:  # stiff contacts: the contact limit binds
         assert r.time_step < 3.0 * dt_r * 0.99
 
 
 @pytest.mark.parametrize("kw, word", [(dict(max_time_step_factor=0.5), "max_time_step_factor"),
-                                      (dict(max_time_step_factor=2.0, minimiser="fire"), "cannot be combined"),
                                       (dict(contact_time_step_factor=1.5), "contact_time_step_factor"),
                                       (dict(contact_time_step_factor=0.0), "contact_time_step_factor")])
 def test_bad_time_step_settings_are_rejected(kw, word):
