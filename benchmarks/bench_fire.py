@@ -10,6 +10,10 @@ difference) of today's protocol; the protocols alternate per seed, so the time r
 
     PYTHONPATH=$PWD python benchmarks/bench_fire.py [--n 500] [--seeds 10] [--stress 1e5]
                     [--protocols fire fire-settle] [--out FILE.json]
+    PYTHONPATH=$PWD python benchmarks/bench_fire.py --trace 0 --protocols dt2 [--plot docs/img/settling_trace.png]
+
+``--trace SEED`` instead records what the steps do on one seed (contacts, unbalanced-force ratio,
+kinetic-energy ratio, stress error at every check) for today's protocol and the given ones, and plots them.
 """
 from __future__ import annotations
 
@@ -49,6 +53,39 @@ def one(packing, stress, settings) -> dict:
             "unbalanced_force_ratio": r.unbalanced_force_ratio}
 
 
+def trace(args) -> int:
+    import matplotlib.pyplot as plt
+
+    p = dem.random_loose(args.n, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=args.trace)
+    names = ["today", *args.protocols]
+    fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
+    for name in names:
+        s = dem.CompressionSettings(**(FIXED if name == "today" else PROTOCOLS[name]),
+                                    contact_time_step_factor=args.contact_dt)
+        rows = []
+        dem.compress(p, (MAT,), args.stress, settings=s,
+                     progress=lambda step, i: rows.append((step, i["n_contacts"], i["unbalanced_force_ratio"],
+                                                           i["kinetic_energy_ratio"], i["stress_error"])))
+        a = np.array([r for r in rows if r[1] > 0], float)  # a check right after a list rebuild has no forces yet
+        print(f"{name}: static after {int(a[-1, 0])} steps")
+        for ax, col, label in zip(axes, (1, 2, 3, 4), ("sphere contacts", "unbalanced-force ratio",
+                                                        "kinetic-energy ratio", "stress error")):
+            ax.plot(a[:, 0], a[:, col], label=name, lw=0.8)
+            ax.set_ylabel(label)
+            if col > 1:
+                ax.set_yscale("log")
+    for ax, tol in zip(axes[1:], ("unbalanced_force_tol", "kinetic_energy_tol", "stress_tol")):
+        ax.axhline(getattr(dem.CompressionSettings(), tol), color="k", ls=":", lw=0.8)
+    axes[0].legend()
+    axes[0].set_title(f"{args.n} spheres, seed {args.trace}, {args.stress:g} Pa (dotted: the static tolerances)")
+    axes[-1].set_xlabel("step")
+    fig.tight_layout()
+    Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.plot, dpi=90)
+    print(f"wrote {args.plot}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=500)
@@ -60,7 +97,11 @@ def main(argv=None) -> int:
     ap.add_argument("--protocols", nargs="+", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
                     help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = the default now")
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
+    ap.add_argument("--trace", type=int, default=None, metavar="SEED", help="trace one seed instead (see above)")
+    ap.add_argument("--plot", default="docs/img/settling_trace.png", help="figure of --trace")
     args = ap.parse_args(argv)
+    if args.trace is not None:
+        return trace(args)
     # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping)
     protocols = {"today": dem.CompressionSettings(**FIXED)}
     for name in args.protocols:
