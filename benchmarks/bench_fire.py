@@ -95,7 +95,7 @@ def main(argv=None) -> int:
     ap.add_argument("--contact-dt", type=float, default=dem.CompressionSettings().contact_time_step_factor,
                     help="contact_time_step_factor of the dt2/dt3 protocols")
     ap.add_argument("--protocols", nargs="+", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
-                    help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = the default now")
+                    help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2")
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
     ap.add_argument("--trace", type=int, default=None, metavar="SEED", help="trace one seed instead (see above)")
     ap.add_argument("--plot", default="docs/img/settling_trace.png", help="figure of --trace")

@@ -98,7 +98,7 @@ class CompressionSettings:
         settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
             None = ``local_damping`` throughout (damping by phase).
         max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
-            (default 2; 1 keeps it fixed, the protocol before issue 12). Above 1 the step is set at every check to
+            (default 1: a fixed step; 2 passed the replicate test of issue 12, see docs/dem.md). Above 1 the step is set at every check to
             min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
             ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
             (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
@@ -133,7 +133,7 @@ class CompressionSettings:
     fire_dt_max_factor: float = 3.0
     settle_stress_error: float = 0.05
     settle_local_damping: float | None = None
-    max_time_step_factor: float = 2.0
+    max_time_step_factor: float = 1.0
     contact_time_step_factor: float = 0.4
 
     def __post_init__(self) -> None:
