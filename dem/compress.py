@@ -735,7 +735,8 @@ def _settling_phase(eng: "_Engine", stepper, settings: CompressionSettings):
 class _TimeStepControl:
     """The adaptive time step of ``max_time_step_factor`` > 1: called at every check, sets ``eng.dt`` to
     min(max_time_step_factor dt_R, contact_time_step_factor min_p sqrt(m_p / sum_c k_c)) with dt_R the
-    engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts."""
+    engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts; without
+    any (a loose start, or a check right after a neighbour-list rebuild) the step is kept."""
 
     def __init__(self, eng: "_Engine", settings: CompressionSettings) -> None:
         self.eng = eng
@@ -761,8 +762,10 @@ class _TimeStepControl:
         return self.factor * math.sqrt(float(np.min(e.mass[q] / k[q])))
 
     def __call__(self) -> None:
-        dt = min(self.dt_max, self.contact_limit())
-        self.eng.dt = max(dt, self.dt_rayleigh)  # never below today's step
+        limit = self.contact_limit()
+        if limit == math.inf:  # no forces to judge by (no contacts yet, or a check right after a list rebuild,
+            return             # which resets the overlaps): keep the step
+        self.eng.dt = max(min(self.dt_max, limit), self.dt_rayleigh)  # never below today's step
         self.lowest = min(self.lowest, self.eng.dt)
 
 
