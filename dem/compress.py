@@ -97,6 +97,16 @@ class CompressionSettings:
             ``settle_local_damping`` takes effect.
         settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
             None = ``local_damping`` throughout (damping by phase).
+        max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
+            (default 1: a fixed step; 2 passed the replicate test of issue 12, see docs/dem.md). Above 1 the step is set at every check to
+            min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
+            ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
+            (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
+            one; wall contacts included), and never below dt_R. Same static criteria. Not used
+            with a fixed ``time_step`` nor with a FIRE minimiser (``minimiser`` other than ``"none"``: FIRE
+            sets the step itself).
+        contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
+            in (0, 1].
     """
 
     contact_model: str = "hertz"
@@ -123,6 +133,8 @@ class CompressionSettings:
     fire_dt_max_factor: float = 3.0
     settle_stress_error: float = 0.05
     settle_local_damping: float | None = None
+    max_time_step_factor: float = 1.0
+    contact_time_step_factor: float = 0.4
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -170,6 +182,11 @@ class CompressionSettings:
         if not (isinstance(self.fire_dt_max_factor, (int, float)) and math.isfinite(self.fire_dt_max_factor)
                 and self.fire_dt_max_factor >= 1.0):
             raise ValueError(f"fire_dt_max_factor must be a finite number >= 1, got {self.fire_dt_max_factor!r}")
+        if not (isinstance(self.max_time_step_factor, (int, float)) and not isinstance(self.max_time_step_factor, bool)
+                and math.isfinite(self.max_time_step_factor) and self.max_time_step_factor >= 1.0):
+            raise ValueError(f"max_time_step_factor must be a finite number >= 1 (1 = fixed time step), got "
+                             f"{self.max_time_step_factor!r}")
+        pos("contact_time_step_factor", "(-)", 1.0)
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -205,7 +222,7 @@ class CompressionResult:
             / sum_c f_n delta (-); rattlers (0 or 1 contact) are left out, their motion (often a spin
             that no torque stops) cannot load the skeleton.
         converged: all tolerances met.
-        n_steps: time steps taken. time_step: dt (s).
+        n_steps: time steps taken. time_step: dt (s), the last one (it adapts with max_time_step_factor > 1).
         target_stress ((3,) ndarray): target stress per axis (Pa); NaN on periodic axes of fixed length.
         wall_stress ((3,) ndarray): mean stress of the two walls of each axis (Pa); NaN without walls.
         contact_forces ((M, 3) ndarray): full force that i exerts on j for each contact (N).
@@ -660,9 +677,11 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
             on_check = _settling_phase(eng, stepper, settings)
+        adapt = _TimeStepControl(eng, settings) if (settings.max_time_step_factor > 1.0 and settings.minimiser == "none"
+                                                     and settings.time_step is None) else None
         timings["setup"] = time.perf_counter() - t0
         steps, converged, st = _integrate(eng, stepper, settings, settings.max_steps, True, progress, timings,
-                                          on_check)
+                                          on_check, adapt)
         if not converged:
             logger.warning("compress: not static after %d steps (unbalanced force ratio %.3g, kinetic energy ratio "
                            "%.3g, stress error %.3g); raise max_steps", steps, st["unbalanced_force_ratio"],
@@ -713,12 +732,50 @@ def _settling_phase(eng: "_Engine", stepper, settings: CompressionSettings):
     return on_check
 
 
+class _TimeStepControl:
+    """The adaptive time step of ``max_time_step_factor`` > 1: called at every check, sets ``eng.dt`` to
+    min(max_time_step_factor dt_R, contact_time_step_factor min_p sqrt(m_p / sum_c k_c)) with dt_R the
+    engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts; without
+    any (a loose start, or a check right after a neighbour-list rebuild) the step is kept."""
+
+    def __init__(self, eng: "_Engine", settings: CompressionSettings) -> None:
+        self.eng = eng
+        self.dt_rayleigh = float(eng.dt)
+        self.dt_max = settings.max_time_step_factor * self.dt_rayleigh
+        self.factor = float(settings.contact_time_step_factor)
+        self.lowest = math.inf    # the smallest step set (s)
+
+    def contact_limit(self) -> float:
+        """contact_time_step_factor min_p sqrt(m_p / sum_c k_c) (s); inf without contacts."""
+        e = self.eng
+        n = e.pos.shape[0]
+        a = e.pov > 0.0
+        kc = 1.5 * e.pfn[a] / e.pov[a]
+        k = np.zeros(n)
+        k += np.bincount(e.pi[a], kc, n)
+        k += np.bincount(e.pj[a], kc, n)
+        w = e.wov > 0.0
+        k += np.bincount(e.wp[w], 1.5 * e.wfn[w] / e.wov[w], n)
+        q = k > 0.0
+        if not q.any():
+            return math.inf
+        return self.factor * math.sqrt(float(np.min(e.mass[q] / k[q])))
+
+    def __call__(self) -> None:
+        limit = self.contact_limit()
+        if limit == math.inf:  # no forces to judge by (no contacts yet, or a check right after a list rebuild,
+            return             # which resets the overlaps): keep the step
+        self.eng.dt = max(min(self.dt_max, limit), self.dt_rayleigh)  # never below today's step
+        self.lowest = min(self.lowest, self.eng.dt)
+
+
 def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: int, stop_when_static: bool,
-               progress, timings: dict, on_check=None) -> tuple[int, bool, dict]:
+               progress, timings: dict, on_check=None, adapt=None) -> tuple[int, bool, dict]:
     """Run ``stepper`` (the engine or a minimiser on it) for up to ``limit`` steps, rebuilding the neighbour
     list when the kernel asks, checking the state every ``check_interval`` steps (and stopping there once
     static if ``stop_when_static``). ``on_check(state)``, if given, is called at each check that is not
-    static and may return a new stepper for the following steps (it is then not called again). Returns
+    static and may return a new stepper for the following steps (it is then not called again); ``adapt()``, if
+    given, is called at every check that is not static (it may change ``eng.dt``). Returns
     (steps done, static at the last check, that state); adds ``time_integration`` and ``neighbour_lists``
     to ``timings``."""
     steps, t_nb = 0, 0.0
@@ -746,6 +803,8 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
             new = on_check(st)
             if new is not None:
                 stepper, on_check = new, None
+        if adapt is not None:
+            adapt()
     timings["time_integration"] = time.perf_counter() - t_run - t_nb
     timings["neighbour_lists"] = t_nb
     return steps, static, st
