@@ -2,13 +2,14 @@
 
 Layout of the cache directory::
 
-    <cache_dir>/sweeps/<spec.fingerprint()>/      a sweep store (upscale.store), resumed by run_sweep
+    <cache_dir>/sweeps/<spec.cache_key()>/        a sweep store (upscale.store), resumed by run_sweep
         sweep.json, rves/..., table.h5
         law-<form>.json                          the fitted law (law.save; upscale.laws.load_law)
         law-<form>.cost.json                     seconds of the call that made it (sweep + fit)
 
-The key is :meth:`upscale.spec.SweepSpec.fingerprint` (everything that changes the results, not the
-name), so a changed spec gets another directory and an unchanged one computes nothing: run_sweep finds
+The key is :meth:`upscale.spec.SweepSpec.cache_key`: the fingerprint (everything in the spec that changes
+the results, not the name) and, for DEM sweeps, a hash of the resolved compression and thermal settings, so
+a changed spec or a changed default gets another directory and an unchanged one computes nothing: run_sweep finds
 every RVE on disk and the law file is read back. A law file is only written from a complete sweep (no
 failed RVE), so a law in the cache is always the fit of the whole sweep.
 """
@@ -28,10 +29,10 @@ __all__ = ["cached_law", "sweep_cache_dir"]
 
 
 def sweep_cache_dir(spec: SweepSpec | Mapping[str, Any], cache_dir: str | os.PathLike) -> Path:
-    """The store directory of ``spec`` in ``cache_dir``: ``cache_dir/sweeps/<fingerprint>``."""
+    """The store directory of ``spec`` in ``cache_dir``: ``cache_dir/sweeps/<spec.cache_key()>``."""
     if not isinstance(spec, SweepSpec):
         spec = SweepSpec.from_mapping(spec)
-    return Path(cache_dir).expanduser().resolve() / "sweeps" / spec.fingerprint()
+    return Path(cache_dir).expanduser().resolve() / "sweeps" / spec.cache_key()
 
 
 def cached_law(spec: SweepSpec | Mapping[str, Any], form: str, cache_dir: str | os.PathLike, *,
@@ -66,7 +67,7 @@ def cached_law(spec: SweepSpec | Mapping[str, Any], form: str, cache_dir: str | 
         raise ValueError(f"unknown law form {form!r}; fit forms: {', '.join(FIT_FORMS)}")
     if not isinstance(spec, SweepSpec):
         spec = SweepSpec.from_mapping(spec)
-    key = spec.fingerprint()
+    key = spec.cache_key()
     root = sweep_cache_dir(spec, cache_dir)
     root.parent.mkdir(parents=True, exist_ok=True)
     # fit options change the law, not the sweep: they name the law file (none: law-<form>.json)

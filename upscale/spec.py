@@ -440,6 +440,29 @@ class SweepSpec:
                 d.pop(key)
         return stable_hash(d)
 
+    def resolved_settings(self) -> dict[str, Any]:
+        """The compression and thermal settings the DEM workers will use, every default filled in (JSON-ready;
+        ``{}`` for the synthetic point). The fingerprint hashes the tables as written, so old stores keep their
+        key; a default that changes between versions changes this instead (checked when a store resumes)."""
+        if self.point != "dem":
+            return {}
+        import json
+
+        import dem
+        import dem.thermal as thermal
+
+        from .point import thermal_mapping
+
+        d = {"compression": dem.CompressionSettings.from_mapping(self.compression).to_dict(),
+             "thermal": thermal.ThermalSettings.from_mapping(thermal_mapping(self.thermal)).to_dict()}
+        return json.loads(json.dumps(d))
+
+    def cache_key(self) -> str:
+        """Key of a cached result of this sweep: the fingerprint, plus a hash of the resolved settings for the
+        DEM point (a cache must not serve results made with other defaults)."""
+        r = self.resolved_settings()
+        return self.fingerprint() if not r else f"{self.fingerprint()}-{stable_hash(r)[:8]}"
+
     def task(self, job: Job | Ladder, out_dir: str | None = None) -> dict[str, Any]:
         """The plain-dict job sent to a worker (picklable, JSON-able); a :class:`Ladder` is a one-ladder job.
 

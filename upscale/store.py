@@ -160,6 +160,15 @@ class SweepStore:
                 raise ValueError(
                     f"output directory {str(self.root)!r} holds a different sweep (fingerprint "
                     f"{old.get('fingerprint')} != {manifest['fingerprint']}); use another --out or delete it")
+            # same tables as written, but the defaults behind them may have changed since (stores written before
+            # the resolved settings were recorded carry none and resume as they are)
+            was, now = old.get("resolved"), manifest.get("resolved")
+            if was and now and was != now:
+                diff = _differences(was, now)
+                raise ValueError(
+                    f"output directory {str(self.root)!r} was written with other settings ({'; '.join(diff[:4])}"
+                    f"{'; ...' if len(diff) > 4 else ''}): the defaults changed since. To resume it, give those values "
+                    "in [sweep.compression] / [sweep.thermal]; or use another --out")
         else:
             atomic_write_json(self.manifest_path, manifest)
         for stale in self.rves.glob(".*.tmp*"):  # left by a kill between creating and renaming a temp file
@@ -238,3 +247,13 @@ def _alive(holder: dict[str, Any]) -> bool:
     except (PermissionError, KeyError, ValueError, TypeError):
         return True
     return True
+
+
+def _differences(was: Any, now: Any, path: str = "") -> list[str]:
+    """``section.key = old (now new)`` for every leaf that differs between two nested dicts."""
+    if isinstance(was, dict) and isinstance(now, dict):
+        out: list[str] = []
+        for k in sorted(set(was) | set(now)):
+            out += _differences(was.get(k), now.get(k), f"{path}.{k}" if path else str(k))
+        return out
+    return [] if was == now else [f"{path} = {was!r} (now {now!r})"]

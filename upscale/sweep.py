@@ -321,7 +321,8 @@ def _run_locked(spec, store, out, ex, executor, progress, retry_failed, build_ta
                 "spec": spec.to_dict(), "created": now_utc(), "versions": versions(),
                 "ladders": [{"key": L.key, "index": list(L.index), "replicate": L.replicate, "seed": L.seed}
                             for L in ladders],
-                "jobs": [{"key": J.key, "ladders": [L.key for L in J.ladders]} for J in jobs]}
+                "jobs": [{"key": J.key, "ladders": [L.key for L in J.ladders]} for J in jobs],
+                "resolved": spec.resolved_settings()}
     store.open(manifest)  # a directory of an older version resumes: its records are per ladder, as now
     n_rungs = len(spec.stress)
     failed_before = {f["ladder"] for f in store.failures()}

@@ -2,7 +2,7 @@
 
 **DEM-only.** The reference bed is a column of spheres filled and settled under gravity with wall friction
 (:func:`dem.column.settle_column`, ``[column]`` = :class:`dem.column.ColumnSpec`, default 20,000 spheres of
-6 mm), cached on disk keyed by the column spec's fingerprint, the material and the ``[compression]`` table
+6 mm), cached on disk keyed by the column spec's fingerprint, the material and the resolved ``[compression]`` settings
 (``[compare].cache_dir``; the cached bed is the saved bed, so results are identical with and without the
 cache). Heating ``"lateral"`` (default): the side wall x-lo is hot, x-hi cold, the other walls adiabatic;
 ``"vertical"``: the bottom is hot and the servo lid cold (needs ``[column].surcharge > 0``). The steady
@@ -337,11 +337,13 @@ def _profile_dict(p) -> dict[str, Any]:
 # ------------------------------------------------------------------------------------------- the DEM bed
 def _bed(scene, cache_root: Path | None, progress: bool) -> tuple[Any, dict[str, Any]]:
     """The settled column: loaded from the cache, or settled (and saved there)."""
+    from dem import CompressionSettings
     from dem.column import ColumnBed, settle_column
 
     spec = scene.column
+    # the resolved settings, not the table as written: a changed default must not reuse an old bed
     key = _stable_key(BED_CACHE_VERSION, spec.fingerprint(), dataclasses.asdict(scene.material),
-                      dict(scene.data.get("compression") or {}))
+                      (scene.compression or CompressionSettings()).to_dict())
     path = None if cache_root is None else cache_root / "beds" / f"column-{key}.npz"
     t0 = time.perf_counter()
     if path is not None and path.is_file():

@@ -31,7 +31,7 @@ def count_rves(monkeypatch):
 def test_law_is_computed_once_and_reused(tmp_path, count_rves):
     law, info = cached_law(SPEC, "power", tmp_path, workers=1)
     assert len(count_rves) == 6 and info["n_computed"] == 6 and info["cached"] is False
-    assert info["key"] == SweepSpec.from_mapping(SPEC).fingerprint()
+    assert info["key"] == SweepSpec.from_mapping(SPEC).cache_key() == SweepSpec.from_mapping(SPEC).fingerprint()
     assert (tmp_path / "sweeps" / info["key"] / "law-power.json").is_file()
     assert info["dir"] == str((tmp_path / "sweeps" / info["key"]).resolve())
     # noise-free synthetic power law k = 0.05 sigma^(1/3): the fit is exact
