@@ -94,18 +94,21 @@ def test_process_pool_matches_serial(tmp_path, synthetic_spec):
 def test_ctrl_c_leaves_a_consistent_store_and_rerun_completes(tmp_path, synthetic_spec):
     """SIGINT to the whole process group (a terminal Ctrl-C) half way, then resume."""
     # the scene lists no effects, so its sweep carries none (the fingerprint includes them)
-    # 1.2 s per RVE: the 18 RVEs left after the 6th take ~11 s on 2 workers, so the SIGINT lands first even
-    # when a loaded machine is slow to notice the 6th record (0.3 s and 0.6 s both failed at load ~10)
-    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 1.2}, mechanics_effects=(), thermal_effects=())
+    # 0.6 s per RVE: the 18 RVEs left after the 6th take ~5 s on 2 workers, so the SIGINT lands first even
+    # when a loaded machine is slow to notice the 6th record
+    spec = synthetic_spec(synthetic={"noise": 0.02, "sleep": 0.6}, mechanics_effects=(), thermal_effects=())
     scene = tmp_path / "s.toml"
     lines = ['[sweep]', 'name = "synth"', 'point = "synthetic"', 'stress = [1e4, 1e5, 1e6, 1e7]',
              'replicates = 3', 'packing = [{kind = "random", friction = 0.0}, {kind = "random", friction = 0.5}]',
-             '[sweep.synthetic]', 'noise = 0.02', 'sleep = 1.2']
+             '[sweep.synthetic]', 'noise = 0.02', 'sleep = 0.6']
     scene.write_text("\n".join(lines) + "\n")
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "granetc", "sweep", str(scene), "--out", str(out), "--workers", "2",
            "--no-progress"]
-    proc = subprocess.Popen(cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # a terminal's Ctrl-C: SIGINT handled by default in the child even when pytest itself runs as a background
+    # job, whose children inherit SIGINT ignored (the sweep then ran to the end and exited 0: the old flake)
+    proc = subprocess.Popen(cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     store = SweepStore(out)
     deadline = time.monotonic() + 120
     while store.count_records() < 6 and time.monotonic() < deadline and proc.poll() is None:
