@@ -197,7 +197,10 @@ def default_sweep(column, material, effects: frozenset[str], stress_range: tuple
             "material": [{k: v for k, v in dataclasses.asdict(material).items()}],
             "n_particles": 300, "replicates": 3, "seed": int(column.seed),
             # the material's friction (dense) and a loose branch: a poured bed is looser than an isotropically
-            # compressed periodic cell, so the law's porosity range should reach towards the bed's
+            # compressed periodic cell, so the law's porosity range should reach towards the bed's. No frictionless
+            # (dense) branch: its RVEs (porosity 0.32-0.35, coordination 6.5-7.3) are not the bed's dense windows
+            # (porosity 0.36-0.39 from sampling, coordination 5.2-5.4, as this branch's); with it the bulk windows
+            # went from -7..+5 % to -17..+4 % of the law, the surface ones stayed +19..+21 % (docs/scenes.md)
             "packing": [{"kind": "random"}, {"kind": "random", "friction": LOOSE_BRANCH_FRICTION}],
             "periodic": [True, True, True], "thermal": {"bc": "periodic"},
             "compression": {},
