@@ -466,6 +466,7 @@ class _Engine:
         import numba
 
         parallel = n >= settings.parallel_min_particles and numba.get_num_threads() > 1
+        self.parallel = parallel
         self.advance = make_advance(settings.contact_model, self.friction, "gravity" in mech_effects, self.rolling,
                                     parallel)
         self.ptr = np.zeros(n + 1, np.int64)
@@ -477,7 +478,7 @@ class _Engine:
         self.rebuild()
 
     def rebuild(self) -> None:
-        from .kernels import incidence, transfer_history
+        from .kernels import j_incidence, transfer_history
 
         n = self.pos.shape[0]
         for a in range(3):
@@ -499,14 +500,15 @@ class _Engine:
         if self.friction and self.shear.shape[0]:
             transfer_history(self.ptr, self.pj, self.shear, ptr, pj, shear)
         self.ptr, self.pj, self.shear = ptr, pj, shear
-        self.pi = np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr))
-        self.inc_ptr, self.inc_idx = incidence(n, self.pi, self.pj)
+        self.pi = np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr))  # (results; the kernel walks the rows)
+        self.jptr, self.jidx = j_incidence(n, pj)
         self.pf = np.zeros((m, 3))
-        self.pc = np.zeros((m, 3)) if self.friction else np.zeros((1, 3))
-        self.pr = np.zeros((m, 3)) if self.rolling else np.zeros((1, 3))
+        # torque parts per pair: only the parallel gather reads them (the serial kernel adds them in place)
+        self.pc = np.zeros((m, 3)) if self.friction and self.parallel else np.zeros((1, 3))
+        self.pr = np.zeros((m, 3)) if self.rolling and self.parallel else np.zeros((1, 3))
         self.pfn = np.zeros(m)
         self.pov = np.full(m, -1.0)
-        # wall candidates
+        # wall candidates, in (particle, wall) order: row wptr[p]:wptr[p+1] are the walls near particle p
         wp, ww = [], []
         for w in range(6):
             if self.wall_mode[w] == 0:
@@ -519,14 +521,17 @@ class _Engine:
         wp = np.concatenate(wp).astype(np.int64) if wp else np.zeros(0, np.int64)
         ww = np.concatenate(ww).astype(np.int64) if ww else np.zeros(0, np.int64)
         key = wp * 6 + ww
+        srt = np.argsort(key, kind="stable")
+        wp, ww, key = wp[srt], ww[srt], key[srt]
         wshear = np.zeros((key.shape[0], 3))
         if self.friction and self.wkey.shape[0] and key.shape[0]:
-            srt = np.argsort(self.wkey)
-            loc = np.searchsorted(self.wkey[srt], key)
+            loc = np.searchsorted(self.wkey, key)  # the old keys are sorted too
             loc = np.minimum(loc, self.wkey.shape[0] - 1)
-            hit = self.wkey[srt][loc] == key
-            wshear[hit] = self.wshear[srt][loc[hit]]
+            hit = self.wkey[loc] == key
+            wshear[hit] = self.wshear[loc[hit]]
         self.wp, self.ww, self.wkey, self.wshear = wp, ww, key, wshear
+        self.wptr = np.zeros(n + 1, np.int64)
+        np.cumsum(np.bincount(wp, minlength=n), out=self.wptr[1:])
         self.wf = np.zeros((key.shape[0], 3))
         self.wfn = np.zeros(key.shape[0])
         self.wov = np.full(key.shape[0], -1.0)
@@ -539,8 +544,8 @@ class _Engine:
         s = self.s
         done, moved = self.advance(n_steps, self.dt, self.pos, self.vel, self.omg, self.frc, self.trq, self.rad,
                                 self.mass, self.inv_inertia, self.mat, self.ptab, self.wtab,
-                                self.pi, self.pj, self.shear, self.pf, self.pc, self.pr, self.pfn, self.pov,
-                                self.inc_ptr, self.inc_idx, self.wp, self.ww, self.wshear, self.wf, self.wfn,
+                                self.ptr, self.pj, self.shear, self.pf, self.pc, self.pr, self.pfn, self.pov,
+                                self.jptr, self.jidx, self.wptr, self.ww, self.wshear, self.wf, self.wfn,
                                 self.wov, self.wall_pos, self.wall_vel, self.wall_mass, self.wall_mode,
                                 self.target, self.wall_force, self.lo, self.length, self.periodic, self.grav,
                                 float(s.servo_gain), self.damp, float(s.wall_damping),
@@ -563,8 +568,8 @@ class _Engine:
         from .kernels import diagnostics
 
         sf, ke, kec, sc, nc, work = diagnostics(self.frc, self.vel, self.omg, self.mass, self.inv_inertia, self.pf,
-                                                self.pfn, self.pov, self.wfn, self.wov, self.inc_ptr, self.inc_idx,
-                                                self.wp)
+                                                self.pfn, self.pov, self.wfn, self.wov, self.ptr, self.pj,
+                                                self.wptr)
         n = self.pos.shape[0]
         ufr = (sf / n) / (sc / nc) if nc and sc > 0 else math.inf
         ker = kec / work if work > 0 else math.inf

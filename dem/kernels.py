@@ -44,7 +44,7 @@ from numba import njit, prange
 
 from .contact import contact_law
 
-__all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
+__all__ = ["make_advance", "diagnostics", "transfer_history", "incidence", "j_incidence"]
 
 
 @njit(cache=True, inline="always")
@@ -161,8 +161,8 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
     VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}"
 
     def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
-                pi, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
-                wp, ww, wshear, wf, wfn, wov,
+                ptr, pj, shear, pf, pc, pr, pfn, pov, jptr, jidx,
+                wptr, ww, wshear, wf, wfn, wov,
                 wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
                 grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2,
                 cell_mode, cell_vel, cell_mass, cell_stress, cell_vmax, ref_length,
@@ -170,8 +170,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
         _variant = VARIANT  # noqa: F841 (a closure cell: keys the on-disk cache entry)
         # _coefficients (the law's kernel) is a global of each variant's own namespace, set below
         n = pos.shape[0]
-        m = pi.shape[0]
-        nw = wp.shape[0]
+        nw = ww.shape[0]
         done = 0
         moved = 0
         cell_on = cell_mode[0] == 1 or cell_mode[1] == 1 or cell_mode[2] == 1
@@ -181,12 +180,13 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     lo[a] = wall_pos[2 * a]
                     length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
             lx, ly, lz = length[0], length[1], length[2]
+            ilx, ily, ilz = 1.0 / lx, 1.0 / ly, 1.0 / lz
             px, py, pz = periodic[0], periodic[1], periodic[2]
             # affine strain rate of a servo-controlled periodic cell (0 elsewhere): velocities are relative
             # to the affine flow, so a contact's relative velocity is v_i - v_j - edot (x) (x_j - x_i)
-            ex = cell_vel[0] / lx
-            ey = cell_vel[1] / ly
-            ez = cell_vel[2] / lz
+            ex = cell_vel[0] * ilx
+            ey = cell_vel[1] * ily
+            ez = cell_vel[2] * ilz
             sxx = 0.0
             syy = 0.0
             szz = 0.0
@@ -198,239 +198,284 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     trq[p, 0] = 0.0
                     trq[p, 1] = 0.0
                     trq[p, 2] = 0.0
-            # (1) pair forces
-            for k in prange(m):
-                i = pi[k]
-                j = pj[k]
-                dx = pos[j, 0] - pos[i, 0]
-                dy = pos[j, 1] - pos[i, 1]
-                dz = pos[j, 2] - pos[i, 2]
-                if px:
-                    dx -= lx * math.floor(dx / lx + 0.5)
-                if py:
-                    dy -= ly * math.floor(dy / ly + 0.5)
-                if pz:
-                    dz -= lz * math.floor(dz / lz + 0.5)
-                d2 = dx * dx + dy * dy + dz * dz
+            # (1) pair forces, row by row of the half list: the i side is summed in registers, the j side is
+            # added into frc/trq straight away (serial) or stored per pair for the gather (parallel)
+            for i in prange(n):
+                xi = pos[i, 0]
+                yi = pos[i, 1]
+                zi = pos[i, 2]
                 ri = rad[i]
-                rj = rad[j]
-                s = ri + rj
-                if d2 >= s * s:
-                    # cheap rejection: a candidate that did not touch in the last step (pov <= 0) has zero
-                    # force entries already (a rebuild starts them at zero), so only its gap is written; the
-                    # shear history is cleared only where some is left (e.g. carried over by a rebuild)
-                    if pov[k] > 0.0:
-                        pfn[k] = 0.0
-                        pf[k, 0] = 0.0
-                        pf[k, 1] = 0.0
-                        pf[k, 2] = 0.0
-                        if FRICTION:
-                            pc[k, 0] = 0.0
-                            pc[k, 1] = 0.0
-                            pc[k, 2] = 0.0
-                        if ROLLING:
-                            pr[k, 0] = 0.0
-                            pr[k, 1] = 0.0
-                            pr[k, 2] = 0.0
-                    if FRICTION:
-                        if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
-                            shear[k, 0] = 0.0
-                            shear[k, 1] = 0.0
-                            shear[k, 2] = 0.0
-                    pov[k] = s - math.sqrt(d2)
-                    continue
-                d = math.sqrt(d2)
                 mi = mass[i]
-                mj = mass[j]
                 ma = mat[i]
-                mb = mat[j]
-                fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
-                    _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
-                    ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                    dx / d, dy / d, dz / d,
-                    vel[i, 0] - vel[j, 0] - ex * dx, vel[i, 1] - vel[j, 1] - ey * dy, vel[i, 2] - vel[j, 2] - ez * dz,
-                    ri * omg[i, 0] + rj * omg[j, 0], ri * omg[i, 1] + rj * omg[j, 1],
-                    ri * omg[i, 2] + rj * omg[j, 2],
-                    omg[i, 0] - omg[j, 0], omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2],
-                    shear[k, 0], shear[k, 1], shear[k, 2], dt)
-                if FRICTION:
-                    shear[k, 0] = ux
-                    shear[k, 1] = uy
-                    shear[k, 2] = uz
-                    pc[k, 0] = cx
-                    pc[k, 1] = cy
-                    pc[k, 2] = cz
-                if ROLLING:
-                    pr[k, 0] = rx
-                    pr[k, 1] = ry
-                    pr[k, 2] = rz
-                pf[k, 0] = fx
-                pf[k, 1] = fy
-                pf[k, 2] = fz
-                pfn[k] = fn
-                pov[k] = s - d
-                if SCATTER:
-                    frc[i, 0] += fx
-                    frc[i, 1] += fy
-                    frc[i, 2] += fz
-                    frc[j, 0] -= fx
-                    frc[j, 1] -= fy
-                    frc[j, 2] -= fz
+                vix = vel[i, 0]
+                viy = vel[i, 1]
+                viz = vel[i, 2]
+                oix = omg[i, 0]
+                oiy = omg[i, 1]
+                oiz = omg[i, 2]
+                ax = 0.0
+                ay = 0.0
+                az = 0.0
+                bx = 0.0
+                by = 0.0
+                bz = 0.0
+                for k in range(ptr[i], ptr[i + 1]):
+                    j = pj[k]
+                    dx = pos[j, 0] - xi
+                    dy = pos[j, 1] - yi
+                    dz = pos[j, 2] - zi
+                    if px:
+                        dx -= lx * math.floor(dx * ilx + 0.5)
+                    if py:
+                        dy -= ly * math.floor(dy * ily + 0.5)
+                    if pz:
+                        dz -= lz * math.floor(dz * ilz + 0.5)
+                    d2 = dx * dx + dy * dy + dz * dz
+                    rj = rad[j]
+                    s = ri + rj
+                    if d2 >= s * s:
+                        # cheap rejection: a candidate that did not touch in the last step (pov <= 0) has zero
+                        # force entries already (a rebuild starts them at zero) and keeps its last gap, so
+                        # nothing is written; one that just separated gets zero forces and its gap; the shear
+                        # history is cleared only where some is left (e.g. carried over by a rebuild)
+                        if pov[k] > 0.0:
+                            pfn[k] = 0.0
+                            pf[k, 0] = 0.0
+                            pf[k, 1] = 0.0
+                            pf[k, 2] = 0.0
+                            if FRICTION and not SCATTER:
+                                pc[k, 0] = 0.0
+                                pc[k, 1] = 0.0
+                                pc[k, 2] = 0.0
+                            if ROLLING and not SCATTER:
+                                pr[k, 0] = 0.0
+                                pr[k, 1] = 0.0
+                                pr[k, 2] = 0.0
+                            pov[k] = s - math.sqrt(d2)
+                        if FRICTION:
+                            if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
+                                shear[k, 0] = 0.0
+                                shear[k, 1] = 0.0
+                                shear[k, 2] = 0.0
+                        continue
+                    d = math.sqrt(d2)
+                    inv = 1.0 / d
+                    mj = mass[j]
+                    mb = mat[j]
+                    fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
+                        _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
+                        ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
+                        dx * inv, dy * inv, dz * inv,
+                        vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
+                        ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
+                        oix - omg[j, 0], oiy - omg[j, 1], oiz - omg[j, 2],
+                        shear[k, 0], shear[k, 1], shear[k, 2], dt)
+                    ax += fx
+                    ay += fy
+                    az += fz
                     if ROLLING:
-                        trq[i, 0] += rx
-                        trq[i, 1] += ry
-                        trq[i, 2] += rz
-                        trq[j, 0] -= rx
-                        trq[j, 1] -= ry
-                        trq[j, 2] -= rz
+                        bx += rx
+                        by += ry
+                        bz += rz
                     if FRICTION:
-                        trq[i, 0] += ri * cx
-                        trq[i, 1] += ri * cy
-                        trq[i, 2] += ri * cz
-                        trq[j, 0] += rj * cx
-                        trq[j, 1] += rj * cy
-                        trq[j, 2] += rj * cz
-                sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
-                syy += fy * dy
-                szz += fz * dz
+                        shear[k, 0] = ux
+                        shear[k, 1] = uy
+                        shear[k, 2] = uz
+                        bx += ri * cx
+                        by += ri * cy
+                        bz += ri * cz
+                    if SCATTER:
+                        frc[j, 0] -= fx
+                        frc[j, 1] -= fy
+                        frc[j, 2] -= fz
+                        if ROLLING:
+                            trq[j, 0] -= rx
+                            trq[j, 1] -= ry
+                            trq[j, 2] -= rz
+                        if FRICTION:
+                            trq[j, 0] += rj * cx
+                            trq[j, 1] += rj * cy
+                            trq[j, 2] += rj * cz
+                    else:
+                        if FRICTION:
+                            pc[k, 0] = cx
+                            pc[k, 1] = cy
+                            pc[k, 2] = cz
+                        if ROLLING:
+                            pr[k, 0] = rx
+                            pr[k, 1] = ry
+                            pr[k, 2] = rz
+                    pf[k, 0] = fx
+                    pf[k, 1] = fy
+                    pf[k, 2] = fz
+                    pfn[k] = fn
+                    pov[k] = s - d
+                    sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
+                    syy += fy * dy
+                    szz += fz * dz
+                if SCATTER:  # frc[i] holds the j-side sum already (all from rows < i): j side + i side
+                    frc[i, 0] += ax
+                    frc[i, 1] += ay
+                    frc[i, 2] += az
+                    trq[i, 0] += bx
+                    trq[i, 1] += by
+                    trq[i, 2] += bz
+                else:
+                    frc[i, 0] = ax
+                    frc[i, 1] = ay
+                    frc[i, 2] = az
+                    trq[i, 0] = bx
+                    trq[i, 1] = by
+                    trq[i, 2] = bz
             vol = lx * ly * lz
             cell_stress[0] = -sxx / vol
             cell_stress[1] = -syy / vol
             cell_stress[2] = -szz / vol
-            # (2) gather per particle (parallel variant; the serial one only adds gravity, after the contacts)
-            if SCATTER:
-                if GRAVITY:
-                    for p in range(n):
-                        frc[p, 0] += mass[p] * grav[0]
-                        frc[p, 1] += mass[p] * grav[1]
-                        frc[p, 2] += mass[p] * grav[2]
-            if not SCATTER:
-                for p in prange(n):
+            # (2)-(4) one pass per particle: the j-side gather (parallel variant; j side first, then the i side,
+            # the serial variant's order), gravity, its wall contacts (a wall is a sphere of infinite radius and
+            # mass: r_eff = r, m_eff = m), integration and the Verlet check
+            moved = 0
+            for p in prange(n):
+                r = rad[p]
+                mp = mass[p]
+                if SCATTER:
+                    fx = frc[p, 0]
+                    fy = frc[p, 1]
+                    fz = frc[p, 2]
+                    tx = trq[p, 0]
+                    ty = trq[p, 1]
+                    tz = trq[p, 2]
+                else:
                     fx = 0.0
                     fy = 0.0
                     fz = 0.0
                     tx = 0.0
                     ty = 0.0
                     tz = 0.0
-                    r = rad[p]
-                    for e in range(inc_ptr[p], inc_ptr[p + 1]):
-                        k = inc_idx[e]
-                        if k >= 0:
-                            fx += pf[k, 0]
-                            fy += pf[k, 1]
-                            fz += pf[k, 2]
-                            if ROLLING:
-                                tx += pr[k, 0]
-                                ty += pr[k, 1]
-                                tz += pr[k, 2]
-                        else:
-                            k = -k - 1
-                            fx -= pf[k, 0]
-                            fy -= pf[k, 1]
-                            fz -= pf[k, 2]
-                            if ROLLING:
-                                tx -= pr[k, 0]
-                                ty -= pr[k, 1]
-                                tz -= pr[k, 2]
+                    for e in range(jptr[p], jptr[p + 1]):
+                        k = jidx[e]
+                        fx -= pf[k, 0]
+                        fy -= pf[k, 1]
+                        fz -= pf[k, 2]
+                        if ROLLING:
+                            tx -= pr[k, 0]
+                            ty -= pr[k, 1]
+                            tz -= pr[k, 2]
                         if FRICTION:
                             tx += r * pc[k, 0]
                             ty += r * pc[k, 1]
                             tz += r * pc[k, 2]
-                    if GRAVITY:
-                        fx += mass[p] * grav[0]
-                        fy += mass[p] * grav[1]
-                        fz += mass[p] * grav[2]
-                    frc[p, 0] = fx
-                    frc[p, 1] = fy
-                    frc[p, 2] = fz
-                    trq[p, 0] = tx
-                    trq[p, 1] = ty
-                    trq[p, 2] = tz
-            # (3) sphere-wall contacts: a wall is a sphere of infinite radius and mass (r_eff = r, m_eff = m)
+                    fx += frc[p, 0]
+                    fy += frc[p, 1]
+                    fz += frc[p, 2]
+                    tx += trq[p, 0]
+                    ty += trq[p, 1]
+                    tz += trq[p, 2]
+                if GRAVITY:
+                    fx += mp * grav[0]
+                    fy += mp * grav[1]
+                    fz += mp * grav[2]
+                for e in range(wptr[p], wptr[p + 1]):
+                    w = ww[e]
+                    a = w // 2
+                    if w % 2 == 0:
+                        h = pos[p, a] - wall_pos[w]
+                        sg = -1.0
+                    else:
+                        h = wall_pos[w] - pos[p, a]
+                        sg = 1.0
+                    delta = r - h
+                    wov[e] = delta
+                    if delta <= 0.0:
+                        wfn[e] = 0.0
+                        wf[e, 0] = 0.0
+                        wf[e, 1] = 0.0
+                        wf[e, 2] = 0.0
+                        if FRICTION:
+                            wshear[e, 0] = 0.0
+                            wshear[e, 1] = 0.0
+                            wshear[e, 2] = 0.0
+                        continue
+                    nx = 0.0
+                    ny = 0.0
+                    nz = 0.0
+                    dvx = vel[p, 0]
+                    dvy = vel[p, 1]
+                    dvz = vel[p, 2]
+                    if a == 0:
+                        nx = sg
+                        dvx -= wall_vel[w]
+                    elif a == 1:
+                        ny = sg
+                        dvy -= wall_vel[w]
+                    else:
+                        nz = sg
+                        dvz -= wall_vel[w]
+                    ma = mat[p]
+                    fn, gx, gy, gz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
+                        _coefficients, FRICTION, ROLLING, delta, r, mp,
+                        wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4],
+                        nx, ny, nz, dvx, dvy, dvz, r * omg[p, 0], r * omg[p, 1], r * omg[p, 2],
+                        omg[p, 0], omg[p, 1], omg[p, 2], wshear[e, 0], wshear[e, 1], wshear[e, 2], dt)
+                    if FRICTION:
+                        wshear[e, 0] = ux
+                        wshear[e, 1] = uy
+                        wshear[e, 2] = uz
+                        tx += r * cx
+                        ty += r * cy
+                        tz += r * cz
+                    if ROLLING:
+                        tx += rx
+                        ty += ry
+                        tz += rz
+                    fx += gx
+                    fy += gy
+                    fz += gz
+                    wf[e, 0] = gx
+                    wf[e, 1] = gy
+                    wf[e, 2] = gz
+                    wfn[e] = fn
+                frc[p, 0] = fx
+                frc[p, 1] = fy
+                frc[p, 2] = fz
+                trq[p, 0] = tx
+                trq[p, 1] = ty
+                trq[p, 2] = tz
+                # semi-implicit Euler with optional Cundall local damping
+                im = 1.0 / mp
+                ii = inv_inertia[p]
+                if damp > 0.0:
+                    fx -= damp * abs(fx) * _sgn(vel[p, 0])
+                    fy -= damp * abs(fy) * _sgn(vel[p, 1])
+                    fz -= damp * abs(fz) * _sgn(vel[p, 2])
+                    tx -= damp * abs(tx) * _sgn(omg[p, 0])
+                    ty -= damp * abs(ty) * _sgn(omg[p, 1])
+                    tz -= damp * abs(tz) * _sgn(omg[p, 2])
+                v0 = vel[p, 0] + fx * im * dt
+                v1 = vel[p, 1] + fy * im * dt
+                v2 = vel[p, 2] + fz * im * dt
+                vel[p, 0] = v0
+                vel[p, 1] = v1
+                vel[p, 2] = v2
+                omg[p, 0] += tx * ii * dt
+                omg[p, 1] += ty * ii * dt
+                omg[p, 2] += tz * ii * dt
+                q0 = pos[p, 0] + v0 * dt
+                q1 = pos[p, 1] + v1 * dt
+                q2 = pos[p, 2] + v2 * dt
+                pos[p, 0] = q0
+                pos[p, 1] = q1
+                pos[p, 2] = q2
+                d0 = q0 - ref_pos[p, 0]
+                d1 = q1 - ref_pos[p, 1]
+                dd2 = q2 - ref_pos[p, 2]
+                if d0 * d0 + d1 * d1 + dd2 * dd2 > half_skin2:
+                    moved += 1
+            # the walls' contact forces, summed over the candidates in (particle, wall) order
             for w in range(6):
                 wall_force[w] = 0.0
             for e in range(nw):
-                p = wp[e]
-                w = ww[e]
-                a = w // 2
-                if w % 2 == 0:
-                    h = pos[p, a] - wall_pos[w]
-                    sg = -1.0
-                else:
-                    h = wall_pos[w] - pos[p, a]
-                    sg = 1.0
-                r = rad[p]
-                delta = r - h
-                wov[e] = delta
-                if delta <= 0.0:
-                    wfn[e] = 0.0
-                    wf[e, 0] = 0.0
-                    wf[e, 1] = 0.0
-                    wf[e, 2] = 0.0
-                    if FRICTION:
-                        wshear[e, 0] = 0.0
-                        wshear[e, 1] = 0.0
-                        wshear[e, 2] = 0.0
-                    continue
-                nx = 0.0
-                ny = 0.0
-                nz = 0.0
-                dvx = vel[p, 0]
-                dvy = vel[p, 1]
-                dvz = vel[p, 2]
-                if a == 0:
-                    nx = sg
-                    dvx -= wall_vel[w]
-                elif a == 1:
-                    ny = sg
-                    dvy -= wall_vel[w]
-                else:
-                    nz = sg
-                    dvz -= wall_vel[w]
-                ma = mat[p]
-                fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
-                    _coefficients, FRICTION, ROLLING, delta, r, mass[p],
-                    wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4],
-                    nx, ny, nz, dvx, dvy, dvz, r * omg[p, 0], r * omg[p, 1], r * omg[p, 2],
-                    omg[p, 0], omg[p, 1], omg[p, 2], wshear[e, 0], wshear[e, 1], wshear[e, 2], dt)
-                if FRICTION:
-                    wshear[e, 0] = ux
-                    wshear[e, 1] = uy
-                    wshear[e, 2] = uz
-                    trq[p, 0] += r * cx
-                    trq[p, 1] += r * cy
-                    trq[p, 2] += r * cz
-                if ROLLING:
-                    trq[p, 0] += rx
-                    trq[p, 1] += ry
-                    trq[p, 2] += rz
-                frc[p, 0] += fx
-                frc[p, 1] += fy
-                frc[p, 2] += fz
-                wf[e, 0] = fx
-                wf[e, 1] = fy
-                wf[e, 2] = fz
-                wfn[e] = fn
-                wall_force[w] += fn
-            # (4) integrate particles
-            moved = 0
-            for p in prange(n):
-                im = 1.0 / mass[p]
-                ii = inv_inertia[p]
-                d2 = 0.0
-                for a in range(3):
-                    f = frc[p, a]
-                    t = trq[p, a]
-                    if damp > 0.0:
-                        f -= damp * abs(f) * _sgn(vel[p, a])
-                        t -= damp * abs(t) * _sgn(omg[p, a])
-                    vel[p, a] += f * im * dt
-                    omg[p, a] += t * ii * dt
-                    pos[p, a] += vel[p, a] * dt
-                    dd = pos[p, a] - ref_pos[p, a]
-                    d2 += dd * dd
-                if d2 > half_skin2:
-                    moved += 1
+                wall_force[ww[e]] += wfn[e]
             # (5) servo walls: m_w dv_out/dt = g (F_contact - sigma A), |v| <= vmax
             for w in range(6):
                 if wall_mode[w] != 1:
@@ -510,14 +555,20 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
 
 
 @njit(cache=True, parallel=True)
-def diagnostics(frc, vel, omg, mass, inv_inertia, pf, pfn, pov, wfn, wov, inc_ptr, inc_idx, wp):  # pragma: no cover
+def diagnostics(frc, vel, omg, mass, inv_inertia, pf, pfn, pov, wfn, wov, ptr, pj, wptr):  # pragma: no cover
     """Convergence measures: (sum |F_i| (N), kinetic energy of all particles (J), kinetic energy of the
-    particles with >= 2 force-carrying contacts (J), sum |f_c| (N), n_contacts, sum f_n delta (J))."""
+    particles with >= 2 force-carrying contacts (J), sum |f_c| (N), n_contacts, sum f_n delta (J)).
+    ``ptr``, ``pj``: the half pair list (CSR); ``wptr``: the per-particle rows of the wall candidates."""
     n = frc.shape[0]
     touch = np.zeros(n, np.int64)
-    for e in range(wfn.shape[0]):
-        if wfn[e] > 0.0:
-            touch[wp[e]] += 1
+    for i in range(n):  # contacts per particle, both sides of every pair and its walls
+        for k in range(ptr[i], ptr[i + 1]):
+            if pfn[k] > 0.0:
+                touch[i] += 1
+                touch[pj[k]] += 1
+        for e in range(wptr[i], wptr[i + 1]):
+            if wfn[e] > 0.0:
+                touch[i] += 1
     sf = 0.0
     ke = 0.0
     kec = 0.0
@@ -526,14 +577,7 @@ def diagnostics(frc, vel, omg, mass, inv_inertia, pf, pfn, pov, wfn, wov, inc_pt
         e_p = 0.5 * mass[p] * (vel[p, 0] ** 2 + vel[p, 1] ** 2 + vel[p, 2] ** 2) + \
             0.5 * (omg[p, 0] ** 2 + omg[p, 1] ** 2 + omg[p, 2] ** 2) / inv_inertia[p]
         ke += e_p
-        t = touch[p]
-        for e in range(inc_ptr[p], inc_ptr[p + 1]):
-            k = inc_idx[e]
-            if k < 0:
-                k = -k - 1
-            if pfn[k] > 0.0:
-                t += 1
-        if t >= 2:
+        if touch[p] >= 2:
             kec += e_p
     sc = 0.0
     nc = 0
@@ -587,5 +631,21 @@ def incidence(n, pi, pj):  # pragma: no cover - jitted
         idx[fill[pi[k]]] = k
         fill[pi[k]] += 1
         idx[fill[pj[k]]] = -k - 1
+        fill[pj[k]] += 1
+    return cnt, idx
+
+
+@njit(cache=True)
+def j_incidence(n, pj):  # pragma: no cover - jitted
+    """Per-particle list (CSR) of the pairs k with pj[k] == p, ascending k (the j side of the half list)."""
+    cnt = np.zeros(n + 1, np.int64)
+    for k in range(pj.shape[0]):
+        cnt[pj[k] + 1] += 1
+    for p in range(n):
+        cnt[p + 1] += cnt[p]
+    fill = cnt[:-1].copy()
+    idx = np.empty(cnt[n], np.int64)
+    for k in range(pj.shape[0]):
+        idx[fill[pj[k]]] = k
         fill[pj[k]] += 1
     return cnt, idx

@@ -136,7 +136,10 @@ def test_separating_pair_loses_force_and_shear_history(rebuild_first):
     eng.vel[:] = 0.0
     eng.run(1)
     assert not eng.shear.any() and not eng.pf.any() and not eng.pc.any() and not eng.pfn.any()
-    np.testing.assert_allclose(eng.pov, -1e-5, rtol=1e-6)
+    if rebuild_first:  # a candidate apart since the build keeps the build's marker (no gap computed)
+        assert np.all(eng.pov < 0.0)
+    else:  # a pair that separated in this step records its gap
+        np.testing.assert_allclose(eng.pov, -1e-5, rtol=1e-6)
 
 
 # the rolling and frictionless variants each compile two more kernels (~1.5 min on 2 cores): slow
