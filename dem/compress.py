@@ -373,8 +373,26 @@ def _network_from_pairs(n, order, pos, rad, length, periodic, pi, pj, pfn, pov, 
 
 # ----------------------------------------------------------------------------- engine
 
+def _cell_keys(pos, lo, cell_size: float) -> np.ndarray:
+    """Linear index (x-major: lexicographic in the cell's (x, y, z)) of each position's cell of edge
+    ``cell_size`` (m), the grid anchored at ``lo`` (m)."""
+    cells = np.floor((pos - lo) / cell_size).astype(np.int64)
+    cells -= cells.min(0)
+    nc = cells.max(0) + 1
+    return (cells[:, 0] * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
+
+
 class _Engine:
-    """Arrays and kernels of one compression (private; ``compress`` is the API)."""
+    """Arrays and kernels of one compression (private; ``compress`` is the API).
+
+    Particles are held sorted by cell for memory locality (``order[q]`` is the packing index of engine
+    particle q). A list rebuild re-sorts them when more than ``resort_disorder`` of them are out of cell
+    order (every per-particle array, the spring history and ``order`` permuted together; the arrays keep
+    their identity, so references to ``pos``, ``vel``, ... stay valid); everything handed back goes
+    through ``order``. ``resort_disorder = math.inf`` keeps the first order.
+    """
+
+    resort_disorder = 0.05
 
     def __init__(self, packing: Packing, materials, target, mech_effects, settings: CompressionSettings):
         from .kernels import make_advance
@@ -388,10 +406,9 @@ class _Engine:
         dmax = 2.0 * float(rad0.max())
         self.skin = settings.skin if settings.skin is not None else settings.skin_factor * 2.0 * float(rad0.mean())
         check_periodic_box(packing.lengths, self.periodic, dmax, self.skin)
-        cells = np.floor((packing.positions - packing.box_lo) / (dmax + self.skin)).astype(np.int64)
-        nc = cells.max(0) + 1
-        key = (cells[:, 0] * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
+        key = _cell_keys(packing.positions, packing.box_lo, dmax + self.skin)
         self.order = np.argsort(key, kind="stable").astype(np.int64)
+        self.n_resorts = 0
         o = self.order
         self.pos = np.ascontiguousarray(packing.positions[o])
         self.rad = np.ascontiguousarray(rad0[o])
@@ -494,6 +511,7 @@ class _Engine:
                 check_periodic_box(self.length, self.periodic, self.dmax, self.skin)
             except ValueError as e:
                 raise ValueError(f"the servo-controlled periodic cell shrank too far: {e}") from None
+        self._resort()
         ptr, pj = build_pairs(self.pos, self.rad, self.lo, self.length, self.periodic, self.skin)
         m = pj.shape[0]
         shear = np.zeros((m, 3))
@@ -539,6 +557,38 @@ class _Engine:
         self.ref_wall = self.wall_pos.copy()
         self.ref_length = self.length.copy()
         self.n_rebuilds += 1
+
+    def _resort(self) -> None:
+        """Re-sort the particles by cell if more than ``resort_disorder`` of them are out of order."""
+        n = self.pos.shape[0]
+        if n < 2 or not math.isfinite(self.resort_disorder):
+            return
+        key = _cell_keys(self.pos, self.lo, self.dmax + self.skin)
+        if np.count_nonzero(key[1:] < key[:-1]) <= self.resort_disorder * n:
+            return
+        perm = np.argsort(key, kind="stable")
+        inv = np.empty(n, np.int64)
+        inv[perm] = np.arange(n)
+        for name in ("pos", "vel", "omg", "frc", "trq", "rad", "mat", "mass", "inv_inertia"):
+            arr = getattr(self, name)
+            arr[...] = arr[perm]
+        self.order = self.order[perm]
+        # spring history into the new numbering: pair (i, j) -> (inv i, inv j), canonical a < b (the spring
+        # seen from the other side is -u); only pairs with a spring are carried
+        if self.friction and self.shear.shape[0]:
+            keep = np.flatnonzero(np.any(self.shear != 0.0, axis=1))
+            qi, qj = inv[self.pi[keep]], inv[self.pj[keep]]
+            a, b = np.minimum(qi, qj), np.maximum(qi, qj)
+            sh = self.shear[keep] * np.where(qi < qj, 1.0, -1.0)[:, None]
+            srt = np.lexsort((b, a))
+            self.ptr = np.zeros(n + 1, np.int64)
+            np.cumsum(np.bincount(a, minlength=n), out=self.ptr[1:])
+            self.pj, self.shear = b[srt], np.ascontiguousarray(sh[srt])
+        if self.wkey.shape[0]:
+            key_w = inv[self.wkey // 6] * 6 + self.wkey % 6
+            srt = np.argsort(key_w, kind="stable")
+            self.wkey, self.wshear = key_w[srt], np.ascontiguousarray(self.wshear[srt])
+        self.n_resorts += 1
 
     def run(self, n_steps: int) -> tuple[int, bool]:
         s = self.s

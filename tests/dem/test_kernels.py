@@ -174,3 +174,52 @@ def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects)
     for k in ("pos", "vel", "omg", "shear", "pfn"):
         assert np.array_equal(a[k], b[k]), k
     assert a["builds"] == b["builds"]
+
+
+def test_resorting_at_rebuilds_keeps_the_trajectory_in_the_callers_order():
+    """Re-sorting by cell at list rebuilds (every per-particle array, the springs and ``order`` permuted) gives
+    the packing of a run without re-sorting, to round-off (a particle's contacts are summed in another order),
+    and every result goes back to the caller's numbering: positions, contacts and their forces, springs."""
+    from dem.compress import _network_from_pairs
+    from dem.simulate import _capture
+
+    rng = np.random.default_rng(11)  # a dense gas: 125 spheres from a jittered lattice, 4 m/s, many list builds
+    g = np.stack(np.meshgrid(*[np.arange(5)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    pos = (g - 2.0) * 2.2e-3 + rng.uniform(-1e-4, 1e-4, (g.shape[0], 3))
+    rad = rng.uniform(1.0e-3, 1.1e-3, g.shape[0])
+    vel = rng.normal(0.0, 4.0, (g.shape[0], 3))
+    out = []
+    for disorder in (math.inf, 0.0):
+        eng = engine(pos, rad, (MAT,), effects=("friction", "gravity"), box=5.6e-3, wall_friction=0.3,
+                     local_damping=0.05, skin_factor=0.05)
+        eng.resort_disorder = disorder
+        eng.vel[:] = vel[eng.order]
+        done = 0
+        while done < 2000:
+            d, moved = eng.run(2000 - done)
+            done += d
+            if moved:
+                eng.rebuild()
+        net, fvec, wfvec = _network_from_pairs(eng.pos.shape[0], eng.order, eng.pos, eng.rad, eng.length,
+                                               eng.periodic, eng.pi, eng.pj, eng.pfn, eng.pov, eng.pf, eng.wp,
+                                               eng.ww, eng.wfn, eng.wov, eng.wf, eng.wall_pos)
+        st = _capture(eng, eng.packing, 0.0, 0)
+        out.append(dict(eng=eng, pos=unsort(eng, eng.pos), vel=unsort(eng, eng.vel), net=net, fvec=fvec,
+                        wfvec=wfvec, st=st))
+    a, b = out
+    assert a["eng"].n_resorts == 0 and b["eng"].n_resorts >= 2
+    assert not np.array_equal(a["eng"].order, b["eng"].order)
+    assert a["eng"].n_rebuilds == b["eng"].n_rebuilds >= 20
+    assert a["net"].n_contacts >= 5 and a["net"].n_wall_contacts >= 2
+    np.testing.assert_allclose(b["pos"], a["pos"], rtol=0, atol=1e-9 * rad.mean())
+    np.testing.assert_allclose(b["vel"], a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
+    for k in ("i", "j", "wall_particle", "wall_id"):
+        assert np.array_equal(getattr(a["net"], k), getattr(b["net"], k)), k
+    np.testing.assert_allclose(b["fvec"], a["fvec"], rtol=0, atol=1e-8 * np.abs(a["fvec"]).max())
+    np.testing.assert_allclose(b["wfvec"], a["wfvec"], rtol=0, atol=1e-8 * np.abs(a["wfvec"]).max())
+    sa, sb = (np.lexsort((x["st"].shear_pairs[:, 1], x["st"].shear_pairs[:, 0])) for x in (a, b))
+    assert np.array_equal(a["st"].shear_pairs[sa], b["st"].shear_pairs[sb])
+    assert a["st"].shear.shape[0] >= 5
+    np.testing.assert_allclose(b["st"].shear[sb], a["st"].shear[sa], rtol=0,
+                               atol=1e-8 * np.abs(a["st"].shear).max())
+    np.testing.assert_allclose(b["st"].velocities, a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
