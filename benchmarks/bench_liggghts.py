@@ -10,7 +10,12 @@ steps; LIGGGHTS: its ``Loop time``). Prints granetc / LIGGGHTS throughput (> 1: 
 size and thread count, by wall clock and per CPU-second (the latter with LIGGGHTS' set-up included), alternating the two codes ``--repeats`` times (median ratio). Skipped with a
 message where ``liggghts`` is not on PATH.
 
-    PYTHONPATH=$PWD python benchmarks/bench_liggghts.py [--sizes 5000 20000] [--threads 1 2] [--steps 2000]
+    PYTHONPATH=$PWD python benchmarks/bench_liggghts.py [--sizes 5000 20000 80000 200000] [--threads 1 2]
+        [--steps 2000] [--max-particle-steps 1e8] [--repeats 3]
+
+Each size runs ``min(steps, max-particle-steps / N)`` steps (at least 100), so that a 200k bed takes 500
+steps, about 1-2 min per code and repeat on one core; the ratio compares rates, so the step count may differ
+from size to size.
 """
 from __future__ import annotations
 
@@ -153,6 +158,8 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", nargs="+", type=int, default=[5000, 20000])
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--max-particle-steps", type=float, default=1e8,
+                    help="cap on N x steps per run (default 1e8: 500 steps at N = 200k)")
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--run", nargs=3, type=int, help=argparse.SUPPRESS)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "bench_liggghts.json"))
@@ -169,16 +176,17 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="bench_liggghts_") as tmp:
         work = Path(tmp)
         for n in args.sizes:
+            steps = max(100, min(args.steps, int(args.max_particle_steps // n)))
             for t in args.threads:
                 g, lg = [], []
                 for _ in range(args.repeats):
-                    o = subprocess.run([sys.executable, __file__, "--run", str(n), str(t), str(args.steps)],
+                    o = subprocess.run([sys.executable, __file__, "--run", str(n), str(t), str(steps)],
                                        env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True,
                                        check=True)
                     g.append(json.loads(o.stdout.strip().splitlines()[-1]))
-                    lg.append(run_liggghts(exe, n, t, args.steps, g[-1]["dt"], g[-1]["skin"], work))
+                    lg.append(run_liggghts(exe, n, t, steps, g[-1]["dt"], g[-1]["skin"], work))
                 ratios = [a["particle_steps_per_s"] / b["particle_steps_per_s"] for a, b in zip(g, lg)]
-                row = {"n": g[0]["n"], "threads": t, "steps": args.steps, "dt": g[0]["dt"],
+                row = {"n": g[0]["n"], "threads": t, "steps": steps, "dt": g[0]["dt"],
                        "granetc_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in g),
                        "liggghts_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in lg),
                        "granetc_cores_used": statistics.median(r["cores_used"] for r in g),

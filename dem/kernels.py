@@ -13,18 +13,23 @@ digest of the law module's source and every flag, parallel included, and (ii) ge
 to the kernel as a per-variant global, not as a closure cell: a pickled dispatcher carries a random
 per-process UUID, which would make the key differ in every process (no cache hit, ever).
 
-One step: (1) pair forces over the half Verlet list in parallel, each pair writing only its own slots
-(force on i, the torque cross product, the tangential spring); (2) a per-particle gather over the
-incidence list (no write races, deterministic). The serial variant instead adds each contact into both
-particles inside the pair loop (one pass fewer over the pair arrays); a particle's contacts are summed in
-ascending pair order either way, so the two variants give bit-identical trajectories; (3) sphere-wall contacts (serial: only the particles near
-walls); (4) semi-implicit Euler integration with optional Cundall local damping; (5) servo walls; (6) the
+One step: (1) pair forces row by row over the half Verlet list (particle i and its j > i; prange over
+rows in the parallel variant): the i side of each contact is summed in registers and written to
+``frc[i]``/``trq[i]``; the j side is added into ``frc[j]``/``trq[j]`` straight away in the serial variant
+(every j-side contribution of a particle comes from an earlier row, so its row finds them complete) and
+stored per pair in the parallel one; a candidate that stays apart writes nothing; (2)-(4) one pass per
+particle: the gather of the j side over a j-side incidence list (parallel variant; no write races), gravity,
+the particle's wall contacts (wall candidates in a per-particle CSR list, so this is parallel too), semi-
+implicit Euler integration with optional Cundall local damping and the Verlet check; the walls' contact
+forces are then summed over the candidates in (particle, wall) order. Both variants sum a particle's
+contacts in the same order (j side in ascending pair order, then the i side, gravity, walls), so they give
+bit-identical trajectories. (5) Servo walls; (6) the
 servo-controlled periodic cell (only when some ``cell_mode`` is 1): each servo axis a has a length L_a with
 its own velocity, driven like a servo wall by (sigma_aa - sigma_target) V / L_a, where sigma_aa is the
 Love-Weber stress of the pair forces of this step, and the positions follow the affine map
 x_a -> lo_a + (x_a - lo_a) L_a'/L_a. Particle velocities are relative to that affine flow (the streaming
 part edot_a (x_a - lo_a) is not stored), so a contact sees v_i - v_j - edot (x) (x_j - x_i). Steps (1)
-and (3) share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
+and (3) (the wall contacts) share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
 so a sphere-wall contact is the sphere-sphere contact with r_eff = r, m_eff = m. The kernel returns early
 when some particle or wall moved more than half the skin since the last list build, so the caller can
 rebuild it; with a servo cell the list's reference positions are remapped with the particles (the check is
@@ -102,9 +107,10 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
             fty *= sc
             ftz *= sc
             if kt > 0.0:
-                ux = -(ftx + ct * vtx) / kt
-                uy = -(fty + ct * vty) / kt
-                uz = -(ftz + ct * vtz) / kt
+                ikt = -1.0 / kt  # one division for the three components
+                ux = (ftx + ct * vtx) * ikt
+                uy = (fty + ct * vty) * ikt
+                uz = (ftz + ct * vtz) * ikt
             else:
                 ux = 0.0
                 uy = 0.0
