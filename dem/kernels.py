@@ -107,10 +107,9 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
             fty *= sc
             ftz *= sc
             if kt > 0.0:
-                ikt = -1.0 / kt  # one division for the three components
-                ux = (ftx + ct * vtx) * ikt
-                uy = (fty + ct * vty) * ikt
-                uz = (ftz + ct * vtz) * ikt
+                ux = -(ftx + ct * vtx) / kt
+                uy = -(fty + ct * vty) / kt
+                uz = -(ftz + ct * vtz) / kt
             else:
                 ux = 0.0
                 uy = 0.0
