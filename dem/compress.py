@@ -521,9 +521,8 @@ class _Engine:
         self.pi = np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr))  # (results; the kernel walks the rows)
         self.jptr, self.jidx = j_incidence(n, pj)
         self.pf = np.zeros((m, 3))
-        # torque parts per pair: only the parallel gather reads them (the serial kernel adds them in place)
-        self.pc = np.zeros((m, 3)) if self.friction and self.parallel else np.zeros((1, 3))
-        self.pr = np.zeros((m, 3)) if self.rolling and self.parallel else np.zeros((1, 3))
+        self.pc = np.zeros((m, 3)) if self.friction else np.zeros((1, 3))
+        self.pr = np.zeros((m, 3)) if self.rolling else np.zeros((1, 3))
         self.pfn = np.zeros(m)
         self.pov = np.full(m, -1.0)
         # wall candidates, in (particle, wall) order: row wptr[p]:wptr[p+1] are the walls near particle p

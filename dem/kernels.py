@@ -17,7 +17,7 @@ One step: (1) pair forces row by row over the half Verlet list (particle i and i
 rows in the parallel variant): the i side of each contact is summed in registers and written to
 ``frc[i]``/``trq[i]``; the j side is added into ``frc[j]``/``trq[j]`` straight away in the serial variant
 (every j-side contribution of a particle comes from an earlier row, so its row finds them complete) and
-stored per pair in the parallel one; a candidate that stays apart writes nothing; (2)-(4) one pass per
+gathered from the per-pair slots in the parallel one; a candidate that stays apart writes nothing; (2)-(4) one pass per
 particle: the gather of the j side over a j-side incidence list (parallel variant; no write races), gravity,
 the particle's wall contacts (wall candidates in a per-particle CSR list, so this is parallel too), semi-
 implicit Euler integration with optional Cundall local damping and the Verlet check; the walls' contact
@@ -248,11 +248,11 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                             pf[k, 0] = 0.0
                             pf[k, 1] = 0.0
                             pf[k, 2] = 0.0
-                            if FRICTION and not SCATTER:
+                            if FRICTION:
                                 pc[k, 0] = 0.0
                                 pc[k, 1] = 0.0
                                 pc[k, 2] = 0.0
-                            if ROLLING and not SCATTER:
+                            if ROLLING:
                                 pr[k, 0] = 0.0
                                 pr[k, 1] = 0.0
                                 pr[k, 2] = 0.0
@@ -301,15 +301,14 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                             trq[j, 0] += rj * cx
                             trq[j, 1] += rj * cy
                             trq[j, 2] += rj * cz
-                    else:
-                        if FRICTION:
-                            pc[k, 0] = cx
-                            pc[k, 1] = cy
-                            pc[k, 2] = cz
-                        if ROLLING:
-                            pr[k, 0] = rx
-                            pr[k, 1] = ry
-                            pr[k, 2] = rz
+                    if FRICTION:  # the torque parts per pair: the gather's input, and read by the tests
+                        pc[k, 0] = cx
+                        pc[k, 1] = cy
+                        pc[k, 2] = cz
+                    if ROLLING:
+                        pr[k, 0] = rx
+                        pr[k, 1] = ry
+                        pr[k, 2] = rz
                     pf[k, 0] = fx
                     pf[k, 1] = fy
                     pf[k, 2] = fz
