@@ -386,13 +386,14 @@ class _Engine:
     """Arrays and kernels of one compression (private; ``compress`` is the API).
 
     Particles are held sorted by cell for memory locality (``order[q]`` is the packing index of engine
-    particle q). A list rebuild re-sorts them when more than ``resort_disorder`` of them are out of cell
-    order (every per-particle array, the spring history and ``order`` permuted together; the arrays keep
-    their identity, so references to ``pos``, ``vel``, ... stay valid); everything handed back goes
-    through ``order``. ``resort_disorder = math.inf`` keeps the first order.
+    particle q). A list rebuild re-sorts them when more than a fraction ``resort_disorder`` of them are out
+    of cell order (every per-particle array, the spring history and ``order`` permuted together; the arrays
+    keep their identity, so references to ``pos``, ``vel``, ... stay valid); everything handed back goes
+    through ``order``. The default ``math.inf`` keeps the first order: a new order changes the summation
+    order of the contact forces (round-off), which some tests pin to 1e-12.
     """
 
-    resort_disorder = 0.05
+    resort_disorder = math.inf  # off by default: re-sorting changes the summation order (round-off)
 
     def __init__(self, packing: Packing, materials, target, mech_effects, settings: CompressionSettings):
         from .kernels import make_advance
@@ -495,7 +496,7 @@ class _Engine:
         self.rebuild()
 
     def rebuild(self) -> None:
-        from .kernels import j_incidence, transfer_history
+        from .kernels import incidence, transfer_history
 
         n = self.pos.shape[0]
         for a in range(3):
@@ -519,7 +520,7 @@ class _Engine:
             transfer_history(self.ptr, self.pj, self.shear, ptr, pj, shear)
         self.ptr, self.pj, self.shear = ptr, pj, shear
         self.pi = np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr))  # (results; the kernel walks the rows)
-        self.jptr, self.jidx = j_incidence(n, pj)
+        self.inc_ptr, self.inc_idx = incidence(n, self.pi, pj)  # both sides: the gather sums in the serial order
         self.pf = np.zeros((m, 3))
         self.pc = np.zeros((m, 3)) if self.friction else np.zeros((1, 3))
         self.pr = np.zeros((m, 3)) if self.rolling else np.zeros((1, 3))
@@ -594,7 +595,7 @@ class _Engine:
         done, moved = self.advance(n_steps, self.dt, self.pos, self.vel, self.omg, self.frc, self.trq, self.rad,
                                 self.mass, self.inv_inertia, self.mat, self.ptab, self.wtab,
                                 self.ptr, self.pj, self.shear, self.pf, self.pc, self.pr, self.pfn, self.pov,
-                                self.jptr, self.jidx, self.wptr, self.ww, self.wshear, self.wf, self.wfn,
+                                self.inc_ptr, self.inc_idx, self.wptr, self.ww, self.wshear, self.wf, self.wfn,
                                 self.wov, self.wall_pos, self.wall_vel, self.wall_mass, self.wall_mode,
                                 self.target, self.wall_force, self.lo, self.length, self.periodic, self.grav,
                                 float(s.servo_gain), self.damp, float(s.wall_damping),

@@ -14,16 +14,15 @@ to the kernel as a per-variant global, not as a closure cell: a pickled dispatch
 per-process UUID, which would make the key differ in every process (no cache hit, ever).
 
 One step: (1) pair forces row by row over the half Verlet list (particle i and its j > i; prange over
-rows in the parallel variant): the i side of each contact is summed in registers and written to
-``frc[i]``/``trq[i]``; the j side is added into ``frc[j]``/``trq[j]`` straight away in the serial variant
-(every j-side contribution of a particle comes from an earlier row, so its row finds them complete) and
-gathered from the per-pair slots in the parallel one; a candidate that stays apart writes nothing; (2)-(4) one pass per
-particle: the gather of the j side over a j-side incidence list (parallel variant; no write races), gravity,
-the particle's wall contacts (wall candidates in a per-particle CSR list, so this is parallel too), semi-
-implicit Euler integration with optional Cundall local damping and the Verlet check; the walls' contact
-forces are then summed over the candidates in (particle, wall) order. Both variants sum a particle's
-contacts in the same order (j side in ascending pair order, then the i side, gravity, walls), so they give
-bit-identical trajectories. (5) Servo walls; (6) the
+rows in the parallel variant, which needs no per-pair i index): the serial variant adds each contact into
+``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots; a candidate
+that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
+(parallel variant; no write races), gravity, the particle's wall contacts (wall candidates in a
+per-particle CSR list, so this is parallel too and needs no atomics), semi-implicit Euler integration with
+optional Cundall local damping and the Verlet check; the walls' contact forces are then summed over the
+candidates in (particle, wall) order. Both variants sum a particle's contacts in ascending pair order,
+then gravity, then its walls in wall order -- the order of the kernel before this layout -- so they give
+bit-identical trajectories, and the same as before. (5) Servo walls; (6) the
 servo-controlled periodic cell (only when some ``cell_mode`` is 1): each servo axis a has a length L_a with
 its own velocity, driven like a servo wall by (sigma_aa - sigma_target) V / L_a, where sigma_aa is the
 Love-Weber stress of the pair forces of this step, and the positions follow the affine map
@@ -49,7 +48,7 @@ from numba import njit, prange
 
 from .contact import contact_law
 
-__all__ = ["make_advance", "diagnostics", "transfer_history", "incidence", "j_incidence"]
+__all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
 
 
 @njit(cache=True, inline="always")
@@ -166,7 +165,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
     VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}"
 
     def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
-                ptr, pj, shear, pf, pc, pr, pfn, pov, jptr, jidx,
+                ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
                 wptr, ww, wshear, wf, wfn, wov,
                 wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
                 grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2,
@@ -185,13 +184,12 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     lo[a] = wall_pos[2 * a]
                     length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
             lx, ly, lz = length[0], length[1], length[2]
-            ilx, ily, ilz = 1.0 / lx, 1.0 / ly, 1.0 / lz
             px, py, pz = periodic[0], periodic[1], periodic[2]
             # affine strain rate of a servo-controlled periodic cell (0 elsewhere): velocities are relative
             # to the affine flow, so a contact's relative velocity is v_i - v_j - edot (x) (x_j - x_i)
-            ex = cell_vel[0] * ilx
-            ey = cell_vel[1] * ily
-            ez = cell_vel[2] * ilz
+            ex = cell_vel[0] / lx
+            ey = cell_vel[1] / ly
+            ez = cell_vel[2] / lz
             sxx = 0.0
             syy = 0.0
             szz = 0.0
@@ -218,23 +216,17 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 oix = omg[i, 0]
                 oiy = omg[i, 1]
                 oiz = omg[i, 2]
-                ax = 0.0
-                ay = 0.0
-                az = 0.0
-                bx = 0.0
-                by = 0.0
-                bz = 0.0
                 for k in range(ptr[i], ptr[i + 1]):
                     j = pj[k]
                     dx = pos[j, 0] - xi
                     dy = pos[j, 1] - yi
                     dz = pos[j, 2] - zi
                     if px:
-                        dx -= lx * math.floor(dx * ilx + 0.5)
+                        dx -= lx * math.floor(dx / lx + 0.5)
                     if py:
-                        dy -= ly * math.floor(dy * ily + 0.5)
+                        dy -= ly * math.floor(dy / ly + 0.5)
                     if pz:
-                        dz -= lz * math.floor(dz * ilz + 0.5)
+                        dz -= lz * math.floor(dz / lz + 0.5)
                     d2 = dx * dx + dy * dy + dz * dz
                     rj = rad[j]
                     s = ri + rj
@@ -264,32 +256,32 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                                 shear[k, 2] = 0.0
                         continue
                     d = math.sqrt(d2)
-                    inv = 1.0 / d
                     mj = mass[j]
                     mb = mat[j]
                     fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                         _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                         ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                        dx * inv, dy * inv, dz * inv,
+                        dx / d, dy / d, dz / d,
                         vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
                         ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
                         oix - omg[j, 0], oiy - omg[j, 1], oiz - omg[j, 2],
                         shear[k, 0], shear[k, 1], shear[k, 2], dt)
-                    ax += fx
-                    ay += fy
-                    az += fz
-                    if ROLLING:
-                        bx += rx
-                        by += ry
-                        bz += rz
                     if FRICTION:
                         shear[k, 0] = ux
                         shear[k, 1] = uy
                         shear[k, 2] = uz
-                        bx += ri * cx
-                        by += ri * cy
-                        bz += ri * cz
                     if SCATTER:
+                        frc[i, 0] += fx
+                        frc[i, 1] += fy
+                        frc[i, 2] += fz
+                        if ROLLING:
+                            trq[i, 0] += rx
+                            trq[i, 1] += ry
+                            trq[i, 2] += rz
+                        if FRICTION:
+                            trq[i, 0] += ri * cx
+                            trq[i, 1] += ri * cy
+                            trq[i, 2] += ri * cz
                         frc[j, 0] -= fx
                         frc[j, 1] -= fy
                         frc[j, 2] -= fz
@@ -301,7 +293,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                             trq[j, 0] += rj * cx
                             trq[j, 1] += rj * cy
                             trq[j, 2] += rj * cz
-                    if FRICTION:  # the torque parts per pair: the gather's input, and read by the tests
+                    if FRICTION:  # the torque parts per pair: the gather's input (and read by the tests)
                         pc[k, 0] = cx
                         pc[k, 1] = cy
                         pc[k, 2] = cz
@@ -317,20 +309,6 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
                     syy += fy * dy
                     szz += fz * dz
-                if SCATTER:  # frc[i] holds the j-side sum already (all from rows < i): j side + i side
-                    frc[i, 0] += ax
-                    frc[i, 1] += ay
-                    frc[i, 2] += az
-                    trq[i, 0] += bx
-                    trq[i, 1] += by
-                    trq[i, 2] += bz
-                else:
-                    frc[i, 0] = ax
-                    frc[i, 1] = ay
-                    frc[i, 2] = az
-                    trq[i, 0] = bx
-                    trq[i, 1] = by
-                    trq[i, 2] = bz
             vol = lx * ly * lz
             cell_stress[0] = -sxx / vol
             cell_stress[1] = -syy / vol
@@ -356,25 +334,29 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     tx = 0.0
                     ty = 0.0
                     tz = 0.0
-                    for e in range(jptr[p], jptr[p + 1]):
-                        k = jidx[e]
-                        fx -= pf[k, 0]
-                        fy -= pf[k, 1]
-                        fz -= pf[k, 2]
-                        if ROLLING:
-                            tx -= pr[k, 0]
-                            ty -= pr[k, 1]
-                            tz -= pr[k, 2]
+                    for e in range(inc_ptr[p], inc_ptr[p + 1]):  # every incident pair, ascending k (the serial order)
+                        k = inc_idx[e]
+                        if k >= 0:
+                            fx += pf[k, 0]
+                            fy += pf[k, 1]
+                            fz += pf[k, 2]
+                            if ROLLING:
+                                tx += pr[k, 0]
+                                ty += pr[k, 1]
+                                tz += pr[k, 2]
+                        else:
+                            k = -k - 1
+                            fx -= pf[k, 0]
+                            fy -= pf[k, 1]
+                            fz -= pf[k, 2]
+                            if ROLLING:
+                                tx -= pr[k, 0]
+                                ty -= pr[k, 1]
+                                tz -= pr[k, 2]
                         if FRICTION:
                             tx += r * pc[k, 0]
                             ty += r * pc[k, 1]
                             tz += r * pc[k, 2]
-                    fx += frc[p, 0]
-                    fy += frc[p, 1]
-                    fz += frc[p, 2]
-                    tx += trq[p, 0]
-                    ty += trq[p, 1]
-                    tz += trq[p, 2]
                 if GRAVITY:
                     fx += mp * grav[0]
                     fy += mp * grav[1]
@@ -638,18 +620,3 @@ def incidence(n, pi, pj):  # pragma: no cover - jitted
         fill[pj[k]] += 1
     return cnt, idx
 
-
-@njit(cache=True)
-def j_incidence(n, pj):  # pragma: no cover - jitted
-    """Per-particle list (CSR) of the pairs k with pj[k] == p, ascending k (the j side of the half list)."""
-    cnt = np.zeros(n + 1, np.int64)
-    for k in range(pj.shape[0]):
-        cnt[pj[k] + 1] += 1
-    for p in range(n):
-        cnt[p + 1] += cnt[p]
-    fill = cnt[:-1].copy()
-    idx = np.empty(cnt[n], np.int64)
-    for k in range(pj.shape[0]):
-        idx[fill[pj[k]]] = k
-        fill[pj[k]] += 1
-    return cnt, idx

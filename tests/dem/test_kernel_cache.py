@@ -81,7 +81,7 @@ def sample_args():
     mass = np.full(2, 1e-5)
     ptab = np.array([[[1e9, 4e8, 0.1, 0.5, 0.0]]])
     return (2, 1e-7, pos, f(2, 3), f(2, 3), f(2, 3), f(2, 3), rad, mass, 1.0 / (0.4 * mass * rad ** 2), i(0, 0),
-            ptab, ptab[0].copy(), i(0, 1, 1), i(1), f(1, 3), f(1, 3), f(1, 3), f(1, 3), f(1), f(1), i(0, 0, 1), i(0),
+            ptab, ptab[0].copy(), i(0, 1, 1), i(1), f(1, 3), f(1, 3), f(1, 3), f(1, 3), f(1), f(1), i(0, 1, 2), i(0, -1),
             i(0, 1, 1), i(4), f(1, 3), f(1, 3), f(1), f(1),
             np.array([-0.01, 0.01, -0.01, 0.01, -0.01, 0.01]), f(6), np.ones(6), np.full(6, 2, np.int64), f(3), f(6),
             np.full(3, -0.01), np.full(3, 0.02), np.zeros(3, np.bool_), f(3), 1.0, 0.0, 0.0, 1.0, pos.copy(),
