@@ -390,8 +390,27 @@ def _network_from_pairs(n, order, pos, rad, length, periodic, pi, pj, pfn, pov, 
 
 # ----------------------------------------------------------------------------- engine
 
+def _cell_keys(pos, lo, cell_size: float) -> np.ndarray:
+    """Linear index (x-major: lexicographic in the cell's (x, y, z)) of each position's cell of edge
+    ``cell_size`` (m), the grid anchored at ``lo`` (m)."""
+    cells = np.floor((pos - lo) / cell_size).astype(np.int64)
+    cells -= cells.min(0)
+    nc = cells.max(0) + 1
+    return (cells[:, 0] * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
+
+
 class _Engine:
-    """Arrays and kernels of one compression (private; ``compress`` is the API)."""
+    """Arrays and kernels of one compression (private; ``compress`` is the API).
+
+    Particles are held sorted by cell for memory locality (``order[q]`` is the packing index of engine
+    particle q). A list rebuild re-sorts them when more than a fraction ``resort_disorder`` of them are out
+    of cell order (every per-particle array, the spring history and ``order`` permuted together; the arrays
+    keep their identity, so references to ``pos``, ``vel``, ... stay valid); everything handed back goes
+    through ``order``. The default ``math.inf`` keeps the first order: a new order changes the summation
+    order of the contact forces (round-off), which some tests pin to 1e-12.
+    """
+
+    resort_disorder = math.inf  # off by default: re-sorting changes the summation order (round-off)
 
     def __init__(self, packing: Packing, materials, target, mech_effects, settings: CompressionSettings):
         from .kernels import make_advance
@@ -405,10 +424,9 @@ class _Engine:
         dmax = 2.0 * float(rad0.max())
         self.skin = settings.skin if settings.skin is not None else settings.skin_factor * 2.0 * float(rad0.mean())
         check_periodic_box(packing.lengths, self.periodic, dmax, self.skin)
-        cells = np.floor((packing.positions - packing.box_lo) / (dmax + self.skin)).astype(np.int64)
-        nc = cells.max(0) + 1
-        key = (cells[:, 0] * nc[1] + cells[:, 1]) * nc[2] + cells[:, 2]
+        key = _cell_keys(packing.positions, packing.box_lo, dmax + self.skin)
         self.order = np.argsort(key, kind="stable").astype(np.int64)
+        self.n_resorts = 0
         o = self.order
         self.pos = np.ascontiguousarray(packing.positions[o])
         self.rad = np.ascontiguousarray(rad0[o])
@@ -483,6 +501,7 @@ class _Engine:
         import numba
 
         parallel = n >= settings.parallel_min_particles and numba.get_num_threads() > 1
+        self.parallel = parallel
         self.advance = make_advance(settings.contact_model, self.friction, "gravity" in mech_effects, self.rolling,
                                     parallel)
         self.ptr = np.zeros(n + 1, np.int64)
@@ -510,20 +529,21 @@ class _Engine:
                 check_periodic_box(self.length, self.periodic, self.dmax, self.skin)
             except ValueError as e:
                 raise ValueError(f"the servo-controlled periodic cell shrank too far: {e}") from None
+        self._resort()
         ptr, pj = build_pairs(self.pos, self.rad, self.lo, self.length, self.periodic, self.skin)
         m = pj.shape[0]
         shear = np.zeros((m, 3))
         if self.friction and self.shear.shape[0]:
             transfer_history(self.ptr, self.pj, self.shear, ptr, pj, shear)
         self.ptr, self.pj, self.shear = ptr, pj, shear
-        self.pi = np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr))
-        self.inc_ptr, self.inc_idx = incidence(n, self.pi, self.pj)
+        self.pi = np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr))  # (results; the kernel walks the rows)
+        self.inc_ptr, self.inc_idx = incidence(n, self.pi, pj)  # both sides: the gather sums in the serial order
         self.pf = np.zeros((m, 3))
         self.pc = np.zeros((m, 3)) if self.friction else np.zeros((1, 3))
         self.pr = np.zeros((m, 3)) if self.rolling else np.zeros((1, 3))
         self.pfn = np.zeros(m)
         self.pov = np.full(m, -1.0)
-        # wall candidates
+        # wall candidates, in (particle, wall) order: row wptr[p]:wptr[p+1] are the walls near particle p
         wp, ww = [], []
         for w in range(6):
             if self.wall_mode[w] == 0:
@@ -536,14 +556,17 @@ class _Engine:
         wp = np.concatenate(wp).astype(np.int64) if wp else np.zeros(0, np.int64)
         ww = np.concatenate(ww).astype(np.int64) if ww else np.zeros(0, np.int64)
         key = wp * 6 + ww
+        srt = np.argsort(key, kind="stable")
+        wp, ww, key = wp[srt], ww[srt], key[srt]
         wshear = np.zeros((key.shape[0], 3))
         if self.friction and self.wkey.shape[0] and key.shape[0]:
-            srt = np.argsort(self.wkey)
-            loc = np.searchsorted(self.wkey[srt], key)
+            loc = np.searchsorted(self.wkey, key)  # the old keys are sorted too
             loc = np.minimum(loc, self.wkey.shape[0] - 1)
-            hit = self.wkey[srt][loc] == key
-            wshear[hit] = self.wshear[srt][loc[hit]]
+            hit = self.wkey[loc] == key
+            wshear[hit] = self.wshear[loc[hit]]
         self.wp, self.ww, self.wkey, self.wshear = wp, ww, key, wshear
+        self.wptr = np.zeros(n + 1, np.int64)
+        np.cumsum(np.bincount(wp, minlength=n), out=self.wptr[1:])
         self.wf = np.zeros((key.shape[0], 3))
         self.wfn = np.zeros(key.shape[0])
         self.wov = np.full(key.shape[0], -1.0)
@@ -552,12 +575,44 @@ class _Engine:
         self.ref_length = self.length.copy()
         self.n_rebuilds += 1
 
+    def _resort(self) -> None:
+        """Re-sort the particles by cell if more than ``resort_disorder`` of them are out of order."""
+        n = self.pos.shape[0]
+        if n < 2 or not math.isfinite(self.resort_disorder):
+            return
+        key = _cell_keys(self.pos, self.lo, self.dmax + self.skin)
+        if np.count_nonzero(key[1:] < key[:-1]) <= self.resort_disorder * n:
+            return
+        perm = np.argsort(key, kind="stable")
+        inv = np.empty(n, np.int64)
+        inv[perm] = np.arange(n)
+        for name in ("pos", "vel", "omg", "frc", "trq", "rad", "mat", "mass", "inv_inertia"):
+            arr = getattr(self, name)
+            arr[...] = arr[perm]
+        self.order = self.order[perm]
+        # spring history into the new numbering: pair (i, j) -> (inv i, inv j), canonical a < b (the spring
+        # seen from the other side is -u); only pairs with a spring are carried
+        if self.friction and self.shear.shape[0]:
+            keep = np.flatnonzero(np.any(self.shear != 0.0, axis=1))
+            qi, qj = inv[self.pi[keep]], inv[self.pj[keep]]
+            a, b = np.minimum(qi, qj), np.maximum(qi, qj)
+            sh = self.shear[keep] * np.where(qi < qj, 1.0, -1.0)[:, None]
+            srt = np.lexsort((b, a))
+            self.ptr = np.zeros(n + 1, np.int64)
+            np.cumsum(np.bincount(a, minlength=n), out=self.ptr[1:])
+            self.pj, self.shear = b[srt], np.ascontiguousarray(sh[srt])
+        if self.wkey.shape[0]:
+            key_w = inv[self.wkey // 6] * 6 + self.wkey % 6
+            srt = np.argsort(key_w, kind="stable")
+            self.wkey, self.wshear = key_w[srt], np.ascontiguousarray(self.wshear[srt])
+        self.n_resorts += 1
+
     def run(self, n_steps: int) -> tuple[int, bool]:
         s = self.s
         done, moved = self.advance(n_steps, self.dt, self.pos, self.vel, self.omg, self.frc, self.trq, self.rad,
                                 self.mass, self.inv_inertia, self.mat, self.ptab, self.wtab,
-                                self.pi, self.pj, self.shear, self.pf, self.pc, self.pr, self.pfn, self.pov,
-                                self.inc_ptr, self.inc_idx, self.wp, self.ww, self.wshear, self.wf, self.wfn,
+                                self.ptr, self.pj, self.shear, self.pf, self.pc, self.pr, self.pfn, self.pov,
+                                self.inc_ptr, self.inc_idx, self.wptr, self.ww, self.wshear, self.wf, self.wfn,
                                 self.wov, self.wall_pos, self.wall_vel, self.wall_mass, self.wall_mode,
                                 self.target, self.wall_force, self.lo, self.length, self.periodic, self.grav,
                                 float(s.servo_gain), self.damp, float(s.wall_damping),
@@ -580,8 +635,8 @@ class _Engine:
         from .kernels import diagnostics
 
         sf, ke, kec, sc, nc, work = diagnostics(self.frc, self.vel, self.omg, self.mass, self.inv_inertia, self.pf,
-                                                self.pfn, self.pov, self.wfn, self.wov, self.inc_ptr, self.inc_idx,
-                                                self.wp)
+                                                self.pfn, self.pov, self.wfn, self.wov, self.ptr, self.pj,
+                                                self.wptr)
         n = self.pos.shape[0]
         ufr = (sf / n) / (sc / nc) if nc and sc > 0 else math.inf
         ker = kec / work if work > 0 else math.inf
