@@ -11,7 +11,8 @@ apart. Overlaps shrink, the structure stays (docs/dem.md, "The reference bed", m
 
 Restoring the modulus lifts the bed (the soft overlaps of every layer shrink by a factor ~(E/E_soft)^(2/3)),
 and that upward slip along the side walls reverses their friction: the walls then push the bed down and the
-bottom carries more than the weight (measured: 1.06 W on 300 spheres), the opposite of Janssen. So the
+bottom can carry more than the weight (measured: 1.06 W on 300 spheres; on 150 spheres 1.07 W, 1.00 W or 0.92 W
+depending on the round-off of the platform and kernel: the outcome is chaotic), the opposite of Janssen. So the
 restore stages run at ``reload_gravity`` (0.1) of gravity and a last stage ("reload") brings gravity back:
 the bed compresses, slips down along the walls, and the wall friction holds it up again (0.92 W).
 Intermediate stages stop at ``INTERMEDIATE_TOL_FACTOR`` (10) times the static tolerances; the last stage (and

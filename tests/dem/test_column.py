@@ -30,21 +30,18 @@ def janssen(request):
     return settle_column(_spec(wall_friction=0.5, settle_modulus=sm), SOFT, settings=TIGHT)
 
 
-def test_a_restore_without_reload_undoes_the_wall_support():
-    """Restoring the modulus at full gravity lifts the bed along the walls, which undoes part of their frictional
-    support: the bottom then carries clearly more than after the protocol's reload at 0.1 g (bookworm: 1.07 W
-    against 0.92 W; trixie's numpy/numba give 1.00 W, so "more than the weight" is not asserted)."""
-    w = None
-    bottom = {}
+def test_reload_gravity_none_skips_the_reload_stage():
+    """Without the reload the modulus is restored at full gravity (one stage fewer). Whether that lifts the bed
+    and undoes the walls' support is chaotic: 1.07 W on the bottom here, 1.00 W under Debian 13's numpy/numba,
+    0.92 W with a kernel summing in another order, against 0.92 W after the reload at 0.1 g; so only the
+    protocol and the reload's bottom force (< 0.97 W, as for the restored Janssen bed) are asserted."""
     for reload in (None, 0.1):
         bed = settle_column(_spec(wall_friction=0.5), SOFT, settings=TIGHT, reload_gravity=reload)
-        c = bed.contacts
-        w = bed.weight_of(SOFT)
-        bottom[reload] = c.wall_normal_force[c.wall_id == 4].sum() / w
         stages = [s["stage"] for s in bed.info["stages"]]
         assert stages[:2] == ["settle", "restore 1/1"] and (len(stages) == 2) == (reload is None), stages
-    assert bottom[0.1] < 0.97
-    assert bottom[None] > bottom[0.1] + 0.05, bottom
+        assert bed.result.converged
+    c = bed.contacts
+    assert c.wall_normal_force[c.wall_id == 4].sum() < 0.97 * bed.weight_of(SOFT)
 
 
 def test_frictionless_walls_carry_the_weight_on_the_bottom(frictionless):

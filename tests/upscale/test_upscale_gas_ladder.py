@@ -131,8 +131,10 @@ def test_a_directory_written_before_resumes_with_its_numbers(dem_runs):
               if "n_states" in r["timings"]}  # the records the new code wrote: only the missing ones
     assert redone == {("p0-d0-m0-r0-h0-g1-t0-rep0", 0): 1, ("p0-d0-m0-r0-h0-g1-t0-rep0", 1): 2,
                       ("p0-d0-m0-r0-h0-g0-t1-rep0", 1): 2}
-    # the table of the resumed directory is that of the old code's complete run, and of a fresh run
+    # the table of the resumed directory is that of the old code's complete run, and of a fresh run: to 1e-9,
+    # not 1e-12, because the kept records are the old code's and a kernel may sum in another order (the sc
+    # lattice has no disorder to amplify last-bit differences; 1e-12 pinned the kernel's summation order)
     v1_full = root / "v1_full"
     shutil.copytree(V1, v1_full)
-    _close(build_table(root / "resumed"), build_table(v1_full))
-    _close(build_table(root / "resumed"), build_table(root / "new"))
+    _close(build_table(root / "resumed"), build_table(v1_full), rtol=1e-9)
+    _close(build_table(root / "resumed"), build_table(root / "new"), rtol=1e-9)
