@@ -74,7 +74,9 @@ def bench_mechanics(bed: Path, n: int, steps: int, tmp: Path) -> list[dict]:
         run_scene(scene)  # warm-up: compiles this effect variant (cached afterwards)
         out = run_scene(scene)
         m = out["mechanics"]
-        t = m["timings"]["time_integration"] + m["timings"].get("neighbour_lists", 0.0)
+        # the scene's compression seconds (engine set-up included: one list build, small against the steps);
+        # the mechanics summary carries no per-stage timings
+        t = out["timings"]["compress"]
         row = {"effects": list(eff), "n_particles": n, "steps": m["n_steps"], "s_per_step": t / m["n_steps"],
                "particle_steps_per_s": n * m["n_steps"] / t}
         rows.append(row)
@@ -105,9 +107,9 @@ def bench_thermal(frozen: Path, tmp: Path, repeats: int = 3, effect_sets=THERMAL
             t = {k.removeprefix("thermal_"): v for k, v in out["timings"].items() if k.startswith("thermal_")}
             if best is None or t["total"] < best["total"]:
                 best = dict(t)
-        rows.append({"effects": list(eff), "conductance_s": best["conductance"], "thermal_total_s": best["total"],
+        rows.append({"effects": list(eff), "conductance_s": best["conductances"], "thermal_total_s": best["total"],
                      "k_e": out["k_e"]})
-        print(f"thermal   {'+'.join(eff):38s} conductances {best['conductance'] * 1e3:7.2f} ms, "
+        print(f"thermal   {'+'.join(eff):38s} conductances {best['conductances'] * 1e3:7.2f} ms, "
               f"ETC tensor {best['total'] * 1e3:7.1f} ms")
     return rows
 

@@ -65,7 +65,7 @@ def timing() -> int:
     for name, (pk, c) in cases.items():
         base = None
         for label, (eff, ps) in runs.items():
-            best = min(((r.timings["total"], r.timings["conductance"], r) for r in
+            best = min(((r.timings["total"], r.timings["conductances"], r) for r in
                         (compute_etc(pk, c, mat, st, effects=eff, path_settings=ps) for _ in range(3))),
                        key=lambda t: t[0])
             base = base or best[0]
