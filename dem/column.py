@@ -43,7 +43,7 @@ from .network import ContactNetwork
 from .packing import Packing
 from .simulate import SimulationState, simulate
 
-__all__ = ["ColumnSpec", "ColumnBed", "settle_column", "FILL_SOLID_FRACTION", "COLUMN_FORMAT", "COLUMN_VERSION"]
+__all__ = ["ColumnSpec", "ColumnBed", "settle_column", "run_stage", "FILL_SOLID_FRACTION", "COLUMN_FORMAT", "COLUMN_VERSION"]
 
 logger = logging.getLogger(__name__)
 
@@ -84,6 +84,8 @@ class ColumnSpec:
         settle_modulus: Young's modulus the column is filled and settled with (Pa), below the material's;
             None = settle at the material's own modulus.
         seed: random seed of the fill (``np.random.default_rng``).
+        periodic_sides: True: the cell is periodic in x and y (no side walls, no Janssen effect: a deposited RVE,
+            ``dem.deposit``); the floor and the lid keep ``wall_friction``. False: the four side walls.
     """
 
     n: int = 20_000
@@ -94,6 +96,7 @@ class ColumnSpec:
     surcharge: float = 0.0
     settle_modulus: float | None = 5e6
     seed: int = 1
+    periodic_sides: bool = False
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
@@ -120,6 +123,9 @@ class ColumnSpec:
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ValueError(f"column seed must be an integer >= 0, got {self.seed!r}")
         object.__setattr__(self, "seed", int(self.seed))
+        if not isinstance(self.periodic_sides, (bool, np.bool_)):
+            raise ValueError(f"column periodic_sides must be true or false, got {self.periodic_sides!r}")
+        object.__setattr__(self, "periodic_sides", bool(self.periodic_sides))
 
     @property
     def side(self) -> float:
@@ -137,8 +143,11 @@ class ColumnSpec:
 
     def fingerprint(self) -> str:
         """A stable hash of the spec (16 hex digits), for caches."""
+        d = self.to_dict()
+        if not d["periodic_sides"]:
+            d.pop("periodic_sides")  # added later: left out at its default, so cached beds keep their key
         text = json.dumps({k: (None if v is None else (float(v) if isinstance(v, float) else v))
-                           for k, v in sorted(self.to_dict().items())}, sort_keys=True)
+                           for k, v in sorted(d.items())}, sort_keys=True)
         return hashlib.sha256(f"{COLUMN_FORMAT}/{COLUMN_VERSION}:{text}".encode()).hexdigest()[:16]
 
 
@@ -265,7 +274,8 @@ def _fill(spec: ColumnSpec) -> Packing:
     volume = float(np.sum(math.pi / 6.0 * d ** 3)) / FILL_SOLID_FRACTION
     aspect = volume / w ** 3
     pk = random_loose(spec.n, spec.diameter, diameter_std=spec.diameter_std, solid_fraction=FILL_SOLID_FRACTION,
-                      aspect=(1.0, 1.0, aspect), seed=spec.seed)
+                      aspect=(1.0, 1.0, aspect), periodic=(spec.periodic_sides, spec.periodic_sides, False),
+                      seed=spec.seed)
     if not np.allclose(pk.lengths[:2], w, rtol=1e-9, atol=0):  # pragma: no cover - guards the draw above
         raise RuntimeError(f"fill box {pk.lengths.tolist()} does not have the width {w} m")
     hi = pk.box_hi.copy()
@@ -315,6 +325,50 @@ def _restore_moduli(e_soft: float, e_real: float) -> list[float]:
     return [e_soft * (e_real / e_soft) ** (i / k) for i in range(1, k)] + [e_real]
 
 
+def run_stage(state, material: Material, stage: str, settings: CompressionSettings, *, surcharge: float = 0.0,
+              info: dict | None = None, progress: Callable[[int, dict], Any] | None = None):
+    """One settling stage of a column: ``dem.simulate`` with friction and gravity until static and at rest.
+
+    The walls are fixed (``surcharge`` 0) or the lid (the z-hi wall) is servo-loaded to ``surcharge`` (Pa). The
+    stage runs in chunks of ``SPIN_QUENCH_STEPS`` steps with the spins zeroed between chunks (``settle_column``);
+    it is over when the static criteria of ``settings`` hold and :func:`_at_rest`, or after ``settings.max_steps``.
+    Appends the stage's steps, time step and convergence to ``info["stages"]`` (when given).
+
+    Returns:
+        the last ``dem.SimulationResult``.
+    """
+    cb = None if progress is None else (lambda step, st: progress(step, dict(st, stage=stage)))
+    kw = dict(walls="servo", stress=(0.0, 0.0, float(surcharge))) if surcharge > 0 else dict(walls="fixed")
+    # chunks of SPIN_QUENCH_STEPS steps with the spins zeroed between chunks: a sphere held by two contacts
+    # can spin about the line through them with no torque to stop it (seen: its spin grew for 5e5 steps and
+    # kept the kinetic-energy ratio above tolerance); a static state has no spin, so this only removes energy
+    done, t_stage, quenches = 0, time.perf_counter(), 0
+    offset, falling = 0, False
+    while True:
+        chunk = min(SPIN_QUENCH_STEPS, settings.max_steps - done)
+        cb_k = None if cb is None else (lambda step, st, o=offset: cb(step + o, st))
+        # static by the criteria but not at rest (spheres still falling): run a fixed stretch, not until static
+        res = simulate(state, material, effects=_EFFECTS, settings=settings.replace(max_steps=chunk), progress=cb_k,
+                       steps=min(chunk, 50 * settings.check_interval) if falling else None, **kw)
+        done += res.n_steps
+        offset = done
+        rest = _at_rest(res.state, material, settings)
+        if (res.static and rest) or done >= settings.max_steps:
+            break
+        falling = res.static and not rest
+        state = dataclasses.replace(res.state, angular_velocities=np.zeros_like(res.state.angular_velocities))
+        quenches += 1
+    converged = bool(res.static and _at_rest(res.state, material, settings))
+    if info is not None:
+        info.setdefault("stages", []).append({
+            "stage": stage, "youngs_modulus": float(material.youngs_modulus), "steps": done,
+            "time_step": float(res.averages.time_step), "converged": converged, "spin_quenches": quenches,
+            "seconds": time.perf_counter() - t_stage})
+    if not converged:
+        logger.warning("settle_column: stage %s not static after %d steps; raise settings.max_steps", stage, done)
+    return res
+
+
 def settle_column(spec: ColumnSpec, material: Material, *, settings: CompressionSettings | None = None,
                   progress: Callable[[int, dict], Any] | None = None,
                   reload_gravity: float | None = RELOAD_GRAVITY) -> ColumnBed:
@@ -361,36 +415,8 @@ def settle_column(spec: ColumnSpec, material: Material, *, settings: Compression
     timings: dict[str, float] = {}
 
     def run(state, mat, stage, settings=settings):
-        cb = None if progress is None else (lambda step, st: progress(step, dict(st, stage=stage)))
-        kw = dict(walls="servo", stress=(0.0, 0.0, spec.surcharge)) if (spec.surcharge > 0 and stage != "settle") \
-            else dict(walls="fixed")
-        # chunks of SPIN_QUENCH_STEPS steps with the spins zeroed between chunks: a sphere held by two contacts
-        # can spin about the line through them with no torque to stop it (seen: its spin grew for 5e5 steps and
-        # kept the kinetic-energy ratio above tolerance); a static state has no spin, so this only removes energy
-        done, t_stage, quenches = 0, time.perf_counter(), 0
-        offset, falling = 0, False
-        while True:
-            chunk = min(SPIN_QUENCH_STEPS, settings.max_steps - done)
-            cb_k = None if cb is None else (lambda step, st, o=offset: cb(step + o, st))
-            # static by the criteria but not at rest (spheres still falling): run a fixed stretch, not until static
-            res = simulate(state, mat, effects=_EFFECTS, settings=settings.replace(max_steps=chunk), progress=cb_k,
-                           steps=min(chunk, 50 * settings.check_interval) if falling else None, **kw)
-            done += res.n_steps
-            offset = done
-            rest = _at_rest(res.state, mat, settings)
-            if (res.static and rest) or done >= settings.max_steps:
-                break
-            falling = res.static and not rest
-            state = dataclasses.replace(res.state, angular_velocities=np.zeros_like(res.state.angular_velocities))
-            quenches += 1
-        info["stages"].append({"stage": stage, "youngs_modulus": float(mat.youngs_modulus), "steps": done,
-                               "time_step": float(res.averages.time_step),
-                               "converged": bool(res.static and _at_rest(res.state, mat, settings)),
-                               "spin_quenches": quenches, "seconds": time.perf_counter() - t_stage})
-        if not info["stages"][-1]["converged"]:
-            logger.warning("settle_column: stage %s not static after %d steps; raise settings.max_steps",
-                           stage, done)
-        return res
+        surcharge = spec.surcharge if stage != "settle" else 0.0
+        return run_stage(state, mat, stage, settings, surcharge=surcharge, info=info, progress=progress)
 
     t0 = time.perf_counter()
     pk = _fill(spec)
