@@ -10,7 +10,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-__all__ = ["dem_ladder", "resolve_material", "path_settings_mappings", "path_settings"]
+__all__ = ["dem_ladder", "deposit_ladder", "resolve_material", "path_settings_mappings", "path_settings"]
 
 
 def resolve_material(spec: str | Mapping[str, Any]):  # -> dem.Material
@@ -114,6 +114,8 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
     Timings of a record: ``compress`` is the rung's compression divided among the states solved
     there (``compress_rung`` the whole of it, ``n_states`` the divisor); ``thermal`` is the state's own.
     """
+    if task["packing"]["kind"] == "deposit":
+        return deposit_ladder(task, on_record, skip)
     import dem
     import dem.thermal as thermal
 
@@ -165,3 +167,80 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
                             **{f"compress_{k}": float(v) for k, v in dict(res.timings).items()},
                             **{f"thermal_{k}": float(v) for k, v in dict(etc.timings).items()}},
             })
+
+
+def _states(task: Mapping[str, Any], skip: Mapping[str, set[int]]) -> list[tuple[str, frozenset, dict, set[int]]]:
+    out = []
+    for st in task["states"]:
+        view = {"thermal_effects": task["thermal_effects"], "gas": task.get("gas"),
+                "radiation": task.get("radiation"), "gas_pressure": st.get("gas_pressure"),
+                "temperature": st.get("temperature")}
+        extra = {"path_settings": path_settings(view)} if path_settings_mappings(view) else {}
+        out.append((st["key"], thermal_effects_of(view), extra, set(skip.get(st["key"], ()))))
+    return out
+
+
+def deposit_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None],
+                   skip: Mapping[str, set[int]]) -> None:
+    """The point function of ``kind = "deposit"``: one deposit settled under gravity, each rung a lid stress.
+
+    ``n_particles`` spheres are poured into a cell periodic in x and y (``packing.width`` mean diameters, default
+    6) with a floor and settled (``dem.deposit.deposit_ladder``, friction and gravity; the packing's ``friction``
+    during settling and loading); at rung k a servo lid brings the interior slab's mean stress to
+    ``task["stress"][k]``. Each record is the slab's: ``stress_tensor``, ``mean_stress`` (cut-weighted
+    Love-Weber, normal forces), porosity (exact caps), ``coordination_number`` (contacts with F > 0 per sphere
+    in the slab), ``n_floating`` (slab spheres without one), ``n_particles`` (centres in the slab) and K
+    (in-situ, the cell tiled 3 x 3; the thermal table's bc is replaced by the border of the in-situ solve),
+    plus ``lid_stress``, ``lid_measured``, ``weight_stress``, ``slab`` and ``n_total``. The periodic and
+    aspect fields of the sweep are not used. Rungs recorded for every state are loaded (the next rung
+    continues from them) but not solved; the ladder stops after the last rung still to do.
+    """
+    import dem
+    import dem.thermal as thermal
+    from dem.deposit import DepositSpec, deposit_ladder as run, slab_etc
+
+    mech_mat, mat = _materials(task)
+    pk = task["packing"]
+    spec = DepositSpec(n=int(task["n_particles"]), diameter=float(task["diameter"]),
+                       diameter_std=float(task["diameter_std"]), seed=int(task["seed"]),
+                       **{k: float(pk[k]) for k in ("width", "slab") if pk.get(k) is not None})
+    csettings = dem.CompressionSettings.from_mapping(task.get("compression") or {})
+    tsettings = thermal.ThermalSettings.from_mapping(thermal_mapping(task.get("thermal"))).replace(bc="border")
+    measured = list(tsettings.axes)
+    states = _states(task, skip)
+    n = len(task["stress"])
+    todo = {rung: [s for s in states if rung not in s[3]] for rung in range(n)}
+    last = max((rung for rung, ss in todo.items() if ss), default=-1)
+    if last < 0:
+        return
+
+    def on_rung(rung: int, r) -> None:
+        slab = r.slab
+        top = np.array([0.0, 0.0, float(r.packing.box_lo[2] + r.surface + r.packing.radii.max())])
+        for key, thermal_effects, extra, _ in todo[rung]:
+            t1 = time.perf_counter()
+            win, etc = slab_etc(r.packing, r.contacts, (mat,), slab.lo, slab.hi, region_hi=top, settings=tsettings,
+                                effects=thermal_effects, **extra)
+            t2 = time.perf_counter()
+            K = np.asarray(win.tensor, dtype=float).copy()
+            unmeasured = [a for a in range(3) if a not in measured]
+            K[:, unmeasured] = np.nan
+            on_record({
+                "ladder": key, "rung": rung, "target_stress": float(r.target_stress),
+                "stress_tensor": np.asarray(slab.stress, float).tolist(), "mean_stress": float(slab.mean_stress),
+                "solid_fraction": 1.0 - float(slab.porosity), "porosity": float(slab.porosity),
+                "coordination_number": float(slab.coordination), "n_rattlers": int(slab.n_floating),
+                "n_particles": int(slab.n_spheres), "n_floating": int(slab.n_floating), "n_total": int(r.packing.n),
+                "K": K.tolist(), "k_e": {"xyz"[a]: float(K[a, a]) for a in measured},
+                "asymmetry": float(win.asymmetry),
+                "lid_stress": float(r.lid_stress), "lid_measured": float(r.lid_measured),
+                "weight_stress": float(r.weight_stress), "sigma_v": float(slab.sigma_v),
+                "sigma_h": float(slab.sigma_h), "slab": [float(slab.lo), float(slab.hi)],
+                "surface_height": float(r.surface), "lid_corrections": int(r.lid_corrections),
+                "converged": bool(r.converged), "n_steps": int(r.n_steps),
+                "timings": {"compress": r.seconds / len(todo[rung]), "compress_rung": r.seconds,
+                            "n_states": len(todo[rung]), "thermal": t2 - t1,
+                            **{f"thermal_{k}": float(v) for k, v in dict(etc.timings).items()}},
+            })
+
+    run(spec, mech_mat, task["stress"][:last + 1], on_rung=on_rung, settings=csettings)

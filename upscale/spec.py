@@ -31,10 +31,17 @@ import numpy as np
 
 from ._mapping import canonical_json, check_keys, dataclass_keys, stable_hash
 
-__all__ = ["PackingProtocol", "SweepSpec", "Ladder", "Job", "ladder_seed", "PACKING_KINDS", "POINT_FUNCTION_NAMES"]
+__all__ = ["PackingProtocol", "SweepSpec", "Ladder", "Job", "ladder_seed", "PACKING_KINDS", "LATTICE_KINDS",
+           "POINT_FUNCTION_NAMES"]
 
-#: packing kinds: a random polydisperse loose packing or a lattice
-PACKING_KINDS = ("random", "sc", "bcc", "fcc")
+#: packing kinds: a random polydisperse loose packing compressed by the servo, a lattice, or a deposit (poured and
+#: settled under gravity in a cell periodic in x and y, loaded by a lid: ``dem.deposit``)
+PACKING_KINDS = ("random", "sc", "bcc", "fcc", "deposit")
+#: the lattice kinds
+LATTICE_KINDS = ("sc", "bcc", "fcc")
+#: PackingProtocol fields of the deposit kind only (left out of the seed derivation when None, so the seeds of
+#: sweeps made before they existed stay the same)
+_DEPOSIT_FIELDS = ("width", "slab")
 #: sites per lattice unit cell
 _SITES = {"sc": 1, "bcc": 2, "fcc": 4}
 #: names accepted by ``SweepSpec.point`` (see upscale.sweep.POINT_FUNCTIONS)
@@ -53,21 +60,29 @@ class PackingProtocol:
 
     Attributes:
         kind: ``"random"`` (polydisperse loose packing from ``dem.random_loose``,
-            compressed by the servo) or a lattice ``"sc"``, ``"bcc"``, ``"fcc"``.
-        friction: Coulomb friction coefficient used *during compression* (-);
-            None keeps the material's. Low friction gives dense packings, high
-            friction loose ones (the classic porosity control).
+            compressed by the servo), a lattice ``"sc"``, ``"bcc"``, ``"fcc"``, or
+            ``"deposit"``: ``n_particles`` spheres poured and settled under gravity in a
+            cell periodic in x and y with a floor, each rung a servo lid giving the
+            interior slab the rung's mean stress (``dem.deposit.deposit_ladder``); its
+            records are the slab's measured state and in-situ K (docs/upscale.md).
+        friction: Coulomb friction coefficient used *during compression* (-) (a deposit:
+            during settling and loading); None keeps the material's. Low friction gives
+            dense packings, high friction loose ones (the classic porosity control).
         solid_fraction: solid fraction of the loose random packing before
             compression (-), passed to ``dem.random_loose``; None uses its default.
             (It is the generation fraction, not the final one: the final solid
             fraction is measured and tabulated.)
         label: name of the branch in tables and plots; default from the fields.
+        width: deposit only: side of the periodic cross-section in mean diameters (-); None: 6.
+        slab: deposit only: thickness of the measured slab in mean diameters (-); None: 3.
     """
 
     kind: str = "random"
     friction: float | None = None
     solid_fraction: float | None = None
     label: str | None = None
+    width: float | None = None
+    slab: float | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in PACKING_KINDS:
@@ -78,15 +93,28 @@ class PackingProtocol:
                 raise ValueError(f"packing friction must be a number >= 0 (-), got {self.friction!r}")
         if self.solid_fraction is not None:
             if self.kind != "random":
-                raise ValueError(f"solid_fraction applies to random packings only, not to lattice {self.kind!r}")
+                raise ValueError(f"solid_fraction applies to random packings only, not to {self.kind!r}")
             if not (isinstance(self.solid_fraction, (int, float)) and 0 < self.solid_fraction < 0.74):
                 raise ValueError(f"packing solid_fraction must be in (0, 0.74), got {self.solid_fraction!r}")
+        for name in _DEPOSIT_FIELDS:
+            v = getattr(self, name)
+            if v is None:
+                continue
+            if self.kind != "deposit":
+                raise ValueError(f"packing {name} applies to kind = \"deposit\" only, not to {self.kind!r}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise ValueError(f"packing {name} must be a number > 0 (mean diameters), got {v!r}")
+            object.__setattr__(self, name, float(v))
         if self.label is None:
             parts = [self.kind]
             if self.friction is not None:
                 parts.append(f"mu{self.friction:g}")
             if self.solid_fraction is not None:
                 parts.append(f"phi0{self.solid_fraction:g}")
+            if self.width is not None:
+                parts.append(f"w{self.width:g}")
+            if self.slab is not None:
+                parts.append(f"slab{self.slab:g}")
             object.__setattr__(self, "label", "-".join(parts))
         elif not isinstance(self.label, str) or not self.label:
             raise ValueError(f"packing label must be a non-empty string, got {self.label!r}")
@@ -183,6 +211,11 @@ class Job:
     @property
     def replicate(self) -> int:
         return self.ladders[0].replicate
+
+
+def _seed_packing(p: PackingProtocol) -> dict[str, Any]:
+    """The protocol's fields as the seed derivation sees them: the deposit-only fields only when set."""
+    return {k: v for k, v in dataclasses.asdict(p).items() if k not in _DEPOSIT_FIELDS or v is not None}
 
 
 def ladder_seed(base_seed: int, axis_values: Mapping[str, Any], replicate: int) -> int:
@@ -393,7 +426,7 @@ class SweepSpec:
                     for ir, rv in enumerate(self.roughness):
                         for ih, hv in enumerate(self.hardness):
                             # not the gas axes: every (pressure, temperature) column has the same packings
-                            values = {"packing": dataclasses.asdict(self.packing[ip]), "diameter": dv,
+                            values = {"packing": _seed_packing(self.packing[ip]), "diameter": dv,
                                       "material": mv, "roughness": rv, "hardness": hv,
                                       "n_particles": self.n_particles, "diameter_std": self.diameter_std}
                             for ig in range(len(self.gas_pressure)):
@@ -477,7 +510,7 @@ class SweepSpec:
                         "temperature": self.temperature[L.index[6]]} for L in job.ladders],
             "point": self.point, "stress": list(self.stress),
             "packing": dataclasses.asdict(self.packing[ip]),
-            "cells": list(self.lattice_cells(self.packing[ip].kind)) if self.packing[ip].kind != "random" else None,
+            "cells": list(self.lattice_cells(self.packing[ip].kind)) if self.packing[ip].kind in LATTICE_KINDS else None,
             "diameter": self.diameter[idd], "diameter_std": self.diameter_std,
             "material": self.material[im], "roughness": self.roughness[ir], "hardness": self.hardness[ih],
             "n_particles": self.n_particles, "periodic": list(self.periodic), "aspect": list(self.aspect),

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from .progress import ProgressBar
-from .spec import Job, SweepSpec
+from .spec import LATTICE_KINDS, Job, SweepSpec
 from .store import STORE_VERSION, SweepStore, now_utc
 
 __all__ = ["run_sweep", "run_task", "SweepReport", "POINT_FUNCTIONS", "EXECUTORS", "versions"]
@@ -293,7 +293,7 @@ def run_sweep(spec: SweepSpec | Mapping[str, Any], out_dir: str | os.PathLike, *
         spec = SweepSpec.from_mapping(spec)
     if spec.point == "dem":
         _check_dem_settings(spec)
-    lattices = [p.label for p in spec.packing if p.kind != "random"]
+    lattices = [p.label for p in spec.packing if p.kind in LATTICE_KINDS]
     if lattices and spec.replicates > 1:
         logger.warning("packing %s: lattices are deterministic, so their %d replicates are identical RVEs",
                        ", ".join(lattices), spec.replicates)
