@@ -43,7 +43,8 @@ from .network import ContactNetwork
 from .packing import Packing
 from .simulate import SimulationState, simulate
 
-__all__ = ["ColumnSpec", "ColumnBed", "settle_column", "run_stage", "FILL_SOLID_FRACTION", "COLUMN_FORMAT", "COLUMN_VERSION"]
+__all__ = ["ColumnSpec", "ColumnBed", "settle_column", "run_stage", "FILL_SOLID_FRACTION", "COLUMN_FORMAT",
+           "COLUMN_VERSION"]
 
 logger = logging.getLogger(__name__)
 

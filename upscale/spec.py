@@ -510,7 +510,8 @@ class SweepSpec:
                         "temperature": self.temperature[L.index[6]]} for L in job.ladders],
             "point": self.point, "stress": list(self.stress),
             "packing": dataclasses.asdict(self.packing[ip]),
-            "cells": list(self.lattice_cells(self.packing[ip].kind)) if self.packing[ip].kind in LATTICE_KINDS else None,
+            "cells": (list(self.lattice_cells(self.packing[ip].kind)) if self.packing[ip].kind in LATTICE_KINDS
+                      else None),
             "diameter": self.diameter[idd], "diameter_std": self.diameter_std,
             "material": self.material[im], "roughness": self.roughness[ir], "hardness": self.hardness[ih],
             "n_particles": self.n_particles, "periodic": list(self.periodic), "aspect": list(self.aspect),

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from upscale.laws import fit_law
-from upscale.spec import PackingProtocol, SweepSpec, ladder_seed
+from upscale.spec import PackingProtocol, SweepSpec
 from upscale.store import SweepStore
 from upscale.sweep import run_sweep
 from upscale.table import load_table
