@@ -268,7 +268,8 @@ def slab_etc(packing: Packing, contacts: ContactNetwork, material, lo: float, hi
 
     The cell is tiled ``tiles`` x ``tiles`` in x-y (:func:`tile_xy`) and solved once by
     ``dem.profiles.in_situ_windows`` (affine border of one mean diameter on the block's faces, the floor and the
-    top at ``region_hi`` (m, a point; default the box) included); the window is the central tile's slab.
+    top included); the top is ``region_hi`` (m, the z of a point) or by default the top of the highest sphere
+    (at most the box: the lid), as ``granetc compare`` takes the bed's. The window is the central tile's slab.
     Returns ``(WindowTensor, EtcResult)``.
     """
     from .profiles import in_situ_windows
@@ -276,7 +277,9 @@ def slab_etc(packing: Packing, contacts: ContactNetwork, material, lo: float, hi
     pk, net, _ = tile_xy(packing, contacts, tiles)
     lo_w = np.array([packing.box_lo[0], packing.box_lo[1], float(lo)])
     hi_w = np.array([packing.box_hi[0], packing.box_hi[1], float(hi)])
-    rh = None if region_hi is None else np.array([pk.box_hi[0], pk.box_hi[1], float(np.asarray(region_hi)[2])])
+    top = (min(float(packing.box_hi[2]), float(np.max(packing.positions[:, 2] + packing.radii)))
+           if region_hi is None else float(np.asarray(region_hi, float).reshape(3)[2]))
+    rh = np.array([pk.box_hi[0], pk.box_hi[1], top])
     wins, etc = in_situ_windows(pk, net, material, [(lo_w, hi_w)], region_hi=rh, settings=settings,
                                 effects=effects, path_settings=path_settings)
     return wins[0], etc

@@ -216,10 +216,10 @@ def deposit_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], N
 
     def on_rung(rung: int, r) -> None:
         slab = r.slab
-        top = np.array([0.0, 0.0, float(r.packing.box_lo[2] + r.surface + r.packing.radii.max())])
         for key, thermal_effects, extra, _ in todo[rung]:
             t1 = time.perf_counter()
-            win, etc = slab_etc(r.packing, r.contacts, (mat,), slab.lo, slab.hi, region_hi=top, settings=tsettings,
+            # the solved region: floor to the top of the highest sphere (the lid), as compare's bed
+            win, etc = slab_etc(r.packing, r.contacts, (mat,), slab.lo, slab.hi, settings=tsettings,
                                 effects=thermal_effects, **extra)
             t2 = time.perf_counter()
             K = np.asarray(win.tensor, dtype=float).copy()
