@@ -342,18 +342,23 @@ class Material(_FromMapping):
         density: bulk density rho (kg/m^3), for rho c dT/dt.
         heat_capacity: specific heat c (J/(kg K)).
         conductivity_space: where K is evaluated: "DG0" (cell midpoints) or "DG1".
-        clamp_to_validity: clip stress and porosity into ``law.validity`` before calling the law
-            (the clipped fraction is reported); False passes them through, and a law that
-            refuses out-of-range queries then stops the run with its message.
+        clamp_to_validity: True: clip stress and porosity into ``law.validity`` before calling the law
+            (the clipped fraction is reported); ``"porosity"``: clip the porosity only (into the band the
+            law has at the clipped stress) and let the law extrapolate in stress (a power law's sigma^m
+            continues past its end rungs; its porosity interpolation does not); False passes both through,
+            and a law that refuses out-of-range queries then stops the run with its message.
     """
 
     law: Any = dataclasses.field(default_factory=lambda: {"form": "constant", "k": 1.0})
     density: float = 1600.0
     heat_capacity: float = 800.0
     conductivity_space: str = "DG0"
-    clamp_to_validity: bool = False
+    clamp_to_validity: bool | str = False
 
     def __post_init__(self) -> None:
+        if not (isinstance(self.clamp_to_validity, bool) or self.clamp_to_validity == "porosity"):
+            raise ValueError(f"material.clamp_to_validity must be true, false or \"porosity\", got "
+                             f"{self.clamp_to_validity!r}")
         _positive("material.density", self.density, "kg/m^3")
         _positive("material.heat_capacity", self.heat_capacity, "J/(kg K)")
         _check_choice("material.conductivity_space", self.conductivity_space, ("DG0", "DG1"))

@@ -252,10 +252,16 @@ def law_state_axes(law: Any) -> tuple[str, ...]:
 
 
 def conductivity_values(law: Any, stress: np.ndarray, phi: np.ndarray, gdim: int,
-                        state: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
+                        state: Mapping[str, np.ndarray] | None = None, *, extrapolate_stress: bool = False
+                        ) -> np.ndarray:
     """K (N, gdim, gdim) (W/(m K)) from one vectorised law call on (N,) stress (Pa) and porosity (-)
-    and, for a law of the gas state, ``state`` = {"temperature": (N,) K, "gas_pressure": (N,) Pa}."""
-    K = np.asarray(law.K(stress, phi, **dict(state or {})), dtype=np.float64)
+    and, for a law of the gas state, ``state`` = {"temperature": (N,) K, "gas_pressure": (N,) Pa}.
+    ``extrapolate_stress``: an upscale law is asked to extrapolate in stress (``clamp="porosity"``; the
+    porosity is already in its band); any other law object is called as it is."""
+    kw = dict(state or {})
+    if extrapolate_stress and getattr(law, "extrapolates_stress", None) is not None:
+        kw["clamp"] = "porosity"  # upscale's tabulated laws: a power law extrapolates, the others refuse
+    K = np.asarray(law.K(stress, phi, **kw), dtype=np.float64)
     n = stress.shape[0]
     if K.shape != (n, 3, 3):
         try:

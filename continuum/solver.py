@@ -167,17 +167,19 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any, tempera
                 raise ValueError("gas.pressure must be > 0 Pa everywhere (a vacuum bed takes a vacuum law, no [gas])")
         diag.update(stress=s, porosity=phi, **state)
         validity = getattr(law, "validity", None) or {}
-        if config.material.clamp_to_validity and callable(getattr(law, "clip", None)):
+        clamp = config.material.clamp_to_validity
+        if clamp and callable(getattr(law, "clip", None)):
             # tabulated laws have a stress-dependent porosity band: only the law knows it
-            s, phi = law.clip(s, phi)
-        elif config.material.clamp_to_validity:
-            if "stress" in validity:
+            s_clipped, phi = law.clip(s, phi)
+            s = s_clipped if clamp is True else s
+        elif clamp:
+            if "stress" in validity and clamp is True:
                 s = np.clip(s, *validity["stress"])
             if "porosity" in validity:
                 phi = np.clip(phi, *validity["porosity"])
         if config.material.clamp_to_validity:
             state = {a: (np.clip(v, *validity[a]) if a in validity else v) for a, v in state.items()}
-        K = conductivity_values(law, s, phi, gdim, state)
+        K = conductivity_values(law, s, phi, gdim, state, extrapolate_stress=clamp == "porosity")
         eig = np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, 1, 2))) if K.size else np.ones((0, gdim))
         if eig.size and eig.min() <= 0:
             raise ValueError("the law gives a conductivity tensor that is not positive definite")

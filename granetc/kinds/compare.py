@@ -17,8 +17,11 @@ border regions of its own, :func:`dem.profiles.window_etc`).
 
 **Multiscale.** A sweep of periodic RVEs covering the bed's measured stress range (``[compare.sweep]``, a
 ``[sweep]`` table over defaults derived from the bed: the column's diameter and material, 4 log-spaced
-stresses, 3 replicates of 300 spheres) gives a law (``law_form``) through :func:`upscale.cache.cached_law`,
-computed once per sweep spec; the continuum solver solves the bed's box with the stress field ``"dem"`` (the
+stresses, 3 replicates of 300 spheres; ``packing = [{kind = "deposit"}]`` takes deposited RVEs instead:
+poured under gravity into a cell periodic in x and y, measured on an interior slab, fitted on the slab's
+measured stress) gives a law (``law_form``) through :func:`upscale.cache.cached_law`, computed once per
+sweep spec; the law is queried with the porosity clipped into its band and, for a power law, the stress
+extrapolated (sigma^m) past its rungs; the continuum solver solves the bed's box with the stress field ``"dem"`` (the
 measured sigma_v, sigma_h profile along the height, ``kind = "profile"``) or ``"janssen"`` (Janssen's
 solution with the lateral ratio fitted to the measured sigma_v) and the measured solid-fraction profile
 along the heat axis (porosity ``kind = "profile"``), once with Dirichlet walls and once with a Robin
@@ -105,7 +108,7 @@ class CompareSpec:
         stress: the continuum's stress field: ``"dem"`` (the measured profile along the height) or
             ``"janssen"`` (Janssen fitted to it).
         stress_measure: the scalar of (sigma_v, sigma_h) the law takes (``continuum`` ``stress.measure``):
-            "mean" (sigma_v + 2 sigma_h)/3 (default: the periodic RVEs are compressed isotropically), "vertical",
+            "mean" (sigma_v + 2 sigma_h)/3 (default: the law's RVEs are tabulated on their mean stress), "vertical",
             "horizontal", "max", "min"; also used for the windows' law values.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
         mesh_cells: continuum cells along the heat axis.
@@ -547,18 +550,26 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
     cmp = scene.compare
     rng = _stress_range(height)
     spec = SweepSpec.from_mapping(_sweep_table(cmp, scene.column, scene.material, scene.effects, rng))
-    law, info = cached_law(spec, cmp.law_form, cache_root, progress=progress, workers=cmp.workers)
+    # a deposit's lid meets its rung's stress within a few %, but a rung below the slab's own overburden stays
+    # free (its stress is the weight's): deposits are fitted on the slab's measured stress
+    deposits = any(pk.kind == "deposit" for pk in spec.packing)
+    fit = {"stress_variable": "measured"} if deposits else {}
+    law, info = cached_law(spec, cmp.law_form, cache_root, progress=progress, workers=cmp.workers, **fit)
     table = load_table(Path(info["dir"]) / "table.h5")
     pts = table.points
+    sigma_col = "mean_stress_mean" if deposits else "target_stress"
     branches = []
     for label in dict.fromkeys(np.asarray(pts["packing"]).tolist()):
         m = np.asarray(pts["packing"]) == label
-        order = np.argsort(np.asarray(pts["target_stress"], float)[m])
-        col = {k: np.asarray(pts[c], float)[m][order] for k, c in (("sigma", "target_stress"), ("k_mean", "k_mean"),
+        order = np.argsort(np.asarray(pts[sigma_col], float)[m])
+        col = {k: np.asarray(pts[c], float)[m][order] for k, c in (("sigma", sigma_col), ("k_mean", "k_mean"),
                                                                     ("k_std", "k_std"), ("porosity", "porosity_mean"),
                                                                     ("coordination", "coordination_mean"))}
         branches.append({"label": str(label), **col})
-    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches}
+    # the spheres an RVE's K is measured on (a periodic cell: all; a deposit: its slab's), for the window spread
+    n_measured = float(np.mean(np.asarray(table.rves["n_particles"], float)))
+    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches,
+            "n_measured": n_measured, "stress_variable": fit.get("stress_variable", "target")}
 
 
 def _law_spread(branches: list[dict], sigma: float, porosity: float) -> float:
@@ -576,7 +587,15 @@ def _law_k(law, sigma, phi) -> np.ndarray:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LawRangeWarning)
-        return np.asarray(law.K(np.atleast_1d(sigma), np.atleast_1d(phi), clamp=True), float)
+        return np.asarray(law.K(np.atleast_1d(sigma), np.atleast_1d(phi), clamp=_clamp(law)), float)
+
+
+def _clamp(law):
+    """How the law is queried outside its validity: the porosity clipped into its band and, for a power law,
+    the stress extrapolated (sigma^m), else clipped too. The top diameters of a bed are below any RVE's
+    stress (a deposit's slab lies >= 2 d below its surface: ~300 Pa for 6 mm spheres of 2700 kg/m^3), and
+    clipping there gives those layers the lowest rung's k (on the 14 d test column: heat flow +16 %)."""
+    return "porosity" if law.extrapolates_stress else True
 
 
 # ------------------------------------------------------------------------------------------- the continuum
@@ -621,7 +640,7 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, ou
     cfg = BedConfig.from_mapping({
         "kind": "bed", "name": f"{scene.name}-continuum-{label}",
         "geometry": {"kind": "box", "lower": lo.tolist(), "upper": hi.tolist(), "cells": cells},
-        "material": {"law": law, "clamp_to_validity": True},
+        "material": {"law": law, "clamp_to_validity": _clamp(law)},
         "stress": stress, "porosity": porosity, "bc": bcs,
         "output": {"directory": str((out or Path(".")) / f"continuum-{label}"),
                    "xdmf": out is not None and scene.output.vtu, "plots": False, "summary": out is not None},
@@ -740,7 +759,7 @@ def _plot_windows(path: Path, name: str, windows: list[dict], law_info: dict) ->
                 label="law K(sigma_local, phi_local) with the RVE spread")
     for b in law_info["branches"]:
         ax.errorbar(b["sigma"], b["k_mean"], yerr=b["k_std"], fmt="x:", capsize=2,
-                    label=f"periodic RVEs {b['label']} (porosity {float(np.mean(b['porosity'])):.3f})")
+                    label=f"RVEs {b['label']} (porosity {float(np.mean(b['porosity'])):.3f})")
     ax.set_xscale("log")
     ax.set_xlabel("the law's stress (stress_measure, Pa)")
     ax.set_ylabel("k (W/(m K))")
@@ -798,8 +817,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
         # the window's own sampling noise: RVEs of n spheres scatter as 1/sqrt(n), scaled from the sweep's; and
         # measured: the scatter of k / k_law over the same-size windows tiling the cross-section at its depth
-        w["window_k_std_rve_scaled"] = w["law_k_std"] * math.sqrt(law_info["spec"].n_particles
-                                                                  / max(w["n_spheres"], 1))
+        w["window_k_std_rve_scaled"] = w["law_k_std"] * math.sqrt(law_info["n_measured"] / max(w["n_spheres"], 1))
         ratios = []
         for t in w.get("tiles", []):
             ts = float(stress_measure(np.array([t["sigma_v_Pa"]]), np.array([t["sigma_h_Pa"]]),
@@ -860,7 +878,9 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         "janssen": {k: v for k, v in janssen.items() if k not in ("field",)},
         "law": {"form": cmp.law_form, "cached": law_info["info"]["cached"], "key": law_info["info"]["key"],
                 "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
-                "n_particles": law_info["spec"].n_particles, "stress_range_Pa": list(law_info["stress_range"]),
+                "n_particles": law_info["spec"].n_particles, "n_measured_spheres": law_info["n_measured"],
+                "packing": [pk.kind for pk in law_info["spec"].packing], "stress_variable": law_info["stress_variable"],
+                "stress_range_Pa": list(law_info["stress_range"]),
                 "branches": law_info["branches"], "validity": dict(law.validity)},
         "windows": windows,
         "continuum": {k: {"heat_flow_W": c["heat_flow_W"], "T_at_bins_K": c["T_at_bins"],
@@ -880,7 +900,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         f"DEM-only: {bed.packing.n} spheres ({'cached bed' if bed_info['cached'] else 'settled now'}), heating "
         f"{cmp.heating}, Q = {heat.heat_flow_W['hot']:.4g} W, alpha_w hot/cold = {dem['walls']['hot'].alpha_w:.4g}/"
         f"{dem['walls']['cold'].alpha_w:.4g} W/(m^2 K), {dem_only:.1f} s",
-        f"law: {cmp.law_form}, {law_info['spec'].n_rves} periodic RVEs x {law_info['spec'].n_particles} spheres at "
+        f"law: {cmp.law_form}, {law_info['spec'].n_rves} RVEs ({'/'.join(pk.kind for pk in law_info['spec'].packing)}) "
+        f"x {law_info['spec'].n_particles} spheres at "
         f"{law_info['stress_range'][0]:g} .. {law_info['stress_range'][1]:g} Pa "
         f"({'cached' if law_info['info']['cached'] else 'computed now'}; cost {law_cost:.1f} s)",
         f"multiscale with alpha_w: heat flow {100 * e_w['heat_flow_relative_error']:+.1f} %, profile max "
@@ -926,6 +947,7 @@ windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 
 [compare.sweep]         # the periodic RVEs of the law (a [sweep] table; stress defaults to the bed's range)
+# packing = [{{kind = "deposit"}}]  # RVEs poured under gravity instead (the bed's connectivity near its surface)
 n_particles = 300
 replicates = 3
 

@@ -331,3 +331,24 @@ def test_clamp_uses_the_laws_own_clip():
     res = solve_steady(cfg, write=False)
     assert calls
     assert res.summary["heat_flow_W"]["xmin"] == pytest.approx(float(law.k_scalar(1e3, 0.3)), rel=1e-9)
+
+
+def test_clamp_porosity_only_extrapolates_in_stress():
+    """clamp_to_validity = "porosity": the porosity is clipped, the stress passes through (the law extrapolates
+    sigma^n below its range); True clips both; a wrong value is a one-line error."""
+    class Ranged(PowerLaw):
+        @property
+        def validity(self):
+            return {"stress": (1e3, 1e6), "porosity": (0.2, self.phi_max)}
+
+    law = Ranged(phi_max=0.405)
+    base = BedConfig(geometry=Geometry(kind="interval", lower=(0.0,), upper=(1.0,), cells=(4,)),
+                     stress=StressField(kind="uniform", value=100.0), porosity=PorosityField(kind="uniform", value=0.5),
+                     bcs=(dirichlet("xmin", 300.0), dirichlet("xmax", 301.0)), output=NO_OUTPUT)
+    both = solve_steady(base.replace(material=Material(law=law, clamp_to_validity=True)), write=False).summary
+    phi = solve_steady(base.replace(material=Material(law=law, clamp_to_validity="porosity")), write=False).summary
+    assert both["heat_flow_W"]["xmin"] == pytest.approx(float(law.k_scalar(1e3, 0.405)), rel=1e-9)
+    assert phi["heat_flow_W"]["xmin"] == pytest.approx(float(law.k_scalar(100.0, 0.405)), rel=1e-9)
+    assert phi["heat_flow_W"]["xmin"] == pytest.approx(both["heat_flow_W"]["xmin"] * 0.1 ** 0.3, rel=1e-9)
+    with pytest.raises(ValueError, match="clamp_to_validity must be"):
+        Material(law=law, clamp_to_validity="stress")

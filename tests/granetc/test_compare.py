@@ -169,6 +169,27 @@ def _toml(data, prefix=""):
     return "\n".join(lines)
 
 
+def test_deposit_law_is_fitted_on_the_slabs(runs):
+    """packing = [{kind = "deposit"}]: the law is fitted on the slabs' measured stress, the windows' spread is
+    scaled by the spheres the deposits' K is measured on (the slab's, not n_particles), and the continuum
+    extrapolates the power law below the deposits' lowest slab stress (their overburden) instead of clipping."""
+    sweep = {**TEST_COMPARE["sweep"], "packing": [{"kind": "deposit", "width": 5.0, "slab": 2.0}]}
+    s = run_scene(scene_from_mapping(_scene(runs["cache"], sweep=sweep), name="dep"), None, progress=False)
+    law = s["law"]
+    assert law["packing"] == ["deposit"] and law["stress_variable"] == "measured"
+    assert 20 < law["n_measured_spheres"] < 200  # the slabs' spheres, fewer than the deposits'
+    for w in s["windows"]:
+        assert w["window_k_std_rve_scaled"] == pytest.approx(
+            w["law_k_std"] * (law["n_measured_spheres"] / w["n_spheres"]) ** 0.5, rel=1e-12)
+    lo = law["validity"]["stress"][0]
+    sv = np.array(s["dem"]["profiles_height"]["sigma_v"]["mean"])
+    assert sv.min() < lo  # the bed's top is shallower than any slab
+    # extrapolated k = C sigma^m below the validity, not held at the lowest slab's value
+    k_lo = float(min(b["k_mean"][0] for b in law["branches"]))
+    assert min(s["continuum"]["with_alpha_w"]["k_range"]) < 0.9 * k_lo
+    assert s["heat_flow_relative_error"]["with_alpha_w"] < s["heat_flow_relative_error"]["without_alpha_w"]
+
+
 def test_cli_door(runs, tmp_path, capsys):
     """granetc compare FILE --cache-dir DIR gives what granetc run gives (from the same cache)."""
     d = _scene(runs["cache"])

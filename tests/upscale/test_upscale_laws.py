@@ -139,6 +139,28 @@ def test_out_of_range_raises_or_clamps_with_warning(make_table):
         p.k(1.0, p.params[0]["porosity"])
 
 
+def test_power_law_extrapolates_in_stress_with_clamp_porosity(make_table):
+    """clamp="porosity": the power law continues k = C sigma^m past its end rungs (exactly its own formula) and
+    clips the porosity; the interp and series forms refuse it (their stress dependence is not a formula)."""
+    p = PowerLaw.fit(make_table())
+    b = p.params[0]
+    lo, hi = p.validity["stress"]
+    A = unsym6(np.asarray(b["A"], float))
+    for s in (0.1 * lo, 10.0 * hi):
+        with pytest.warns(LawRangeWarning, match="extrapolated"):
+            K = p.K(s, b["porosity"], clamp="porosity")
+        np.testing.assert_allclose(K, b["C"] * s ** b["m"] * A, rtol=1e-12)
+    with pytest.warns(LawRangeWarning):
+        K_far = p.K(0.1 * lo, 0.99, clamp="porosity")  # porosity clipped into the band, stress not
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LawRangeWarning)
+        np.testing.assert_allclose(K_far, p.K(0.1 * lo, p.validity["porosity"][1], clamp="porosity"), rtol=1e-12)
+    with pytest.raises(ValueError, match="stress must be > 0"):
+        p.K(0.0, b["porosity"], clamp="porosity")
+    with pytest.raises(ValueError, match="cannot extrapolate in stress"):
+        InterpLaw.fit(make_table()).K(1e5, 0.35, clamp="porosity")
+
+
 @pytest.mark.parametrize("form", ["interp", "power", "series"])
 def test_save_load_round_trip_and_vectorised_shapes(make_table, tmp_path, form):
     t = make_table(diameter=[4e-3, 6e-3], synthetic={"form": "series" if form == "series" else "power",

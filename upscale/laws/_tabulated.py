@@ -48,6 +48,8 @@ class TabulatedLaw:
     form = "?"
     #: the porosity branches of the interp and series laws (None for the power law)
     branches: BranchSet | None = None
+    #: whether ``clamp="porosity"`` (clip the porosity, extrapolate the stress) is defined for this form
+    extrapolates_stress: bool = False
 
     def __init__(self, *, clamp: bool = False, source: dict[str, Any] | None = None,
                  quality: dict[str, Any] | None = None) -> None:
@@ -67,19 +69,31 @@ class TabulatedLaw:
         return ("stress", "porosity") + tuple(self.state_axes)
 
     def K(self, stress: ArrayLike, porosity: ArrayLike, *, temperature: ArrayLike | None = None,
-          gas_pressure: ArrayLike | None = None, clamp: bool | None = None, **kw: Any) -> np.ndarray:
+          gas_pressure: ArrayLike | None = None, clamp: bool | str | None = None, **kw: Any) -> np.ndarray:
         """ETC tensor (..., 3, 3) in W/(m K) at broadcastable ``stress`` (Pa), ``porosity`` (-) and,
         for a law with those axes (:attr:`variables`), ``temperature`` (K) and ``gas_pressure`` (Pa).
 
+        ``clamp``: None = the law's default, True = clip into :attr:`validity` with a warning, False = raise,
+        ``"porosity"`` = clip the porosity and extrapolate in stress with a warning (forms whose stress
+        dependence is a formula, :attr:`extrapolates_stress`: the power law's sigma^m).
+
         Raises:
             ValueError: a query outside :attr:`validity` (unless ``clamp``); a temperature or gas
-                pressure given to a law without that axis, or missing for a law with it.
+                pressure given to a law without that axis, or missing for a law with it; ``clamp="porosity"``
+                for a form that cannot extrapolate in stress.
         """
         state = check_state(self.form, self.state_axes, temperature=temperature, gas_pressure=gas_pressure)
+        if clamp == "porosity":
+            if not self.extrapolates_stress:
+                raise ValueError(f"the {self.form} law cannot extrapolate in stress (clamp='porosity'); only the "
+                                 "power law can: use clamp=True to clip the stress too")
+        elif clamp is not None:
+            clamp = bool(clamp)
         return self._values(np.asarray(stress, dtype=float), np.asarray(porosity, dtype=float),
-                            self.clamp if clamp is None else bool(clamp), **state, **kw)
+                            self.clamp if clamp is None else clamp, **state, **kw)
 
-    def k(self, stress: ArrayLike, porosity: ArrayLike, *, clamp: bool | None = None, **kw: Any) -> np.ndarray:
+    def k(self, stress: ArrayLike, porosity: ArrayLike, *, clamp: bool | str | None = None,
+          **kw: Any) -> np.ndarray:
         """Isotropic part trace(K)/3 (...) in W/(m K); same arguments as :meth:`K`."""
         return np.trace(self.K(stress, porosity, clamp=clamp, **kw), axis1=-2, axis2=-1) / 3.0
 

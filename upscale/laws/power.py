@@ -22,11 +22,12 @@ whose spread is the honest uncertainty of ``m``.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any, Mapping
 
 import numpy as np
 
-from ._branches import check_range, sym6, unsym6
+from ._branches import LawRangeWarning, check_range, sym6, unsym6
 from ._fit import line_fit, slice_table, table_source
 from ._tabulated import TabulatedLaw
 
@@ -56,6 +57,7 @@ class PowerLaw(TabulatedLaw):
     """
 
     form = "power"
+    extrapolates_stress = True
 
     def __init__(self, params: list[dict[str, Any]], porosity_tolerance: float = 0.0, **kw: Any) -> None:
         super().__init__(**kw)
@@ -127,7 +129,17 @@ class PowerLaw(TabulatedLaw):
         p = np.broadcast_to(porosity, shape).reshape(-1)
         if not (np.all(np.isfinite(s)) and np.all(np.isfinite(p))):
             raise ValueError("power law: stress and porosity must be finite")
-        s = check_range(s, *self._srange, what="power law: stress", unit=" Pa", clamp=clamp, stacklevel=4)
+        if clamp == "porosity":  # k = C sigma^m continues past the end rungs; the porosity interpolation does not
+            if np.any(s <= 0):
+                raise ValueError("power law: stress must be > 0 Pa to extrapolate sigma^m")
+            out = (s < self._srange[0]) | (s > self._srange[1])
+            if np.any(out):
+                warnings.warn(f"power law: stress {s[out][0]:g} Pa is outside the validity range "
+                              f"[{self._srange[0]:g}, {self._srange[1]:g}] Pa ({int(out.sum())} of {s.size} points); "
+                              "extrapolated", LawRangeWarning, stacklevel=4)
+            clamp = True
+        else:
+            s = check_range(s, *self._srange, what="power law: stress", unit=" Pa", clamp=clamp, stacklevel=4)
         p = check_range(p, *self._prange, what="power law: porosity", clamp=clamp, stacklevel=4)
         if len(self._phi) == 1:
             logC = np.full(s.shape, self._logC[0])
