@@ -73,8 +73,9 @@ def fit_janssen(prof, bed: ColumnBed, g: float = 9.81) -> dict:
 
 def heat_figures(bed: ColumnBed, bins: int) -> dict:
     """A heated side wall (x-lo 310 K, x-hi 290 K): heat flow, effective k_x, alpha_w of both walls, and the ETC
-    tensor of windows (the cross-section less 1 d at the walls, 5 d tall) at 1/4, 1/2 and 3/4 of the height."""
-    from dem.profiles import bed_heat, wall_coefficient, window_etc
+    tensor of windows (the cross-section less 1 d at the walls, 5 d tall) at 1/4, 1/2 and 3/4 of the height, by the
+    in-situ estimator (one solve of the whole bed; "seconds" of a window is that solve's share)."""
+    from dem.profiles import bed_heat, in_situ_windows, wall_coefficient
 
     t0 = time.perf_counter()
     heat = bed_heat(bed, MAT, axis=0, hot_temperature=310.0, cold_temperature=290.0)
@@ -87,15 +88,23 @@ def heat_figures(bed: ColumnBed, bins: int) -> dict:
            "windows": []}
     d = bed.spec.diameter
     h = bed.surface_height
+    boxes = []
     for frac in (0.25, 0.5, 0.75):
         zc = frac * h
-        lo = np.array([bed.packing.box_lo[0] + d, bed.packing.box_lo[1] + d, zc - 2.5 * d])
-        hi = np.array([bed.packing.box_hi[0] - d, bed.packing.box_hi[1] - d, zc + 2.5 * d])
-        t0 = time.perf_counter()
-        e = window_etc(bed.packing, bed.contacts, MAT, lo, hi)
-        out["windows"].append({"z_centre": zc, "lo": lo.tolist(), "hi": hi.tolist(), "n_particles": e.n_particles,
-                               "eigenvalues": e.eigenvalues.tolist(), "K_diag": np.diag(e.tensor).tolist(),
-                               "asymmetry": e.asymmetry, "seconds": time.perf_counter() - t0})
+        boxes.append((np.array([bed.packing.box_lo[0] + d, bed.packing.box_lo[1] + d, zc - 2.5 * d]),
+                      np.array([bed.packing.box_hi[0] - d, bed.packing.box_hi[1] - d, zc + 2.5 * d])))
+    # the in-situ estimator (compare's default): the whole bed up to its highest sphere top solved once
+    top = np.array(bed.packing.box_hi, float)
+    top[2] = float(np.max(bed.packing.positions[:, 2] + bed.packing.radii))
+    t0 = time.perf_counter()
+    wins, _ = in_situ_windows(bed.packing, bed.contacts, MAT, boxes, region_hi=top)
+    t_win = time.perf_counter() - t0
+    for (lo, hi), w in zip(boxes, wins):
+        out["windows"].append({"z_centre": float(0.5 * (lo[2] + hi[2])), "lo": lo.tolist(), "hi": hi.tolist(),
+                               "n_particles": w.n_particles,
+                               "eigenvalues": np.linalg.eigvalsh(w.symmetric)[::-1].tolist(),
+                               "K_diag": np.diag(w.tensor).tolist(), "asymmetry": w.asymmetry,
+                               "seconds": t_win / len(boxes)})
     return out
 
 

@@ -12,7 +12,8 @@ from .effects import EFFECTS, validate_effects
 from .generate import LOOSE_SOLID_FRACTION, random_loose
 from .materials import MATERIALS, Material, get_material, load_material
 from .network import ContactNetwork
-from .profiles import BedHeat, Profile, WallCoefficient, bed_heat, bed_profiles, wall_coefficient, window_etc
+from .profiles import (BedHeat, Profile, WallCoefficient, WindowTensor, bed_heat, bed_profiles, in_situ_windows,
+                       wall_coefficient, window_etc)
 from .packing import LATTICES, WALL_NAMES, Packing, bcc, chain, fcc, simple_cubic, wall_id
 from .simulate import SimulationResult, SimulationState, simulate
 
@@ -26,6 +27,7 @@ __all__ = [
     "SimulationResult", "SimulationState", "simulate",
     "random_loose", "LOOSE_SOLID_FRACTION",
     "ColumnSpec", "ColumnBed", "settle_column",
-    "Profile", "bed_profiles", "BedHeat", "bed_heat", "window_etc", "WallCoefficient", "wall_coefficient",
+    "Profile", "bed_profiles", "BedHeat", "bed_heat", "window_etc", "in_situ_windows", "WindowTensor",
+    "WallCoefficient", "wall_coefficient",
     "averages", "io", "love_weber_stress", "coordination_number", "fabric_tensor",
 ]
