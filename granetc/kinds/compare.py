@@ -30,7 +30,9 @@ condition h = alpha_w, ambient = the wall temperature, on the hot and the cold w
 Reported (summary.json): ``heat_flow_relative_error``, ``profile_max_error_K`` and
 ``profile_fraction_within_spread`` (each ``{"with_alpha_w", "without_alpha_w"}``: the continuum against the
 DEM bins along the heat axis, sampled as the bins are: the mean of T_FE over the bin's particle centres,
-"within" = inside the bin's spread), ``windows_fraction_within_spread`` (|k_window - k_law| <= 2 sqrt(s_law^2 +
+"within" = inside the bin's spread over sub-columns; ``profile_fraction_within_particle_scatter``: inside
+the scatter of the bin's particle temperatures about the profile, :func:`particle_scatter`),
+``windows_fraction_within_spread`` (|k_window - k_law| <= 2 sqrt(s_law^2 +
 s_window^2), s_window the RVE spread scaled to the window's spheres) and ``window_estimator``), ``time_s`` (``dem_only``: settling + heat + profiles, the settling time as recorded when the bed was
 made; ``law``: sweep + fit as recorded when the law was made; ``multiscale_per_bed``: fields + one continuum
 solve with alpha_w; plus every stage), the profiles, the windows and alpha_w. The continuum needs dolfinx.
@@ -58,7 +60,7 @@ from ..scene.options import add_common_arguments, overrides
 from ..scene.schema import build_dataclass, finite_positive, package_section
 from ..scene.templates import MATERIAL, OUTPUT
 
-__all__ = ["CompareSpec", "slab_average", "default_cache_dir", "default_sweep", "fit_janssen"]
+__all__ = ["CompareSpec", "slab_average", "particle_scatter", "default_cache_dir", "default_sweep", "fit_janssen"]
 
 NAME = "compare"
 SUMMARY = "the DEM reference bed (settled column) vs the multiscale answer (periodic-RVE law + continuum)"
@@ -301,6 +303,30 @@ def slab_average(coord: np.ndarray, values: np.ndarray, lo: float, hi: float, n:
         return 0.5 * (edges[1:] + edges[:-1]), xsum / wsum, vsum / wsum
 
 
+def particle_scatter(coord: np.ndarray, temperatures: np.ndarray, lo: float, hi: float, means: np.ndarray,
+                     x_means: np.ndarray) -> np.ndarray:
+    """(bins,) the particle-scale scatter of each bin (K): the std (ddof = 1) of its particles' temperatures about
+    the bins' mean profile through the bin (the bin's mean plus the profile's local slope times the particle's
+    offset from the bin's mean coordinate, so the gradient across a bin is not counted as scatter). This is the
+    spread a particle's temperature has around the continuum field, against the sub-column spread of the bin
+    means (``Profile.std``), which says how well the bin's mean is known."""
+    coord = np.asarray(coord, float)
+    t = np.asarray(temperatures, float)
+    n = len(means)
+    idx = np.floor((coord - lo) / (hi - lo) * n).astype(np.int64)
+    ok = np.isfinite(t) & (idx >= 0) & (idx < n)
+    good = np.isfinite(means) & np.isfinite(x_means)
+    slope = np.full(n, np.nan)
+    if good.sum() >= 2:
+        slope[good] = np.gradient(np.asarray(means, float)[good], np.asarray(x_means, float)[good])
+    i = idx[ok]
+    r = t[ok] - (np.asarray(means, float)[i] + slope[i] * (coord[ok] - np.asarray(x_means, float)[i]))
+    cnt = np.bincount(i, minlength=n)[:n].astype(float)
+    ss = np.bincount(i, weights=r * r, minlength=n)[:n]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(cnt > 1, np.sqrt(ss / (cnt - 1)), np.nan)
+
+
 def _stable_key(*parts: Any) -> str:
     text = json.dumps(parts, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:20]
@@ -399,13 +425,15 @@ def _dem_side(scene, bed) -> dict[str, Any]:
                           temperatures=heat.temperatures if a == 2 else None, groups=cmp.groups)
     # the mean particle coordinate of each heat-axis bin (where the continuum is sampled)
     _, x_mean, _ = slab_average(p.positions[:, a], heat.temperatures, lo, hi, cmp.bins)
+    scatter = particle_scatter(p.positions[:, a], heat.temperatures, lo, hi, along["T"].mean, x_mean)
     t2 = time.perf_counter()
     walls = {}
     for side in ("hot", "cold"):
         w = wall_coefficient(p, heat, side=side, bins=cmp.bins, margin=cmp.wall_margin)
         walls[side] = w
     t3 = time.perf_counter()
-    return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "walls": walls, "lo": lo, "hi": hi,
+    return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
+            "lo": lo, "hi": hi,
             "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
 
 
@@ -696,7 +724,8 @@ def _errors(dem: dict, cont: dict, bulk: np.ndarray) -> dict[str, float]:
             "profile_rms_error_K": float(np.sqrt(np.mean(diff[ok] ** 2))),
             "profile_fraction_within_spread": float(np.mean(np.abs(diff[ok]) <= T.std[ok])),
             "profile_max_error_bulk_K": float(np.max(np.abs(diff[ob]))),
-            "profile_fraction_within_spread_bulk": float(np.mean(np.abs(diff[ob]) <= T.std[ob]))}
+            "profile_fraction_within_spread_bulk": float(np.mean(np.abs(diff[ob]) <= T.std[ob])),
+            "profile_fraction_within_particle_scatter": float(np.mean(np.abs(diff[ok]) <= dem["scatter"][ok]))}
 
 
 def _bulk_bins(scene, bed, dem) -> np.ndarray:
@@ -856,6 +885,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         "profile_max_error_bulk_K": {k: e["profile_max_error_bulk_K"] for k, e in errors.items()},
         "profile_fraction_within_spread_bulk": {k: e["profile_fraction_within_spread_bulk"]
                                                 for k, e in errors.items()},
+        "profile_fraction_within_particle_scatter": {k: e["profile_fraction_within_particle_scatter"]
+                                                     for k, e in errors.items()},
         "profile_sampling": "the mean of T_FE over each bin's particle centres",
         "profile_at_mean_x": {k: {n: e[n] for n in ("profile_max_error_K", "profile_fraction_within_spread",
                                                     "profile_fraction_within_spread_bulk")}
@@ -873,7 +904,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "heat_flow_W": dict(heat.heat_flow_W), "alpha_w": walls,
                 "profiles_heat_axis": {k: _profile_dict(v) for k, v in dem["along"].items()},
                 "profiles_height": {k: _profile_dict(v) for k, v in dem["height"].items()},
-                "T_bin_x_m": dem["x_mean"], "bed_cache": {k: v for k, v in bed_info.items() if k != "load_s"},
+                "T_bin_x_m": dem["x_mean"], "T_particle_scatter_K": dem["scatter"],
+                "bed_cache": {k: v for k, v in bed_info.items() if k != "load_s"},
                 "timings_recorded": dict(bed.timings)},
         "janssen": {k: v for k, v in janssen.items() if k not in ("field",)},
         "law": {"form": cmp.law_form, "cached": law_info["info"]["cached"], "key": law_info["info"]["key"],

@@ -253,3 +253,16 @@ def test_janssen_fit_recovers_the_ratio():
     sv, sh = janssen_stress(depth, lateral_ratio=0.55, wall_friction=0.3, **kw)
     K, mu = compare.fit_janssen(depth, sv, sh, **kw)
     assert K == pytest.approx(0.55, rel=1e-12) and mu == pytest.approx(0.3, rel=1e-4)
+
+
+def test_particle_scatter_is_the_scatter_about_the_profile():
+    """A linear field gives no scatter (the gradient across a bin is not scatter); +-e about it gives e."""
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 0.09, 20000)
+    t = 283.0 - 100.0 * x
+    c, xm, mean = compare.slab_average(x, t, 0.0, 0.09, 20)
+    assert np.nanmax(compare.particle_scatter(x, t, 0.0, 0.09, mean, xm)) < 1e-10
+    e = 0.05 * np.where(np.arange(x.size) % 2 == 0, 1.0, -1.0)
+    c, xm, mean = compare.slab_average(x, t + e, 0.0, 0.09, 20)
+    s = compare.particle_scatter(x, t + e, 0.0, 0.09, mean, xm)
+    np.testing.assert_allclose(s, 0.05, rtol=0.01)
