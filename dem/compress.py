@@ -98,7 +98,8 @@ class CompressionSettings:
         settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
             None = ``local_damping`` throughout (damping by phase).
         max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
-            (default 1: a fixed step; 2 passed the replicate test of issue 12, see docs/dem.md). Above 1 the step is set at every check to
+            (default 2, which passed the replicate test of issue 12 at 100 kPa and 1 MPa, see docs/dem.md; 1 = the
+            fixed step of before). Above 1 the step is set at every check to
             min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
             ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
             (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
@@ -133,7 +134,7 @@ class CompressionSettings:
     fire_dt_max_factor: float = 3.0
     settle_stress_error: float = 0.05
     settle_local_damping: float | None = None
-    max_time_step_factor: float = 1.0
+    max_time_step_factor: float = 2.0
     contact_time_step_factor: float = 0.4
 
     def __post_init__(self) -> None:
@@ -228,7 +229,9 @@ class CompressionResult:
         contact_forces ((M, 3) ndarray): full force that i exerts on j for each contact (N).
         wall_contact_forces ((W, 3) ndarray): full force each sphere exerts on its wall (N).
         contact_model, effects: what was simulated.
-        timings: wall-clock seconds per stage (setup, time_integration, neighbour_lists, averages, total).
+        timings: wall-clock seconds per stage (setup, time_integration, neighbour_lists, averages, total;
+            checks: the part of time_integration spent in the convergence checks and the step control) and
+            n_checks.
         frozen: True when no mechanics ran (imported packing with known forces).
         n_neighbour_builds: Verlet list builds.
         control: how each axis is loaded: "walls" (servo walls), "fixed walls" (target 0), "cell" (periodic,
@@ -801,20 +804,13 @@ class _TimeStepControl:
         self.lowest = math.inf    # the smallest step set (s)
 
     def contact_limit(self) -> float:
-        """contact_time_step_factor min_p sqrt(m_p / sum_c k_c) (s); inf without contacts."""
+        """contact_time_step_factor min_p sqrt(m_p / sum_c k_c) (s); inf without contacts (one jitted parallel
+        pass over the particles, ``dem._timestep.contact_limit_ratio``)."""
+        from ._timestep import contact_limit_ratio
+
         e = self.eng
-        n = e.pos.shape[0]
-        a = e.pov > 0.0
-        kc = 1.5 * e.pfn[a] / e.pov[a]
-        k = np.zeros(n)
-        k += np.bincount(e.pi[a], kc, n)
-        k += np.bincount(e.pj[a], kc, n)
-        w = e.wov > 0.0
-        k += np.bincount(e.wp[w], 1.5 * e.wfn[w] / e.wov[w], n)
-        q = k > 0.0
-        if not q.any():
-            return math.inf
-        return self.factor * math.sqrt(float(np.min(e.mass[q] / k[q])))
+        r = contact_limit_ratio(e.mass, e.inc_ptr, e.inc_idx, e.pfn, e.pov, e.wptr, e.wfn, e.wov)
+        return math.inf if r == math.inf else self.factor * math.sqrt(r)
 
     def __call__(self) -> None:
         limit = self.contact_limit()
@@ -831,9 +827,10 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
     static if ``stop_when_static``). ``on_check(state)``, if given, is called at each check that is not
     static and may return a new stepper for the following steps (it is then not called again); ``adapt()``, if
     given, is called at every check that is not static (it may change ``eng.dt``). Returns
-    (steps done, static at the last check, that state); adds ``time_integration`` and ``neighbour_lists``
-    to ``timings``."""
-    steps, t_nb = 0, 0.0
+    (steps done, static at the last check, that state); adds ``time_integration`` (s, the checks included),
+    ``neighbour_lists`` (s), ``checks`` (s spent in the state and the step control at the checks) and
+    ``n_checks`` to ``timings``."""
+    steps, t_nb, t_ck, n_ck = 0, 0.0, 0.0, 0
     t_run = time.perf_counter()
     st = eng.state()
     static = _is_static(st, settings)
@@ -847,7 +844,10 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
                 t1 = time.perf_counter()
                 eng.rebuild()
                 t_nb += time.perf_counter() - t1
+        t1 = time.perf_counter()
         st = eng.state()
+        t_ck += time.perf_counter() - t1
+        n_ck += 1
         if progress is not None:
             progress(steps, dict(st, step=steps, wall_stress=eng.wall_stress().tolist(),
                                  cell_stress=np.where(eng.cell_mode == 1, eng.cell_stress, np.nan).tolist()))
@@ -859,9 +859,13 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
             if new is not None:
                 stepper, on_check = new, None
         if adapt is not None:
+            t1 = time.perf_counter()
             adapt()
+            t_ck += time.perf_counter() - t1
     timings["time_integration"] = time.perf_counter() - t_run - t_nb
     timings["neighbour_lists"] = t_nb
+    timings["checks"] = t_ck
+    timings["n_checks"] = n_ck
     return steps, static, st
 
 

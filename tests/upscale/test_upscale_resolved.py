@@ -30,10 +30,11 @@ def test_resolved_settings_fill_every_default():
 def test_a_resume_with_other_defaults_is_refused_with_the_keys(tmp_path):
     spec = SweepSpec.from_mapping(DEM)
     was = spec.resolved_settings()
-    now = {**was, "compression": {**was["compression"], "max_time_step_factor": 2.0}}
+    d = dem.CompressionSettings().max_time_step_factor  # the default; the test changes it to d + 1
+    now = {**was, "compression": {**was["compression"], "max_time_step_factor": d + 1.0}}
     SweepStore(tmp_path / "s").open(_manifest(was))
     SweepStore(tmp_path / "s").open(_manifest(was))  # the same settings resume
-    with pytest.raises(ValueError, match=r"compression.max_time_step_factor = 1.0 \(now 2.0\)"):
+    with pytest.raises(ValueError, match=rf"compression.max_time_step_factor = {d} \(now {d + 1.0}\)"):
         SweepStore(tmp_path / "s").open(_manifest(now))
     # a store written before the settings were recorded resumes as it is
     old = _manifest(was)
@@ -50,7 +51,7 @@ def test_the_cache_key_follows_the_resolved_settings(monkeypatch):
 
     def changed(self):
         r = real(self)
-        r["compression"]["max_time_step_factor"] = 2.0
+        r["compression"]["max_time_step_factor"] += 1.0
         return r
 
     monkeypatch.setattr(SweepSpec, "resolved_settings", changed)
