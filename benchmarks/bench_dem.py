@@ -50,10 +50,25 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: 
     out = {"n_particles": n, "seconds_to_static": wall, "cpu_seconds": cpu, "cores_used": cpu / wall,
            "converged": r.converged, "n_steps": r.n_steps, "time_step": r.time_step, "particle_steps_per_s": ps,
            "settings": settings or {}, "summary": r.summary()}
-    print(f"compress {n} spheres to 100 kPa: {wall:.1f} s, {r.n_steps} steps, {ps:.3g} particle-steps/s "
-          f"({cpu / wall:.2f} cores used), "
+    nck = max(int(r.timings.get("n_checks", 0)), 1)
+    out["checks_seconds"] = r.timings.get("checks", 0.0)
+    out["seconds_per_check"] = out["checks_seconds"] / nck
+    print(f"compress {n} spheres to 100 kPa {json.dumps(settings or {})}: {wall:.1f} s, {cpu:.1f} CPU-s, "
+          f"{r.n_steps} steps, {ps:.3g} particle-steps/s ({cpu / wall:.2f} cores used), last dt "
+          f"{r.time_step:.3g} s, checks {out['checks_seconds']:.2f} s ({out['seconds_per_check'] * 1e3:.2f} ms each), "
+          f"lists {r.timings['neighbour_lists']:.1f} s, "
           f"phi {r.solid_fraction:.4f}, Z {r.coordination_number:.3f}, converged {r.converged}", flush=True)
     return out
+
+
+def warm_up(settings_list) -> None:
+    """Compile (or load from the cache) the kernels the 18k runs use before timing them: a 5000-sphere
+    compression of 200 steps with each settings (the parallel kernel; 18k would include a cold compile of
+    ~1 CPU-min in the first timed run otherwise)."""
+    p = dem.random_loose(5000, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=1)
+    for s in settings_list:
+        st = CompressionSettings(max_steps=200).replace(**(s or {}))
+        dem.compress(p, (MAT,), 1e5, settings=st)
 
 
 def bench_neighbours(sizes) -> list[dict]:
@@ -117,8 +132,10 @@ def main() -> None:
     ap.add_argument("--only", choices=("compress", "neighbours", "effects"), default=None)
     ap.add_argument("--threads", type=int, default=None, help="Numba threads")
     ap.add_argument("--max-steps", type=int, default=2_000_000, help="cap of the 18k compression")
-    ap.add_argument("--settings", default=None, type=json.loads,
-                    help='CompressionSettings changes of the 18k compression as JSON, e.g. \'{"settle_local_damping": 0.1}\'')
+    ap.add_argument("--settings", default=None, type=json.loads, nargs="+",
+                    help='CompressionSettings changes of the 18k compression as JSON, e.g. \'{"settle_local_damping": 0.1}\'; '
+                         'several: each in turn (alternating, --repeats times), side by side in one run')
+    ap.add_argument("--repeats", type=int, default=1, help="rounds of the --settings list (alternating)")
     ap.add_argument("--out", default=None, help="JSON file (default benchmarks/results/bench_dem[_ONLY][_tN].json)")
     args = ap.parse_args()
     import numba
@@ -133,8 +150,12 @@ def main() -> None:
     if args.only in (None, "neighbours"):
         res["neighbours"] = bench_neighbours(sizes)
     if args.only in (None, "compress") and not args.skip_compress:
-        res["compress"] = bench_compress(2000 if args.quick else 18112, max_steps=args.max_steps,
-                                        settings=args.settings)
+        n = 2000 if args.quick else 18112
+        todo = args.settings or [None]
+        warm_up(todo)
+        runs = [bench_compress(n, max_steps=args.max_steps, settings=s) | {"load_average": os.getloadavg()}
+                for _ in range(args.repeats) for s in todo]
+        res["compress"] = runs[0] if len(runs) == 1 else runs
     name = "bench_dem" + (f"_{args.only}" if args.only else "") + (f"_t{args.threads}" if args.threads else "")
     out = Path(args.out) if args.out else Path(__file__).resolve().parent / "results" / f"{name}.json"
     out.parent.mkdir(exist_ok=True)
