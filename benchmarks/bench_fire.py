@@ -95,14 +95,16 @@ def main(argv=None) -> int:
     ap.add_argument("--contact-dt", type=float, default=dem.CompressionSettings().contact_time_step_factor,
                     help="contact_time_step_factor of the dt2/dt3 protocols")
     ap.add_argument("--protocols", nargs="+", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
-                    help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2")
+                    help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2 "
+                         "(the default of dem.compress since issue 12)")
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
     ap.add_argument("--trace", type=int, default=None, metavar="SEED", help="trace one seed instead (see above)")
     ap.add_argument("--plot", default="docs/img/settling_trace.png", help="figure of --trace")
     args = ap.parse_args(argv)
     if args.trace is not None:
         return trace(args)
-    # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping)
+    # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping); the default of
+    # dem.compress is now the adaptive step, protocol "dt2" (max_time_step_factor 2, contact_time_step_factor 0.4)
     protocols = {"today": dem.CompressionSettings(**FIXED)}
     for name in args.protocols:
         protocols[name] = dem.CompressionSettings(**PROTOCOLS[name], fire_dt_max_factor=args.fire_dt_max,
