@@ -94,9 +94,12 @@ def main(argv=None) -> int:
     ap.add_argument("--fire-dt-max", type=float, default=3.0, help="fire_dt_max_factor")
     ap.add_argument("--contact-dt", type=float, default=dem.CompressionSettings().contact_time_step_factor,
                     help="contact_time_step_factor of the dt2/dt3 protocols")
-    ap.add_argument("--protocols", nargs="+", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
+    ap.add_argument("--protocols", nargs="*", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
                     help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2 "
                          "(the default of dem.compress since issue 12)")
+    ap.add_argument("--custom", default=None, type=json.loads,
+                    help='an extra protocol "custom": CompressionSettings changes as JSON, e.g. '
+                         '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
     ap.add_argument("--trace", type=int, default=None, metavar="SEED", help="trace one seed instead (see above)")
     ap.add_argument("--plot", default="docs/img/settling_trace.png", help="figure of --trace")
@@ -109,6 +112,9 @@ def main(argv=None) -> int:
     for name in args.protocols:
         protocols[name] = dem.CompressionSettings(**PROTOCOLS[name], fire_dt_max_factor=args.fire_dt_max,
                                                   contact_time_step_factor=args.contact_dt)
+    if args.custom is not None:
+        protocols["custom"] = dem.CompressionSettings(**args.custom)
+        args.protocols = [*args.protocols, "custom"]
     warm = dem.random_loose(200, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=999)
     for s in protocols.values():  # JIT / cache load, not timed
         one(warm, args.stress, s)
@@ -140,7 +146,8 @@ def main(argv=None) -> int:
             print(f"{key:16s} {st['today_mean']:11.4g} +- {st['today_std']:7.2g} {st['mean']:11.4g} +- "
                   f"{st['std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s}")
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "n": args.n, "stress": args.stress,
-           "seeds": args.seeds, "fire_dt_max_factor": args.fire_dt_max, "protocols": args.protocols, "load_average": load0,
+           "seeds": args.seeds, "fire_dt_max_factor": args.fire_dt_max, "protocols": args.protocols, "custom": args.custom,
+           "load_average": load0,
            "load_average_end": os.getloadavg(), "rows": rows, "stats": stats}
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)
