@@ -91,9 +91,36 @@ def test_synthetic_gas_sweep_same_table_either_layout_and_failure_per_ladder(tmp
     assert build_table(tmp_path / "c").data_equal(build_table(tmp_path / "a"))
 
 
+def _default_of_the_v1_store(mp: pytest.MonkeyPatch) -> None:
+    """Make the fixed time step (``max_time_step_factor = 1``) the default again, as when the v1 store was written.
+
+    The v1 store predates the recorded resolved settings, and upscale/store.py resumes such a store with the
+    defaults of today. Since issue 12 the default is the adaptive step, so resuming it as it is would mix two
+    protocols in one table (the 27-sphere lattice's K differs by ~2e-7 relative between them, within the static
+    tolerances 1e-6, but not the same numbers). What this module checks is the layout (v1 records, v2 jobs), so
+    it runs with the protocol the store was written with; the protocol mix itself is for upscale/store.py."""
+    import dataclasses
+
+    import dem
+
+    init = dem.CompressionSettings.__init__
+    names = [f.name for f in dataclasses.fields(dem.CompressionSettings)]
+    defaults = list(init.__defaults__)
+    assert len(defaults) == len(names)  # every field has a default: they line up
+    defaults[names.index("max_time_step_factor")] = 1.0
+    mp.setattr(init, "__defaults__", tuple(defaults))
+
+
 @pytest.fixture(scope="module")
 def dem_runs(tmp_path_factory):
-    """The v1 sweep run fresh in both layouts (same numbers expected), and the v1 directory resumed."""
+    """The v1 sweep run fresh in both layouts (same numbers expected), and the v1 directory resumed, all with the
+    fixed time step the v1 store was written with (``_default_of_the_v1_store``)."""
+    with pytest.MonkeyPatch.context() as mp:
+        _default_of_the_v1_store(mp)
+        return _dem_runs(tmp_path_factory)
+
+
+def _dem_runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("gasladder")
     spec = _v1_spec()
     new = run_sweep(spec, root / "new", executor="serial", progress=False)
