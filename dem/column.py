@@ -44,9 +44,23 @@ from .packing import Packing
 from .simulate import SimulationState, simulate
 
 __all__ = ["ColumnSpec", "ColumnBed", "settle_column", "run_stage", "FILL_SOLID_FRACTION", "COLUMN_FORMAT",
-           "COLUMN_VERSION"]
+           "COLUMN_VERSION", "SETTLE_UNUSED_SETTINGS", "settle_settings_key"]
 
 logger = logging.getLogger(__name__)
+
+#: CompressionSettings fields settle_column does not read (dem.compress's own protocol: the minimiser, the
+#: servo's settling phase, the adaptive time step); a cached bed's key leaves them out, so changing their
+#: defaults does not re-settle a bed that would come out the same
+SETTLE_UNUSED_SETTINGS = ("minimiser", "fire_dt_max_factor", "settle_stress_error", "settle_local_damping",
+                          "max_time_step_factor", "contact_time_step_factor")
+
+
+def settle_settings_key(settings: CompressionSettings | None) -> dict[str, Any]:
+    """The resolved settings a settled bed depends on (JSON-ready): ``settings.to_dict()`` (every default filled
+    in) without :data:`SETTLE_UNUSED_SETTINGS`."""
+    d = (settings or CompressionSettings()).to_dict()
+    return {k: v for k, v in d.items() if k not in SETTLE_UNUSED_SETTINGS}
+
 
 #: solid fraction of the loose fill the column settles from (-)
 FILL_SOLID_FRACTION = 0.3

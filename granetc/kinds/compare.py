@@ -370,12 +370,13 @@ def _profile_dict(p) -> dict[str, Any]:
 def _bed(scene, cache_root: Path | None, progress: bool) -> tuple[Any, dict[str, Any]]:
     """The settled column: loaded from the cache, or settled (and saved there)."""
     from dem import CompressionSettings
-    from dem.column import ColumnBed, settle_column
+    from dem.column import ColumnBed, settle_column, settle_settings_key
 
     spec = scene.column
-    # the resolved settings, not the table as written: a changed default must not reuse an old bed
+    # the resolved settings, not the table as written: a changed default must not reuse an old bed (and the
+    # settings the settling does not read are left out: their defaults may change without re-settling)
     key = _stable_key(BED_CACHE_VERSION, spec.fingerprint(), dataclasses.asdict(scene.material),
-                      (scene.compression or CompressionSettings()).to_dict())
+                      settle_settings_key(scene.compression))
     path = None if cache_root is None else cache_root / "beds" / f"column-{key}.npz"
     t0 = time.perf_counter()
     if path is not None and path.is_file():

@@ -118,6 +118,26 @@ def test_deterministic_per_seed_and_round_trip(tmp_path):
         ColumnBed.load(tmp_path / "none.npz")
 
 
+def test_settings_the_settling_does_not_read_leave_the_bed_and_its_key_alone():
+    """settle_column ignores dem.compress's own protocol fields (SETTLE_UNUSED_SETTINGS): a bed settled with
+    other values of all of them is bit-identical, and settle_settings_key (a cached bed's key) leaves them out;
+    a field it reads (the kinetic-energy tolerance) changes the key."""
+    from dem.column import SETTLE_UNUSED_SETTINGS, settle_settings_key
+
+    spec = ColumnSpec(n=40, width=4 * D, settle_modulus=None, seed=3)
+    other = dem.CompressionSettings(minimiser="fire", fire_dt_max_factor=5.0, settle_stress_error=0.1,
+                                    settle_local_damping=0.3, max_time_step_factor=3.0, contact_time_step_factor=0.3)
+    base = dem.CompressionSettings()
+    assert all(getattr(other, f) != getattr(base, f) for f in SETTLE_UNUSED_SETTINGS)
+    a = settle_column(spec, SOFT)
+    b = settle_column(spec, SOFT, settings=other)
+    np.testing.assert_array_equal(a.packing.positions, b.packing.positions)
+    np.testing.assert_array_equal(a.contacts.normal_force, b.contacts.normal_force)
+    assert settle_settings_key(other) == settle_settings_key(None) == settle_settings_key(base)
+    assert not set(SETTLE_UNUSED_SETTINGS) & set(settle_settings_key(None))
+    assert settle_settings_key(base.replace(kinetic_energy_tol=1e-6)) != settle_settings_key(base)
+
+
 def test_heat_across_a_side_wall_balances_and_axis_2_needs_a_lid(frictionless):
     bed = frictionless
     heat = bed_heat(bed, SOFT, axis=0, hot_temperature=310.0, cold_temperature=290.0)
