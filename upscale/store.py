@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import logging
 import os
 import re
 import secrets
@@ -30,6 +31,8 @@ from typing import Any, Callable, Iterable
 from ._mapping import plain
 
 __all__ = ["atomic_write", "atomic_write_text", "atomic_write_json", "SweepStore", "STORE_FORMAT"]
+
+logger = logging.getLogger(__name__)
 
 STORE_FORMAT = "granetc-sweep-store"
 STORE_VERSION = 2
@@ -163,6 +166,15 @@ class SweepStore:
             # same tables as written, but the defaults behind them may have changed since (stores written before
             # the resolved settings were recorded carry none and resume as they are)
             was, now = old.get("resolved"), manifest.get("resolved")
+            if now and not was:
+                # nothing says which defaults its records were made with: say which ones the missing get
+                c, t = now.get("compression", {}), now.get("thermal", {})
+                logger.warning(
+                    "sweep directory %s predates the recorded settings: its missing records are computed with "
+                    "today's defaults (compression max_time_step_factor = %s, thermal cg_tol = %s), its records "
+                    "written before may have used others (before 2026-12-16: a fixed time step, cg_tol 1e-12); "
+                    "to be sure, re-run it in a new directory", self.root, c.get("max_time_step_factor"),
+                    t.get("cg_tol"))
             if was and now and was != now:
                 diff = _differences(was, now)
                 raise ValueError(

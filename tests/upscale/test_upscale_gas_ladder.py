@@ -165,3 +165,20 @@ def test_a_directory_written_before_resumes_with_its_numbers(dem_runs):
     shutil.copytree(V1, v1_full)
     _close(build_table(root / "resumed"), build_table(v1_full), rtol=1e-9)
     _close(build_table(root / "resumed"), build_table(root / "new"), rtol=1e-9)
+
+
+def test_resuming_a_store_without_recorded_settings_says_which_defaults_it_uses(tmp_path, caplog):
+    """A store written before the resolved settings were recorded cannot be checked: resuming it warns, naming
+    the defaults its missing records get (no silent mix of protocols)."""
+    import logging
+
+    from upscale.sweep import run_sweep
+
+    res = tmp_path / "v1"
+    shutil.copytree(V1, res)
+    with caplog.at_level(logging.WARNING, logger="upscale.store"):
+        with pytest.MonkeyPatch.context() as mp:
+            _default_of_the_v1_store(mp)
+            run_sweep(_v1_spec(), res, executor="serial", progress=False)
+    msg = " ".join(r.getMessage() for r in caplog.records if r.name == "upscale.store")
+    assert "predates the recorded settings" in msg and "max_time_step_factor = 1.0" in msg
