@@ -406,11 +406,12 @@ class _Engine:
     particle q). A list rebuild re-sorts them when more than a fraction ``resort_disorder`` of them are out
     of cell order (every per-particle array, the spring history and ``order`` permuted together; the arrays
     keep their identity, so references to ``pos``, ``vel``, ... stay valid); everything handed back goes
-    through ``order``. The default ``math.inf`` keeps the first order: a new order changes the summation
-    order of the contact forces (round-off), which some tests pin to 1e-12.
+    through ``order``. The default 0.01 re-sorts once 1 % are out of order (a re-sort costs less than the
+    list build it precedes; ``math.inf`` keeps the first order). A new order changes the summation order of
+    the contact forces, i.e. the round-off, not the physics.
     """
 
-    resort_disorder = math.inf  # off by default: re-sorting changes the summation order (round-off)
+    resort_disorder = 0.01  # re-sort at a rebuild once > 1 % of the particles are out of cell order
 
     def __init__(self, packing: Packing, materials, target, mech_effects, settings: CompressionSettings):
         from .kernels import make_advance

@@ -106,9 +106,10 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
             fty *= sc
             ftz *= sc
             if kt > 0.0:
-                ux = -(ftx + ct * vtx) / kt
-                uy = -(fty + ct * vty) / kt
-                uz = -(ftz + ct * vtz) / kt
+                ikt = 1.0 / kt
+                ux = -(ftx + ct * vtx) * ikt
+                uy = -(fty + ct * vty) * ikt
+                uz = -(ftz + ct * vtz) * ikt
             else:
                 ux = 0.0
                 uy = 0.0
@@ -184,12 +185,13 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     lo[a] = wall_pos[2 * a]
                     length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
             lx, ly, lz = length[0], length[1], length[2]
+            ilx, ily, ilz = 1.0 / lx, 1.0 / ly, 1.0 / lz
             px, py, pz = periodic[0], periodic[1], periodic[2]
             # affine strain rate of a servo-controlled periodic cell (0 elsewhere): velocities are relative
             # to the affine flow, so a contact's relative velocity is v_i - v_j - edot (x) (x_j - x_i)
-            ex = cell_vel[0] / lx
-            ey = cell_vel[1] / ly
-            ez = cell_vel[2] / lz
+            ex = cell_vel[0] * ilx
+            ey = cell_vel[1] * ily
+            ez = cell_vel[2] * ilz
             sxx = 0.0
             syy = 0.0
             szz = 0.0
@@ -216,17 +218,23 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 oix = omg[i, 0]
                 oiy = omg[i, 1]
                 oiz = omg[i, 2]
+                ax = 0.0  # the i side of the row, summed in registers
+                ay = 0.0
+                az = 0.0
+                bx = 0.0
+                by = 0.0
+                bz = 0.0
                 for k in range(ptr[i], ptr[i + 1]):
                     j = pj[k]
                     dx = pos[j, 0] - xi
                     dy = pos[j, 1] - yi
                     dz = pos[j, 2] - zi
                     if px:
-                        dx -= lx * math.floor(dx / lx + 0.5)
+                        dx -= lx * math.floor(dx * ilx + 0.5)
                     if py:
-                        dy -= ly * math.floor(dy / ly + 0.5)
+                        dy -= ly * math.floor(dy * ily + 0.5)
                     if pz:
-                        dz -= lz * math.floor(dz / lz + 0.5)
+                        dz -= lz * math.floor(dz * ilz + 0.5)
                     d2 = dx * dx + dy * dy + dz * dz
                     rj = rad[j]
                     s = ri + rj
@@ -256,32 +264,32 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                                 shear[k, 2] = 0.0
                         continue
                     d = math.sqrt(d2)
+                    inv = 1.0 / d
                     mj = mass[j]
                     mb = mat[j]
                     fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                         _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                         ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                        dx / d, dy / d, dz / d,
+                        dx * inv, dy * inv, dz * inv,
                         vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
                         ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
                         oix - omg[j, 0], oiy - omg[j, 1], oiz - omg[j, 2],
                         shear[k, 0], shear[k, 1], shear[k, 2], dt)
+                    ax += fx
+                    ay += fy
+                    az += fz
+                    if ROLLING:
+                        bx += rx
+                        by += ry
+                        bz += rz
                     if FRICTION:
                         shear[k, 0] = ux
                         shear[k, 1] = uy
                         shear[k, 2] = uz
+                        bx += ri * cx
+                        by += ri * cy
+                        bz += ri * cz
                     if SCATTER:
-                        frc[i, 0] += fx
-                        frc[i, 1] += fy
-                        frc[i, 2] += fz
-                        if ROLLING:
-                            trq[i, 0] += rx
-                            trq[i, 1] += ry
-                            trq[i, 2] += rz
-                        if FRICTION:
-                            trq[i, 0] += ri * cx
-                            trq[i, 1] += ri * cy
-                            trq[i, 2] += ri * cz
                         frc[j, 0] -= fx
                         frc[j, 1] -= fy
                         frc[j, 2] -= fz
@@ -309,6 +317,20 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
                     syy += fy * dy
                     szz += fz * dz
+                if SCATTER:  # frc[i] holds the j side already (every row < i is done): j side + i side
+                    frc[i, 0] += ax
+                    frc[i, 1] += ay
+                    frc[i, 2] += az
+                    trq[i, 0] += bx
+                    trq[i, 1] += by
+                    trq[i, 2] += bz
+                else:  # the row is this thread's: the i side goes straight into frc/trq, the gather adds j
+                    frc[i, 0] = ax
+                    frc[i, 1] = ay
+                    frc[i, 2] = az
+                    trq[i, 0] = bx
+                    trq[i, 1] = by
+                    trq[i, 2] = bz
             vol = lx * ly * lz
             cell_stress[0] = -sxx / vol
             cell_stress[1] = -syy / vol
@@ -334,29 +356,29 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     tx = 0.0
                     ty = 0.0
                     tz = 0.0
-                    for e in range(inc_ptr[p], inc_ptr[p + 1]):  # every incident pair, ascending k (the serial order)
+                    # the j side (the pairs k with pj[k] == p, ascending k: the serial order), then the i side
+                    for e in range(inc_ptr[p], inc_ptr[p + 1]):
                         k = inc_idx[e]
                         if k >= 0:
-                            fx += pf[k, 0]
-                            fy += pf[k, 1]
-                            fz += pf[k, 2]
-                            if ROLLING:
-                                tx += pr[k, 0]
-                                ty += pr[k, 1]
-                                tz += pr[k, 2]
-                        else:
-                            k = -k - 1
-                            fx -= pf[k, 0]
-                            fy -= pf[k, 1]
-                            fz -= pf[k, 2]
-                            if ROLLING:
-                                tx -= pr[k, 0]
-                                ty -= pr[k, 1]
-                                tz -= pr[k, 2]
+                            continue  # an i-side entry: summed in the row already
+                        k = -k - 1
+                        fx -= pf[k, 0]
+                        fy -= pf[k, 1]
+                        fz -= pf[k, 2]
+                        if ROLLING:
+                            tx -= pr[k, 0]
+                            ty -= pr[k, 1]
+                            tz -= pr[k, 2]
                         if FRICTION:
                             tx += r * pc[k, 0]
                             ty += r * pc[k, 1]
                             tz += r * pc[k, 2]
+                    fx += frc[p, 0]
+                    fy += frc[p, 1]
+                    fz += frc[p, 2]
+                    tx += trq[p, 0]
+                    ty += trq[p, 1]
+                    tz += trq[p, 2]
                 if GRAVITY:
                     fx += mp * grav[0]
                     fy += mp * grav[1]

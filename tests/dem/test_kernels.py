@@ -194,10 +194,11 @@ def test_resorting_at_rebuilds_keeps_the_trajectory_in_the_callers_order():
     rad = rng.uniform(1.0e-3, 1.1e-3, g.shape[0])
     vel = rng.normal(0.0, 4.0, (g.shape[0], 3))
     out = []
-    for disorder in (math.inf, 0.0):
+    for disorder in (math.inf, None):  # None: the engine's default (re-sorting on)
         eng = engine(pos, rad, (MAT,), effects=("friction", "gravity"), box=5.6e-3, wall_friction=0.3,
                      local_damping=0.05, skin_factor=0.05)
-        eng.resort_disorder = disorder
+        if disorder is not None:
+            eng.resort_disorder = disorder
         eng.vel[:] = vel[eng.order]
         _run_steps(eng, 2000)
         net, fvec, wfvec = _network_from_pairs(eng.pos.shape[0], eng.order, eng.pos, eng.rad, eng.length,
