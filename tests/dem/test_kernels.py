@@ -194,7 +194,7 @@ def test_resorting_at_rebuilds_keeps_the_trajectory_in_the_callers_order():
     rad = rng.uniform(1.0e-3, 1.1e-3, g.shape[0])
     vel = rng.normal(0.0, 4.0, (g.shape[0], 3))
     out = []
-    for disorder in (math.inf, None):  # None: the engine's default (re-sorting on)
+    for disorder in (math.inf, 0.0, None):  # 0: at every rebuild; None: the engine's default (1 %)
         eng = engine(pos, rad, (MAT,), effects=("friction", "gravity"), box=5.6e-3, wall_friction=0.3,
                      local_damping=0.05, skin_factor=0.05)
         if disorder is not None:
@@ -207,20 +207,22 @@ def test_resorting_at_rebuilds_keeps_the_trajectory_in_the_callers_order():
         st = _capture(eng, eng.packing, 0.0, 0)
         out.append(dict(eng=eng, pos=unsort(eng, eng.pos), vel=unsort(eng, eng.vel), net=net, fvec=fvec,
                         wfvec=wfvec, st=st))
-    a, b = out
-    assert a["eng"].n_resorts == 0 and b["eng"].n_resorts >= 2
-    assert not np.array_equal(a["eng"].order, b["eng"].order)
-    assert a["eng"].n_rebuilds == b["eng"].n_rebuilds >= 20
-    assert a["net"].n_contacts >= 5 and a["net"].n_wall_contacts >= 2
-    np.testing.assert_allclose(b["pos"], a["pos"], rtol=0, atol=1e-9 * rad.mean())
-    np.testing.assert_allclose(b["vel"], a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
-    for k in ("i", "j", "wall_particle", "wall_id"):
-        assert np.array_equal(getattr(a["net"], k), getattr(b["net"], k)), k
-    np.testing.assert_allclose(b["fvec"], a["fvec"], rtol=0, atol=1e-8 * np.abs(a["fvec"]).max())
-    np.testing.assert_allclose(b["wfvec"], a["wfvec"], rtol=0, atol=1e-8 * np.abs(a["wfvec"]).max())
-    sa, sb = (np.lexsort((x["st"].shear_pairs[:, 1], x["st"].shear_pairs[:, 0])) for x in (a, b))
-    assert np.array_equal(a["st"].shear_pairs[sa], b["st"].shear_pairs[sb])
-    assert a["st"].shear.shape[0] >= 5
-    np.testing.assert_allclose(b["st"].shear[sb], a["st"].shear[sa], rtol=0,
-                               atol=1e-8 * np.abs(a["st"].shear).max())
-    np.testing.assert_allclose(b["st"].velocities, a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
+    a = out[0]
+    assert a["eng"].n_resorts == 0
+    assert out[1]["eng"].n_resorts >= 2 and out[2]["eng"].n_resorts >= 1
+    for b in out[1:]:
+        assert not np.array_equal(a["eng"].order, b["eng"].order)
+        assert a["eng"].n_rebuilds == b["eng"].n_rebuilds >= 20
+        assert a["net"].n_contacts >= 5 and a["net"].n_wall_contacts >= 2
+        np.testing.assert_allclose(b["pos"], a["pos"], rtol=0, atol=1e-9 * rad.mean())
+        np.testing.assert_allclose(b["vel"], a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
+        for k in ("i", "j", "wall_particle", "wall_id"):
+            assert np.array_equal(getattr(a["net"], k), getattr(b["net"], k)), k
+        np.testing.assert_allclose(b["fvec"], a["fvec"], rtol=0, atol=1e-8 * np.abs(a["fvec"]).max())
+        np.testing.assert_allclose(b["wfvec"], a["wfvec"], rtol=0, atol=1e-8 * np.abs(a["wfvec"]).max())
+        sa, sb = (np.lexsort((x["st"].shear_pairs[:, 1], x["st"].shear_pairs[:, 0])) for x in (a, b))
+        assert np.array_equal(a["st"].shear_pairs[sa], b["st"].shear_pairs[sb])
+        assert a["st"].shear.shape[0] >= 5
+        np.testing.assert_allclose(b["st"].shear[sb], a["st"].shear[sa], rtol=0,
+                                   atol=1e-8 * np.abs(a["st"].shear).max())
+        np.testing.assert_allclose(b["st"].velocities, a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
