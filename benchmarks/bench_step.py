@@ -7,6 +7,11 @@ faces), Hertz-Mindlin with friction, ``--steps`` steps after a warm-up; prints w
     python benchmarks/bench_step.py --run N THREADS STEPS            # the tree on PYTHONPATH
     python benchmarks/bench_step.py --compare OLD_TREE NEW_TREE [--sizes 5000 20000] [--threads 1 2]
                                     [--steps 2000] [--repeats 3] [--cache-root DIR]
+    python benchmarks/bench_step.py --order-ab [--sizes ...] [--threads ...] [--steps ...] [--repeats ...]
+
+``--order-ab`` measures what memory order costs, in the tree on PYTHONPATH: the same bed stepped with the
+particles in the engine's cell order and in a random order (what a long run that never re-sorts tends
+to), alternating; it reports random/cell time (the most a re-sort at a rebuild can save).
 
 ``--compare`` starts one subprocess per measurement with PYTHONPATH=<tree>, alternating old/new, and reports
 the median ratio new/old of the wall time (and of the CPU time, steadier on a loaded machine) per size and
@@ -51,6 +56,75 @@ def run(n: int, threads: int, steps: int) -> dict:
             "particle_steps_per_s": bed.n * steps / wall, "contacts": r.contacts.n_contacts,
             "wall_contacts": r.contacts.n_wall_contacts, "rebuilds": r.averages.n_neighbour_builds - 1,
             "dem": os.path.dirname(dem.__file__)}
+
+
+def run_order(n: int, threads: int, steps: int, order: str) -> dict:
+    """The bed of ``run`` stepped by the engine with the particles in cell order or in a random order."""
+    import numba
+    import numpy as np
+
+    import dem
+    from dem.compress import CompressionSettings, _Engine, _mechanics_flags
+
+    numba.set_num_threads(threads)
+    c = max(2, round((n / 4) ** (1 / 3)))
+    p = dem.fcc((c, c, c), 3e-3)
+    rng = np.random.default_rng(0)
+    rad = p.radii * (1 - 0.005 * rng.random(p.n))
+    pos = p.positions * (1 - 0.01)
+    bed = dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+    mech, *_ = _mechanics_flags(("friction",))
+    eng = _Engine(bed, (dem.get_material("zhang2011"),), np.full(3, 1e5),
+                  mech, CompressionSettings(contact_model="hertz", wall_friction=0.3))
+    eng.wall_mode[:] = 2
+    eng.resort_disorder = np.inf
+    if order == "random":  # permute every per-particle array (nothing moved yet: no springs to carry)
+        perm = np.random.default_rng(1).permutation(bed.n)
+        for name in ("pos", "vel", "omg", "frc", "trq", "rad", "mat", "mass", "inv_inertia"):
+            arr = getattr(eng, name)
+            arr[...] = arr[perm]
+        eng.order = eng.order[perm]
+        eng.shear = np.zeros((0, 3))
+        eng.wkey = np.zeros(0, np.int64)
+        eng.rebuild()
+    elif order != "cell":
+        raise ValueError(f"order must be 'cell' or 'random', not {order!r}")
+    eng.run(5)
+    t0, c0 = time.perf_counter(), time.process_time()
+    done = 0
+    while done < steps:
+        d, moved = eng.run(steps - done)
+        done += d
+        if moved:
+            eng.rebuild()
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return {"n": bed.n, "threads": threads, "steps": steps, "order": order, "wall_s": wall, "cpu_s": cpu,
+            "cores_used": cpu / wall, "particle_steps_per_s": bed.n * steps / wall}
+
+
+def order_ab(sizes, threads, steps: int, repeats: int) -> list[dict]:
+    rows = []
+    for n in sizes:
+        for t in threads:
+            res = {"cell": [], "random": []}
+            for _ in range(repeats):
+                for order in ("cell", "random"):
+                    out = subprocess.run([sys.executable, os.path.abspath(__file__), "--run-order", str(n), str(t),
+                                          str(steps), order], capture_output=True, text=True, check=True).stdout
+                    res[order].append(json.loads(out.strip().splitlines()[-1]))
+            ratios = [b["wall_s"] / a["wall_s"] for a, b in zip(res["cell"], res["random"])]
+            cpu_ratios = [b["cpu_s"] / a["cpu_s"] for a, b in zip(res["cell"], res["random"])]
+            row = {"n": res["cell"][0]["n"], "threads": t, "steps": steps,
+                   "median_ratio_random_over_cell": statistics.median(ratios), "ratios": ratios,
+                   "median_cpu_ratio_random_over_cell": statistics.median(cpu_ratios), "cpu_ratios": cpu_ratios,
+                   "cores_used_cell": statistics.median(r["cores_used"] for r in res["cell"]),
+                   "cores_used_random": statistics.median(r["cores_used"] for r in res["random"])}
+            rows.append(row)
+            print(f"N={row['n']} threads={t}: median random/cell wall time {row['median_ratio_random_over_cell']:.3f} "
+                  f"(runs {', '.join(f'{x:.3f}' for x in ratios)}; CPU time "
+                  f"{row['median_cpu_ratio_random_over_cell']:.3f}); cores used cell {row['cores_used_cell']:.2f} "
+                  f"random {row['cores_used_random']:.2f}", flush=True)
+    return rows
 
 
 def _sub(tree: str, n: int, threads: int, steps: int, cache_root: str | None = None, tag: str = "") -> dict:
@@ -104,6 +178,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--run", nargs=3, type=int, metavar=("N", "THREADS", "STEPS"))
     ap.add_argument("--compare", nargs=2, metavar=("OLD_TREE", "NEW_TREE"))
+    ap.add_argument("--order-ab", action="store_true", help="cell order against a random order, this tree")
+    ap.add_argument("--run-order", nargs=4, metavar=("N", "THREADS", "STEPS", "ORDER"), help=argparse.SUPPRESS)
     ap.add_argument("--sizes", nargs="+", type=int, default=[5000, 20000])
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--steps", type=int, default=2000)
@@ -114,12 +190,19 @@ def main() -> None:
     args = ap.parse_args()
     if args.run:
         print(json.dumps(run(*args.run)))
+    elif args.run_order:
+        n, t, st, order = args.run_order
+        print(json.dumps(run_order(int(n), int(t), int(st), order)))
+    elif args.order_ab:
+        load0 = os.getloadavg()
+        rows = order_ab(args.sizes, args.threads, args.steps, args.repeats)
+        print(json.dumps({"load_average_start": load0, "load_average": os.getloadavg(), "rows": rows}))
     elif args.compare:
         load0 = os.getloadavg()
         rows = compare(*args.compare, args.sizes, args.threads, args.steps, args.repeats, args.cache_root)
         print(json.dumps({"load_average_start": load0, "load_average": os.getloadavg(), "rows": rows}))
     else:
-        ap.error("give --run or --compare")
+        ap.error("give --run, --compare or --order-ab")
 
 
 if __name__ == "__main__":
