@@ -15,8 +15,8 @@ per-process UUID, which would make the key differ in every process (no cache hit
 
 One step: (1) pair forces row by row over the half Verlet list (particle i and its j > i; prange over
 rows in the parallel variant, which needs no per-pair i index): the serial variant adds each contact into
-``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots; a candidate
-that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
+``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots (the serial one
+only in the call's last step, for the results); a candidate that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
 (parallel variant; no write races), gravity, the particle's wall contacts (wall candidates in a
 per-particle CSR list, so this is parallel too and needs no atomics), semi-implicit Euler integration with
 optional Cundall local damping and the Verlet check; the walls' contact forces are then summed over the
@@ -180,6 +180,9 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
         moved = 0
         cell_on = cell_mode[0] == 1 or cell_mode[1] == 1 or cell_mode[2] == 1
         for _step in range(n_steps):
+            # the serial variant stores the per-pair forces (pf, pc, pr, pfn) only in the call's last step:
+            # nothing inside the call reads them, and a call that returns early is followed by a list rebuild
+            last = _step == n_steps - 1
             for a in range(3):
                 if not periodic[a]:
                     lo[a] = wall_pos[2 * a]
@@ -218,12 +221,6 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 oix = omg[i, 0]
                 oiy = omg[i, 1]
                 oiz = omg[i, 2]
-                ax = 0.0  # the i side of the row, summed in registers
-                ay = 0.0
-                az = 0.0
-                bx = 0.0
-                by = 0.0
-                bz = 0.0
                 for k in range(ptr[i], ptr[i + 1]):
                     j = pj[k]
                     dx = pos[j, 0] - xi
@@ -243,7 +240,8 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         # force entries already (a rebuild starts them at zero) and keeps its last gap, so
                         # nothing is written; one that just separated gets zero forces and its gap; the shear
                         # history is cleared only where some is left (e.g. carried over by a rebuild)
-                        if pov[k] > 0.0:
+                        # (serial: forces stored in an earlier call's last step are cleared in this call's)
+                        if (not SCATTER and pov[k] > 0.0) or (SCATTER and last and pfn[k] != 0.0):
                             pfn[k] = 0.0
                             pf[k, 0] = 0.0
                             pf[k, 1] = 0.0
@@ -256,6 +254,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                                 pr[k, 0] = 0.0
                                 pr[k, 1] = 0.0
                                 pr[k, 2] = 0.0
+                        if pov[k] > 0.0:
                             pov[k] = s - math.sqrt(d2)
                         if FRICTION:
                             if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
@@ -275,21 +274,22 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
                         oix - omg[j, 0], oiy - omg[j, 1], oiz - omg[j, 2],
                         shear[k, 0], shear[k, 1], shear[k, 2], dt)
-                    ax += fx
-                    ay += fy
-                    az += fz
-                    if ROLLING:
-                        bx += rx
-                        by += ry
-                        bz += rz
                     if FRICTION:
                         shear[k, 0] = ux
                         shear[k, 1] = uy
                         shear[k, 2] = uz
-                        bx += ri * cx
-                        by += ri * cy
-                        bz += ri * cz
                     if SCATTER:
+                        frc[i, 0] += fx
+                        frc[i, 1] += fy
+                        frc[i, 2] += fz
+                        if ROLLING:
+                            trq[i, 0] += rx
+                            trq[i, 1] += ry
+                            trq[i, 2] += rz
+                        if FRICTION:
+                            trq[i, 0] += ri * cx
+                            trq[i, 1] += ri * cy
+                            trq[i, 2] += ri * cz
                         frc[j, 0] -= fx
                         frc[j, 1] -= fy
                         frc[j, 2] -= fz
@@ -301,36 +301,23 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                             trq[j, 0] += rj * cx
                             trq[j, 1] += rj * cy
                             trq[j, 2] += rj * cz
-                    if FRICTION:  # the torque parts per pair: the gather's input (and read by the tests)
-                        pc[k, 0] = cx
-                        pc[k, 1] = cy
-                        pc[k, 2] = cz
-                    if ROLLING:
-                        pr[k, 0] = rx
-                        pr[k, 1] = ry
-                        pr[k, 2] = rz
-                    pf[k, 0] = fx
-                    pf[k, 1] = fy
-                    pf[k, 2] = fz
-                    pfn[k] = fn
+                    if not SCATTER or last:  # the gather's input (parallel) and the results (both)
+                        if FRICTION:
+                            pc[k, 0] = cx
+                            pc[k, 1] = cy
+                            pc[k, 2] = cz
+                        if ROLLING:
+                            pr[k, 0] = rx
+                            pr[k, 1] = ry
+                            pr[k, 2] = rz
+                        pf[k, 0] = fx
+                        pf[k, 1] = fy
+                        pf[k, 2] = fz
+                        pfn[k] = fn
                     pov[k] = s - d
                     sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
                     syy += fy * dy
                     szz += fz * dz
-                if SCATTER:  # frc[i] holds the j side already (every row < i is done): j side + i side
-                    frc[i, 0] += ax
-                    frc[i, 1] += ay
-                    frc[i, 2] += az
-                    trq[i, 0] += bx
-                    trq[i, 1] += by
-                    trq[i, 2] += bz
-                else:  # the row is this thread's: the i side goes straight into frc/trq, the gather adds j
-                    frc[i, 0] = ax
-                    frc[i, 1] = ay
-                    frc[i, 2] = az
-                    trq[i, 0] = bx
-                    trq[i, 1] = by
-                    trq[i, 2] = bz
             vol = lx * ly * lz
             cell_stress[0] = -sxx / vol
             cell_stress[1] = -syy / vol
@@ -356,29 +343,29 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     tx = 0.0
                     ty = 0.0
                     tz = 0.0
-                    # the j side (the pairs k with pj[k] == p, ascending k: the serial order), then the i side
-                    for e in range(inc_ptr[p], inc_ptr[p + 1]):
+                    for e in range(inc_ptr[p], inc_ptr[p + 1]):  # every incident pair, ascending k (the serial order)
                         k = inc_idx[e]
                         if k >= 0:
-                            continue  # an i-side entry: summed in the row already
-                        k = -k - 1
-                        fx -= pf[k, 0]
-                        fy -= pf[k, 1]
-                        fz -= pf[k, 2]
-                        if ROLLING:
-                            tx -= pr[k, 0]
-                            ty -= pr[k, 1]
-                            tz -= pr[k, 2]
+                            fx += pf[k, 0]
+                            fy += pf[k, 1]
+                            fz += pf[k, 2]
+                            if ROLLING:
+                                tx += pr[k, 0]
+                                ty += pr[k, 1]
+                                tz += pr[k, 2]
+                        else:
+                            k = -k - 1
+                            fx -= pf[k, 0]
+                            fy -= pf[k, 1]
+                            fz -= pf[k, 2]
+                            if ROLLING:
+                                tx -= pr[k, 0]
+                                ty -= pr[k, 1]
+                                tz -= pr[k, 2]
                         if FRICTION:
                             tx += r * pc[k, 0]
                             ty += r * pc[k, 1]
                             tz += r * pc[k, 2]
-                    fx += frc[p, 0]
-                    fy += frc[p, 1]
-                    fz += frc[p, 2]
-                    tx += trq[p, 0]
-                    ty += trq[p, 1]
-                    tz += trq[p, 2]
                 if GRAVITY:
                     fx += mp * grav[0]
                     fy += mp * grav[1]

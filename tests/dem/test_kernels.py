@@ -158,8 +158,9 @@ def _run_steps(eng, n: int) -> None:
                                      pytest.param((), marks=pytest.mark.slow)])
 def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects):
     """The serial kernel adds each contact into both particles in the pair loop, the parallel one gathers per
-    particle: both sum a particle's contacts in ascending pair order, so positions, velocities and springs agree
-    bit for bit (damping, walls and list rebuilds included)."""
+    particle: both sum a particle's contacts in ascending pair order, so positions, velocities, springs and the
+    per-pair forces (the serial kernel stores them in a call's last step only) agree bit for bit (damping, walls
+    and list rebuilds included)."""
     rng = np.random.default_rng(5)
     n = 60
     rad = rng.uniform(0.8e-3, 1.2e-3, n)
@@ -173,10 +174,11 @@ def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects)
         _run_steps(eng, 300)
         assert eng.advance.targetoptions.get("parallel", False) == parallel
         out.append({"v0": v0, "pos": eng.pos.copy(), "vel": eng.vel.copy(), "omg": eng.omg.copy(),
-                    "shear": eng.shear.copy(), "pfn": eng.pfn.copy(), "builds": eng.n_rebuilds})
+                    "shear": eng.shear.copy(), "pfn": eng.pfn.copy(), "pf": eng.pf.copy(), "pc": eng.pc.copy(),
+                    "builds": eng.n_rebuilds})
     a, b = out
     assert (a["pfn"] > 0).sum() > 30
-    for k in ("pos", "vel", "omg", "shear", "pfn"):
+    for k in ("pos", "vel", "omg", "shear", "pfn", "pf", "pc"):
         assert np.array_equal(a[k], b[k]), k
     assert a["builds"] == b["builds"]
 
