@@ -106,10 +106,9 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
             fty *= sc
             ftz *= sc
             if kt > 0.0:
-                ikt = 1.0 / kt
-                ux = -(ftx + ct * vtx) * ikt
-                uy = -(fty + ct * vty) * ikt
-                uz = -(ftz + ct * vtz) * ikt
+                ux = -(ftx + ct * vtx) / kt
+                uy = -(fty + ct * vty) / kt
+                uz = -(ftz + ct * vtz) / kt
             else:
                 ux = 0.0
                 uy = 0.0
@@ -188,13 +187,12 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     lo[a] = wall_pos[2 * a]
                     length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
             lx, ly, lz = length[0], length[1], length[2]
-            ilx, ily, ilz = 1.0 / lx, 1.0 / ly, 1.0 / lz
             px, py, pz = periodic[0], periodic[1], periodic[2]
             # affine strain rate of a servo-controlled periodic cell (0 elsewhere): velocities are relative
             # to the affine flow, so a contact's relative velocity is v_i - v_j - edot (x) (x_j - x_i)
-            ex = cell_vel[0] * ilx
-            ey = cell_vel[1] * ily
-            ez = cell_vel[2] * ilz
+            ex = cell_vel[0] / lx
+            ey = cell_vel[1] / ly
+            ez = cell_vel[2] / lz
             sxx = 0.0
             syy = 0.0
             szz = 0.0
@@ -227,11 +225,11 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     dy = pos[j, 1] - yi
                     dz = pos[j, 2] - zi
                     if px:
-                        dx -= lx * math.floor(dx * ilx + 0.5)
+                        dx -= lx * math.floor(dx / lx + 0.5)
                     if py:
-                        dy -= ly * math.floor(dy * ily + 0.5)
+                        dy -= ly * math.floor(dy / ly + 0.5)
                     if pz:
-                        dz -= lz * math.floor(dz * ilz + 0.5)
+                        dz -= lz * math.floor(dz / lz + 0.5)
                     d2 = dx * dx + dy * dy + dz * dz
                     rj = rad[j]
                     s = ri + rj
@@ -263,13 +261,12 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                                 shear[k, 2] = 0.0
                         continue
                     d = math.sqrt(d2)
-                    inv = 1.0 / d
                     mj = mass[j]
                     mb = mat[j]
                     fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                         _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                         ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                        dx * inv, dy * inv, dz * inv,
+                        dx / d, dy / d, dz / d,
                         vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
                         ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
                         oix - omg[j, 0], oiy - omg[j, 1], oiz - omg[j, 2],
