@@ -15,8 +15,8 @@ per-process UUID, which would make the key differ in every process (no cache hit
 
 One step: (1) pair forces row by row over the half Verlet list (particle i and its j > i; prange over
 rows in the parallel variant, which needs no per-pair i index): the serial variant adds each contact into
-``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots; a candidate
-that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
+``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots (the serial one
+only in the call's last step, for the results); a candidate that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
 (parallel variant; no write races), gravity, the particle's wall contacts (wall candidates in a
 per-particle CSR list, so this is parallel too and needs no atomics), semi-implicit Euler integration with
 optional Cundall local damping and the Verlet check; the walls' contact forces are then summed over the
@@ -179,6 +179,9 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
         moved = 0
         cell_on = cell_mode[0] == 1 or cell_mode[1] == 1 or cell_mode[2] == 1
         for _step in range(n_steps):
+            # the serial variant stores the per-pair forces (pf, pc, pr, pfn) only in the call's last step:
+            # nothing inside the call reads them, and a call that returns early is followed by a list rebuild
+            last = _step == n_steps - 1
             for a in range(3):
                 if not periodic[a]:
                     lo[a] = wall_pos[2 * a]
@@ -235,7 +238,8 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         # force entries already (a rebuild starts them at zero) and keeps its last gap, so
                         # nothing is written; one that just separated gets zero forces and its gap; the shear
                         # history is cleared only where some is left (e.g. carried over by a rebuild)
-                        if pov[k] > 0.0:
+                        # (serial: forces stored in an earlier call's last step are cleared in this call's)
+                        if (not SCATTER and pov[k] > 0.0) or (SCATTER and last and pfn[k] != 0.0):
                             pfn[k] = 0.0
                             pf[k, 0] = 0.0
                             pf[k, 1] = 0.0
@@ -248,6 +252,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                                 pr[k, 0] = 0.0
                                 pr[k, 1] = 0.0
                                 pr[k, 2] = 0.0
+                        if pov[k] > 0.0:
                             pov[k] = s - math.sqrt(d2)
                         if FRICTION:
                             if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
@@ -293,18 +298,19 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                             trq[j, 0] += rj * cx
                             trq[j, 1] += rj * cy
                             trq[j, 2] += rj * cz
-                    if FRICTION:  # the torque parts per pair: the gather's input (and read by the tests)
-                        pc[k, 0] = cx
-                        pc[k, 1] = cy
-                        pc[k, 2] = cz
-                    if ROLLING:
-                        pr[k, 0] = rx
-                        pr[k, 1] = ry
-                        pr[k, 2] = rz
-                    pf[k, 0] = fx
-                    pf[k, 1] = fy
-                    pf[k, 2] = fz
-                    pfn[k] = fn
+                    if not SCATTER or last:  # the gather's input (parallel) and the results (both)
+                        if FRICTION:
+                            pc[k, 0] = cx
+                            pc[k, 1] = cy
+                            pc[k, 2] = cz
+                        if ROLLING:
+                            pr[k, 0] = rx
+                            pr[k, 1] = ry
+                            pr[k, 2] = rz
+                        pf[k, 0] = fx
+                        pf[k, 1] = fy
+                        pf[k, 2] = fz
+                        pfn[k] = fn
                     pov[k] = s - d
                     sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
                     syy += fy * dy

@@ -158,8 +158,9 @@ def _run_steps(eng, n: int) -> None:
                                      pytest.param((), marks=pytest.mark.slow)])
 def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects):
     """The serial kernel adds each contact into both particles in the pair loop, the parallel one gathers per
-    particle: both sum a particle's contacts in ascending pair order, so positions, velocities and springs agree
-    bit for bit (damping, walls and list rebuilds included)."""
+    particle: both sum a particle's contacts in ascending pair order, so positions, velocities, springs and the
+    per-pair forces (the serial kernel stores them in a call's last step only) agree bit for bit (damping, walls
+    and list rebuilds included)."""
     rng = np.random.default_rng(5)
     n = 60
     rad = rng.uniform(0.8e-3, 1.2e-3, n)
@@ -173,10 +174,11 @@ def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects)
         _run_steps(eng, 300)
         assert eng.advance.targetoptions.get("parallel", False) == parallel
         out.append({"v0": v0, "pos": eng.pos.copy(), "vel": eng.vel.copy(), "omg": eng.omg.copy(),
-                    "shear": eng.shear.copy(), "pfn": eng.pfn.copy(), "builds": eng.n_rebuilds})
+                    "shear": eng.shear.copy(), "pfn": eng.pfn.copy(), "pf": eng.pf.copy(), "pc": eng.pc.copy(),
+                    "builds": eng.n_rebuilds})
     a, b = out
     assert (a["pfn"] > 0).sum() > 30
-    for k in ("pos", "vel", "omg", "shear", "pfn"):
+    for k in ("pos", "vel", "omg", "shear", "pfn", "pf", "pc"):
         assert np.array_equal(a[k], b[k]), k
     assert a["builds"] == b["builds"]
 
@@ -194,10 +196,11 @@ def test_resorting_at_rebuilds_keeps_the_trajectory_in_the_callers_order():
     rad = rng.uniform(1.0e-3, 1.1e-3, g.shape[0])
     vel = rng.normal(0.0, 4.0, (g.shape[0], 3))
     out = []
-    for disorder in (math.inf, 0.0):
+    for disorder in (math.inf, 0.0, None):  # 0: at every rebuild; None: the engine's default (1 %)
         eng = engine(pos, rad, (MAT,), effects=("friction", "gravity"), box=5.6e-3, wall_friction=0.3,
                      local_damping=0.05, skin_factor=0.05)
-        eng.resort_disorder = disorder
+        if disorder is not None:
+            eng.resort_disorder = disorder
         eng.vel[:] = vel[eng.order]
         _run_steps(eng, 2000)
         net, fvec, wfvec = _network_from_pairs(eng.pos.shape[0], eng.order, eng.pos, eng.rad, eng.length,
@@ -206,20 +209,22 @@ def test_resorting_at_rebuilds_keeps_the_trajectory_in_the_callers_order():
         st = _capture(eng, eng.packing, 0.0, 0)
         out.append(dict(eng=eng, pos=unsort(eng, eng.pos), vel=unsort(eng, eng.vel), net=net, fvec=fvec,
                         wfvec=wfvec, st=st))
-    a, b = out
-    assert a["eng"].n_resorts == 0 and b["eng"].n_resorts >= 2
-    assert not np.array_equal(a["eng"].order, b["eng"].order)
-    assert a["eng"].n_rebuilds == b["eng"].n_rebuilds >= 20
-    assert a["net"].n_contacts >= 5 and a["net"].n_wall_contacts >= 2
-    np.testing.assert_allclose(b["pos"], a["pos"], rtol=0, atol=1e-9 * rad.mean())
-    np.testing.assert_allclose(b["vel"], a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
-    for k in ("i", "j", "wall_particle", "wall_id"):
-        assert np.array_equal(getattr(a["net"], k), getattr(b["net"], k)), k
-    np.testing.assert_allclose(b["fvec"], a["fvec"], rtol=0, atol=1e-8 * np.abs(a["fvec"]).max())
-    np.testing.assert_allclose(b["wfvec"], a["wfvec"], rtol=0, atol=1e-8 * np.abs(a["wfvec"]).max())
-    sa, sb = (np.lexsort((x["st"].shear_pairs[:, 1], x["st"].shear_pairs[:, 0])) for x in (a, b))
-    assert np.array_equal(a["st"].shear_pairs[sa], b["st"].shear_pairs[sb])
-    assert a["st"].shear.shape[0] >= 5
-    np.testing.assert_allclose(b["st"].shear[sb], a["st"].shear[sa], rtol=0,
-                               atol=1e-8 * np.abs(a["st"].shear).max())
-    np.testing.assert_allclose(b["st"].velocities, a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
+    a = out[0]
+    assert a["eng"].n_resorts == 0
+    assert out[1]["eng"].n_resorts >= 2 and out[2]["eng"].n_resorts >= 1
+    for b in out[1:]:
+        assert not np.array_equal(a["eng"].order, b["eng"].order)
+        assert a["eng"].n_rebuilds == b["eng"].n_rebuilds >= 20
+        assert a["net"].n_contacts >= 5 and a["net"].n_wall_contacts >= 2
+        np.testing.assert_allclose(b["pos"], a["pos"], rtol=0, atol=1e-9 * rad.mean())
+        np.testing.assert_allclose(b["vel"], a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
+        for k in ("i", "j", "wall_particle", "wall_id"):
+            assert np.array_equal(getattr(a["net"], k), getattr(b["net"], k)), k
+        np.testing.assert_allclose(b["fvec"], a["fvec"], rtol=0, atol=1e-8 * np.abs(a["fvec"]).max())
+        np.testing.assert_allclose(b["wfvec"], a["wfvec"], rtol=0, atol=1e-8 * np.abs(a["wfvec"]).max())
+        sa, sb = (np.lexsort((x["st"].shear_pairs[:, 1], x["st"].shear_pairs[:, 0])) for x in (a, b))
+        assert np.array_equal(a["st"].shear_pairs[sa], b["st"].shear_pairs[sb])
+        assert a["st"].shear.shape[0] >= 5
+        np.testing.assert_allclose(b["st"].shear[sb], a["st"].shear[sa], rtol=0,
+                                   atol=1e-8 * np.abs(a["st"].shear).max())
+        np.testing.assert_allclose(b["st"].velocities, a["vel"], rtol=0, atol=1e-8 * np.abs(a["vel"]).max())
