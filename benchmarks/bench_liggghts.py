@@ -35,17 +35,10 @@ sys.path.insert(0, str(ROOT))
 
 
 def bed(n: int):
-    """The packing of bench_step.py (same construction)."""
-    import numpy as np
+    """The packing of bench_step.py (its ``fcc_bed``)."""
+    from bench_step import fcc_bed  # benchmarks/ is on sys.path when a benchmark runs as a script
 
-    import dem
-
-    c = max(2, round((n / 4) ** (1 / 3)))
-    p = dem.fcc((c, c, c), 3e-3)
-    rng = np.random.default_rng(0)
-    rad = p.radii * (1 - 0.005 * rng.random(p.n))
-    pos = p.positions * (1 - 0.01)
-    return dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+    return fcc_bed(n)
 
 
 def settings():
@@ -113,12 +106,7 @@ def run_granetc(n: int, threads: int, steps: int) -> dict:
     eng.wall_mode[:] = 2
     eng.run(5)
     t0, c0 = time.perf_counter(), time.process_time()
-    done = 0
-    while done < steps:
-        d, moved = eng.run(steps - done)
-        done += d
-        if moved:
-            eng.rebuild()
+    eng.run_steps(steps)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     return {"n": p.n, "wall_s": wall, "cpu_s": cpu, "cores_used": cpu / wall, "dt": eng.dt, "skin": eng.skin,
             "particle_steps_per_s": p.n * steps / wall, "particle_steps_per_cpu_s": p.n * steps / cpu}

@@ -30,20 +30,29 @@ import sys
 import time
 
 
-def run(n: int, threads: int, steps: int) -> dict:
-    import numba
+def fcc_bed(n: int):
+    """~n spheres of r = 3 mm on an FCC lattice, radii jittered by -0.5 %, squeezed 1 % between six walls (the
+    bed of this benchmark and of bench_liggghts.py)."""
     import numpy as np
 
     import dem
-    from dem.compress import CompressionSettings
 
-    numba.set_num_threads(threads)
     c = max(2, round((n / 4) ** (1 / 3)))
     p = dem.fcc((c, c, c), 3e-3)
     rng = np.random.default_rng(0)
     rad = p.radii * (1 - 0.005 * rng.random(p.n))
     pos = p.positions * (1 - 0.01)
-    bed = dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+    return dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+
+
+def run(n: int, threads: int, steps: int) -> dict:
+    import numba
+
+    import dem
+    from dem.compress import CompressionSettings
+
+    numba.set_num_threads(threads)
+    bed = fcc_bed(n)
     settings = CompressionSettings(contact_model="hertz", wall_friction=0.3, threads=threads, check_interval=steps)
     mat = (dem.get_material("zhang2011"),)
     dem.simulate(bed, mat, steps=5, effects=("friction",), settings=settings)  # compile / load from cache
@@ -67,12 +76,7 @@ def run_order(n: int, threads: int, steps: int, order: str) -> dict:
     from dem.compress import CompressionSettings, _Engine, _mechanics_flags
 
     numba.set_num_threads(threads)
-    c = max(2, round((n / 4) ** (1 / 3)))
-    p = dem.fcc((c, c, c), 3e-3)
-    rng = np.random.default_rng(0)
-    rad = p.radii * (1 - 0.005 * rng.random(p.n))
-    pos = p.positions * (1 - 0.01)
-    bed = dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+    bed = fcc_bed(n)
     mech, *_ = _mechanics_flags(("friction",))
     eng = _Engine(bed, (dem.get_material("zhang2011"),), np.full(3, 1e5),
                   mech, CompressionSettings(contact_model="hertz", wall_friction=0.3))
@@ -91,12 +95,7 @@ def run_order(n: int, threads: int, steps: int, order: str) -> dict:
         raise ValueError(f"order must be 'cell' or 'random', not {order!r}")
     eng.run(5)
     t0, c0 = time.perf_counter(), time.process_time()
-    done = 0
-    while done < steps:
-        d, moved = eng.run(steps - done)
-        done += d
-        if moved:
-            eng.rebuild()
+    eng.run_steps(steps)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     return {"n": bed.n, "threads": threads, "steps": steps, "order": order, "wall_s": wall, "cpu_s": cpu,
             "cores_used": cpu / wall, "particle_steps_per_s": bed.n * steps / wall}

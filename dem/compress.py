@@ -625,6 +625,15 @@ class _Engine:
                                 self.ref_length, float(self.cell_strain_max))
         return int(done), bool(moved)
 
+    def run_steps(self, n_steps: int) -> None:
+        """Advance exactly ``n_steps`` steps, rebuilding the neighbour list whenever the kernel asks."""
+        done = 0
+        while done < n_steps:
+            d, moved = self.run(n_steps - done)
+            done += d
+            if moved:
+                self.rebuild()
+
     def wall_stress(self) -> np.ndarray:
         """Per-axis mean stress of the two walls (Pa); NaN on periodic axes."""
         out = np.full(3, np.nan)

@@ -142,16 +142,6 @@ def test_separating_pair_loses_force_and_shear_history(rebuild_first):
         np.testing.assert_allclose(eng.pov, -1e-5, rtol=1e-6)
 
 
-def _run_steps(eng, n: int) -> None:
-    """Advance the engine exactly ``n`` steps, rebuilding the neighbour list whenever the kernel asks."""
-    done = 0
-    while done < n:
-        d, moved = eng.run(n - done)
-        done += d
-        if moved:
-            eng.rebuild()
-
-
 # the rolling and frictionless variants each compile two more kernels (~1.5 min on 2 cores): slow
 @pytest.mark.parametrize("effects", [("friction", "gravity"),
                                      pytest.param(("friction", "rolling-resistance"), marks=pytest.mark.slow),
@@ -171,7 +161,7 @@ def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects)
                      parallel_min_particles=1 if parallel else 10**9)
         eng.vel[:] = rng.normal(0, 0.05, (n, 3)) if not out else out[0]["v0"]
         v0 = eng.vel.copy()
-        _run_steps(eng, 300)
+        eng.run_steps(300)
         assert eng.advance.targetoptions.get("parallel", False) == parallel
         out.append({"v0": v0, "pos": eng.pos.copy(), "vel": eng.vel.copy(), "omg": eng.omg.copy(),
                     "shear": eng.shear.copy(), "pfn": eng.pfn.copy(), "pf": eng.pf.copy(), "pc": eng.pc.copy(),
@@ -202,7 +192,7 @@ def test_resorting_at_rebuilds_keeps_the_trajectory_in_the_callers_order():
         if disorder is not None:
             eng.resort_disorder = disorder
         eng.vel[:] = vel[eng.order]
-        _run_steps(eng, 2000)
+        eng.run_steps(2000)
         net, fvec, wfvec = _network_from_pairs(eng.pos.shape[0], eng.order, eng.pos, eng.rad, eng.length,
                                                eng.periodic, eng.pi, eng.pj, eng.pfn, eng.pov, eng.pf, eng.wp,
                                                eng.ww, eng.wfn, eng.wov, eng.wf, eng.wall_pos)
