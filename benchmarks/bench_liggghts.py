@@ -47,18 +47,6 @@ def settings():
     return dem.CompressionSettings(contact_model="hertz", wall_friction=0.5, local_damping=0.0, wall_damping=0.0)
 
 
-def write_lammps_data(path, packing, density: float) -> None:
-    """LAMMPS data file, atom_style granular (id type diameter density x y z).
-    LOCAL WRITER: to be replaced by dem.io's data-file exporter when it merges."""
-    lo, hi = packing.box_lo, packing.box_hi
-    lines = ["granetc bed (bench_liggghts.py)", "", f"{packing.n} atoms", "1 atom types", ""]
-    lines += [f"{lo[a]:.12g} {hi[a]:.12g} {'xyz'[a]}lo {'xyz'[a]}hi" for a in range(3)]
-    lines += ["", "Atoms", ""]
-    lines += [f"{k + 1} 1 {2 * r:.12g} {density:.12g} {x:.12g} {y:.12g} {z:.12g}"
-              for k, (r, (x, y, z)) in enumerate(zip(packing.radii, packing.positions))]
-    Path(path).write_text("\n".join(lines) + "\n")
-
-
 def liggghts_input(data: str, packing, mat, dt: float, skin: float, steps: int) -> str:
     lo, hi = packing.box_lo, packing.box_hi
     walls = "\n".join(
@@ -114,12 +102,13 @@ def run_granetc(n: int, threads: int, steps: int) -> dict:
 
 def run_liggghts(exe: str, n: int, threads: int, steps: int, dt: float, skin: float, work: Path) -> dict:
     import dem
+    from dem.io import write_lammps_data
 
     mat = dem.get_material("zhang2011")
     p = bed(n)
     data = work / f"bed_{n}.data"
     if not data.exists():
-        write_lammps_data(data, p, mat.density)
+        write_lammps_data(data, p, mat)
     inp = work / f"in_{n}.liggghts"
     inp.write_text(liggghts_input(str(data), p, mat, dt, skin, steps))
     cmd = [exe, "-in", str(inp), "-log", str(work / "log.liggghts"), "-echo", "none"]
