@@ -31,6 +31,8 @@ LIGGGHTS = {"one_core": 3.6e6, "two_cores": 7e6}
 
 
 def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: dict | None = None) -> dict:
+    """One compression of ``n`` spheres (seed ``seed``) to 100 kPa: times, steps and the steps / simulated time
+    per phase (``CompressionResult.phases``)."""
     p = dem.random_loose(n, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=seed)
     t0 = time.perf_counter()
     last = [t0]
@@ -49,7 +51,7 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: 
     ps = n * r.n_steps / r.timings["time_integration"]
     out = {"n_particles": n, "seconds_to_static": wall, "cpu_seconds": cpu, "cores_used": cpu / wall,
            "converged": r.converged, "n_steps": r.n_steps, "time_step": r.time_step, "particle_steps_per_s": ps,
-           "settings": settings or {}, "summary": r.summary()}
+           "settings": settings or {}, "summary": r.summary(), "phases": r.phases}
     nck = max(int(r.timings.get("n_checks", 0)), 1)
     out["checks_seconds"] = r.timings.get("checks", 0.0)
     out["seconds_per_check"] = out["checks_seconds"] / nck
@@ -58,6 +60,8 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: 
           f"{r.time_step:.3g} s, checks {out['checks_seconds']:.2f} s ({out['seconds_per_check'] * 1e3:.2f} ms each), "
           f"lists {r.timings['neighbour_lists']:.1f} s, "
           f"phi {r.solid_fraction:.4f}, Z {r.coordination_number:.3f}, converged {r.converged}", flush=True)
+    print("  phases: " + ", ".join(f"{k} {v['steps']} steps / {v['time'] * 1e3:.2f} ms" for k, v in r.phases.items()
+                                   if k != "last_failed") + f"; last failed at {r.phases['last_failed']}", flush=True)
     return out
 
 
@@ -136,6 +140,8 @@ def main() -> None:
                     help='CompressionSettings changes of the 18k compression as JSON, e.g. \'{"settle_local_damping": 0.1}\'; '
                          'several: each in turn (alternating, --repeats times), side by side in one run')
     ap.add_argument("--repeats", type=int, default=1, help="rounds of the --settings list (alternating)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1], help="packing seeds of the compression (each in turn)")
+    ap.add_argument("--n", type=int, default=None, help="spheres of the compression (default 18,112; 2000 with --quick)")
     ap.add_argument("--out", default=None, help="JSON file (default benchmarks/results/bench_dem[_ONLY][_tN].json)")
     args = ap.parse_args()
     import numba
@@ -150,11 +156,12 @@ def main() -> None:
     if args.only in (None, "neighbours"):
         res["neighbours"] = bench_neighbours(sizes)
     if args.only in (None, "compress") and not args.skip_compress:
-        n = 2000 if args.quick else 18112
+        n = args.n or (2000 if args.quick else 18112)
         todo = args.settings or [None]
         warm_up(todo)
-        runs = [bench_compress(n, max_steps=args.max_steps, settings=s) | {"load_average": os.getloadavg()}
-                for _ in range(args.repeats) for s in todo]
+        runs = [bench_compress(n, seed=seed, max_steps=args.max_steps, settings=s)
+                | {"load_average": os.getloadavg(), "seed": seed}
+                for seed in args.seeds for _ in range(args.repeats) for s in todo]
         res["compress"] = runs[0] if len(runs) == 1 else runs
     name = "bench_dem" + (f"_{args.only}" if args.only else "") + (f"_t{args.threads}" if args.threads else "")
     out = Path(args.out) if args.out else Path(__file__).resolve().parent / "results" / f"{name}.json"

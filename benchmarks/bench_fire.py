@@ -39,7 +39,17 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
              "damp0.7-settle": dict(settle_local_damping=0.7, **FIXED),
              "damp0.1-settle": dict(settle_local_damping=0.1, **FIXED),
              "damp0-settle": dict(settle_local_damping=0.0, **FIXED),
-             "dt2": dict(max_time_step_factor=2.0), "dt3": dict(max_time_step_factor=3.0)}
+             "dt2": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4),
+             "dt3": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6),
+             "default": {}}  # "default": dem.CompressionSettings() as it is (dt3 since issue 12 round 5)
+
+
+def settings_of(name: str, args) -> "dem.CompressionSettings":
+    """The CompressionSettings of protocol ``name`` with the command line's FIRE step and contact fraction."""
+    kw = dict(PROTOCOLS[name])
+    if args.contact_dt is not None:
+        kw["contact_time_step_factor"] = args.contact_dt
+    return dem.CompressionSettings(**kw, fire_dt_max_factor=args.fire_dt_max)
 
 
 def one(packing, stress, settings) -> dict:
@@ -50,7 +60,30 @@ def one(packing, stress, settings) -> dict:
     return {"wall_s": wall, "cpu_s": cpu, "steps": r.n_steps, "converged": r.converged,
             "solid_fraction": r.solid_fraction, "coordination": r.coordination_number,
             "etc_mean": float(np.mean(etc.eigenvalues)), "mean_stress": r.mean_stress,
-            "unbalanced_force_ratio": r.unbalanced_force_ratio}
+            "unbalanced_force_ratio": r.unbalanced_force_ratio, "phases": r.phases}
+
+
+def phase_table(rows: dict) -> dict:
+    """Print and return, per protocol, the mean +- std over the seeds of the steps and the simulated time (ms) of
+    each phase of ``CompressionResult.phases`` and how often each static criterion was the last to hold."""
+    from dem.compress import PHASES
+
+    out = {}
+    print(f"\nphases (mean +- std over the seeds): steps, simulated ms; the criterion that held last")
+    for name, rs in rows.items():
+        out[name] = {}
+        cells = []
+        for ph in PHASES:
+            st = np.array([r["phases"][ph]["steps"] for r in rs], float)
+            tm = np.array([r["phases"][ph]["time"] for r in rs], float) * 1e3
+            out[name][ph] = {"steps_mean": st.mean(), "steps_std": st.std(ddof=1) if st.size > 1 else 0.0,
+                             "ms_mean": tm.mean(), "ms_std": tm.std(ddof=1) if tm.size > 1 else 0.0}
+            cells.append(f"{ph} {st.mean():8.0f} +- {out[name][ph]['steps_std']:6.0f} steps "
+                         f"{tm.mean():6.2f} +- {out[name][ph]['ms_std']:5.2f} ms")
+        last = [max(r["phases"]["last_failed"], key=r["phases"]["last_failed"].get) for r in rs]
+        out[name]["held_last"] = {k: last.count(k) for k in sorted(set(last))}
+        print(f"{name:11s} " + " | ".join(cells) + f" | last: {out[name]['held_last']}")
+    return out
 
 
 def trace(args) -> int:
@@ -60,8 +93,7 @@ def trace(args) -> int:
     names = ["today", *args.protocols]
     fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
     for name in names:
-        s = dem.CompressionSettings(**(FIXED if name == "today" else PROTOCOLS[name]),
-                                    contact_time_step_factor=args.contact_dt)
+        s = dem.CompressionSettings(**FIXED) if name == "today" else settings_of(name, args)
         rows = []
         dem.compress(p, (MAT,), args.stress, settings=s,
                      progress=lambda step, i: rows.append((step, i["n_contacts"], i["unbalanced_force_ratio"],
@@ -92,11 +124,13 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--stress", type=float, default=1e5, help="target stress (Pa)")
     ap.add_argument("--fire-dt-max", type=float, default=3.0, help="fire_dt_max_factor")
-    ap.add_argument("--contact-dt", type=float, default=dem.CompressionSettings().contact_time_step_factor,
-                    help="contact_time_step_factor of the dt2/dt3 protocols")
+    ap.add_argument("--contact-dt", type=float, default=None,
+                    help="contact_time_step_factor of every named protocol (default: each protocol's own; dt2 0.4, "
+                         "dt3 0.6)")
     ap.add_argument("--protocols", nargs="*", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
                     help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2 "
-                         "(the default of dem.compress since issue 12)")
+                         "with contact_time_step_factor 0.4 (the default until issue 12 round 5), dt3 = 3 with 0.6 "
+                         "(the default since), default = dem.CompressionSettings()")
     ap.add_argument("--custom", default=None, type=json.loads,
                     help='an extra protocol "custom": CompressionSettings changes as JSON, e.g. '
                          '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')
@@ -107,11 +141,10 @@ def main(argv=None) -> int:
     if args.trace is not None:
         return trace(args)
     # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping); the default of
-    # dem.compress is now the adaptive step, protocol "dt2" (max_time_step_factor 2, contact_time_step_factor 0.4)
+    # dem.compress is now the adaptive step, protocol "dt3" (max_time_step_factor 3, contact_time_step_factor 0.6)
     protocols = {"today": dem.CompressionSettings(**FIXED)}
     for name in args.protocols:
-        protocols[name] = dem.CompressionSettings(**PROTOCOLS[name], fire_dt_max_factor=args.fire_dt_max,
-                                                  contact_time_step_factor=args.contact_dt)
+        protocols[name] = settings_of(name, args)
     if args.custom is not None:
         protocols["custom"] = dem.CompressionSettings(**args.custom)
         args.protocols = [*args.protocols, "custom"]
@@ -145,10 +178,11 @@ def main(argv=None) -> int:
             st = stats[name][key]
             print(f"{key:16s} {st['today_mean']:11.4g} +- {st['today_std']:7.2g} {st['mean']:11.4g} +- "
                   f"{st['std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s}")
+    phase_stats = phase_table(rows)
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "n": args.n, "stress": args.stress,
            "seeds": args.seeds, "fire_dt_max_factor": args.fire_dt_max, "protocols": args.protocols, "custom": args.custom,
            "load_average": load0,
-           "load_average_end": os.getloadavg(), "rows": rows, "stats": stats}
+           "load_average_end": os.getloadavg(), "rows": rows, "stats": stats, "phases": phase_stats}
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")

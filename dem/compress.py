@@ -98,8 +98,8 @@ class CompressionSettings:
         settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
             None = ``local_damping`` throughout (damping by phase).
         max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
-            (default 2, which passed the replicate test of issue 12 at 100 kPa and 1 MPa, see docs/dem.md; 1 = the
-            fixed step of before). Above 1 the step is set at every check to
+            (default 3 with ``contact_time_step_factor`` 0.6, since issue 12 round 5: it passed the replicate test
+            of issue 12 at 0.1, 1 and 10 MPa, see docs/dem.md; before: 2 with 0.4; 1 = the fixed step of before). Above 1 the step is set at every check to
             min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
             ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
             (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
@@ -108,6 +108,14 @@ class CompressionSettings:
             sets the step itself).
         contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
             in (0, 1].
+        soft_modulus_factor: stiffness continuation (-), in (0, 1), or None (off): compress and settle with every
+            material's Young's modulus times this factor (the Rayleigh-based step grows as its inverse square
+            root) until static, then restore the moduli in stages of at most ``RESTORE_STAGE_FACTOR`` (10), each
+            re-settled until static from the state of the one before (positions and spring history kept, the
+            motion zeroed; before a stage the servo-controlled axes are stretched affinely by the mean overlap
+            the stiffer contacts need less). The last stage has the real moduli and the static criteria above;
+            ``result.phases["stages"]`` has the steps of each. The wall speed cap uses the real moduli' Rayleigh
+            speed. With ``minimiser = "none"`` only. Off by default (docs/dem.md: measured, not kept).
     """
 
     contact_model: str = "hertz"
@@ -134,8 +142,9 @@ class CompressionSettings:
     fire_dt_max_factor: float = 3.0
     settle_stress_error: float = 0.05
     settle_local_damping: float | None = None
-    max_time_step_factor: float = 2.0
-    contact_time_step_factor: float = 0.4
+    max_time_step_factor: float = 3.0
+    contact_time_step_factor: float = 0.6
+    soft_modulus_factor: float | None = None
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -188,6 +197,10 @@ class CompressionSettings:
             raise ValueError(f"max_time_step_factor must be a finite number >= 1 (1 = fixed time step), got "
                              f"{self.max_time_step_factor!r}")
         pos("contact_time_step_factor", "(-)", 1.0)
+        pos("soft_modulus_factor", "(-)", 1.0, allow_none=True, inclusive_upper=False)
+        if self.soft_modulus_factor is not None and self.minimiser != "none":
+            raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
+                             f"minimiser = {self.minimiser!r}; drop one of them")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -234,6 +247,12 @@ class CompressionResult:
             n_checks.
         frozen: True when no mechanics ran (imported packing with known forces).
         n_neighbour_builds: Verlet list builds.
+        phases: where the steps went (``dem.compress`` only; empty otherwise): for each of "ramp" (until the
+            first check with every servo stress within ``RAMP_STRESS_ERROR`` = 0.5 of its target), "approach"
+            (the servo approach, until the first check within ``settle_stress_error``) and "settling" (from there
+            until static) a dict {"steps", "time" (simulated s)}; "last_failed": per static criterion
+            (``stress_tol``, ``unbalanced_force_tol``, ``kinetic_energy_tol``) the step of the last check at
+            which it did not hold (0: never failed at a check).
         control: how each axis is loaded: "walls" (servo walls), "fixed walls" (target 0), "cell" (periodic,
             length servo-controlled to the target with affine remapping), "fixed cell" (periodic, target 0);
             empty when no mechanics ran (frozen).
@@ -263,6 +282,7 @@ class CompressionResult:
     frozen: bool = False
     n_neighbour_builds: int = 0
     control: tuple = ()
+    phases: dict = field(default_factory=dict)
 
     @property
     def mean_stress(self) -> float:
@@ -416,7 +436,8 @@ class _Engine:
 
     resort_disorder = 0.01  # re-sort at a rebuild once > 1 % of the particles are out of cell order
 
-    def __init__(self, packing: Packing, materials, target, mech_effects, settings: CompressionSettings):
+    def __init__(self, packing: Packing, materials, target, mech_effects, settings: CompressionSettings,
+                 speed_materials=None):
         from .kernels import make_advance
 
         self.s = settings
@@ -442,10 +463,7 @@ class _Engine:
         self.omg = np.zeros((n, 3))
         self.frc = np.zeros((n, 3))
         self.trq = np.zeros((n, 3))
-        self.ptab, wtab = pair_tables(materials)
-        wtab = wtab.copy()
-        wtab[:, 3] = settings.wall_friction
-        self.wtab = np.ascontiguousarray(wtab)
+        self._contact_tables(materials)
         self.lo = packing.box_lo.copy()
         self.length = packing.lengths.copy()
         self.wall_pos = np.zeros(6)
@@ -455,7 +473,7 @@ class _Engine:
         self.target = np.asarray(target, float).copy()
         g = np.asarray(settings.gravity, float) if "gravity" in mech_effects else np.zeros(3)
         self.grav = g
-        lam = min(rayleigh_wave_speed(m) for m in materials)
+        lam = min(rayleigh_wave_speed(m) for m in (speed_materials or materials))
         self.vmax = settings.max_wall_speed if settings.max_wall_speed is not None else \
             settings.wall_speed_factor * lam
         dmean = 2.0 * float(self.rad.mean())
@@ -490,6 +508,7 @@ class _Engine:
         self.cell_strain_max = 0.25 * self.skin / (dmax + self.skin)
         self.ref_length = self.length.copy()
         # time step
+        self.materials = tuple(materials)
         bound = critical_time_step(self.rad, materials, self.mat)
         if settings.time_step is not None:
             if settings.time_step > bound:
@@ -514,6 +533,52 @@ class _Engine:
         self.wkey = np.zeros(0, np.int64)
         self.wshear = np.zeros((0, 3))
         self.n_rebuilds = 0
+        self.rebuild()
+
+    def _contact_tables(self, materials) -> None:
+        self.ptab, wtab = pair_tables(materials)
+        wtab = wtab.copy()
+        wtab[:, 3] = self.s.wall_friction
+        self.wtab = np.ascontiguousarray(wtab)
+
+    def set_materials(self, materials) -> None:
+        """Swap the contact constants for those of ``materials`` (the same densities: the masses stay) and reset
+        the time step to their Rayleigh-based one (stiffness continuation); positions, velocities, spring
+        history and walls are kept."""
+        old = self.ptab[..., 0].copy()
+        self._contact_tables(materials)
+        self.materials = tuple(materials)
+        self._unload_affinely(old)
+        for a in (self.vel, self.omg, self.wall_vel, self.cell_vel):  # the stage before is static: its motion is
+            a[...] = 0.0                                               # noise that the stiffer contacts would keep
+        if self.s.time_step is None:
+            self.dt = self.s.time_step_factor * critical_time_step(self.rad, materials, self.mat)
+
+    def _unload_affinely(self, old_e: np.ndarray) -> None:
+        """Before stiffer contacts take over: stretch the packing, walls and cell affinely about their centre by the
+        strain eps that takes out, summed over the touching contacts, the overlap each loses at the same Hertz
+        force, delta (1 - (E*_old / E*_new)^(2/3)) (sum over contacts of that / sum of the branch lengths); a
+        sudden jump of the forces by E*_new / E*_old would shake the packing. Then rebuilds the lists."""
+        act = self.pov > 0
+        if not act.any():
+            return
+        i, j = self.pi[act], self.pj[act]
+        ratio = (old_e[self.mat[i], self.mat[j]] / self.ptab[self.mat[i], self.mat[j], 0]) ** (2.0 / 3.0)
+        eps = float(np.sum(self.pov[act] * (1.0 - ratio)) / np.sum(self.rad[i] + self.rad[j]))
+        if not eps > 0:
+            return
+        for a in range(3):  # the servo-controlled axes only (fixed walls and fixed periodic lengths stay)
+            if (self.cell_mode[a] == 0) if self.periodic[a] else not (self.wall_mode[2 * a] == self.wall_mode[2 * a + 1]
+                                                                        == 1):
+                continue
+            if self.periodic[a]:
+                c = self.lo[a] + 0.5 * self.length[a]
+                self.length[a] *= 1.0 + eps
+                self.lo[a] = c - 0.5 * self.length[a]
+            else:
+                c = 0.5 * (self.wall_pos[2 * a] + self.wall_pos[2 * a + 1])
+                self.wall_pos[2 * a:2 * a + 2] = c + (self.wall_pos[2 * a:2 * a + 2] - c) * (1.0 + eps)
+            self.pos[:, a] = c + (self.pos[:, a] - c) * (1.0 + eps)
         self.rebuild()
 
     def rebuild(self) -> None:
@@ -737,7 +802,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
-        eng = _Engine(packing, materials, target, mech, settings)
+        stages = _modulus_stages(materials, settings.soft_modulus_factor)
+        eng = _Engine(packing, stages[0], target, mech, settings, speed_materials=materials)
         stepper, on_check = eng, None
         if settings.minimiser == "fire":
             from .fire import FireMinimiser
@@ -745,18 +811,52 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
             on_check = _settling_phase(eng, stepper, settings)
-        adapt = _TimeStepControl(eng, settings) if (settings.max_time_step_factor > 1.0 and settings.minimiser == "none"
-                                                     and settings.time_step is None) else None
+        adaptive = settings.max_time_step_factor > 1.0 and settings.minimiser == "none" and settings.time_step is None
         timings["setup"] = time.perf_counter() - t0
-        steps, converged, st = _integrate(eng, stepper, settings, settings.max_steps, True, progress, timings,
-                                          on_check, adapt)
+        log = _PhaseLog(settings)
+        steps, stage_rows = 0, []
+        for k, mats in enumerate(stages):
+            if k:
+                eng.set_materials(mats)
+                log.phase, log.offset = len(PHASES) - 1, steps  # the restore stages are part of the settling
+            adapt = _TimeStepControl(eng, settings) if adaptive else None
+            part: dict = {}
+            done, converged, st = _integrate(eng, stepper, settings, settings.max_steps - steps, True,
+                                             None if progress is None else
+                                             (lambda step, info, o=steps: progress(step + o, info)), part,
+                                             on_check, adapt, log)
+            steps += done
+            for key, v in part.items():
+                timings[key] = timings.get(key, 0) + v
+            stage_rows.append({"youngs_modulus": [float(m.youngs_modulus) for m in mats], "steps": int(done),
+                               "converged": bool(converged)})
+            if not converged:
+                break
         if not converged:
             logger.warning("compress: not static after %d steps (unbalanced force ratio %.3g, kinetic energy ratio "
                            "%.3g, stress error %.3g); raise max_steps", steps, st["unbalanced_force_ratio"],
                            st["kinetic_energy_ratio"], st["stress_error"])
         res = _result(eng, st, materials, mech, settings, converged, steps, timings)
         res.timings["total"] = time.perf_counter() - t_start
-        return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds))
+        phases = log.to_dict()
+        if len(stages) > 1:
+            phases["stages"] = stage_rows
+        return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds), phases=phases)
+
+
+#: largest modulus ratio of one restore stage of ``soft_modulus_factor`` (stiffness continuation) (-)
+RESTORE_STAGE_FACTOR = 10.0
+
+
+def _modulus_stages(materials: tuple[Material, ...], factor: float | None) -> list[tuple[Material, ...]]:
+    """The materials of each stage of the stiffness continuation: Young's moduli times ``factor``, then restored
+    in stages of at most ``RESTORE_STAGE_FACTOR``; the last stage is ``materials`` itself. ``[materials]``
+    without continuation."""
+    if factor is None:
+        return [materials]
+    k = max(1, math.ceil(math.log(1.0 / factor) / math.log(RESTORE_STAGE_FACTOR) - 1e-12))
+    scales = [factor ** (1.0 - i / k) for i in range(k)]
+    return [tuple(m.replace(youngs_modulus=m.youngs_modulus * f) for m in materials) for f in scales] + [materials]
 
 
 @contextlib.contextmanager
@@ -830,8 +930,50 @@ class _TimeStepControl:
         self.lowest = min(self.lowest, self.eng.dt)
 
 
+#: the compression ramp ends at the first check with every servo stress within this relative error of its target
+#: (the skeleton carries half the load; ``CompressionResult.phases``)
+RAMP_STRESS_ERROR = 0.5
+#: the phases of ``CompressionResult.phases``, in order
+PHASES = ("ramp", "approach", "settling")
+
+
+class _PhaseLog:
+    """Steps and simulated time per phase of a compression (``CompressionResult.phases``): "ramp" until the first
+    check with the stress error below ``RAMP_STRESS_ERROR``, "approach" (the servo approach) until the first check
+    below ``settle_stress_error``, "settling" from there to the end; plus, per static criterion, the step of the
+    last check at which it failed (the criterion failing last is the one the run waited for)."""
+
+    def __init__(self, settings: CompressionSettings) -> None:
+        self.s = settings
+        self.phase = 0
+        self.offset = 0  # steps of the stages before (stiffness continuation)
+        self.rows = {k: {"steps": 0, "time": 0.0} for k in PHASES}
+        self.last_failed = {"stress_tol": 0, "unbalanced_force_tol": 0, "kinetic_energy_tol": 0}
+
+    def add(self, steps: int, dt: float) -> None:
+        """``steps`` steps of ``dt`` (s) done in the current phase."""
+        row = self.rows[PHASES[self.phase]]
+        row["steps"] += int(steps)
+        row["time"] += steps * dt
+
+    def check(self, step: int, st: dict) -> None:
+        err = st["stress_error"] if st["n_contacts"] > 0 else math.inf
+        if self.phase == 0 and err < RAMP_STRESS_ERROR:
+            self.phase = 1
+        if self.phase == 1 and err < self.s.settle_stress_error:
+            self.phase = 2
+        for name, key in (("stress_tol", "stress_error"), ("unbalanced_force_tol", "unbalanced_force_ratio"),
+                          ("kinetic_energy_tol", "kinetic_energy_ratio")):
+            if not (st["n_contacts"] > 0 and st[key] < getattr(self.s, name)):
+                self.last_failed[name] = int(step) + self.offset
+
+    def to_dict(self) -> dict:
+        return {**{k: dict(v) for k, v in self.rows.items()}, "last_failed": dict(self.last_failed)}
+
+
 def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: int, stop_when_static: bool,
-               progress, timings: dict, on_check=None, adapt=None) -> tuple[int, bool, dict]:
+               progress, timings: dict, on_check=None, adapt=None, phases: _PhaseLog | None = None
+               ) -> tuple[int, bool, dict]:
     """Run ``stepper`` (the engine or a minimiser on it) for up to ``limit`` steps, rebuilding the neighbour
     list when the kernel asks, checking the state every ``check_interval`` steps (and stopping there once
     static if ``stop_when_static``). ``on_check(state)``, if given, is called at each check that is not
@@ -839,7 +981,7 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
     given, is called at every check that is not static (it may change ``eng.dt``). Returns
     (steps done, static at the last check, that state); adds ``time_integration`` (s, the checks included),
     ``neighbour_lists`` (s), ``checks`` (s spent in the state and the step control at the checks) and
-    ``n_checks`` to ``timings``."""
+    ``n_checks`` to ``timings``; ``phases``, if given, logs the steps and simulated time per phase."""
     steps, t_nb, t_ck, n_ck = 0, 0.0, 0.0, 0
     t_run = time.perf_counter()
     st = eng.state()
@@ -847,7 +989,10 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
     while steps < limit:
         todo = min(settings.check_interval, limit - steps)
         while todo > 0:
+            dt = eng.dt
             done, moved = stepper.run(todo)
+            if phases is not None:
+                phases.add(done, dt)  # (FIRE changes eng.dt within the run: its time is the one of its first step)
             steps += done
             todo -= done
             if moved:
@@ -858,6 +1003,8 @@ def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: in
         st = eng.state()
         t_ck += time.perf_counter() - t1
         n_ck += 1
+        if phases is not None:
+            phases.check(steps, st)
         if progress is not None:
             progress(steps, dict(st, step=steps, wall_stress=eng.wall_stress().tolist(),
                                  cell_stress=np.where(eng.cell_mode == 1, eng.cell_stress, np.nan).tolist()))
