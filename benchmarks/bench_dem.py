@@ -23,7 +23,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import dem  # noqa: E402
-from dem.compress import CompressionSettings  # noqa: E402
+from dem.compress import PHASES, CompressionSettings  # noqa: E402
 from dem.neighbours import build_pairs  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
@@ -60,8 +60,9 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: 
           f"{r.time_step:.3g} s, checks {out['checks_seconds']:.2f} s ({out['seconds_per_check'] * 1e3:.2f} ms each), "
           f"lists {r.timings['neighbour_lists']:.1f} s, "
           f"phi {r.solid_fraction:.4f}, Z {r.coordination_number:.3f}, converged {r.converged}", flush=True)
-    print("  phases: " + ", ".join(f"{k} {v['steps']} steps / {v['time'] * 1e3:.2f} ms" for k, v in r.phases.items()
-                                   if k != "last_failed") + f"; last failed at {r.phases['last_failed']}", flush=True)
+    print("  phases: " + ", ".join(f"{k} {r.phases[k]['steps']} steps / {r.phases[k]['time'] * 1e3:.2f} ms"
+                                   for k in PHASES) + f"; last failed at {r.phases['last_failed']}"
+          + (f"; stages {[st['steps'] for st in r.phases['stages']]}" if "stages" in r.phases else ""), flush=True)
     return out
 
 

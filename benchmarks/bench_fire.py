@@ -131,8 +131,8 @@ def main(argv=None) -> int:
                     help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2 "
                          "with contact_time_step_factor 0.4 (the default until issue 12 round 5), dt3 = 3 with 0.6 "
                          "(the default since), default = dem.CompressionSettings()")
-    ap.add_argument("--custom", default=None, type=json.loads,
-                    help='an extra protocol "custom": CompressionSettings changes as JSON, e.g. '
+    ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
+                    help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '
                          '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')
     ap.add_argument("--out", default="benchmarks/results/bench_fire.json")
     ap.add_argument("--trace", type=int, default=None, metavar="SEED", help="trace one seed instead (see above)")
@@ -145,9 +145,10 @@ def main(argv=None) -> int:
     protocols = {"today": dem.CompressionSettings(**FIXED)}
     for name in args.protocols:
         protocols[name] = settings_of(name, args)
-    if args.custom is not None:
-        protocols["custom"] = dem.CompressionSettings(**args.custom)
-        args.protocols = [*args.protocols, "custom"]
+    for k, custom in enumerate(args.custom or []):
+        name = "custom" if k == 0 else f"custom{k + 1}"
+        protocols[name] = dem.CompressionSettings(**custom)
+        args.protocols = [*args.protocols, name]
     warm = dem.random_loose(200, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=999)
     for s in protocols.values():  # JIT / cache load, not timed
         one(warm, args.stress, s)
