@@ -44,8 +44,10 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: 
                   f"{info['kinetic_energy_ratio']:.3g} stress error {info['stress_error']:.3g}", flush=True)
 
     c0 = time.process_time()
-    st = CompressionSettings(max_steps=max_steps).replace(**(settings or {}))
-    r = dem.compress(p, (MAT,), 1e5, settings=st, progress=progress)
+    changes = dict(settings or {})
+    extra = {k: changes.pop(k) for k in ("soft_modulus_factor",) if k in changes}  # a compress argument
+    st = CompressionSettings(max_steps=max_steps).replace(**changes)
+    r = dem.compress(p, (MAT,), 1e5, settings=st, progress=progress, **extra)
     wall = time.perf_counter() - t0
     cpu = time.process_time() - c0
     ps = n * r.n_steps / r.timings["time_integration"]
@@ -72,8 +74,9 @@ def warm_up(settings_list) -> None:
     ~1 CPU-min in the first timed run otherwise)."""
     p = dem.random_loose(5000, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=1)
     for s in settings_list:
-        st = CompressionSettings(max_steps=200).replace(**(s or {}))
-        dem.compress(p, (MAT,), 1e5, settings=st)
+        changes = dict(s or {})
+        extra = {k: changes.pop(k) for k in ("soft_modulus_factor",) if k in changes}
+        dem.compress(p, (MAT,), 1e5, settings=CompressionSettings(max_steps=200).replace(**changes), **extra)
 
 
 def bench_neighbours(sizes) -> list[dict]:
@@ -138,7 +141,8 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=None, help="Numba threads")
     ap.add_argument("--max-steps", type=int, default=2_000_000, help="cap of the 18k compression")
     ap.add_argument("--settings", default=None, type=json.loads, nargs="+",
-                    help='CompressionSettings changes of the 18k compression as JSON, e.g. \'{"settle_local_damping": 0.1}\'; '
+                    help='CompressionSettings changes of the 18k compression as JSON, e.g. \'{"settle_local_damping": 0.1}\' '
+                         '(the key soft_modulus_factor goes to dem.compress as its argument); '
                          'several: each in turn (alternating, --repeats times), side by side in one run')
     ap.add_argument("--repeats", type=int, default=1, help="rounds of the --settings list (alternating)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1], help="packing seeds of the compression (each in turn)")

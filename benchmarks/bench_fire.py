@@ -52,9 +52,19 @@ def settings_of(name: str, args) -> "dem.CompressionSettings":
     return dem.CompressionSettings(**kw, fire_dt_max_factor=args.fire_dt_max)
 
 
-def one(packing, stress, settings) -> dict:
+def split_custom(custom: dict) -> tuple["dem.CompressionSettings", dict]:
+    """A --custom JSON as (CompressionSettings, extra keyword arguments of dem.compress): the key
+    ``soft_modulus_factor`` (stiffness continuation) is an argument of compress, not a setting."""
+    custom = dict(custom)
+    extra = {k: custom.pop(k) for k in ("soft_modulus_factor",) if k in custom}
+    return dem.CompressionSettings(**custom), extra
+
+
+def one(packing, stress, protocol) -> dict:
+    """Compress ``packing`` with ``protocol`` = (CompressionSettings, extra compress keywords), then its ETC."""
+    settings, extra = protocol
     t0, c0 = time.perf_counter(), time.process_time()
-    r = dem.compress(packing, (MAT,), stress, settings=settings)
+    r = dem.compress(packing, (MAT,), stress, settings=settings, **extra)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     etc = compute_etc(r.packing, r.contacts, MAT, ThermalSettings(bc="border", directions="xyz"))
     return {"wall_s": wall, "cpu_s": cpu, "steps": r.n_steps, "converged": r.converged,
@@ -142,12 +152,12 @@ def main(argv=None) -> int:
         return trace(args)
     # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping); the default of
     # dem.compress is now the adaptive step, protocol "dt3" (max_time_step_factor 3, contact_time_step_factor 0.6)
-    protocols = {"today": dem.CompressionSettings(**FIXED)}
+    protocols = {"today": (dem.CompressionSettings(**FIXED), {})}
     for name in args.protocols:
-        protocols[name] = settings_of(name, args)
+        protocols[name] = (settings_of(name, args), {})
     for k, custom in enumerate(args.custom or []):
         name = "custom" if k == 0 else f"custom{k + 1}"
-        protocols[name] = dem.CompressionSettings(**custom)
+        protocols[name] = split_custom(custom)
         args.protocols = [*args.protocols, name]
     warm = dem.random_loose(200, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=999)
     for s in protocols.values():  # JIT / cache load, not timed

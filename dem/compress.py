@@ -108,14 +108,6 @@ class CompressionSettings:
             sets the step itself).
         contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
             in (0, 1].
-        soft_modulus_factor: stiffness continuation (-), in (0, 1), or None (off): compress and settle with every
-            material's Young's modulus times this factor (the Rayleigh-based step grows as its inverse square
-            root) until static, then restore the moduli in stages of at most ``RESTORE_STAGE_FACTOR`` (10), each
-            re-settled until static from the state of the one before (positions and spring history kept, the
-            motion zeroed; before a stage the servo-controlled axes are stretched affinely by the mean overlap
-            the stiffer contacts need less). The last stage has the real moduli and the static criteria above;
-            ``result.phases["stages"]`` has the steps of each. The wall speed cap uses the real moduli' Rayleigh
-            speed. With ``minimiser = "none"`` only. Off by default (docs/dem.md: measured, not kept).
     """
 
     contact_model: str = "hertz"
@@ -144,7 +136,6 @@ class CompressionSettings:
     settle_local_damping: float | None = None
     max_time_step_factor: float = 3.0
     contact_time_step_factor: float = 0.6
-    soft_modulus_factor: float | None = None
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -197,10 +188,6 @@ class CompressionSettings:
             raise ValueError(f"max_time_step_factor must be a finite number >= 1 (1 = fixed time step), got "
                              f"{self.max_time_step_factor!r}")
         pos("contact_time_step_factor", "(-)", 1.0)
-        pos("soft_modulus_factor", "(-)", 1.0, allow_none=True, inclusive_upper=False)
-        if self.soft_modulus_factor is not None and self.minimiser != "none":
-            raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
-                             f"minimiser = {self.minimiser!r}; drop one of them")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -759,7 +746,8 @@ def _result(eng: _Engine, st, materials, mech, settings, converged, n_steps, tim
 
 def compress(packing: Packing, materials, stress, *, effects=frozenset({"friction"}),
              settings: CompressionSettings | None = None,
-             progress: Callable[[int, dict], Any] | None = None) -> CompressionResult:
+             progress: Callable[[int, dict], Any] | None = None,
+             soft_modulus_factor: float | None = None) -> CompressionResult:
     """Compress ``packing`` with servo walls and/or a servo-controlled periodic cell to ``stress`` until static.
 
     On a non-periodic axis two servo walls apply the target stress. On a periodic axis the cell length
@@ -782,6 +770,17 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         settings: numerical settings (default ``CompressionSettings()``).
         progress: optional callback ``progress(step, info)`` every ``check_interval`` steps, ``info`` holding
             the convergence measures.
+        soft_modulus_factor: stiffness continuation (-), in (0, 1), or None (off, the default): compress and
+            settle with every material's Young's modulus times this factor (the Rayleigh-based step grows as its
+            inverse square root) until static, then restore the moduli in stages of at most
+            ``RESTORE_STAGE_FACTOR`` (10), each re-settled until static from the state of the one before
+            (positions and spring history kept, the motion zeroed; before a stage the servo-controlled axes are
+            stretched affinely by the mean overlap the stiffer contacts need less). The last stage has the real
+            moduli and the static criteria of ``settings``; ``result.phases["stages"]`` has the steps of each.
+            The wall speed cap uses the real moduli' Rayleigh speed. With ``minimiser = "none"`` only. An
+            experiment of issue 12 round 5, not a setting (so neither the resolved compression settings of a
+            sweep store nor a bed's cache key change): at 100 kPa 0.01 halves the steps with the statistics
+            within the replicate spread, at 1 MPa it compacts the packing out of it (docs/dem.md).
 
     Returns:
         CompressionResult (``converged`` False if ``max_steps`` ran out; a warning is logged).
@@ -799,10 +798,17 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     materials = _check_materials(packing, materials)
     target = _stress_vector(stress)
     mech, *_ = _mechanics_flags(effects)
+    if soft_modulus_factor is not None:
+        f = soft_modulus_factor
+        if not (isinstance(f, (int, float)) and not isinstance(f, bool) and math.isfinite(f) and 0 < f < 1):
+            raise ValueError(f"soft_modulus_factor must be a finite number in (0, 1) (-), or None; got {f!r}")
+        if settings.minimiser != "none":
+            raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
+                             f"minimiser = {settings.minimiser!r}; drop one of them")
     with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
-        stages = _modulus_stages(materials, settings.soft_modulus_factor)
+        stages = _modulus_stages(materials, soft_modulus_factor)
         eng = _Engine(packing, stages[0], target, mech, settings, speed_materials=materials)
         stepper, on_check = eng, None
         if settings.minimiser == "fire":

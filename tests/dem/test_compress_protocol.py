@@ -1,5 +1,5 @@
 """The protocol of ``dem.compress``: where the steps go (``CompressionResult.phases``) and the stiffness continuation
-(``CompressionSettings.soft_modulus_factor``) against exact lattice answers."""
+(``compress(..., soft_modulus_factor=...)``) against exact lattice answers."""
 import numpy as np
 import pytest
 
@@ -17,7 +17,7 @@ def lattice():
     p = simple_cubic((3, 3, 3), 1e-3)
     real = compress(p, (MAT,), STRESS, effects=frozenset(), settings=CompressionSettings(**TIGHT))
     soft = compress(p, (MAT,), STRESS, effects=frozenset(),
-                    settings=CompressionSettings(soft_modulus_factor=0.01, **TIGHT))
+                    settings=CompressionSettings(**TIGHT), soft_modulus_factor=0.01)
     return real, soft
 
 
@@ -57,9 +57,18 @@ def test_stiffness_continuation_ends_at_the_exact_hertz_state_of_the_real_modulu
     assert "stages" not in real.phases
 
 
-@pytest.mark.parametrize("kw, word", [(dict(soft_modulus_factor=0.0), "soft_modulus_factor"),
-                                      (dict(soft_modulus_factor=1.0), "soft_modulus_factor"),
-                                      (dict(soft_modulus_factor=0.1, minimiser="fire"), "minimiser")])
-def test_bad_continuation_settings_are_rejected(kw, word):
+@pytest.mark.parametrize("factor, kw, word", [(0.0, {}, "soft_modulus_factor"), (1.0, {}, "soft_modulus_factor"),
+                                             (0.1, dict(minimiser="fire"), "minimiser")])
+def test_bad_continuation_settings_are_rejected(factor, kw, word):
     with pytest.raises(ValueError, match=word):
-        CompressionSettings(**kw)
+        compress(simple_cubic((2, 2, 2), 1e-3), (MAT,), STRESS, settings=CompressionSettings(**kw),
+                 soft_modulus_factor=factor)
+
+
+def test_the_continuation_is_no_setting_so_stored_settings_and_bed_keys_do_not_move():
+    """soft_modulus_factor is an argument of compress, not a CompressionSettings field: the resolved settings an
+    upscale store records and the column bed cache key (dem.column.settle_settings_key) are those of round 4."""
+    from dem.column import settle_settings_key
+
+    assert "soft_modulus_factor" not in CompressionSettings().to_dict()
+    assert "soft_modulus_factor" not in settle_settings_key(None)
