@@ -15,7 +15,9 @@ for v in variants:
     for seed in seeds:
         p = dem.random_loose(500, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=seed)
         c = time.process_time()
-        r = dem.compress(p, (MAT,), stress, settings=dem.CompressionSettings(max_steps=300000, **v))
+        kw = dict(v)
+        extra = {k: kw.pop(k) for k in ("soft_modulus_factor",) if k in kw}  # an argument of compress
+        r = dem.compress(p, (MAT,), stress, settings=dem.CompressionSettings(max_steps=300000, **kw), **extra)
         c = time.process_time() - c
         ph = r.phases
         tot.append(r.n_steps)
