@@ -41,7 +41,7 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
              "damp0-settle": dict(settle_local_damping=0.0, **FIXED),
              "dt2": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4),
              "dt3": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6),
-             "default": {}}  # "default": dem.CompressionSettings() as it is (dt3 since issue 12 round 5)
+             "default": {}}  # "default": dem.CompressionSettings() as it is (dt2)
 
 
 def settings_of(name: str, args) -> "dem.CompressionSettings":
@@ -139,8 +139,8 @@ def main(argv=None) -> int:
                          "dt3 0.6)")
     ap.add_argument("--protocols", nargs="*", default=["fire", "fire-settle"], choices=sorted(PROTOCOLS),
                     help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2 "
-                         "with contact_time_step_factor 0.4 (the default until issue 12 round 5), dt3 = 3 with 0.6 "
-                         "(the default since), default = dem.CompressionSettings()")
+                         "with contact_time_step_factor 0.4 (the default), dt3 = 3 with 0.6 (collapses some servo "
+                         "cells, docs/dem.md), default = dem.CompressionSettings()")
     ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
                     help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '
                          '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')
@@ -151,7 +151,7 @@ def main(argv=None) -> int:
     if args.trace is not None:
         return trace(args)
     # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping); the default of
-    # dem.compress is now the adaptive step, protocol "dt3" (max_time_step_factor 3, contact_time_step_factor 0.6)
+    # dem.compress is now the adaptive step, protocol "dt2" (max_time_step_factor 2, contact_time_step_factor 0.4)
     protocols = {"today": (dem.CompressionSettings(**FIXED), {})}
     for name in args.protocols:
         protocols[name] = (settings_of(name, args), {})

@@ -98,8 +98,10 @@ class CompressionSettings:
         settle_local_damping: Cundall local damping of the particles in the settling phase (-), in [0, 1);
             None = ``local_damping`` throughout (damping by phase).
         max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
-            (default 3 with ``contact_time_step_factor`` 0.6, since issue 12 round 5: it passed the replicate test
-            of issue 12 at 0.1, 1 and 10 MPa, see docs/dem.md; before: 2 with 0.4; 1 = the fixed step of before). Above 1 the step is set at every check to
+            (default 2 with ``contact_time_step_factor`` 0.4, which passed the replicate test of issue 12 at 100 kPa
+            and 1 MPa, see docs/dem.md; 1 = the fixed step of before. 3 with 0.6 passes it too on walls but lets a
+            servo-controlled periodic cell collapse along one axis: the step control does not see the cell's and
+            the walls' own mass, docs/dem.md). Above 1 the step is set at every check to
             min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
             ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
             (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
@@ -134,8 +136,8 @@ class CompressionSettings:
     fire_dt_max_factor: float = 3.0
     settle_stress_error: float = 0.05
     settle_local_damping: float | None = None
-    max_time_step_factor: float = 3.0
-    contact_time_step_factor: float = 0.6
+    max_time_step_factor: float = 2.0
+    contact_time_step_factor: float = 0.4
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS

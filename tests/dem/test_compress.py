@@ -187,8 +187,7 @@ def _contact_limit(r, factor):
 def test_adaptive_time_step_follows_the_contact_stiffness_and_keeps_the_exact_static_state(stress, sc_fixed_step):
     """max_time_step_factor: the step is min(factor dt_R, contact limit), never below dt_R; the static state is
     the same fixed point (Hertz forces of the lattice)."""
-    # the default since the replicate test of round 5 (docs/dem.md: 10 seeds at 0.1, 1 and 10 MPa)
-    assert (CompressionSettings().max_time_step_factor, CompressionSettings().contact_time_step_factor) == (3.0, 0.6)
+    assert CompressionSettings().max_time_step_factor == 2.0  # the default since the replicate test (docs/dem.md)
     p = simple_cubic((3, 3, 3), 1e-3)
     s = CompressionSettings(max_time_step_factor=3.0, **TIGHT)
     r = compress(p, (MAT,), stress, effects=frozenset(), settings=s)
