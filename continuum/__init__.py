@@ -4,13 +4,13 @@ dolfinx, gmsh, petsc4py and mpi4py are imported lazily, inside the functions tha
 so ``import continuum`` works without FEniCSx. Entry points: ``BedConfig.from_mapping``,
 ``solve_steady``, ``solve_transient`` and the ``granetc bed`` command.
 """
-from .config import (STRESS_MEASURES, BedConfig, BoundaryCondition, Geometry, Material, Output, PorosityField,
-                     SolverSettings, Source, StressField, TimeSettings)
+from .config import (STRESS_MEASURES, BedConfig, BoundaryCondition, Geometry, KMultiplier, Material, Output,
+                     PorosityField, SolverSettings, Source, StressField, TimeSettings)
 from .fields import janssen_stress, mueller1992_porosity, exponential_porosity, resolve_law, stress_measure
 from .solver import SteadyResult, TransientResult, solve_steady, solve_transient
 
 __all__ = [
-    "BedConfig", "BoundaryCondition", "Geometry", "Material", "Output", "PorosityField", "SolverSettings",
+    "BedConfig", "BoundaryCondition", "Geometry", "KMultiplier", "Material", "Output", "PorosityField", "SolverSettings",
     "Source", "StressField", "TimeSettings", "STRESS_MEASURES", "janssen_stress", "mueller1992_porosity",
     "exponential_porosity", "resolve_law", "stress_measure", "SteadyResult", "TransientResult",
     "solve_steady", "solve_transient", "load_config",

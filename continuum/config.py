@@ -311,6 +311,61 @@ class PorosityField(_FromMapping):
 
 
 @dataclass(frozen=True, slots=True)
+class KMultiplier(_FromMapping):
+    """A dimensionless multiplier m(x) > 0 on the law's tensor: K(x) = m(x) K_law(sigma(x), phi(x)).
+
+    For what a law of (sigma, phi) does not carry, e.g. a measured near-wall layer (the wall-zone model of
+    packed beds, an effective conductivity that varies near the wall: Tsotsas & Schluender 1990, Winterberg &
+    Tsotsas 2000). ``kind = "profile"`` is linear between the points ``at`` and held at the end values outside
+    (as the porosity profile); ``kind = "steps"`` is piecewise constant: ``values[i]`` on
+    [``edges[i]``, ``edges[i+1]``), the end values outside. m is evaluated where K is (the DG0 cell
+    midpoints, or the DG1 nodes).
+
+    Attributes:
+        kind: "uniform", "profile" or "steps".
+        value: the uniform multiplier (-).
+        coordinate: the profile's coordinate: "x", "y", "z" (default), "r" or "wall_distance".
+        at: the profile's coordinates (m), strictly increasing (kind "profile").
+        edges: the steps' edges (m), strictly increasing, one more than ``values`` (kind "steps").
+        values: m (-) at ``at``, or on each step; each > 0.
+    """
+
+    kind: str = "uniform"
+    value: float = 1.0
+    coordinate: str = "z"
+    at: tuple[float, ...] | None = None
+    edges: tuple[float, ...] | None = None
+    values: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        _check_choice("k_multiplier.kind", self.kind, ("uniform", "profile", "steps"))
+        if isinstance(self.value, bool) or not isinstance(self.value, (int, float)) \
+                or not (math.isfinite(self.value) and self.value > 0):
+            raise ValueError(f"k_multiplier.value must be a finite number > 0 (-), got {self.value!r}")
+        if self.kind == "profile":
+            if self.edges is not None:
+                raise ValueError("k_multiplier.edges is read only by kind = 'steps' (a profile takes 'at')")
+            _check_profile("k_multiplier", self.coordinate, self.at, self.values, what="values", lo=0.0, hi=None,
+                           unit="(-)")
+        elif self.kind == "steps":
+            if self.at is not None:
+                raise ValueError("k_multiplier.at is read only by kind = 'profile' (steps take 'edges')")
+            if self.edges is None or self.values is None or len(self.edges) != len(self.values) + 1:
+                raise ValueError("k_multiplier.kind = 'steps' needs edges (m, strictly increasing) and values (-), "
+                                 "one value per step: len(edges) = len(values) + 1")
+            _check_choice("k_multiplier.coordinate", self.coordinate, PROFILE_COORDINATES)
+            e = self.edges
+            if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in e) \
+                    or any(b <= a for a, b in zip(e, e[1:])):
+                raise ValueError(f"k_multiplier.edges must be finite and strictly increasing (m), got {list(e)}")
+        elif self.at is not None or self.edges is not None or self.values is not None:
+            raise ValueError("k_multiplier.at, edges and values are read only by kind = 'profile' / 'steps'")
+        if self.values is not None and not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                               and math.isfinite(v) and v > 0 for v in self.values):
+            raise ValueError(f"k_multiplier.values must be finite numbers > 0 (-), got {list(self.values)}")
+
+
+@dataclass(frozen=True, slots=True)
 class GasField(_FromMapping):
     """The gas in the pores, for a law K(sigma, phi, T, p_gas) with a gas-pressure axis.
 
@@ -552,6 +607,7 @@ class BedConfig:
         material: see :class:`Material`.
         stress: see :class:`StressField`.
         porosity: see :class:`PorosityField`.
+        k_multiplier: see :class:`KMultiplier` (default 1: K is the law's).
         gas: see :class:`GasField`; None for a law without a gas-pressure axis.
         bcs: boundary conditions, at most one per tag; untagged boundaries are insulated.
         source: see :class:`Source`.
@@ -565,6 +621,7 @@ class BedConfig:
     material: Material = field(default_factory=Material)
     stress: StressField = field(default_factory=StressField)
     porosity: PorosityField = field(default_factory=PorosityField)
+    k_multiplier: KMultiplier = field(default_factory=KMultiplier)
     gas: GasField | None = None
     bcs: tuple[BoundaryCondition, ...] = ()
     source: Source = field(default_factory=Source)
@@ -584,7 +641,8 @@ class BedConfig:
 
     #: TOML table name -> field (``[[bc]]`` is the list ``bcs``)
     _TABLES = {"geometry": Geometry, "material": Material, "stress": StressField, "porosity": PorosityField,
-               "gas": GasField, "source": Source, "solver": SolverSettings, "time": TimeSettings, "output": Output}
+               "k_multiplier": KMultiplier, "gas": GasField, "source": Source, "solver": SolverSettings,
+               "time": TimeSettings, "output": Output}
 
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any], base_dir: str | os.PathLike[str] | None = None) -> "BedConfig":

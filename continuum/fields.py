@@ -15,12 +15,12 @@ from upscale.laws import ConstantLaw, law_from_dict, law_variables, load_law
 
 from .expressions import parse_expression
 
-from .config import Geometry, PorosityField, StressField
+from .config import Geometry, KMultiplier, PorosityField, StressField
 
 __all__ = [
     "GeometryInfo", "evaluate_expression", "janssen_stress", "stress_pair", "stress_measure",
     "mueller1992_porosity", "exponential_porosity", "porosity", "resolve_law", "conductivity_values",
-    "law_state_axes", "profile_coordinate", "profile_values",
+    "law_state_axes", "profile_coordinate", "profile_values", "k_multiplier",
 ]
 
 
@@ -224,6 +224,20 @@ def porosity(field: PorosityField, x: np.ndarray, info: GeometryInfo) -> np.ndar
     if field.kind == "expression":
         return evaluate_expression(field.expression or "0", x, info)
     return np.broadcast_to(np.asarray(field.function(x), dtype=np.float64), (n,)).copy()  # type: ignore[misc]
+
+
+def k_multiplier(field: KMultiplier, x: np.ndarray, info: GeometryInfo) -> np.ndarray:
+    """m (-) of :class:`KMultiplier` at points x (3, N): uniform, linear between ``at`` (``"profile"``) or
+    piecewise constant on [edges[i], edges[i+1]) (``"steps"``); the end values outside."""
+    n = x.shape[1]
+    if field.kind == "uniform":
+        return np.full(n, float(field.value))
+    c = profile_coordinate(field.coordinate, x, info)
+    if field.kind == "profile":
+        return profile_values(field.at, field.values, c)
+    edges = np.asarray(field.edges, dtype=np.float64)
+    i = np.clip(np.searchsorted(edges, c, side="right") - 1, 0, edges.size - 2)
+    return np.asarray(field.values, dtype=np.float64)[i]
 
 
 def resolve_law(spec: Any) -> Any:

@@ -30,8 +30,8 @@ from . import _compat
 from .config import BedConfig, BoundaryCondition
 from upscale.laws import law_variables
 
-from .fields import (GeometryInfo, conductivity_values, law_state_axes, porosity, resolve_law, stress_measure,
-                     stress_pair, value_function)
+from .fields import (GeometryInfo, conductivity_values, k_multiplier, law_state_axes, porosity, resolve_law,
+                     stress_measure, stress_pair, value_function)
 from .geometry import MeshData, build_mesh
 
 __all__ = ["SteadyResult", "TransientResult", "solve_steady", "solve_transient", "LinearSolveInfo", "PicardError",
@@ -180,6 +180,8 @@ def conductivity_field(mesh_data: MeshData, config: BedConfig, law: Any, tempera
         if config.material.clamp_to_validity:
             state = {a: (np.clip(v, *validity[a]) if a in validity else v) for a, v in state.items()}
         K = conductivity_values(law, s, phi, gdim, state, extrapolate_stress=clamp == "porosity")
+        if config.k_multiplier.kind != "uniform" or config.k_multiplier.value != 1.0:
+            K = K * k_multiplier(config.k_multiplier, x, info)[:, None, None]
         eig = np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, 1, 2))) if K.size else np.ones((0, gdim))
         if eig.size and eig.min() <= 0:
             raise ValueError("the law gives a conductivity tensor that is not positive definite")
