@@ -1,5 +1,6 @@
 """Binned profiles of a bed (solid fraction, coordination, stress, temperature), its steady heat solve, windows'
-ETC tensors and the wall heat transfer coefficient alpha_w (SI units; issue 13).
+ETC tensors, the wall heat transfer coefficient alpha_w and the wall-zone model's film and layer (SI units;
+issue 13).
 
 Everything is vectorised over particles and contacts (``np.bincount``): the bins are slabs normal to
 ``axis`` between ``lo`` and ``hi``; the spread of a bin is the standard deviation (ddof = 1) of the same
@@ -35,7 +36,7 @@ if TYPE_CHECKING:  # dem.thermal is imported where it is used: ``import dem`` lo
 
 __all__ = ["Profile", "bed_profiles", "sphere_slab_volumes", "BedHeat", "bed_heat", "packing_heat", "window_etc",
            "segment_fractions", "window_average", "WindowTensor", "in_situ_windows", "WINDOW_ESTIMATORS",
-           "WallCoefficient", "wall_coefficient", "PROFILE_UNITS"]
+           "WallCoefficient", "wall_coefficient", "WallZone", "wall_zone", "PROFILE_UNITS"]
 
 #: how a window's ETC tensor is measured: "in-situ" (the whole bed solved three times, each window's volume
 #: averages of flux and gradient: :func:`in_situ_windows`) or "border" (the window cut out and solved on its
@@ -553,3 +554,90 @@ def wall_coefficient(packing: Packing, heat: BedHeat, *, side: str = "hot", bins
         alpha = q / abs(jump) if jump != 0 else math.inf
         k = q / abs(slope) if slope != 0 else math.inf
     return WallCoefficient(float(alpha), float(k), float(slope), jump, resid, int(sel.sum()))
+
+
+@dataclass(frozen=True)
+class WallZone:
+    """A wall-zone model of one heated wall, measured from a bed's steady temperature profile: a wall film of
+    conductance ``alpha_film`` at the wall plane, then a layer ``layer_thickness`` thick of conductivity
+    ``layer_k``, then the bulk (the line of :func:`wall_coefficient`).
+
+    Attributes:
+        side: "hot" or "cold".
+        alpha_film: the film's conductance (W/(m^2 K)).
+        layer_thickness: delta, the layer's thickness from the wall plane (m).
+        layer_k: the layer's conductivity (W/(m K)).
+        bulk_k: the bulk conductivity of the same bed (W/(m K); :attr:`WallCoefficient.bulk_k`).
+        layer_ratio: layer_k / bulk_k (-): the multiplier the wall-zone continuum puts on the law's K.
+        first_distance: s_1, the mean distance of the first bin's particle centres from the wall plane (m).
+        first_temperature: T_1, their mean temperature (K).
+        alpha_w: the two-parameter model's alpha_w of the same profile (W/(m^2 K)); by construction its
+            excess resistance (T_wall - T_line(wall))/q, signed along the heat flow, is
+            1/alpha_film + delta/layer_k - delta/bulk_k (= 1/alpha_w when it is positive; a layer that conducts
+            better than the bulk can make it negative, which alpha_w = q/|jump| does not show).
+    """
+
+    side: str
+    alpha_film: float
+    layer_thickness: float
+    layer_k: float
+    bulk_k: float
+    layer_ratio: float
+    first_distance: float
+    first_temperature: float
+    alpha_w: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in ("side", "alpha_film", "layer_thickness", "layer_k", "bulk_k",
+                                              "layer_ratio", "first_distance", "first_temperature", "alpha_w")}
+
+
+def wall_zone(packing: Packing, heat: BedHeat, *, side: str = "hot", bins: int = 20, margin: float = 2.0,
+              layer: float = 1.0) -> WallZone:
+    """The wall-zone model of the hot (lower) or cold (upper) wall on ``heat.axis``, measured from the bed.
+
+    The bulk line is :func:`wall_coefficient`'s (``bins``, ``margin``); the layer spans the wall plane to
+    delta = ``layer`` mean diameters (at most ``margin``) and is taken to end on the bulk line, T(delta) =
+    T_line(delta). The first bin (``bins`` slabs, the one at the wall) gives s_1 and T_1 (the mean distance and
+    temperature of its particles with a temperature; s_1 < delta). With q = Q/A the wall's heat flux:
+
+        layer_k = q (delta - s_1) / |T_1 - T_line(delta)|,   1/alpha_film = |T_wall - T_1| / q - s_1 / layer_k,
+
+    so a 1-D continuum with the film, the layer and the bulk passes through T_1 at s_1 and joins the bulk line at
+    delta. A bed whose first bin lies on the bulk line gives layer_k = bulk_k and alpha_film = alpha_w (the
+    two-parameter model). A first bin that leaves no positive film resistance or layer conductivity (the layer
+    cannot be resolved with these bins) is a ValueError.
+    """
+    if not (isinstance(layer, (int, float)) and math.isfinite(layer) and 0 < layer <= margin):
+        raise ValueError(f"layer must be a number of mean diameters in (0, margin = {margin:g}], got {layer!r}")
+    wc = wall_coefficient(packing, heat, side=side, bins=bins, margin=margin)
+    a = heat.axis
+    d = 2.0 * float(packing.radii.mean())
+    lo, hi = float(packing.box_lo[a]), float(packing.box_hi[a])
+    x = packing.positions[:, a]
+    t = np.asarray(heat.temperatures, float)
+    width = (hi - lo) / bins
+    x_w, t_w, inward = (lo, heat.hot_temperature, 1.0) if side == "hot" else (hi, heat.cold_temperature, -1.0)
+    dist = inward * (x - x_w)
+    first = np.isfinite(t) & (dist >= 0) & (dist < width)
+    if not first.any():
+        raise ValueError(f"the first bin at the {side} wall holds no particle with a temperature; use fewer bins")
+    s1, t1 = float(dist[first].mean()), float(t[first].mean())
+    delta = layer * d
+    if not s1 < delta:
+        raise ValueError(f"the layer ({layer:g} mean diameters) must reach beyond the first bin's particle centres "
+                         f"({s1 / d:.3g} mean diameters from the {side} wall); make it thicker")
+    area = float(np.prod(np.delete(packing.lengths, a)))
+    q = abs(float(heat.heat_flow_W[side])) / area
+    t_line = lambda s: t_w - wc.wall_jump + wc.bulk_gradient * inward * s  # noqa: E731
+    drop = (t1 - t_line(delta)) * (1.0 if side == "hot" else -1.0)  # along the heat flow: > 0
+    if not drop > 0:
+        raise ValueError(f"the first bin at the {side} wall does not lie upstream of the bulk line at delta "
+                         f"({layer:g} mean diameters): the layer conducts no heat; use another layer thickness")
+    layer_k = q * (delta - s1) / drop
+    r_film = abs(t_w - t1) / q - s1 / layer_k
+    if not r_film > 0:
+        raise ValueError(f"the layer ({layer:g} mean diameters) leaves no film resistance at the {side} wall (the first "
+                         f"bin is as far below the wall temperature as the layer alone explains); make it thinner")
+    return WallZone(side, 1.0 / r_film, float(delta), float(layer_k), float(wc.bulk_k),
+                    float(layer_k / wc.bulk_k), s1, t1, float(wc.alpha_w))
