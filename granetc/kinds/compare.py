@@ -102,6 +102,10 @@ class CompareSpec:
         groups: sub-columns of the cross-section whose bin means give the spread (std, ddof = 1).
         wall_margin: bins farther than this many mean diameters from both heated walls make the bulk line of
             the alpha_w fit.
+        wall_layer: thickness delta of the wall-zone model's near-wall layer (mean diameters, at most
+            ``wall_margin``; 0: no wall-zone model). Each heated wall gets a film alpha_film and a layer whose
+            conductivity is layer_ratio times the law's, both measured from the DEM bed
+            (:func:`dem.profiles.wall_zone`); reported under ``wall_zone`` next to the two-parameter model.
         windows: ETC windows at evenly spaced depths (0: none).
         window_size: side of the cubic windows (mean diameters).
         window_border: thickness of the border regions (mean diameters): the whole bed's affine border for
@@ -128,6 +132,7 @@ class CompareSpec:
     height_bins: int = 10
     groups: int = 4
     wall_margin: float = 2.0
+    wall_layer: float = 1.0
     windows: int = 3
     window_size: float = 6.0
     window_border: float = 1.0
@@ -164,6 +169,10 @@ class CompareSpec:
             if isinstance(v, bool) or not isinstance(v, int) or v < least:
                 raise ValueError(f"[compare].{k} must be an integer >= {least}, got {v!r}")
         finite_positive("[compare].wall_margin", self.wall_margin, "mean diameters")
+        if isinstance(self.wall_layer, bool) or not isinstance(self.wall_layer, (int, float)) \
+                or not 0.0 <= self.wall_layer <= self.wall_margin:
+            raise ValueError(f"[compare].wall_layer must be a number of mean diameters in [0, wall_margin = "
+                             f"{self.wall_margin:g}] (0: no wall-zone model), got {self.wall_layer!r}")
         finite_positive("[compare].window_size", self.window_size, "mean diameters")
         finite_positive("[compare].window_border", self.window_border, "mean diameters")
         if self.window_estimator == "border" and not 2.0 * self.window_border < self.window_size:
@@ -408,7 +417,7 @@ def _walls(bed, axis: int) -> tuple[float, float]:
 
 
 def _dem_side(scene, bed) -> dict[str, Any]:
-    from dem.profiles import bed_heat, bed_profiles, wall_coefficient
+    from dem.profiles import bed_heat, bed_profiles, wall_coefficient, wall_zone
 
     cmp = scene.compare
     a = cmp.axis
@@ -432,9 +441,19 @@ def _dem_side(scene, bed) -> dict[str, Any]:
     for side in ("hot", "cold"):
         w = wall_coefficient(p, heat, side=side, bins=cmp.bins, margin=cmp.wall_margin)
         walls[side] = w
+    # the wall-zone model's film and layer of each heated wall; a bed whose first bin does not resolve them is
+    # reported (the reason), not run
+    zones: dict[str, Any] | None = None
+    zone_error = None
+    if cmp.wall_layer > 0:
+        try:
+            zones = {side: wall_zone(p, heat, side=side, bins=cmp.bins, margin=cmp.wall_margin,
+                                     layer=cmp.wall_layer) for side in ("hot", "cold")}
+        except ValueError as exc:
+            zones, zone_error = None, str(exc)
     t3 = time.perf_counter()
     return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
-            "lo": lo, "hi": hi,
+            "zones": zones, "zone_error": zone_error, "lo": lo, "hi": hi,
             "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
 
 
@@ -628,8 +647,25 @@ def _clamp(law):
 
 
 # ------------------------------------------------------------------------------------------- the continuum
-def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, out: Path | None) -> dict[str, Any]:
-    """The continuum on the bed's box with the measured (or Janssen) stress and porosity profiles."""
+def _layer_steps(lo: float, hi: float, cells: int, layers: list[tuple[float, float, float]]) -> dict[str, Any]:
+    """The ``k_multiplier`` steps (continuum ``KMultiplier``, one step per mesh cell of the uniform mesh of
+    ``cells`` cells on [lo, hi]) of layers (a, b, m): the multiplier m on [a, b], 1 elsewhere. A cell that a layer
+    cuts gets its series equivalent 1 / (sum_i f_i / m_i + 1 - sum_i f_i) (f_i the fraction of the cell in layer
+    i): the cell then has the resistance along the axis that the layers give it (the DG0 conductivity is one value
+    per cell), so the 1-D series resistance is the layers' exactly on any mesh."""
+    edges = np.linspace(lo, hi, cells + 1)
+    inv = np.ones(cells)
+    for a, b, m in layers:
+        f = np.clip((np.minimum(edges[1:], b) - np.maximum(edges[:-1], a)) / np.diff(edges), 0.0, 1.0)
+        inv += f * (1.0 / m - 1.0)
+    return {"kind": "steps", "edges": edges.tolist(), "values": (1.0 / inv).tolist()}
+
+
+def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out: Path | None) -> dict[str, Any]:
+    """The continuum on the bed's box with the measured (or Janssen) stress and porosity profiles; ``model``:
+    ``"dirichlet"`` (the wall temperatures on the walls), ``"robin"`` (the two-parameter model: the bulk up to the
+    wall, Robin h = alpha_w) or ``"wall_zone"`` (Robin h = alpha_film, the layer's multiplier on the law's K within
+    delta of each heated wall, the bulk porosity up to the wall)."""
     from continuum import BedConfig, solve_steady
 
     cmp = scene.compare
@@ -651,26 +687,36 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, ou
     stress["measure"] = cmp.stress_measure
     sf = dem["along"]["solid_fraction"]
     phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
+    robin = model != "dirichlet"
     if robin:
         # the two-parameter model: the bulk up to the wall, the near-wall excess resistance all in alpha_w
         # (the bins wall_coefficient's bulk line ignores get the bulk porosity, else it would count twice)
         bulk = _bulk_bins(scene, bed, dem)
         phi = np.where(bulk, phi, float(np.mean(phi[bulk])))
     porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
-    if robin:
+    multiplier = {"kind": "uniform", "value": 1.0}
+    if model == "wall_zone":
+        z = dem["zones"]
+        bcs = [{"tag": tags[0], "kind": "robin", "h": float(z["hot"].alpha_film), "ambient": cmp.hot_temperature},
+               {"tag": tags[1], "kind": "robin", "h": float(z["cold"].alpha_film), "ambient": cmp.cold_temperature}]
+        w_lo, w_hi = float(lo[a]), float(hi[a])
+        multiplier = {"coordinate": "xyz"[a], **_layer_steps(w_lo, w_hi, cmp.mesh_cells, [
+            (w_lo, w_lo + z["hot"].layer_thickness, z["hot"].layer_ratio),
+            (w_hi - z["cold"].layer_thickness, w_hi, z["cold"].layer_ratio)])}
+    elif robin:
         w = dem["walls"]
         bcs = [{"tag": tags[0], "kind": "robin", "h": float(w["hot"].alpha_w), "ambient": cmp.hot_temperature},
                {"tag": tags[1], "kind": "robin", "h": float(w["cold"].alpha_w), "ambient": cmp.cold_temperature}]
     else:
         bcs = [{"tag": tags[0], "kind": "dirichlet", "temperature": cmp.hot_temperature},
                {"tag": tags[1], "kind": "dirichlet", "temperature": cmp.cold_temperature}]
-    label = "robin" if robin else "dirichlet"
+    label = model.replace("_", "-")
     t0 = time.perf_counter()
     cfg = BedConfig.from_mapping({
         "kind": "bed", "name": f"{scene.name}-continuum-{label}",
         "geometry": {"kind": "box", "lower": lo.tolist(), "upper": hi.tolist(), "cells": cells},
         "material": {"law": law, "clamp_to_validity": _clamp(law)},
-        "stress": stress, "porosity": porosity, "bc": bcs,
+        "stress": stress, "porosity": porosity, "k_multiplier": multiplier, "bc": bcs,
         "output": {"directory": str((out or Path(".")) / f"continuum-{label}"),
                    "xdmf": out is not None and scene.output.vtu, "plots": False, "summary": out is not None},
     })
@@ -729,6 +775,36 @@ def _errors(dem: dict, cont: dict, bulk: np.ndarray) -> dict[str, float]:
             "profile_fraction_within_particle_scatter": float(np.mean(np.abs(diff[ok]) <= dem["scatter"][ok]))}
 
 
+def _zone_summary(scene, dem: dict, zone: dict | None, bulk: np.ndarray, two_parameter: dict) -> dict[str, Any]:
+    """The wall-zone model's block of summary.json: its parameters (measured), its errors (the keys of the
+    two-parameter model's, one value each) and the near-wall bins of both models."""
+    cmp = scene.compare
+    out: dict[str, Any] = {"layer_thickness_diameters": cmp.wall_layer}
+    if cmp.wall_layer == 0:
+        return {**out, "status": "off ([compare].wall_layer = 0)"}
+    if zone is None:
+        return {**out, "status": f"not resolved: {dem['zone_error']}"}
+    e = _errors(dem, zone, bulk)
+    T = dem["along"]["T"]
+    near = ~bulk & np.isfinite(T.std)
+
+    def within_near(c):
+        d = np.abs(np.asarray(c["T_at_bins"]) - np.asarray(T.mean))
+        return float(np.mean(d[near] <= T.std[near])) if near.any() else None
+
+    return {**out, "status": "ok",
+            "walls": {side: z.to_dict() for side, z in dem["zones"].items()},
+            **e,
+            "profile_fraction_within_spread_near_wall": within_near(zone),
+            "profile_fraction_within_spread_near_wall_two_parameter": within_near(two_parameter),
+            "heat_flow_W": zone["heat_flow_W"], "T_at_bins_K": zone["T_at_bins"], "T_at_bin_x_K": zone["T_at_bin_x"],
+            "outside_validity_fraction": zone["outside_validity_fraction"], "k_range": zone["k_range"],
+            "measured": "alpha_film and layer_ratio (= layer_k / the DEM bulk k) of each heated wall, from the DEM "
+                        "bins (dem.profiles.wall_zone)",
+            "predicted": "the bulk K (the law), hence the heat flow and every bin's temperature; the layer's K is "
+                         "layer_ratio times the law's"}
+
+
 def _bulk_bins(scene, bed, dem) -> np.ndarray:
     """Bins of the heat-axis profile farther than wall_margin mean diameters from both heated walls."""
     d = 2.0 * float(np.mean(bed.packing.radii))
@@ -750,7 +826,7 @@ def _plot_profiles(path: Path, name: str, dem: dict, conts: dict, axis: int, jan
     x = np.where(np.isfinite(dem["x_mean"]), dem["x_mean"], T.centres)
     ax.errorbar(x * 1e3, T.mean, yerr=T.std, fmt="o", ms=4, capsize=2, label="DEM bins (spread over sub-columns)")
     for label, c in conts.items():
-        ax.plot(c["x_m"] * 1e3, c["T_profile"], "-" if label == "with_alpha_w" else "--",
+        ax.plot(c["x_m"] * 1e3, c["T_profile"], {"with_alpha_w": "-", "wall_zone": ":"}.get(label, "--"),
                 label=f"continuum {label.replace('_', ' ')}")
     ax.set_xlabel(f"{'xyz'[axis]} (mm)")
     ax.set_ylabel("T (K)")
@@ -865,11 +941,15 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     janssen = _janssen(scene, bed, dem["height"])
     # the continuum, without and with alpha_w
     conts = {}
-    for label, robin in (("without_alpha_w", False), ("with_alpha_w", True)):
-        conts[label] = _continuum(scene, bed, dem, law, janssen, robin, out)
+    for label, model in (("without_alpha_w", "dirichlet"), ("with_alpha_w", "robin")):
+        conts[label] = _continuum(scene, bed, dem, law, janssen, model, out)
         timings[f"continuum_{label}"] = conts[label]["seconds"]
     bulk = _bulk_bins(scene, bed, dem)
     errors = {label: _errors(dem, c, bulk) for label, c in conts.items()}
+    zone = None
+    if dem["zones"] is not None:
+        zone = _continuum(scene, bed, dem, law, janssen, "wall_zone", out)
+        timings["continuum_wall_zone"] = zone["seconds"]
     # the same errors with the continuum sampled at each bin's mean particle coordinate (its y-z mean profile)
     errors_x = {label: _errors(dem, {**c, "T_at_bins": c["T_at_bin_x"]}, bulk) for label, c in conts.items()}
     dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
@@ -915,6 +995,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "packing": [pk.kind for pk in law_info["spec"].packing], "stress_variable": law_info["stress_variable"],
                 "stress_range_Pa": list(law_info["stress_range"]),
                 "branches": law_info["branches"], "validity": dict(law.validity)},
+        "wall_zone": _zone_summary(scene, dem, zone, bulk, conts["with_alpha_w"]),
         "windows": windows,
         "continuum": {k: {"heat_flow_W": c["heat_flow_W"], "T_at_bins_K": c["T_at_bins"],
                           "T_at_bin_x_K": c["T_at_bin_x"],
@@ -923,7 +1004,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     }
     files = []
     if out is not None and scene.output.png:
-        _plot_profiles(out / "profiles.png", scene.name, dem, conts, a, janssen)
+        _plot_profiles(out / "profiles.png", scene.name, dem,
+                       {**conts, **({"wall_zone": zone} if zone is not None else {})}, a, janssen)
         files.append("profiles.png")
         if windows:
             _plot_windows(out / "windows.png", scene.name, windows, law_info)
@@ -944,6 +1026,16 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         f"multiscale without alpha_w: heat flow {100 * e_n['heat_flow_relative_error']:+.1f} %, profile max "
         f"{e_n['profile_max_error_K']:.3g} K, {100 * e_n['profile_fraction_within_spread']:.0f} % within the spread",
     ]
+    wz = summary["wall_zone"]
+    if wz["status"] == "ok":
+        report.append(
+            f"multiscale wall-zone model (film + {cmp.wall_layer:g} d layer, ratio hot/cold "
+            f"{wz['walls']['hot']['layer_ratio']:.3g}/{wz['walls']['cold']['layer_ratio']:.3g}): heat flow "
+            f"{100 * wz['heat_flow_relative_error']:+.1f} %, profile max {wz['profile_max_error_K']:.3g} K, "
+            f"{100 * wz['profile_fraction_within_spread']:.0f} % of bins within the DEM spread "
+            f"({100 * wz['profile_fraction_within_spread_bulk']:.0f} % of the bulk bins)")
+    else:
+        report.append(f"wall-zone model: {wz['status']}")
     if windows:
         report.append(f"windows ({cmp.window_estimator}): " + "; ".join(
             f"depth {w['depth_m'] * 1e3:.0f} mm k = {w['k']:.3g} +- {w['window_k_std']:.2g} vs law "

@@ -7,6 +7,7 @@ nothing.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 
 import numpy as np
@@ -137,6 +138,89 @@ def test_acceptance_on_the_test_bed(runs):
     assert s["profile_max_error_K"]["without_alpha_w"] > s["profile_max_error_K"]["with_alpha_w"]
 
 
+def test_wall_zone_model_on_the_test_bed(runs):
+    """The wall-zone model (film + a one-diameter layer measured from the bed, the law's bulk): its own summary
+    block, the two-parameter keys unchanged beside it; its measured parameters obey the identity with alpha_w;
+    it represents the near-wall bins at least as well as the two-parameter model, and keeps the bulk."""
+    s = runs["first"]
+    wz = s["wall_zone"]
+    assert wz["status"] == "ok" and wz["layer_thickness_diameters"] == 1.0
+    assert s["time_s"]["continuum_wall_zone"] > 0
+    d = 2.0 * np.mean(dem.column.ColumnBed.load(s["dem"]["bed_cache"]["file"]).packing.radii)
+    for side in ("hot", "cold"):
+        w = wz["walls"][side]
+        assert w["layer_thickness"] == pytest.approx(d, rel=1e-12)
+        assert 0.3 * d < w["first_distance"] < d and w["alpha_film"] > 0 and 0.2 < w["layer_ratio"] < 2.0
+        assert w["alpha_w"] == s["dem"]["alpha_w"][side]["alpha_w"]
+        jump = s["dem"]["alpha_w"][side]["wall_jump"] * (1.0 if side == "hot" else -1.0)
+        r_excess = np.sign(jump) / w["alpha_w"]
+        assert r_excess == pytest.approx(1 / w["alpha_film"] + w["layer_thickness"] / w["layer_k"]
+                                         - w["layer_thickness"] / w["bulk_k"], rel=1e-9)
+    for key in ("heat_flow_relative_error", "profile_max_error_K", "profile_rms_error_K",
+                "profile_fraction_within_spread", "profile_fraction_within_spread_bulk",
+                "profile_fraction_within_particle_scatter", "profile_fraction_within_spread_near_wall"):
+        assert np.isfinite(wz[key]), key
+    assert abs(wz["heat_flow_relative_error"]) < 0.1
+    assert wz["profile_fraction_within_spread_bulk"] == 1.0
+    assert wz["profile_fraction_within_spread_near_wall"] >= wz["profile_fraction_within_spread_near_wall_two_parameter"]
+    assert wz["profile_max_error_K"] <= s["profile_max_error_K"]["with_alpha_w"]
+    off = run_scene(scene_from_mapping(_scene(runs["cache"], wall_layer=0.0), name="off"), None, progress=False)
+    assert off["wall_zone"]["status"].startswith("off") and "continuum_wall_zone" not in off["time_s"]
+    assert _errors(off) == _errors(s)
+
+
+def test_wall_zone_with_the_bulk_as_its_layer_is_the_two_parameter_model(runs):
+    """The wall-zone continuum with layer_ratio = 1 and alpha_film = alpha_w is the two-parameter continuum: the
+    same heat flow and bin temperatures to round-off."""
+    scene = scene_from_mapping(_scene(runs["cache"]), name="same")
+    bed, info = compare._bed(scene, runs["cache"], False)
+    assert info["cached"]
+    side = compare._dem_side(scene, bed)
+    law = compare._law(scene, side["height"], runs["cache"], False)["law"]
+    two = compare._continuum(scene, bed, side, law, None, "robin", None)
+    zones = {k: dataclasses.replace(z, alpha_film=side["walls"][k].alpha_w, layer_ratio=1.0)
+             for k, z in side["zones"].items()}
+    zone = compare._continuum(scene, bed, {**side, "zones": zones}, law, None, "wall_zone", None)
+    for k in ("hot", "cold"):
+        assert zone["heat_flow_W"][k] == pytest.approx(two["heat_flow_W"][k], rel=1e-10)
+    np.testing.assert_allclose(zone["T_at_bins"], two["T_at_bins"], rtol=0, atol=1e-9)
+    # and the measured layer is not the bulk: the model differs from the two-parameter one
+    measured = compare._continuum(scene, bed, side, law, None, "wall_zone", None)
+    assert np.max(np.abs(np.subtract(measured["T_at_bins"], two["T_at_bins"]))) > 1e-3
+
+
+@pytest.mark.parametrize("cells", [40, 48, 45])
+def test_layer_steps_keep_the_series_resistance_on_any_mesh(cells):
+    """The cells a layer cuts get their series equivalent: a bar with Robin films at both ends, layers of m_1, m_2
+    at the walls and the bulk k carries the flux of the series circuit, and T at every node is exact, on meshes
+    whose nodes miss the layers' edges (40, 48 cells) or meet them (45)."""
+    from continuum import BedConfig, solve_steady
+
+    L, k, h1, h2 = 0.09, 8.0, 3300.0, 3100.0
+    layers = [(0.0, 0.006, 0.77), (0.084, L, 0.8)]
+    steps = compare._layer_steps(0.0, L, cells, layers)
+    dx = np.diff(steps["edges"])
+    r_layers = 0.006 / 0.77 + 0.006 / 0.8 + (L - 0.012)
+    assert float(np.sum(dx / np.asarray(steps["values"]))) == pytest.approx(r_layers, rel=1e-12)
+    cfg = BedConfig.from_mapping({
+        "geometry": {"kind": "interval", "lower": [0.0], "upper": [L], "cells": [cells]},
+        "material": {"law": {"form": "constant", "k": k}}, "stress": {"kind": "uniform", "value": 0.0},
+        "porosity": {"kind": "uniform", "value": 0.4}, "k_multiplier": {"coordinate": "x", **steps},
+        "bc": [{"tag": "xmin", "kind": "robin", "h": h1, "ambient": 283.0},
+               {"tag": "xmax", "kind": "robin", "h": h2, "ambient": 273.0}],
+        "output": {"xdmf": False, "plots": False, "summary": False}})
+    res = solve_steady(cfg, write=False)
+    q = 10.0 / (1 / h1 + r_layers / k + 1 / h2)
+    assert res.summary["heat_flow_W"]["xmax"] == pytest.approx(q, rel=1e-9)
+    x = res.temperature.function_space.tabulate_dof_coordinates()[:, 0]
+
+    def resistance_to(xx):  # int_0^x dx / (m k)
+        r = np.minimum(xx, 0.006) / 0.77 + np.clip(xx - 0.006, 0.0, L - 0.012) + np.clip(xx - 0.084, 0.0, None) / 0.8
+        return r / k
+    exact = 283.0 - q / h1 - q * resistance_to(x)
+    np.testing.assert_allclose(np.asarray(res.temperature.x.array)[: x.size], exact, rtol=0, atol=1e-9)
+
+
 def test_second_run_remakes_neither_bed_nor_law(runs):
     assert runs["calls_second"] == {"settle": 0, "rve": 0}
     assert runs["second"]["dem"]["bed_cache"]["cached"] and runs["second"]["law"]["cached"]
@@ -232,6 +316,8 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"sweep": 3}}, r"\[compare\].sweep must be a table"),
     ({"compare": {"slabs": 8}}, r"unknown key"),
     ({"compare": {"workers": 0}}, r"\[compare\].workers must be an integer >= 1"),
+    ({"compare": {"wall_layer": 2.0}}, r"\[compare\].wall_layer must be a number of mean diameters in \[0, wall_margin"),
+    ({"compare": {"wall_layer": -1.0}}, r"\[compare\].wall_layer must be"),
     ({"column": {"n": 1}}, "column n must be"),
     ({"column": {"widht": 0.05}}, "widht"),
     ({"thermal": {"bc": "walls"}}, r"\[thermal\].bc is set by the comparison"),
