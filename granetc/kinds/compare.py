@@ -60,7 +60,7 @@ from ..scene.options import add_common_arguments, overrides
 from ..scene.schema import build_dataclass, finite_positive, package_section
 from ..scene.templates import MATERIAL, OUTPUT
 
-__all__ = ["CompareSpec", "slab_average", "particle_scatter", "default_cache_dir", "default_sweep", "fit_janssen"]
+__all__ = ["CompareSpec", "TransverseLaw", "slab_average", "particle_scatter", "default_cache_dir", "default_sweep", "fit_janssen"]
 
 NAME = "compare"
 SUMMARY = "the DEM reference bed (settled column) vs the multiscale answer (periodic-RVE law + continuum)"
@@ -74,6 +74,8 @@ EFFECTS = frozenset({"friction"}) | (THERMAL_EFFECTS - {"transient"})
 CLI_OUT_DIR = True
 NEEDS = ("friction", "contact-conduction", "wall-conduction")
 HEATINGS = ("lateral", "vertical")
+#: how the law's tensor is used: as fitted, or projected onto transverse isotropy about z (TransverseLaw)
+LAW_SYMMETRIES = ("none", "transverse")
 STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
@@ -117,6 +119,9 @@ class CompareSpec:
             "mean" (sigma_v + 2 sigma_h)/3 (default: the law's RVEs are tabulated on their mean stress), "vertical",
             "horizontal", "max", "min"; also used for the windows' law values.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
+        law_symmetry: ``"none"`` (default: the law's tensor as fitted) or ``"transverse"`` (projected onto
+            transverse isotropy about z, :class:`TransverseLaw`: exact for deposits, whose ensemble is symmetric
+            about the gravity axis; removes the replicates' noise in K_xx - K_yy and the off-diagonal terms).
         mesh_cells: continuum cells along the heat axis.
         mesh_cells_height: continuum cells along the height for lateral heating (the stress varies with it).
         cache: keep the bed and the law in ``cache_dir`` (False: make both afresh in a temporary directory).
@@ -140,6 +145,7 @@ class CompareSpec:
     stress: str = "dem"
     stress_measure: str = "mean"
     law_form: str = "power"
+    law_symmetry: str = "none"
     mesh_cells: int = 48
     mesh_cells_height: int = 12
     cache: bool = True
@@ -154,7 +160,8 @@ class CompareSpec:
         from dem.profiles import WINDOW_ESTIMATORS
 
         for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
-                              ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS)):
+                              ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS),
+                              ("law_symmetry", LAW_SYMMETRIES)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -620,6 +627,33 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
             "n_measured": n_measured, "stress_variable": fit.get("stress_variable", "target")}
 
 
+class TransverseLaw:
+    """A law whose tensor is projected onto transverse isotropy about z: K_xx = K_yy = their mean, K_zz as it is,
+    every off-diagonal term zero (the projection that averages K over rotations about z; trace(K) is kept). Every
+    other attribute (validity, clip, variables, extrapolates_stress) is the wrapped law's."""
+
+    def __init__(self, law) -> None:
+        self.law = law
+
+    def K(self, stress, porosity, **kw) -> np.ndarray:
+        K = np.asarray(self.law.K(stress, porosity, **kw), float)
+        out = np.zeros_like(K)
+        out[..., 0, 0] = out[..., 1, 1] = 0.5 * (K[..., 0, 0] + K[..., 1, 1])
+        out[..., 2, 2] = K[..., 2, 2]
+        return out
+
+    def k(self, stress, porosity, **kw) -> np.ndarray:
+        return np.trace(self.K(stress, porosity, **kw), axis1=-2, axis2=-1) / 3.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**self.law.to_dict(), "projected": "transverse isotropy about z (granetc.kinds.compare.TransverseLaw)"}
+
+    def __getattr__(self, name: str) -> Any:
+        if name == "law":  # not yet set (copy, pickle): no recursion
+            raise AttributeError(name)
+        return getattr(self.law, name)
+
+
 def _law_spread(branches: list[dict], sigma: float, porosity: float) -> float:
     """The RVEs' spread of k (std over replicates, W/(m K)) at ``sigma``: interpolated in log sigma on the
     branch whose mean porosity is nearest ``porosity`` (clamped to the sweep's stresses)."""
@@ -907,7 +941,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     t0 = time.perf_counter()
     law_info = _law(scene, dem["height"], law_cache, progress)
     timings["law_this_run"] = time.perf_counter() - t0
-    law = law_info["law"]
+    law = law_info["law"] if cmp.law_symmetry == "none" else TransverseLaw(law_info["law"])
     law_cost = float(law_info["info"].get("compute_time_s", law_info["info"]["time_s"]))
     # windows: the ETC inside the bed next to the law at the local state
     t0 = time.perf_counter()
@@ -989,7 +1023,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "bed_cache": {k: v for k, v in bed_info.items() if k != "load_s"},
                 "timings_recorded": dict(bed.timings)},
         "janssen": {k: v for k, v in janssen.items() if k not in ("field",)},
-        "law": {"form": cmp.law_form, "cached": law_info["info"]["cached"], "key": law_info["info"]["key"],
+        "law": {"form": cmp.law_form, "symmetry": cmp.law_symmetry, "cached": law_info["info"]["cached"],
+                "key": law_info["info"]["key"],
                 "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
                 "n_particles": law_info["spec"].n_particles, "n_measured_spheres": law_info["n_measured"],
                 "packing": [pk.kind for pk in law_info["spec"].packing], "stress_variable": law_info["stress_variable"],

@@ -287,6 +287,33 @@ def test_deposit_law_is_fitted_on_the_slabs(runs):
     k_lo = float(min(b["k_mean"][0] for b in law["branches"]))
     assert min(s["continuum"]["with_alpha_w"]["k_range"]) < 0.9 * k_lo
     assert s["heat_flow_relative_error"]["with_alpha_w"] < s["heat_flow_relative_error"]["without_alpha_w"]
+    # the same law projected onto transverse isotropy about z (no new RVEs: the sweep is the same): K_xx = K_yy
+    # = their mean, K_zz kept, no off-diagonal terms; the windows' k = trace/3 is unchanged
+    t = run_scene(scene_from_mapping(_scene(runs["cache"], sweep=sweep, law_symmetry="transverse"), name="depT"),
+                  None, progress=False)
+    assert t["law"]["cached"] and t["law"]["symmetry"] == "transverse" and t["law"]["key"] == law["key"]
+    for w, wt in zip(s["windows"], t["windows"]):
+        K, KT = np.asarray(w["law_K"]), np.asarray(wt["law_K"])
+        assert KT[0, 0] == KT[1, 1] == pytest.approx(0.5 * (K[0, 0] + K[1, 1]), rel=1e-12)
+        assert KT[2, 2] == K[2, 2] and np.all(KT[~np.eye(3, dtype=bool)] == 0.0)
+        assert wt["law_k"] == pytest.approx(w["law_k"], rel=1e-12)
+
+
+def test_transverse_law_is_the_rotation_average_about_z():
+    """TransverseLaw: the mean of R K R^T over rotations R about z (here 360 of them) for any tensor."""
+    from upscale.laws import ConstantLaw
+
+    K = np.array([[2.0, 0.3, -0.4], [0.3, 3.0, 0.5], [-0.4, 0.5, 5.0]])
+    law = compare.TransverseLaw(ConstantLaw(K))
+    got = law.K(np.array([100.0, 1e3]), np.array([0.4, 0.4]))
+    a = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
+    c, s_ = np.cos(a), np.sin(a)
+    R = np.zeros((a.size, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s_, s_, c, 1.0
+    mean = np.einsum("rij,jk,rlk->il", R, K, R) / a.size
+    np.testing.assert_allclose(got, np.broadcast_to(mean, (2, 3, 3)), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.k(np.array([1.0]), np.array([0.4])), np.trace(K) / 3, rtol=1e-12)
+    assert law.validity == ConstantLaw(K).validity and law.to_dict()["form"] == "constant"
 
 
 def test_cli_door(runs, tmp_path, capsys):
@@ -318,6 +345,7 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"workers": 0}}, r"\[compare\].workers must be an integer >= 1"),
     ({"compare": {"wall_layer": 2.0}}, r"\[compare\].wall_layer must be a number of mean diameters in \[0, wall_margin"),
     ({"compare": {"wall_layer": -1.0}}, r"\[compare\].wall_layer must be"),
+    ({"compare": {"law_symmetry": "cubic"}}, r"\[compare\].law_symmetry must be one of"),
     ({"column": {"n": 1}}, "column n must be"),
     ({"column": {"widht": 0.05}}, "widht"),
     ({"thermal": {"bc": "walls"}}, r"\[thermal\].bc is set by the comparison"),
