@@ -1103,6 +1103,7 @@ cold_temperature = 273.0
 bins = 16               # DEM bins along the heat flow
 stress = "dem"          # the continuum's stress: the measured profile, or "janssen" fitted to it
 law_form = "power"
+wall_layer = 1.0        # the wall-zone model: film + a layer this many diameters thick, measured (0: off)
 windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 
