@@ -10,7 +10,8 @@ from .fields import janssen_stress, mueller1992_porosity, exponential_porosity, 
 from .solver import SteadyResult, TransientResult, solve_steady, solve_transient
 
 __all__ = [
-    "BedConfig", "BoundaryCondition", "Geometry", "KMultiplier", "Material", "Output", "PorosityField", "SolverSettings",
+    "BedConfig", "BoundaryCondition", "Geometry", "KMultiplier", "Material", "Output", "PorosityField",
+    "SolverSettings",
     "Source", "StressField", "TimeSettings", "STRESS_MEASURES", "janssen_stress", "mueller1992_porosity",
     "exponential_porosity", "resolve_law", "stress_measure", "SteadyResult", "TransientResult",
     "solve_steady", "solve_transient", "load_config",

@@ -637,7 +637,7 @@ def wall_zone(packing: Packing, heat: BedHeat, *, side: str = "hot", bins: int =
     layer_k = q * (delta - s1) / drop
     r_film = abs(t_w - t1) / q - s1 / layer_k
     if not r_film > 0:
-        raise ValueError(f"the layer ({layer:g} mean diameters) leaves no film resistance at the {side} wall (the first "
-                         f"bin is as far below the wall temperature as the layer alone explains); make it thinner")
+        raise ValueError(f"the layer ({layer:g} mean diameters) leaves no film resistance at the {side} wall (the "
+                         "first bin is as far from the wall temperature as the layer alone explains); make it thinner")
     return WallZone(side, 1.0 / r_film, float(delta), float(layer_k), float(wc.bulk_k),
                     float(layer_k / wc.bulk_k), s1, t1, float(wc.alpha_w))

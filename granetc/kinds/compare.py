@@ -60,7 +60,8 @@ from ..scene.options import add_common_arguments, overrides
 from ..scene.schema import build_dataclass, finite_positive, package_section
 from ..scene.templates import MATERIAL, OUTPUT
 
-__all__ = ["CompareSpec", "TransverseLaw", "slab_average", "particle_scatter", "default_cache_dir", "default_sweep", "fit_janssen"]
+__all__ = ["CompareSpec", "TransverseLaw", "slab_average", "particle_scatter", "default_cache_dir", "default_sweep",
+           "fit_janssen"]
 
 NAME = "compare"
 SUMMARY = "the DEM reference bed (settled column) vs the multiscale answer (periodic-RVE law + continuum)"
@@ -646,7 +647,8 @@ class TransverseLaw:
         return np.trace(self.K(stress, porosity, **kw), axis1=-2, axis2=-1) / 3.0
 
     def to_dict(self) -> dict[str, Any]:
-        return {**self.law.to_dict(), "projected": "transverse isotropy about z (granetc.kinds.compare.TransverseLaw)"}
+        return {**self.law.to_dict(),
+                "projected": "transverse isotropy about z (granetc.kinds.compare.TransverseLaw)"}
 
     def __getattr__(self, name: str) -> Any:
         if name == "law":  # not yet set (copy, pickle): no recursion

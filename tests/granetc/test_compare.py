@@ -162,7 +162,8 @@ def test_wall_zone_model_on_the_test_bed(runs):
         assert np.isfinite(wz[key]), key
     assert abs(wz["heat_flow_relative_error"]) < 0.1
     assert wz["profile_fraction_within_spread_bulk"] == 1.0
-    assert wz["profile_fraction_within_spread_near_wall"] >= wz["profile_fraction_within_spread_near_wall_two_parameter"]
+    near, near_two = (wz[f"profile_fraction_within_spread_near_wall{k}"] for k in ("", "_two_parameter"))
+    assert near >= near_two
     assert wz["profile_max_error_K"] <= s["profile_max_error_K"]["with_alpha_w"]
     off = run_scene(scene_from_mapping(_scene(runs["cache"], wall_layer=0.0), name="off"), None, progress=False)
     assert off["wall_zone"]["status"].startswith("off") and "continuum_wall_zone" not in off["time_s"]
@@ -343,7 +344,7 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"sweep": 3}}, r"\[compare\].sweep must be a table"),
     ({"compare": {"slabs": 8}}, r"unknown key"),
     ({"compare": {"workers": 0}}, r"\[compare\].workers must be an integer >= 1"),
-    ({"compare": {"wall_layer": 2.0}}, r"\[compare\].wall_layer must be a number of mean diameters in \[0, wall_margin"),
+    ({"compare": {"wall_layer": 2.0}}, r"\[compare\].wall_layer must be a number of mean diameters in \[0, "),
     ({"compare": {"wall_layer": -1.0}}, r"\[compare\].wall_layer must be"),
     ({"compare": {"law_symmetry": "cubic"}}, r"\[compare\].law_symmetry must be one of"),
     ({"column": {"n": 1}}, "column n must be"),
