@@ -60,7 +60,8 @@ from ..scene.options import add_common_arguments, overrides
 from ..scene.schema import build_dataclass, finite_positive, package_section
 from ..scene.templates import MATERIAL, OUTPUT
 
-__all__ = ["CompareSpec", "slab_average", "particle_scatter", "default_cache_dir", "default_sweep", "fit_janssen"]
+__all__ = ["CompareSpec", "TransverseLaw", "slab_average", "particle_scatter", "default_cache_dir", "default_sweep",
+           "fit_janssen"]
 
 NAME = "compare"
 SUMMARY = "the DEM reference bed (settled column) vs the multiscale answer (periodic-RVE law + continuum)"
@@ -74,6 +75,8 @@ EFFECTS = frozenset({"friction"}) | (THERMAL_EFFECTS - {"transient"})
 CLI_OUT_DIR = True
 NEEDS = ("friction", "contact-conduction", "wall-conduction")
 HEATINGS = ("lateral", "vertical")
+#: how the law's tensor is used: as fitted, or projected onto transverse isotropy about z (TransverseLaw)
+LAW_SYMMETRIES = ("none", "transverse")
 STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
@@ -102,6 +105,10 @@ class CompareSpec:
         groups: sub-columns of the cross-section whose bin means give the spread (std, ddof = 1).
         wall_margin: bins farther than this many mean diameters from both heated walls make the bulk line of
             the alpha_w fit.
+        wall_layer: thickness delta of the wall-zone model's near-wall layer (mean diameters, at most
+            ``wall_margin``; 0: no wall-zone model). Each heated wall gets a film alpha_film and a layer whose
+            conductivity is layer_ratio times the law's, both measured from the DEM bed
+            (:func:`dem.profiles.wall_zone`); reported under ``wall_zone`` next to the two-parameter model.
         windows: ETC windows at evenly spaced depths (0: none).
         window_size: side of the cubic windows (mean diameters).
         window_border: thickness of the border regions (mean diameters): the whole bed's affine border for
@@ -113,6 +120,9 @@ class CompareSpec:
             "mean" (sigma_v + 2 sigma_h)/3 (default: the law's RVEs are tabulated on their mean stress), "vertical",
             "horizontal", "max", "min"; also used for the windows' law values.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
+        law_symmetry: ``"none"`` (default: the law's tensor as fitted) or ``"transverse"`` (projected onto
+            transverse isotropy about z, :class:`TransverseLaw`: exact for deposits, whose ensemble is symmetric
+            about the gravity axis; removes the replicates' noise in K_xx - K_yy and the off-diagonal terms).
         mesh_cells: continuum cells along the heat axis.
         mesh_cells_height: continuum cells along the height for lateral heating (the stress varies with it).
         cache: keep the bed and the law in ``cache_dir`` (False: make both afresh in a temporary directory).
@@ -128,6 +138,7 @@ class CompareSpec:
     height_bins: int = 10
     groups: int = 4
     wall_margin: float = 2.0
+    wall_layer: float = 1.0
     windows: int = 3
     window_size: float = 6.0
     window_border: float = 1.0
@@ -135,6 +146,7 @@ class CompareSpec:
     stress: str = "dem"
     stress_measure: str = "mean"
     law_form: str = "power"
+    law_symmetry: str = "none"
     mesh_cells: int = 48
     mesh_cells_height: int = 12
     cache: bool = True
@@ -149,7 +161,8 @@ class CompareSpec:
         from dem.profiles import WINDOW_ESTIMATORS
 
         for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
-                              ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS)):
+                              ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS),
+                              ("law_symmetry", LAW_SYMMETRIES)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -164,6 +177,10 @@ class CompareSpec:
             if isinstance(v, bool) or not isinstance(v, int) or v < least:
                 raise ValueError(f"[compare].{k} must be an integer >= {least}, got {v!r}")
         finite_positive("[compare].wall_margin", self.wall_margin, "mean diameters")
+        if isinstance(self.wall_layer, bool) or not isinstance(self.wall_layer, (int, float)) \
+                or not 0.0 <= self.wall_layer <= self.wall_margin:
+            raise ValueError(f"[compare].wall_layer must be a number of mean diameters in [0, wall_margin = "
+                             f"{self.wall_margin:g}] (0: no wall-zone model), got {self.wall_layer!r}")
         finite_positive("[compare].window_size", self.window_size, "mean diameters")
         finite_positive("[compare].window_border", self.window_border, "mean diameters")
         if self.window_estimator == "border" and not 2.0 * self.window_border < self.window_size:
@@ -408,7 +425,7 @@ def _walls(bed, axis: int) -> tuple[float, float]:
 
 
 def _dem_side(scene, bed) -> dict[str, Any]:
-    from dem.profiles import bed_heat, bed_profiles, wall_coefficient
+    from dem.profiles import bed_heat, bed_profiles, wall_coefficient, wall_zone
 
     cmp = scene.compare
     a = cmp.axis
@@ -432,9 +449,19 @@ def _dem_side(scene, bed) -> dict[str, Any]:
     for side in ("hot", "cold"):
         w = wall_coefficient(p, heat, side=side, bins=cmp.bins, margin=cmp.wall_margin)
         walls[side] = w
+    # the wall-zone model's film and layer of each heated wall; a bed whose first bin does not resolve them is
+    # reported (the reason), not run
+    zones: dict[str, Any] | None = None
+    zone_error = None
+    if cmp.wall_layer > 0:
+        try:
+            zones = {side: wall_zone(p, heat, side=side, bins=cmp.bins, margin=cmp.wall_margin,
+                                     layer=cmp.wall_layer) for side in ("hot", "cold")}
+        except ValueError as exc:
+            zones, zone_error = None, str(exc)
     t3 = time.perf_counter()
     return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
-            "lo": lo, "hi": hi,
+            "zones": zones, "zone_error": zone_error, "lo": lo, "hi": hi,
             "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
 
 
@@ -601,6 +628,34 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
             "n_measured": n_measured, "stress_variable": fit.get("stress_variable", "target")}
 
 
+class TransverseLaw:
+    """A law whose tensor is projected onto transverse isotropy about z: K_xx = K_yy = their mean, K_zz as it is,
+    every off-diagonal term zero (the projection that averages K over rotations about z; trace(K) is kept). Every
+    other attribute (validity, clip, variables, extrapolates_stress) is the wrapped law's."""
+
+    def __init__(self, law) -> None:
+        self.law = law
+
+    def K(self, stress, porosity, **kw) -> np.ndarray:
+        K = np.asarray(self.law.K(stress, porosity, **kw), float)
+        out = np.zeros_like(K)
+        out[..., 0, 0] = out[..., 1, 1] = 0.5 * (K[..., 0, 0] + K[..., 1, 1])
+        out[..., 2, 2] = K[..., 2, 2]
+        return out
+
+    def k(self, stress, porosity, **kw) -> np.ndarray:
+        return np.trace(self.K(stress, porosity, **kw), axis1=-2, axis2=-1) / 3.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**self.law.to_dict(),
+                "projected": "transverse isotropy about z (granetc.kinds.compare.TransverseLaw)"}
+
+    def __getattr__(self, name: str) -> Any:
+        if name == "law":  # not yet set (copy, pickle): no recursion
+            raise AttributeError(name)
+        return getattr(self.law, name)
+
+
 def _law_spread(branches: list[dict], sigma: float, porosity: float) -> float:
     """The RVEs' spread of k (std over replicates, W/(m K)) at ``sigma``: interpolated in log sigma on the
     branch whose mean porosity is nearest ``porosity`` (clamped to the sweep's stresses)."""
@@ -628,8 +683,25 @@ def _clamp(law):
 
 
 # ------------------------------------------------------------------------------------------- the continuum
-def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, out: Path | None) -> dict[str, Any]:
-    """The continuum on the bed's box with the measured (or Janssen) stress and porosity profiles."""
+def _layer_steps(lo: float, hi: float, cells: int, layers: list[tuple[float, float, float]]) -> dict[str, Any]:
+    """The ``k_multiplier`` steps (continuum ``KMultiplier``, one step per mesh cell of the uniform mesh of
+    ``cells`` cells on [lo, hi]) of layers (a, b, m): the multiplier m on [a, b], 1 elsewhere. A cell that a layer
+    cuts gets its series equivalent 1 / (sum_i f_i / m_i + 1 - sum_i f_i) (f_i the fraction of the cell in layer
+    i): the cell then has the resistance along the axis that the layers give it (the DG0 conductivity is one value
+    per cell), so the 1-D series resistance is the layers' exactly on any mesh."""
+    edges = np.linspace(lo, hi, cells + 1)
+    inv = np.ones(cells)
+    for a, b, m in layers:
+        f = np.clip((np.minimum(edges[1:], b) - np.maximum(edges[:-1], a)) / np.diff(edges), 0.0, 1.0)
+        inv += f * (1.0 / m - 1.0)
+    return {"kind": "steps", "edges": edges.tolist(), "values": (1.0 / inv).tolist()}
+
+
+def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out: Path | None) -> dict[str, Any]:
+    """The continuum on the bed's box with the measured (or Janssen) stress and porosity profiles; ``model``:
+    ``"dirichlet"`` (the wall temperatures on the walls), ``"robin"`` (the two-parameter model: the bulk up to the
+    wall, Robin h = alpha_w) or ``"wall_zone"`` (Robin h = alpha_film, the layer's multiplier on the law's K within
+    delta of each heated wall, the bulk porosity up to the wall)."""
     from continuum import BedConfig, solve_steady
 
     cmp = scene.compare
@@ -651,26 +723,36 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, robin: bool, ou
     stress["measure"] = cmp.stress_measure
     sf = dem["along"]["solid_fraction"]
     phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
+    robin = model != "dirichlet"
     if robin:
         # the two-parameter model: the bulk up to the wall, the near-wall excess resistance all in alpha_w
         # (the bins wall_coefficient's bulk line ignores get the bulk porosity, else it would count twice)
         bulk = _bulk_bins(scene, bed, dem)
         phi = np.where(bulk, phi, float(np.mean(phi[bulk])))
     porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
-    if robin:
+    multiplier = {"kind": "uniform", "value": 1.0}
+    if model == "wall_zone":
+        z = dem["zones"]
+        bcs = [{"tag": tags[0], "kind": "robin", "h": float(z["hot"].alpha_film), "ambient": cmp.hot_temperature},
+               {"tag": tags[1], "kind": "robin", "h": float(z["cold"].alpha_film), "ambient": cmp.cold_temperature}]
+        w_lo, w_hi = float(lo[a]), float(hi[a])
+        multiplier = {"coordinate": "xyz"[a], **_layer_steps(w_lo, w_hi, cmp.mesh_cells, [
+            (w_lo, w_lo + z["hot"].layer_thickness, z["hot"].layer_ratio),
+            (w_hi - z["cold"].layer_thickness, w_hi, z["cold"].layer_ratio)])}
+    elif robin:
         w = dem["walls"]
         bcs = [{"tag": tags[0], "kind": "robin", "h": float(w["hot"].alpha_w), "ambient": cmp.hot_temperature},
                {"tag": tags[1], "kind": "robin", "h": float(w["cold"].alpha_w), "ambient": cmp.cold_temperature}]
     else:
         bcs = [{"tag": tags[0], "kind": "dirichlet", "temperature": cmp.hot_temperature},
                {"tag": tags[1], "kind": "dirichlet", "temperature": cmp.cold_temperature}]
-    label = "robin" if robin else "dirichlet"
+    label = model.replace("_", "-")
     t0 = time.perf_counter()
     cfg = BedConfig.from_mapping({
         "kind": "bed", "name": f"{scene.name}-continuum-{label}",
         "geometry": {"kind": "box", "lower": lo.tolist(), "upper": hi.tolist(), "cells": cells},
         "material": {"law": law, "clamp_to_validity": _clamp(law)},
-        "stress": stress, "porosity": porosity, "bc": bcs,
+        "stress": stress, "porosity": porosity, "k_multiplier": multiplier, "bc": bcs,
         "output": {"directory": str((out or Path(".")) / f"continuum-{label}"),
                    "xdmf": out is not None and scene.output.vtu, "plots": False, "summary": out is not None},
     })
@@ -729,6 +811,36 @@ def _errors(dem: dict, cont: dict, bulk: np.ndarray) -> dict[str, float]:
             "profile_fraction_within_particle_scatter": float(np.mean(np.abs(diff[ok]) <= dem["scatter"][ok]))}
 
 
+def _zone_summary(scene, dem: dict, zone: dict | None, bulk: np.ndarray, two_parameter: dict) -> dict[str, Any]:
+    """The wall-zone model's block of summary.json: its parameters (measured), its errors (the keys of the
+    two-parameter model's, one value each) and the near-wall bins of both models."""
+    cmp = scene.compare
+    out: dict[str, Any] = {"layer_thickness_diameters": cmp.wall_layer}
+    if cmp.wall_layer == 0:
+        return {**out, "status": "off ([compare].wall_layer = 0)"}
+    if zone is None:
+        return {**out, "status": f"not resolved: {dem['zone_error']}"}
+    e = _errors(dem, zone, bulk)
+    T = dem["along"]["T"]
+    near = ~bulk & np.isfinite(T.std)
+
+    def within_near(c):
+        d = np.abs(np.asarray(c["T_at_bins"]) - np.asarray(T.mean))
+        return float(np.mean(d[near] <= T.std[near])) if near.any() else None
+
+    return {**out, "status": "ok",
+            "walls": {side: z.to_dict() for side, z in dem["zones"].items()},
+            **e,
+            "profile_fraction_within_spread_near_wall": within_near(zone),
+            "profile_fraction_within_spread_near_wall_two_parameter": within_near(two_parameter),
+            "heat_flow_W": zone["heat_flow_W"], "T_at_bins_K": zone["T_at_bins"], "T_at_bin_x_K": zone["T_at_bin_x"],
+            "outside_validity_fraction": zone["outside_validity_fraction"], "k_range": zone["k_range"],
+            "measured": "alpha_film and layer_ratio (= layer_k / the DEM bulk k) of each heated wall, from the DEM "
+                        "bins (dem.profiles.wall_zone)",
+            "predicted": "the bulk K (the law), hence the heat flow and every bin's temperature; the layer's K is "
+                         "layer_ratio times the law's"}
+
+
 def _bulk_bins(scene, bed, dem) -> np.ndarray:
     """Bins of the heat-axis profile farther than wall_margin mean diameters from both heated walls."""
     d = 2.0 * float(np.mean(bed.packing.radii))
@@ -750,7 +862,7 @@ def _plot_profiles(path: Path, name: str, dem: dict, conts: dict, axis: int, jan
     x = np.where(np.isfinite(dem["x_mean"]), dem["x_mean"], T.centres)
     ax.errorbar(x * 1e3, T.mean, yerr=T.std, fmt="o", ms=4, capsize=2, label="DEM bins (spread over sub-columns)")
     for label, c in conts.items():
-        ax.plot(c["x_m"] * 1e3, c["T_profile"], "-" if label == "with_alpha_w" else "--",
+        ax.plot(c["x_m"] * 1e3, c["T_profile"], {"with_alpha_w": "-", "wall_zone": ":"}.get(label, "--"),
                 label=f"continuum {label.replace('_', ' ')}")
     ax.set_xlabel(f"{'xyz'[axis]} (mm)")
     ax.set_ylabel("T (K)")
@@ -831,7 +943,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     t0 = time.perf_counter()
     law_info = _law(scene, dem["height"], law_cache, progress)
     timings["law_this_run"] = time.perf_counter() - t0
-    law = law_info["law"]
+    law = law_info["law"] if cmp.law_symmetry == "none" else TransverseLaw(law_info["law"])
     law_cost = float(law_info["info"].get("compute_time_s", law_info["info"]["time_s"]))
     # windows: the ETC inside the bed next to the law at the local state
     t0 = time.perf_counter()
@@ -865,11 +977,15 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     janssen = _janssen(scene, bed, dem["height"])
     # the continuum, without and with alpha_w
     conts = {}
-    for label, robin in (("without_alpha_w", False), ("with_alpha_w", True)):
-        conts[label] = _continuum(scene, bed, dem, law, janssen, robin, out)
+    for label, model in (("without_alpha_w", "dirichlet"), ("with_alpha_w", "robin")):
+        conts[label] = _continuum(scene, bed, dem, law, janssen, model, out)
         timings[f"continuum_{label}"] = conts[label]["seconds"]
     bulk = _bulk_bins(scene, bed, dem)
     errors = {label: _errors(dem, c, bulk) for label, c in conts.items()}
+    zone = None
+    if dem["zones"] is not None:
+        zone = _continuum(scene, bed, dem, law, janssen, "wall_zone", out)
+        timings["continuum_wall_zone"] = zone["seconds"]
     # the same errors with the continuum sampled at each bin's mean particle coordinate (its y-z mean profile)
     errors_x = {label: _errors(dem, {**c, "T_at_bins": c["T_at_bin_x"]}, bulk) for label, c in conts.items()}
     dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
@@ -909,12 +1025,14 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "bed_cache": {k: v for k, v in bed_info.items() if k != "load_s"},
                 "timings_recorded": dict(bed.timings)},
         "janssen": {k: v for k, v in janssen.items() if k not in ("field",)},
-        "law": {"form": cmp.law_form, "cached": law_info["info"]["cached"], "key": law_info["info"]["key"],
+        "law": {"form": cmp.law_form, "symmetry": cmp.law_symmetry, "cached": law_info["info"]["cached"],
+                "key": law_info["info"]["key"],
                 "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
                 "n_particles": law_info["spec"].n_particles, "n_measured_spheres": law_info["n_measured"],
                 "packing": [pk.kind for pk in law_info["spec"].packing], "stress_variable": law_info["stress_variable"],
                 "stress_range_Pa": list(law_info["stress_range"]),
                 "branches": law_info["branches"], "validity": dict(law.validity)},
+        "wall_zone": _zone_summary(scene, dem, zone, bulk, conts["with_alpha_w"]),
         "windows": windows,
         "continuum": {k: {"heat_flow_W": c["heat_flow_W"], "T_at_bins_K": c["T_at_bins"],
                           "T_at_bin_x_K": c["T_at_bin_x"],
@@ -923,7 +1041,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     }
     files = []
     if out is not None and scene.output.png:
-        _plot_profiles(out / "profiles.png", scene.name, dem, conts, a, janssen)
+        _plot_profiles(out / "profiles.png", scene.name, dem,
+                       {**conts, **({"wall_zone": zone} if zone is not None else {})}, a, janssen)
         files.append("profiles.png")
         if windows:
             _plot_windows(out / "windows.png", scene.name, windows, law_info)
@@ -944,6 +1063,16 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         f"multiscale without alpha_w: heat flow {100 * e_n['heat_flow_relative_error']:+.1f} %, profile max "
         f"{e_n['profile_max_error_K']:.3g} K, {100 * e_n['profile_fraction_within_spread']:.0f} % within the spread",
     ]
+    wz = summary["wall_zone"]
+    if wz["status"] == "ok":
+        report.append(
+            f"multiscale wall-zone model (film + {cmp.wall_layer:g} d layer, ratio hot/cold "
+            f"{wz['walls']['hot']['layer_ratio']:.3g}/{wz['walls']['cold']['layer_ratio']:.3g}): heat flow "
+            f"{100 * wz['heat_flow_relative_error']:+.1f} %, profile max {wz['profile_max_error_K']:.3g} K, "
+            f"{100 * wz['profile_fraction_within_spread']:.0f} % of bins within the DEM spread "
+            f"({100 * wz['profile_fraction_within_spread_bulk']:.0f} % of the bulk bins)")
+    else:
+        report.append(f"wall-zone model: {wz['status']}")
     if windows:
         report.append(f"windows ({cmp.window_estimator}): " + "; ".join(
             f"depth {w['depth_m'] * 1e3:.0f} mm k = {w['k']:.3g} +- {w['window_k_std']:.2g} vs law "
@@ -976,6 +1105,7 @@ cold_temperature = 273.0
 bins = 16               # DEM bins along the heat flow
 stress = "dem"          # the continuum's stress: the measured profile, or "janssen" fitted to it
 law_form = "power"
+wall_layer = 1.0        # the wall-zone model: film + a layer this many diameters thick, measured (0: off)
 windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 

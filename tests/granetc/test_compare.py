@@ -7,6 +7,7 @@ nothing.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 
 import numpy as np
@@ -137,6 +138,90 @@ def test_acceptance_on_the_test_bed(runs):
     assert s["profile_max_error_K"]["without_alpha_w"] > s["profile_max_error_K"]["with_alpha_w"]
 
 
+def test_wall_zone_model_on_the_test_bed(runs):
+    """The wall-zone model (film + a one-diameter layer measured from the bed, the law's bulk): its own summary
+    block, the two-parameter keys unchanged beside it; its measured parameters obey the identity with alpha_w;
+    it represents the near-wall bins at least as well as the two-parameter model, and keeps the bulk."""
+    s = runs["first"]
+    wz = s["wall_zone"]
+    assert wz["status"] == "ok" and wz["layer_thickness_diameters"] == 1.0
+    assert s["time_s"]["continuum_wall_zone"] > 0
+    d = 2.0 * np.mean(dem.column.ColumnBed.load(s["dem"]["bed_cache"]["file"]).packing.radii)
+    for side in ("hot", "cold"):
+        w = wz["walls"][side]
+        assert w["layer_thickness"] == pytest.approx(d, rel=1e-12)
+        assert 0.3 * d < w["first_distance"] < d and w["alpha_film"] > 0 and 0.2 < w["layer_ratio"] < 2.0
+        assert w["alpha_w"] == s["dem"]["alpha_w"][side]["alpha_w"]
+        jump = s["dem"]["alpha_w"][side]["wall_jump"] * (1.0 if side == "hot" else -1.0)
+        r_excess = np.sign(jump) / w["alpha_w"]
+        assert r_excess == pytest.approx(1 / w["alpha_film"] + w["layer_thickness"] / w["layer_k"]
+                                         - w["layer_thickness"] / w["bulk_k"], rel=1e-9)
+    for key in ("heat_flow_relative_error", "profile_max_error_K", "profile_rms_error_K",
+                "profile_fraction_within_spread", "profile_fraction_within_spread_bulk",
+                "profile_fraction_within_particle_scatter", "profile_fraction_within_spread_near_wall"):
+        assert np.isfinite(wz[key]), key
+    assert abs(wz["heat_flow_relative_error"]) < 0.1
+    assert wz["profile_fraction_within_spread_bulk"] == 1.0
+    near, near_two = (wz[f"profile_fraction_within_spread_near_wall{k}"] for k in ("", "_two_parameter"))
+    assert near >= near_two
+    assert wz["profile_max_error_K"] <= s["profile_max_error_K"]["with_alpha_w"]
+    off = run_scene(scene_from_mapping(_scene(runs["cache"], wall_layer=0.0), name="off"), None, progress=False)
+    assert off["wall_zone"]["status"].startswith("off") and "continuum_wall_zone" not in off["time_s"]
+    assert _errors(off) == _errors(s)
+
+
+def test_wall_zone_with_the_bulk_as_its_layer_is_the_two_parameter_model(runs):
+    """The wall-zone continuum with layer_ratio = 1 and alpha_film = alpha_w is the two-parameter continuum: the
+    same heat flow and bin temperatures to round-off."""
+    scene = scene_from_mapping(_scene(runs["cache"]), name="same")
+    bed, info = compare._bed(scene, runs["cache"], False)
+    assert info["cached"]
+    side = compare._dem_side(scene, bed)
+    law = compare._law(scene, side["height"], runs["cache"], False)["law"]
+    two = compare._continuum(scene, bed, side, law, None, "robin", None)
+    zones = {k: dataclasses.replace(z, alpha_film=side["walls"][k].alpha_w, layer_ratio=1.0)
+             for k, z in side["zones"].items()}
+    zone = compare._continuum(scene, bed, {**side, "zones": zones}, law, None, "wall_zone", None)
+    for k in ("hot", "cold"):
+        assert zone["heat_flow_W"][k] == pytest.approx(two["heat_flow_W"][k], rel=1e-10)
+    np.testing.assert_allclose(zone["T_at_bins"], two["T_at_bins"], rtol=0, atol=1e-9)
+    # and the measured layer is not the bulk: the model differs from the two-parameter one
+    measured = compare._continuum(scene, bed, side, law, None, "wall_zone", None)
+    assert np.max(np.abs(np.subtract(measured["T_at_bins"], two["T_at_bins"]))) > 1e-3
+
+
+@pytest.mark.parametrize("cells", [40, 48, 45])
+def test_layer_steps_keep_the_series_resistance_on_any_mesh(cells):
+    """The cells a layer cuts get their series equivalent: a bar with Robin films at both ends, layers of m_1, m_2
+    at the walls and the bulk k carries the flux of the series circuit, and T at every node is exact, on meshes
+    whose nodes miss the layers' edges (40, 48 cells) or meet them (45)."""
+    from continuum import BedConfig, solve_steady
+
+    L, k, h1, h2 = 0.09, 8.0, 3300.0, 3100.0
+    layers = [(0.0, 0.006, 0.77), (0.084, L, 0.8)]
+    steps = compare._layer_steps(0.0, L, cells, layers)
+    dx = np.diff(steps["edges"])
+    r_layers = 0.006 / 0.77 + 0.006 / 0.8 + (L - 0.012)
+    assert float(np.sum(dx / np.asarray(steps["values"]))) == pytest.approx(r_layers, rel=1e-12)
+    cfg = BedConfig.from_mapping({
+        "geometry": {"kind": "interval", "lower": [0.0], "upper": [L], "cells": [cells]},
+        "material": {"law": {"form": "constant", "k": k}}, "stress": {"kind": "uniform", "value": 0.0},
+        "porosity": {"kind": "uniform", "value": 0.4}, "k_multiplier": {"coordinate": "x", **steps},
+        "bc": [{"tag": "xmin", "kind": "robin", "h": h1, "ambient": 283.0},
+               {"tag": "xmax", "kind": "robin", "h": h2, "ambient": 273.0}],
+        "output": {"xdmf": False, "plots": False, "summary": False}})
+    res = solve_steady(cfg, write=False)
+    q = 10.0 / (1 / h1 + r_layers / k + 1 / h2)
+    assert res.summary["heat_flow_W"]["xmax"] == pytest.approx(q, rel=1e-9)
+    x = res.temperature.function_space.tabulate_dof_coordinates()[:, 0]
+
+    def resistance_to(xx):  # int_0^x dx / (m k)
+        r = np.minimum(xx, 0.006) / 0.77 + np.clip(xx - 0.006, 0.0, L - 0.012) + np.clip(xx - 0.084, 0.0, None) / 0.8
+        return r / k
+    exact = 283.0 - q / h1 - q * resistance_to(x)
+    np.testing.assert_allclose(np.asarray(res.temperature.x.array)[: x.size], exact, rtol=0, atol=1e-9)
+
+
 def test_second_run_remakes_neither_bed_nor_law(runs):
     assert runs["calls_second"] == {"settle": 0, "rve": 0}
     assert runs["second"]["dem"]["bed_cache"]["cached"] and runs["second"]["law"]["cached"]
@@ -203,6 +288,33 @@ def test_deposit_law_is_fitted_on_the_slabs(runs):
     k_lo = float(min(b["k_mean"][0] for b in law["branches"]))
     assert min(s["continuum"]["with_alpha_w"]["k_range"]) < 0.9 * k_lo
     assert s["heat_flow_relative_error"]["with_alpha_w"] < s["heat_flow_relative_error"]["without_alpha_w"]
+    # the same law projected onto transverse isotropy about z (no new RVEs: the sweep is the same): K_xx = K_yy
+    # = their mean, K_zz kept, no off-diagonal terms; the windows' k = trace/3 is unchanged
+    t = run_scene(scene_from_mapping(_scene(runs["cache"], sweep=sweep, law_symmetry="transverse"), name="depT"),
+                  None, progress=False)
+    assert t["law"]["cached"] and t["law"]["symmetry"] == "transverse" and t["law"]["key"] == law["key"]
+    for w, wt in zip(s["windows"], t["windows"]):
+        K, KT = np.asarray(w["law_K"]), np.asarray(wt["law_K"])
+        assert KT[0, 0] == KT[1, 1] == pytest.approx(0.5 * (K[0, 0] + K[1, 1]), rel=1e-12)
+        assert KT[2, 2] == K[2, 2] and np.all(KT[~np.eye(3, dtype=bool)] == 0.0)
+        assert wt["law_k"] == pytest.approx(w["law_k"], rel=1e-12)
+
+
+def test_transverse_law_is_the_rotation_average_about_z():
+    """TransverseLaw: the mean of R K R^T over rotations R about z (here 360 of them) for any tensor."""
+    from upscale.laws import ConstantLaw
+
+    K = np.array([[2.0, 0.3, -0.4], [0.3, 3.0, 0.5], [-0.4, 0.5, 5.0]])
+    law = compare.TransverseLaw(ConstantLaw(K))
+    got = law.K(np.array([100.0, 1e3]), np.array([0.4, 0.4]))
+    a = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
+    c, s_ = np.cos(a), np.sin(a)
+    R = np.zeros((a.size, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s_, s_, c, 1.0
+    mean = np.einsum("rij,jk,rlk->il", R, K, R) / a.size
+    np.testing.assert_allclose(got, np.broadcast_to(mean, (2, 3, 3)), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(law.k(np.array([1.0]), np.array([0.4])), np.trace(K) / 3, rtol=1e-12)
+    assert law.validity == ConstantLaw(K).validity and law.to_dict()["form"] == "constant"
 
 
 def test_cli_door(runs, tmp_path, capsys):
@@ -232,6 +344,9 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"sweep": 3}}, r"\[compare\].sweep must be a table"),
     ({"compare": {"slabs": 8}}, r"unknown key"),
     ({"compare": {"workers": 0}}, r"\[compare\].workers must be an integer >= 1"),
+    ({"compare": {"wall_layer": 2.0}}, r"\[compare\].wall_layer must be a number of mean diameters in \[0, "),
+    ({"compare": {"wall_layer": -1.0}}, r"\[compare\].wall_layer must be"),
+    ({"compare": {"law_symmetry": "cubic"}}, r"\[compare\].law_symmetry must be one of"),
     ({"column": {"n": 1}}, "column n must be"),
     ({"column": {"widht": 0.05}}, "widht"),
     ({"thermal": {"bc": "walls"}}, r"\[thermal\].bc is set by the comparison"),
