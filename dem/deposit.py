@@ -46,8 +46,9 @@ logger = logging.getLogger(__name__)
 
 #: distance of the slab from the surface (or lid) and from the floor, in mean diameters (-)
 GAP_DIAMETERS = 2.0
-#: at most this many lid corrections per rung when the slab's mean stress misses its target
-MAX_LID_CORRECTIONS = 2
+#: at most this many lid corrections per rung when the slab's mean stress misses its target (the slab's
+#: response to the lid is hysteretic: an overshoot is unloaded along a stiffer path, so two were not always enough)
+MAX_LID_CORRECTIONS = 4
 #: relative miss of the slab's mean stress that triggers a lid correction (-)
 LID_TOLERANCE = 0.05
 
@@ -392,7 +393,12 @@ def deposit_ladder(spec: DepositSpec, material: Material, stresses, *,
             lo, hi = slab_bounds(pk, _surface(pk, lid), spec)
             cur = slab_state(pk, res.averages.contacts, lo, hi)
             miss = cur.mean_stress / target - 1.0
-            if abs(miss) <= LID_TOLERANCE or corrections >= MAX_LID_CORRECTIONS or (want <= 0 and miss > 0):
+            if abs(miss) <= LID_TOLERANCE or (want <= 0 and miss > 0):
+                break
+            if corrections >= MAX_LID_CORRECTIONS:
+                logger.warning("deposit rung %d: the slab's mean stress %.4g Pa misses its target %.4g Pa by %+.1f %% "
+                               "after %d lid corrections (the record keeps the measured stress)", k, cur.mean_stress,
+                               target, 100.0 * miss, corrections)
                 break
             ratio = cur.mean_stress / cur.sigma_v if cur.sigma_v > 0 else ratio
             want = lid_stress + (target - cur.mean_stress) / ratio

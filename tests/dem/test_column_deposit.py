@@ -63,6 +63,21 @@ def test_slab_stress_is_the_lid_plus_the_weight_above(rungs):
         assert r.slab.mean_stress == pytest.approx(r.target_stress, rel=0.05)  # the lid corrections meet it
 
 
+def test_a_rung_whose_lid_corrections_run_out_says_so(monkeypatch, caplog):
+    """A target the lid corrections cannot meet is not silent: a warning names the rung and its miss, and the
+    record keeps the measured stress (no corrections allowed: the first lid guess alone misses 300 Pa here)."""
+    import dem.deposit as dd
+
+    monkeypatch.setattr(dd, "MAX_LID_CORRECTIONS", 0)
+    out = []
+    with caplog.at_level("WARNING", logger="dem.deposit"):
+        deposit_ladder(DepositSpec(n=200, width=5.0, slab=2.0, seed=4), SOFT, [100.0, 300.0],
+                       on_rung=lambda k, r: out.append(r))
+    miss = out[1].slab.mean_stress / 300.0 - 1.0
+    assert abs(miss) > dd.LID_TOLERANCE and out[1].lid_corrections == 0
+    assert any("deposit rung 1" in r.message and "after 0 lid corrections" in r.message for r in caplog.records)
+
+
 def test_slab_of_a_deposit_has_every_sphere_in_contact(rungs):
     """Every sphere of a deposit carries its weight: no sphere of the slab is without a contact, z > 4."""
     for r in rungs:
