@@ -50,6 +50,13 @@ from .contact import contact_law
 
 __all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
 
+#: compile options of the step kernels (issue 12, round 5): ``error_model="numpy"`` drops the zero check and
+#: raise that Numba's default "python" model puts on every float division and ``%`` (a division by zero gives
+#: inf/nan as in C); ``fastmath`` with a safe subset: FMA contraction, reciprocal division, no signed zeros,
+#: approximate functions -- not "nnan"/"ninf"/"reassoc" (no reordering of the sums: serial and parallel
+#: variants stay bit-identical)
+KERNEL_OPTIONS = dict(error_model="numpy", fastmath={"contract", "arcp", "nsz", "afn"})
+
 
 @njit(cache=True, inline="always")
 def _sgn(v):  # pragma: no cover - jitted
@@ -57,12 +64,12 @@ def _sgn(v):  # pragma: no cover - jitted
 
 
 @njit(inline="always")
-def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_star, zeta, mu, mu_r,
+def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_star, zeta, mu, mu_r, sqe, sqg,
              nx, ny, nz, dvx, dvy, dvz, wx, wy, wz, ox, oy, oz, ux, uy, uz, dt):  # pragma: no cover - jitted
     """One contact of sphere i with body j (a sphere, or a wall = sphere of infinite radius and mass), Eq. (2)-(3).
 
-    Args: the overlap delta > 0 (m), r_eff, m_eff and the pair constants E*, G*, zeta, mu, mu_r for the
-    law's ``coefficients``; the unit normal n from i towards j; dv = v_i - v_j (m/s); w = r_i omega_i +
+    Args: the overlap delta > 0 (m), r_eff, m_eff and the pair constants E*, G*, zeta, mu, mu_r, sqrt(E*),
+    sqrt(G*) for the law's ``coefficients``; the unit normal n from i towards j; dv = v_i - v_j (m/s); w = r_i omega_i +
     r_j omega_j (m/s), so the contact point of i moves at dv + w x n relative to j's; the relative spin
     o = omega_i - omega_j (1/s, rolling only); the tangential spring u (m) of the last step; dt (s).
     ``friction`` and ``rolling`` are compile-time constants of the caller.
@@ -73,7 +80,7 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
     a sphere of radius r touching at r n is r c) and the rolling-resistance torque on i,
     -mu_r r_eff f_n omega/|omega|.
     """
-    kn, kt, cn, ct = coefficients(delta, r_eff, m_eff, e_star, g_star, zeta)
+    kn, kt, cn, ct = coefficients(delta, r_eff, m_eff, e_star, g_star, zeta, sqe, sqg)
     vrx = dvx + (wy * nz - wz * ny)
     vry = dvy + (wz * nx - wx * nz)
     vrz = dvz + (wx * ny - wy * nx)
@@ -162,7 +169,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
     SCATTER = not parallel
     flags = f"f{int(friction)}g{int(gravity)}r{int(rolling)}p{int(parallel)}"
     # part of the cache key: law, its source, every flag (parallel included)
-    VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}"
+    VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}:{sorted(KERNEL_OPTIONS['fastmath'])}"
 
     def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
                 ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
@@ -266,6 +273,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                         _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                         ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
+                        ptab[ma, mb, 5], ptab[ma, mb, 6],
                         dx / d, dy / d, dz / d,
                         vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
                         ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
@@ -406,7 +414,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     ma = mat[p]
                     fn, gx, gy, gz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                         _coefficients, FRICTION, ROLLING, delta, r, mp,
-                        wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4],
+                        wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4], wtab[ma, 5], wtab[ma, 6],
                         nx, ny, nz, dvx, dvy, dvz, r * omg[p, 0], r * omg[p, 1], r * omg[p, 2],
                         omg[p, 0], omg[p, 1], omg[p, 2], wshear[e, 0], wshear[e, 1], wshear[e, 2], dt)
                     if FRICTION:
@@ -543,7 +551,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
     fn = types.FunctionType(advance.__code__, glob, advance.__name__, advance.__defaults__, advance.__closure__)
     fn.__qualname__ = f"advance_{name}_{flags}"
     fn.__doc__ = f"DEM time step: {law.description}; {flags}."
-    return njit(cache=True, parallel=parallel)(fn)
+    return njit(cache=True, parallel=parallel, **KERNEL_OPTIONS)(fn)
 
 
 @njit(cache=True, parallel=True)
