@@ -11,7 +11,9 @@ faces), Hertz-Mindlin with friction, ``--steps`` steps after a warm-up; prints w
 
 ``--order-ab`` measures what memory order costs, in the tree on PYTHONPATH: the same bed stepped with the
 particles in the engine's cell order and in a random order (what a long run that never re-sorts tends
-to), alternating; it reports random/cell time (the most a re-sort at a rebuild can save).
+to), alternating; it reports random/cell time (the most a re-sort at a rebuild can save). With
+``--other-order morton`` the second order is the Z-order of the same cells (``morton_cell_keys``)
+instead of a random one (the ratio reported is then morton/cell).
 
 ``--compare`` starts one subprocess per measurement with PYTHONPATH=<tree>, alternating old/new, and reports
 the median ratio new/old of the wall time (and of the CPU time, steadier on a loaded machine) per size and
@@ -43,6 +45,30 @@ def fcc_bed(n: int):
     rad = p.radii * (1 - 0.005 * rng.random(p.n))
     pos = p.positions * (1 - 0.01)
     return dem.Packing(pos, rad, pos.min(0) - 3e-3 * 0.99, pos.max(0) + 3e-3 * 0.99)
+
+
+def _spread_bits(v):
+    """The low 21 bits of each int64 of ``v`` spread to every third bit (bit b -> bit 3 b)."""
+    v = v & 0x1FFFFF
+    v = (v | (v << 32)) & 0x1F00000000FFFF
+    v = (v | (v << 16)) & 0x1F0000FF0000FF
+    v = (v | (v << 8)) & 0x100F00F00F00F00F
+    v = (v | (v << 4)) & 0x10C30C30C30C30C3
+    v = (v | (v << 2)) & 0x1249249249249249
+    return v
+
+
+def morton_cell_keys(pos, lo, cell_size: float) -> np.ndarray:
+    """Morton (Z-order) index of each position's cell of edge ``cell_size`` (m), the grid anchored at ``lo`` (m):
+    the bits of the cell's (x, y, z) interleaved (x highest), so cells near in space are near in the order
+    along every axis (up to 2^21 cells per axis)."""
+    import numpy as np
+
+    cells = np.floor((np.asarray(pos, float) - lo) / cell_size).astype(np.int64)
+    cells -= cells.min(0)
+    if cells.size and cells.max() >= 1 << 21:
+        raise ValueError(f"more than 2^21 cells of {cell_size:g} m along an axis: use larger cells")
+    return (_spread_bits(cells[:, 0]) << 2) | (_spread_bits(cells[:, 1]) << 1) | _spread_bits(cells[:, 2])
 
 
 def run(n: int, threads: int, steps: int) -> dict:
@@ -82,8 +108,11 @@ def run_order(n: int, threads: int, steps: int, order: str) -> dict:
                   mech, CompressionSettings(contact_model="hertz", wall_friction=0.3))
     eng.wall_mode[:] = 2
     eng.resort_disorder = np.inf
-    if order == "random":  # permute every per-particle array (nothing moved yet: no springs to carry)
-        perm = np.random.default_rng(1).permutation(bed.n)
+    if order in ("random", "morton"):  # permute every per-particle array (nothing moved yet: no springs to carry)
+        if order == "random":
+            perm = np.random.default_rng(1).permutation(bed.n)
+        else:  # Z-order of the engine's cells (the cell order is x-major)
+            perm = np.argsort(morton_cell_keys(eng.pos, eng.lo, eng.dmax + eng.skin), kind="stable")
         for name in ("pos", "vel", "omg", "frc", "trq", "rad", "mat", "mass", "inv_inertia"):
             arr = getattr(eng, name)
             arr[...] = arr[perm]
@@ -92,7 +121,7 @@ def run_order(n: int, threads: int, steps: int, order: str) -> dict:
         eng.wkey = np.zeros(0, np.int64)
         eng.rebuild()
     elif order != "cell":
-        raise ValueError(f"order must be 'cell' or 'random', not {order!r}")
+        raise ValueError(f"order must be 'cell', 'random' or 'morton', not {order!r}")
     eng.run(5)
     t0, c0 = time.perf_counter(), time.process_time()
     eng.run_steps(steps)
@@ -101,25 +130,25 @@ def run_order(n: int, threads: int, steps: int, order: str) -> dict:
             "cores_used": cpu / wall, "particle_steps_per_s": bed.n * steps / wall}
 
 
-def order_ab(sizes, threads, steps: int, repeats: int) -> list[dict]:
+def order_ab(sizes, threads, steps: int, repeats: int, other: str = "random") -> list[dict]:
     rows = []
     for n in sizes:
         for t in threads:
             res = {"cell": [], "random": []}
             for _ in range(repeats):
-                for order in ("cell", "random"):
+                for order in ("cell", other):
                     out = subprocess.run([sys.executable, os.path.abspath(__file__), "--run-order", str(n), str(t),
                                           str(steps), order], capture_output=True, text=True, check=True).stdout
-                    res[order].append(json.loads(out.strip().splitlines()[-1]))
+                    res["cell" if order == "cell" else "random"].append(json.loads(out.strip().splitlines()[-1]))
             ratios = [b["wall_s"] / a["wall_s"] for a, b in zip(res["cell"], res["random"])]
             cpu_ratios = [b["cpu_s"] / a["cpu_s"] for a, b in zip(res["cell"], res["random"])]
-            row = {"n": res["cell"][0]["n"], "threads": t, "steps": steps,
+            row = {"n": res["cell"][0]["n"], "threads": t, "steps": steps, "other_order": other,
                    "median_ratio_random_over_cell": statistics.median(ratios), "ratios": ratios,
                    "median_cpu_ratio_random_over_cell": statistics.median(cpu_ratios), "cpu_ratios": cpu_ratios,
                    "cores_used_cell": statistics.median(r["cores_used"] for r in res["cell"]),
                    "cores_used_random": statistics.median(r["cores_used"] for r in res["random"])}
             rows.append(row)
-            print(f"N={row['n']} threads={t}: median random/cell wall time {row['median_ratio_random_over_cell']:.3f} "
+            print(f"N={row['n']} threads={t}: median {other}/cell wall time {row['median_ratio_random_over_cell']:.3f} "
                   f"(runs {', '.join(f'{x:.3f}' for x in ratios)}; CPU time "
                   f"{row['median_cpu_ratio_random_over_cell']:.3f}); cores used cell {row['cores_used_cell']:.2f} "
                   f"random {row['cores_used_random']:.2f}", flush=True)
@@ -178,6 +207,8 @@ def main() -> None:
     ap.add_argument("--run", nargs=3, type=int, metavar=("N", "THREADS", "STEPS"))
     ap.add_argument("--compare", nargs=2, metavar=("OLD_TREE", "NEW_TREE"))
     ap.add_argument("--order-ab", action="store_true", help="cell order against a random order, this tree")
+    ap.add_argument("--other-order", choices=("random", "morton"), default="random",
+                    help="--order-ab: the order compared with the engine's cell order (random, or the Z-order of the cells)")
     ap.add_argument("--run-order", nargs=4, metavar=("N", "THREADS", "STEPS", "ORDER"), help=argparse.SUPPRESS)
     ap.add_argument("--sizes", nargs="+", type=int, default=[5000, 20000])
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
@@ -194,7 +225,7 @@ def main() -> None:
         print(json.dumps(run_order(int(n), int(t), int(st), order)))
     elif args.order_ab:
         load0 = os.getloadavg()
-        rows = order_ab(args.sizes, args.threads, args.steps, args.repeats)
+        rows = order_ab(args.sizes, args.threads, args.steps, args.repeats, args.other_order)
         print(json.dumps({"load_average_start": load0, "load_average": os.getloadavg(), "rows": rows}))
     elif args.compare:
         load0 = os.getloadavg()

@@ -64,12 +64,12 @@ def _sgn(v):  # pragma: no cover - jitted
 
 
 @njit(inline="always")
-def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_star, zeta, mu, mu_r, sqe, sqg,
+def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_star, zeta, mu, mu_r,
              nx, ny, nz, dvx, dvy, dvz, wx, wy, wz, ox, oy, oz, ux, uy, uz, dt):  # pragma: no cover - jitted
     """One contact of sphere i with body j (a sphere, or a wall = sphere of infinite radius and mass), Eq. (2)-(3).
 
-    Args: the overlap delta > 0 (m), r_eff, m_eff and the pair constants E*, G*, zeta, mu, mu_r, sqrt(E*),
-    sqrt(G*) for the law's ``coefficients``; the unit normal n from i towards j; dv = v_i - v_j (m/s); w = r_i omega_i +
+    Args: the overlap delta > 0 (m), r_eff, m_eff and the pair constants E*, G*, zeta, mu, mu_r for the
+    law's ``coefficients``; the unit normal n from i towards j; dv = v_i - v_j (m/s); w = r_i omega_i +
     r_j omega_j (m/s), so the contact point of i moves at dv + w x n relative to j's; the relative spin
     o = omega_i - omega_j (1/s, rolling only); the tangential spring u (m) of the last step; dt (s).
     ``friction`` and ``rolling`` are compile-time constants of the caller.
@@ -80,7 +80,7 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
     a sphere of radius r touching at r n is r c) and the rolling-resistance torque on i,
     -mu_r r_eff f_n omega/|omega|.
     """
-    kn, kt, cn, ct = coefficients(delta, r_eff, m_eff, e_star, g_star, zeta, sqe, sqg)
+    kn, kt, cn, ct = coefficients(delta, r_eff, m_eff, e_star, g_star, zeta)
     vrx = dvx + (wy * nz - wz * ny)
     vry = dvy + (wz * nx - wx * nz)
     vrz = dvz + (wx * ny - wy * nx)
@@ -273,7 +273,6 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                         _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                         ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                        ptab[ma, mb, 5], ptab[ma, mb, 6],
                         dx / d, dy / d, dz / d,
                         vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
                         ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
@@ -414,7 +413,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     ma = mat[p]
                     fn, gx, gy, gz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
                         _coefficients, FRICTION, ROLLING, delta, r, mp,
-                        wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4], wtab[ma, 5], wtab[ma, 6],
+                        wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4],
                         nx, ny, nz, dvx, dvy, dvz, r * omg[p, 0], r * omg[p, 1], r * omg[p, 2],
                         omg[p, 0], omg[p, 1], omg[p, 2], wshear[e, 0], wshear[e, 1], wshear[e, 2], dt)
                     if FRICTION:

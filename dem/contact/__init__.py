@@ -1,8 +1,8 @@
 """Contact laws of the DEM (paper Eq. 2-3): one module per law, chosen through ``CONTACT_MODELS``.
 
 ``CONTACT_MODELS`` maps the ``contact_model`` setting onto a ``ContactLaw`` entry: the law's
-name, its ``@njit`` scalar kernel ``coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta, sqrt_e_star,
-sqrt_g_star) -> (k_n, k_t, c_n, c_t)`` (secant normal stiffness F_n/delta, tangential stiffness, normal and tangential
+name, its ``@njit`` scalar kernel ``coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta) ->
+(k_n, k_t, c_n, c_t)`` (secant normal stiffness F_n/delta, tangential stiffness, normal and tangential
 damping), its elastic normal force ``normal_force(overlap, r_eff, e_star)`` (NumPy, for frozen
 packings) and a one-line description. ``dem.kernels.make_advance(contact_model, ...)`` compiles the
 law's ``coefficients`` into the time-step kernel; ``CompressionSettings`` and ``detect_contacts``
@@ -10,9 +10,8 @@ accept exactly the keys of the registry.
 
 Adding a contact law is one module and one registry line:
 
-1. ``dem/contact/<name>.py`` with ``coefficients`` (``@njit(cache=True, inline="always")``, scalar
-   arguments and result as above, valid for overlap >= 0; ``sqrt_e_star``, ``sqrt_g_star`` are the square
-   roots of E*, G* from the pair tables, so that no contact takes a square root of a material constant) and ``normal_force`` (accepts arrays);
+1. ``dem/contact/<name>.py`` with ``coefficients`` (``@njit(cache=True)``, scalar arguments and
+   result as above, valid for overlap >= 0) and ``normal_force`` (accepts arrays);
 2. one ``ContactLaw(...)`` line in ``CONTACT_MODELS`` below.
 
 Nothing else (kernels, settings validation, CLI, caches) names the laws.
@@ -30,7 +29,7 @@ from ..materials import Material
 from . import hertz, linear
 
 __all__ = ["CONTACT_MODELS", "ContactLaw", "contact_law", "damping_ratio", "effective_moduli", "pair_tables",
-           "PAIR_E", "PAIR_G", "PAIR_ZETA", "PAIR_MU", "PAIR_MUR", "PAIR_SQRT_E", "PAIR_SQRT_G", "N_PAIR"]
+           "PAIR_E", "PAIR_G", "PAIR_ZETA", "PAIR_MU", "PAIR_MUR", "N_PAIR"]
 
 
 @dataclass(frozen=True)
@@ -39,9 +38,8 @@ class ContactLaw:
 
     Attributes:
         name: the ``contact_model`` key.
-        coefficients: ``@njit`` kernel ``(overlap, r_eff, m_eff, e_star, g_star, zeta, sqrt_e_star, sqrt_g_star)
-            -> (k_n, k_t, c_n, c_t)`` in SI units (sqrt_e_star = sqrt(E*), sqrt_g_star = sqrt(G*), from the
-            pair tables); the force kernels inline it (compiled with the kernels' options).
+        coefficients: ``@njit`` kernel ``(overlap, r_eff, m_eff, e_star, g_star, zeta) -> (k_n, k_t, c_n, c_t)``
+            in SI units; the force kernels inline it.
         normal_force: elastic normal force ``(overlap, r_eff, e_star) -> F_n`` (N), NumPy-vectorised,
             zero for overlap <= 0; equals ``k_n * overlap`` of ``coefficients``.
         description: one line for help texts.
@@ -70,8 +68,8 @@ def contact_law(name: str) -> ContactLaw:
 
 
 # column layout of the pair tables
-PAIR_E, PAIR_G, PAIR_ZETA, PAIR_MU, PAIR_MUR, PAIR_SQRT_E, PAIR_SQRT_G = 0, 1, 2, 3, 4, 5, 6
-N_PAIR = 7
+PAIR_E, PAIR_G, PAIR_ZETA, PAIR_MU, PAIR_MUR = 0, 1, 2, 3, 4
+N_PAIR = 5
 
 
 def damping_ratio(restitution: float) -> float:
@@ -98,10 +96,10 @@ def pair_tables(materials: Sequence[Material]) -> tuple[np.ndarray, np.ndarray]:
     """Per material pair and per material-wall constants for the kernels.
 
     Returns:
-        pair ((M, M, 7) ndarray): E* (Pa), G* (Pa), damping ratio zeta (-), friction mu (-),
-            rolling friction mu_r (-), sqrt(E*), sqrt(G*) (sqrt(Pa)) of every material pair; mixed pairs use
-            the mean of restitution, mu and mu_r.
-        wall ((M, 7) ndarray): the same for a sphere against a wall, the wall being made of the
+        pair ((M, M, 5) ndarray): E* (Pa), G* (Pa), damping ratio zeta (-), friction mu (-),
+            rolling friction mu_r (-) of every material pair; mixed pairs use the mean of
+            restitution, mu and mu_r.
+        wall ((M, 5) ndarray): the same for a sphere against a wall, the wall being made of the
             sphere's own material (so E* = E / (2 (1 - nu^2))).
     """
     m = len(materials)
@@ -111,7 +109,6 @@ def pair_tables(materials: Sequence[Material]) -> tuple[np.ndarray, np.ndarray]:
         for b, mb in enumerate(materials):
             e, g = effective_moduli(ma, mb)
             pair[a, b] = (e, g, damping_ratio(0.5 * (ma.restitution + mb.restitution)),
-                          0.5 * (ma.friction + mb.friction), 0.5 * (ma.rolling_friction + mb.rolling_friction),
-                          math.sqrt(e), math.sqrt(g))
+                          0.5 * (ma.friction + mb.friction), 0.5 * (ma.rolling_friction + mb.rolling_friction))
         wall[a] = pair[a, a]
     return pair, wall

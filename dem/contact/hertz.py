@@ -27,21 +27,16 @@ from numba import njit
 __all__ = ["coefficients", "normal_force", "tangential_stiffness"]
 
 _SQ56 = 2.0 * math.sqrt(5.0 / 6.0)
-_SQ2 = math.sqrt(2.0)
-_SQ8 = math.sqrt(8.0)
 
 
-@njit(cache=True, inline="always")
-def coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta, sqrt_e_star, sqrt_g_star):  # pragma: no cover - jitted
+@njit(cache=True)
+def coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta):  # pragma: no cover - jitted
     """(k_n, k_t, c_n, c_t): secant normal stiffness F_n/delta (N/m), tangential stiffness (N/m),
-    normal and tangential damping coefficients (N s/m) at ``overlap`` (m) >= 0.
-
-    ``sqrt_e_star``, ``sqrt_g_star`` are sqrt(E*), sqrt(G*) (sqrt(Pa), from the pair tables): with them
-    c_n = 2 sqrt(5/6) zeta sqrt(2 E*) sqrt(m* sqrt(R* delta)) and c_t the same with sqrt(8 G*) take one
-    square root, so a contact takes two (sqrt(R* delta) and sqrt(m* sqrt(R* delta))) instead of three."""
+    normal and tangential damping coefficients (N s/m) at ``overlap`` (m) >= 0."""
     sq = math.sqrt(r_eff * overlap)
-    t = _SQ56 * zeta * math.sqrt(m_eff * sq)
-    return (4.0 / 3.0) * e_star * sq, 8.0 * g_star * sq, _SQ2 * sqrt_e_star * t, _SQ8 * sqrt_g_star * t
+    sn = 2.0 * e_star * sq
+    st = 8.0 * g_star * sq
+    return (2.0 / 3.0) * sn, st, _SQ56 * zeta * math.sqrt(sn * m_eff), _SQ56 * zeta * math.sqrt(st * m_eff)
 
 
 def normal_force(overlap, r_eff, e_star):

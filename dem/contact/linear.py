@@ -23,15 +23,12 @@ from numba import njit
 __all__ = ["coefficients", "normal_force", "normal_stiffness", "restitution_no_tension"]
 
 
-@njit(cache=True, inline="always")
-def coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta, sqrt_e_star, sqrt_g_star):  # pragma: no cover - jitted
-    """(k_n, k_t, c_n, c_t): normal and tangential stiffness (N/m) and damping (N s/m).
-
-    k_t = (4 G*/E*) k_n = 0.8 G* R*; with ``sqrt_e_star``, ``sqrt_g_star`` = sqrt(E*), sqrt(G*) (from the
-    pair tables) c_n = 2 zeta sqrt(E*) sqrt(0.2 R* m*) and c_t = 4 zeta sqrt(G*) sqrt(0.2 R* m*): one square
-    root per contact, no division."""
-    q = 2.0 * zeta * math.sqrt(0.2 * r_eff * m_eff)
-    return 0.2 * e_star * r_eff, 0.8 * g_star * r_eff, sqrt_e_star * q, 2.0 * sqrt_g_star * q
+@njit(cache=True)
+def coefficients(overlap, r_eff, m_eff, e_star, g_star, zeta):  # pragma: no cover - jitted
+    """(k_n, k_t, c_n, c_t): normal and tangential stiffness (N/m) and damping (N s/m)."""
+    kn = 0.2 * e_star * r_eff
+    kt = 4.0 * g_star / e_star * kn
+    return kn, kt, 2.0 * zeta * math.sqrt(kn * m_eff), 2.0 * zeta * math.sqrt(kt * m_eff)
 
 
 def normal_stiffness(r_eff: float, e_star: float) -> float:

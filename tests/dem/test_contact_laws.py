@@ -43,7 +43,7 @@ def test_two_sphere_hertz_force_matches_analytic(overlap):
 def test_hertz_mindlin_stiffness_and_damping_coefficients():
     e_star, g_star = effective_moduli(MAT, MAT)
     d, re, me, z = 2e-6, 7e-4, 3e-5, damping_ratio(0.5)
-    kn, kt, cn, ct = hertz.coefficients(d, re, me, e_star, g_star, z, math.sqrt(e_star), math.sqrt(g_star))
+    kn, kt, cn, ct = hertz.coefficients(d, re, me, e_star, g_star, z)
     sq = math.sqrt(re * d)
     assert kn * d == pytest.approx(4 / 3 * e_star * math.sqrt(re) * d ** 1.5, rel=1e-14)
     assert kt == pytest.approx(8 * g_star * sq, rel=1e-14)
@@ -148,7 +148,7 @@ def test_registry_entries_drive_settings_and_frozen_forces(monkeypatch):
     for name, law in CONTACT_MODELS.items():
         assert isinstance(law, ContactLaw) and law.name == name and law.description
         assert contact_law(name) is law
-        kn, kt, cn, ct = law.coefficients(3e-6, 7e-4, 3e-5, e_star, g_star, 0.2, math.sqrt(e_star), math.sqrt(g_star))
+        kn, kt, cn, ct = law.coefficients(3e-6, 7e-4, 3e-5, e_star, g_star, 0.2)
         assert law.normal_force(3e-6, 7e-4, e_star) == pytest.approx(kn * 3e-6, rel=1e-12)
         np.testing.assert_array_equal(law.normal_force(np.array([-1e-6, 0.0]), 7e-4, e_star), [0.0, 0.0])
     with pytest.raises(ValueError, match="valid: hertz, linear"):
