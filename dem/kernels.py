@@ -270,14 +270,10 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     d = math.sqrt(d2)
                     mj = mass[j]
                     mb = mat[j]
-                    # one division for 1/|l|, R* = r_i r_j / (r_i + r_j) and m* = m_i m_j / (m_i + m_j)
-                    msum = mi + mj
-                    q = 1.0 / (d * s * msum)
-                    inv_d = s * msum * q
                     fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
-                        _coefficients, FRICTION, ROLLING, s - d, ri * rj * (d * msum) * q, mi * mj * (d * s) * q,
+                        _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
                         ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                        dx * inv_d, dy * inv_d, dz * inv_d,
+                        dx / d, dy / d, dz / d,
                         vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
                         ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
                         oix - omg[j, 0], oiy - omg[j, 1], oiz - omg[j, 2],
