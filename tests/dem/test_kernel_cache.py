@@ -63,6 +63,18 @@ def test_cache_keys_are_the_same_in_every_process():
     assert len({tuple(v) for v in a.values()}) == len(VARIANTS)
 
 
+def test_every_variant_is_compiled_with_the_kernel_options():
+    """error_model="numpy" (no zero check per division) and fastmath without reassociation (the serial and
+    parallel variants sum in one order: bit-identical) or no-nan/no-inf assumptions."""
+    from dem.kernels import KERNEL_OPTIONS
+
+    assert KERNEL_OPTIONS["error_model"] == "numpy"
+    assert not {"reassoc", "nnan", "ninf", "fast"} & set(KERNEL_OPTIONS["fastmath"])
+    for v in VARIANTS:
+        opts = make_advance(*v).targetoptions
+        assert opts["error_model"] == "numpy" and set(opts["fastmath"]) == set(KERNEL_OPTIONS["fastmath"]), v
+
+
 def test_make_advance_rejects_an_unknown_law_listing_the_valid_ones():
     with pytest.raises(ValueError, match="hertzian.*valid: hertz, linear"):
         make_advance("hertzian", True, False, False)
