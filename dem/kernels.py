@@ -52,10 +52,10 @@ __all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
 
 #: compile options of the step kernels (issue 12, round 5): ``error_model="numpy"`` drops the zero check and
 #: raise that Numba's default "python" model puts on every float division and ``%`` (a division by zero gives
-#: inf/nan as in C); ``fastmath`` with a safe subset: FMA contraction, reciprocal division, no signed zeros,
-#: approximate functions -- not "nnan"/"ninf"/"reassoc" (no reordering of the sums: serial and parallel
-#: variants stay bit-identical)
-KERNEL_OPTIONS = dict(error_model="numpy", fastmath={"contract", "arcp", "nsz", "afn"})
+#: inf/nan as in C; the arithmetic is unchanged: bit-identical results). No ``fastmath``: even the subset
+#: {"contract", "arcp", "nsz", "afn"} (10 % less CPU time) made the serial and parallel variants differ in the
+#: last bits (FMA contraction and reciprocals are chosen per code shape), see docs/dem.md
+KERNEL_OPTIONS = dict(error_model="numpy", fastmath=set())
 
 
 @njit(cache=True, inline="always")

@@ -4,8 +4,7 @@ import pytest
 
 import dem
 from dem.column import ColumnSpec, settle_column
-from dem.deposit import (LID_TOLERANCE, MAX_LID_CORRECTIONS, DepositSpec, deposit_ladder, slab_bounds, slab_etc,
-                         slab_state, tile_xy, weight_stress)
+from dem.deposit import (DepositSpec, deposit_ladder, slab_bounds, slab_etc, slab_state, tile_xy, weight_stress)
 from dem.thermal.testing import lattice_constant, lattice_etc, lattice_stress_network
 
 D = 6e-3
@@ -61,11 +60,7 @@ def test_slab_stress_is_the_lid_plus_the_weight_above(rungs):
     assert free.lid_measured == 0.0 and free.slab.mean_stress > 100.0  # its overburden exceeds the target
     for r in rungs[1:]:
         assert r.lid_measured == pytest.approx(r.lid_stress, rel=5e-3)
-        # the lid corrections meet LID_TOLERANCE unless they ran out (MAX_LID_CORRECTIONS); the miss left is chaotic:
-        # 300 Pa rung over seeds 1-8, f4993f3 and the round-5 kernel: 0.95-1.08 of the target (3 of 16 past 5 %)
-        miss = abs(r.slab.mean_stress / r.target_stress - 1.0)
-        assert miss <= LID_TOLERANCE or r.lid_corrections == MAX_LID_CORRECTIONS
-        assert miss < 0.1
+        assert r.slab.mean_stress == pytest.approx(r.target_stress, rel=0.05)  # the lid corrections meet it
 
 
 def test_slab_of_a_deposit_has_every_sphere_in_contact(rungs):

@@ -64,12 +64,13 @@ def test_cache_keys_are_the_same_in_every_process():
 
 
 def test_every_variant_is_compiled_with_the_kernel_options():
-    """error_model="numpy" (no zero check per division) and fastmath without reassociation (the serial and
-    parallel variants sum in one order: bit-identical) or no-nan/no-inf assumptions."""
+    """error_model="numpy" (no zero check per division) and no fastmath flag that changes the rounding: with
+    "contract" and "arcp" the serial (scatter) and parallel (gather) kernels were rounded differently (FMA and
+    reciprocals are chosen per code shape) and their trajectories differed in the last bits."""
     from dem.kernels import KERNEL_OPTIONS
 
     assert KERNEL_OPTIONS["error_model"] == "numpy"
-    assert not {"reassoc", "nnan", "ninf", "fast"} & set(KERNEL_OPTIONS["fastmath"])
+    assert not {"reassoc", "nnan", "ninf", "fast", "contract", "arcp"} & set(KERNEL_OPTIONS["fastmath"])
     for v in VARIANTS:
         opts = make_advance(*v).targetoptions
         assert opts["error_model"] == "numpy" and set(opts["fastmath"]) == set(KERNEL_OPTIONS["fastmath"]), v
