@@ -50,6 +50,13 @@ from .contact import contact_law
 
 __all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
 
+#: compile options of the step kernels (issue 12, round 5): ``error_model="numpy"`` drops the zero check and
+#: raise that Numba's default "python" model puts on every float division and ``%`` (a division by zero gives
+#: inf/nan as in C; the arithmetic is unchanged: bit-identical results). No ``fastmath``: even the subset
+#: {"contract", "arcp", "nsz", "afn"} (10 % less CPU time) made the serial and parallel variants differ in the
+#: last bits (FMA contraction and reciprocals are chosen per code shape), see docs/dem.md
+KERNEL_OPTIONS = dict(error_model="numpy", fastmath=set())
+
 
 @njit(cache=True, inline="always")
 def _sgn(v):  # pragma: no cover - jitted
@@ -162,7 +169,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
     SCATTER = not parallel
     flags = f"f{int(friction)}g{int(gravity)}r{int(rolling)}p{int(parallel)}"
     # part of the cache key: law, its source, every flag (parallel included)
-    VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}"
+    VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}:{sorted(KERNEL_OPTIONS['fastmath'])}"
 
     def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
                 ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
@@ -543,7 +550,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
     fn = types.FunctionType(advance.__code__, glob, advance.__name__, advance.__defaults__, advance.__closure__)
     fn.__qualname__ = f"advance_{name}_{flags}"
     fn.__doc__ = f"DEM time step: {law.description}; {flags}."
-    return njit(cache=True, parallel=parallel)(fn)
+    return njit(cache=True, parallel=parallel, **KERNEL_OPTIONS)(fn)
 
 
 @njit(cache=True, parallel=True)

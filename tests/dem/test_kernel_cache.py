@@ -63,6 +63,19 @@ def test_cache_keys_are_the_same_in_every_process():
     assert len({tuple(v) for v in a.values()}) == len(VARIANTS)
 
 
+def test_every_variant_is_compiled_with_the_kernel_options():
+    """error_model="numpy" (no zero check per division) and no fastmath flag that changes the rounding: with
+    "contract" and "arcp" the serial (scatter) and parallel (gather) kernels were rounded differently (FMA and
+    reciprocals are chosen per code shape) and their trajectories differed in the last bits."""
+    from dem.kernels import KERNEL_OPTIONS
+
+    assert KERNEL_OPTIONS["error_model"] == "numpy"
+    assert not {"reassoc", "nnan", "ninf", "fast", "contract", "arcp"} & set(KERNEL_OPTIONS["fastmath"])
+    for v in VARIANTS:
+        opts = make_advance(*v).targetoptions
+        assert opts["error_model"] == "numpy" and set(opts["fastmath"]) == set(KERNEL_OPTIONS["fastmath"]), v
+
+
 def test_make_advance_rejects_an_unknown_law_listing_the_valid_ones():
     with pytest.raises(ValueError, match="hertzian.*valid: hertz, linear"):
         make_advance("hertzian", True, False, False)
