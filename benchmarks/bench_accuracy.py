@@ -408,6 +408,10 @@ def run_crossover(g: dict, laws: dict | None, mesh: dict | None) -> dict:
         if n <= g["fe_measure_max"]:
             fe_boxes[n] = tuple(x * (n / ns[-1]) ** (1 / 3) for x in boxes[-1])
     fe = {}
+    if h is not None and fe_boxes:
+        # untimed: the first solve in a process also loads the compiled forms, which is no cost per bed (it made
+        # the smallest bed's FE 14x slower than the next one's and bent the fitted FE exponent to 0.19)
+        fe_solve(fe_nz, MESH_CASE, upper=min(fe_boxes.values()), h=h, tags=("xmin", "xmax"))
     for n, box in sorted(fe_boxes.items()):
         if h is None:
             break
