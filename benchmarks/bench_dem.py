@@ -25,6 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import dem  # noqa: E402
 from dem.compress import PHASES, CompressionSettings  # noqa: E402
 from dem.neighbours import build_pairs  # noqa: E402
+from bench_fire import split_compress_options  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 MAT = dem.get_material("zhang2011")
 LIGGGHTS = {"one_core": 3.6e6, "two_cores": 7e6}
@@ -44,8 +45,7 @@ def bench_compress(n: int, seed: int = 1, max_steps: int = 2_000_000, settings: 
                   f"{info['kinetic_energy_ratio']:.3g} stress error {info['stress_error']:.3g}", flush=True)
 
     c0 = time.process_time()
-    changes = dict(settings or {})
-    extra = {k: changes.pop(k) for k in ("soft_modulus_factor",) if k in changes}  # a compress argument
+    changes, extra = split_compress_options(settings)
     st = CompressionSettings(max_steps=max_steps).replace(**changes)
     r = dem.compress(p, (MAT,), 1e5, settings=st, progress=progress, **extra)
     wall = time.perf_counter() - t0
@@ -74,8 +74,7 @@ def warm_up(settings_list) -> None:
     ~1 CPU-min in the first timed run otherwise)."""
     p = dem.random_loose(5000, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=1)
     for s in settings_list:
-        changes = dict(s or {})
-        extra = {k: changes.pop(k) for k in ("soft_modulus_factor",) if k in changes}
+        changes, extra = split_compress_options(s)
         dem.compress(p, (MAT,), 1e5, settings=CompressionSettings(max_steps=200).replace(**changes), **extra)
 
 

@@ -52,12 +52,21 @@ def settings_of(name: str, args) -> "dem.CompressionSettings":
     return dem.CompressionSettings(**kw, fire_dt_max_factor=args.fire_dt_max)
 
 
+#: keys of a benchmark's JSON settings that are arguments of dem.compress, not CompressionSettings fields
+COMPRESS_ARGUMENTS = ("soft_modulus_factor",)
+
+
+def split_compress_options(changes: dict | None) -> tuple[dict, dict]:
+    """JSON settings as (CompressionSettings changes, extra keyword arguments of dem.compress): the key
+    ``soft_modulus_factor`` (stiffness continuation) is an argument of compress, not a setting (bench_dem too)."""
+    changes = dict(changes or {})
+    return changes, {k: changes.pop(k) for k in COMPRESS_ARGUMENTS if k in changes}
+
+
 def split_custom(custom: dict) -> tuple["dem.CompressionSettings", dict]:
-    """A --custom JSON as (CompressionSettings, extra keyword arguments of dem.compress): the key
-    ``soft_modulus_factor`` (stiffness continuation) is an argument of compress, not a setting."""
-    custom = dict(custom)
-    extra = {k: custom.pop(k) for k in ("soft_modulus_factor",) if k in custom}
-    return dem.CompressionSettings(**custom), extra
+    """A --custom JSON as (CompressionSettings, extra keyword arguments of dem.compress)."""
+    changes, extra = split_compress_options(custom)
+    return dem.CompressionSettings(**changes), extra
 
 
 def one(packing, stress, protocol) -> dict:

@@ -27,10 +27,12 @@ def test_phases_add_up_to_the_steps_and_their_simulated_time():
     assert r.converged
     ph = r.phases
     assert sum(ph[k]["steps"] for k in PHASES) == r.n_steps
-    # every step is between dt_R and the cap 3 dt_R (the adaptive step), so is the mean step of the simulated time
+    # every step is between dt_R and the cap (max_time_step_factor) dt_R of the adaptive step, so is the mean step
+    # of the simulated time
     dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
+    cap = CompressionSettings().max_time_step_factor
     t = sum(ph[k]["time"] for k in PHASES)
-    assert r.n_steps * dt_r * (1 - 1e-12) <= t <= r.n_steps * 3.0 * dt_r * (1 + 1e-12)
+    assert r.n_steps * dt_r * (1 - 1e-12) <= t <= r.n_steps * cap * dt_r * (1 + 1e-12)
     assert t > 1.2 * r.n_steps * dt_r  # the step did grow
     assert ph["ramp"]["steps"] > 0 and ph["settling"]["steps"] > 0
     # the static criteria all held at the last check, and each failed last no later than the last check
