@@ -1,5 +1,6 @@
 """settle_column: a small gravity-settled column (a soft material, so it settles in seconds)."""
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -121,6 +122,21 @@ def test_deterministic_per_seed_and_round_trip(tmp_path):
         elif f.name not in ("packing", "contacts"):
             assert x == y or (isinstance(y, float) and math.isnan(y) and math.isnan(x)), f.name
     assert back.timings == a.timings and back.info == a.info
+    # a file written before a record field with a default existed (round 5's beds lack "phases") loads with the
+    # default; one lacking a field without a default is refused with the key named
+    with np.load(p) as z:
+        data = dict(z)
+    meta = json.loads(str(data["result_meta"]))
+    assert "phases" in meta
+    del meta["phases"]
+    np.savez(tmp_path / "old.npz", **{**data, "result_meta": np.array(json.dumps(meta))})
+    old = ColumnBed.load(tmp_path / "old.npz")
+    assert old.result.phases == {} and old.result.n_steps == a.result.n_steps
+    np.testing.assert_array_equal(old.packing.positions, a.packing.positions)
+    meta.pop("coordination_number")
+    np.savez(tmp_path / "older.npz", **{**data, "result_meta": np.array(json.dumps(meta))})
+    with pytest.raises(ValueError, match="lacks key 'coordination_number'"):
+        ColumnBed.load(tmp_path / "older.npz")
     # another file is refused
     dem.io.save_packing(tmp_path / "p.npz", a.packing)
     with pytest.raises(ValueError, match="not a granetc column bed"):
