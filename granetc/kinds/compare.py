@@ -81,8 +81,12 @@ STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
 BED_CACHE_VERSION = 1
-#: compression friction of the default sweep's loose packing branch (-)
+#: compression friction of the default sweep's loose packing branches (-)
 LOOSE_BRANCH_FRICTION = 2.0
+#: the loosest branch's generation solid fraction (``dem.random_loose``; its default is 0.35): started this sparse
+#: and compressed with friction 2, the RVEs stay as loose as the bed's bins (porosity 0.437 at 300 Pa, 0.410 at
+#: 2.8 kPa; friction 5, 20 or 1000 from the default start give no more than friction 2's 0.43 / 0.40)
+LOOSEST_BRANCH_SOLID_FRACTION = 0.15
 
 
 def default_cache_dir() -> Path:
@@ -223,7 +227,9 @@ def default_sweep(column, material, effects: frozenset[str], stress_range: tuple
             # (dense) branch: its RVEs (porosity 0.32-0.35, coordination 6.5-7.3) are not the bed's dense windows
             # (porosity 0.36-0.39 from sampling, coordination 5.2-5.4, as this branch's); with it the bulk windows
             # went from -7..+5 % to -17..+4 % of the law, the surface ones stayed +19..+21 % (docs/scenes.md)
-            "packing": [{"kind": "random"}, {"kind": "random", "friction": LOOSE_BRANCH_FRICTION}],
+            "packing": [{"kind": "random"}, {"kind": "random", "friction": LOOSE_BRANCH_FRICTION},
+                        {"kind": "random", "friction": LOOSE_BRANCH_FRICTION,
+                         "solid_fraction": LOOSEST_BRANCH_SOLID_FRACTION}],
             "periodic": [True, True, True], "thermal": {"bc": "periodic"},
             "compression": {},
             "mechanics_effects": ["friction"],
