@@ -20,6 +20,7 @@ sub-column of its centre). Conventions (docs/dem.md, "The reference bed"):
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -36,7 +37,8 @@ if TYPE_CHECKING:  # dem.thermal is imported where it is used: ``import dem`` lo
 
 __all__ = ["Profile", "bed_profiles", "sphere_slab_volumes", "BedHeat", "bed_heat", "packing_heat", "window_etc",
            "segment_fractions", "window_average", "WindowTensor", "in_situ_windows", "WINDOW_ESTIMATORS",
-           "WallCoefficient", "wall_coefficient", "WallZone", "wall_zone", "PROFILE_UNITS"]
+           "WallCoefficient", "wall_coefficient", "WallZone", "wall_zone", "PROFILE_UNITS",
+           "exact_model_fraction_within_spread", "spread_at_scale", "ProfileChi2", "profile_chi2"]
 
 #: how a window's ETC tensor is measured: "in-situ" (the whole bed solved three times, each window's volume
 #: averages of flux and gradient: :func:`in_situ_windows`) or "border" (the window cut out and solved on its
@@ -641,3 +643,102 @@ def wall_zone(packing: Packing, heat: BedHeat, *, side: str = "hot", bins: int =
                          "first bin is as far from the wall temperature as the layer alone explains); make it thinner")
     return WallZone(side, 1.0 / r_film, float(delta), float(layer_k), float(wc.bulk_k),
                     float(layer_k / wc.bulk_k), s1, t1, float(wc.alpha_w))
+
+
+# ----------------------------------------------------------------------------- the spread's statistics
+
+
+def exact_model_fraction_within_spread(groups: int, spread_dof: int | None = None) -> float:
+    """The mean fraction of bins that an exact model (the bed's expected profile) puts within the spread of
+    ``groups`` sub-columns of one bed: P(|t_nu| <= sqrt(groups)), nu = ``spread_dof`` (default groups - 1).
+
+    A bin's cross-section mean deviates from the expected profile by the realisation noise, the true spread of
+    the ``groups`` sub-columns over sqrt(groups) (the sub-columns taken independent); the spread it is compared
+    with is itself an estimate with nu degrees of freedom (groups - 1 from the sub-columns themselves, more when
+    it comes from a finer split, :func:`spread_at_scale`). So |model - bin| <= spread holds with the probability
+    P(|t_nu| <= sqrt(groups)): 0.861 for 4 sub-columns (nu = 3), 0.936 with the same spread estimated from 16
+    (nu = 15). For 20 independent bins and 4 sub-columns all 20 are within with probability 0.861^20 = 0.050.
+    """
+    from scipy.stats import t as student_t
+
+    if isinstance(groups, bool) or not isinstance(groups, (int, np.integer)) or groups < 2:
+        raise ValueError(f"groups must be an integer >= 2 (sub-columns), got {groups!r}")
+    nu = int(groups) - 1 if spread_dof is None else spread_dof
+    if isinstance(nu, bool) or not isinstance(nu, (int, np.integer)) or nu < 1:
+        raise ValueError(f"spread_dof must be an integer >= 1, got {spread_dof!r}")
+    return float(2.0 * student_t.cdf(math.sqrt(groups), int(nu)) - 1.0)
+
+
+def spread_at_scale(fine_std, fine_groups: int, groups: int) -> np.ndarray:
+    """The spread of ``groups`` sub-columns (std of their bin means) estimated from a finer split: the std over
+    ``fine_groups`` sub-columns times sqrt(groups / fine_groups) (a coarse sub-column is the mean of
+    fine_groups / groups fine ones, taken independent). Same quantity as the coarse std, with fine_groups - 1
+    degrees of freedom instead of groups - 1."""
+    if not (isinstance(fine_groups, (int, np.integer)) and isinstance(groups, (int, np.integer))
+            and fine_groups > groups >= 1):
+        raise ValueError(f"fine_groups ({fine_groups!r}) must be an integer above groups ({groups!r})")
+    return np.asarray(fine_std, float) * math.sqrt(groups / fine_groups)
+
+
+@dataclass(frozen=True)
+class ProfileChi2:
+    """The chi-square of a model profile against a bed's bins (:func:`profile_chi2`).
+
+    Attributes:
+        chi2: sum over the bins of (model - bin mean)^2 / se^2, se = the bin mean's standard error (-).
+        bins: bins in the sum (finite difference and spread).
+        spread_dof: degrees of freedom of each se (fine_groups - 1).
+        expected: the mean of chi2 for an exact model, bins nu / (nu - 2) (nu = spread_dof; inf for nu <= 2).
+        p_value: P(chi2 >= the observed value) for an exact model (independent bins).
+    """
+
+    chi2: float
+    bins: int
+    spread_dof: int
+    expected: float
+    p_value: float
+
+    def to_dict(self) -> dict[str, float]:
+        return {"chi2": self.chi2, "bins": self.bins, "spread_dof": self.spread_dof, "expected": self.expected,
+                "p_value": self.p_value}
+
+
+def profile_chi2(diff, fine_std, fine_groups: int, *, draws: int = 200_000, seed: int = 0) -> ProfileChi2:
+    """The chi-square of a model's profile against the bins of one bed, with the spread's own uncertainty.
+
+    chi2 = sum_i (diff_i / se_i)^2 with diff = model - bin mean (K) and se_i = fine_std_i / sqrt(fine_groups) the
+    standard error of the bin's cross-section mean (the std over ``fine_groups`` sub-columns, taken independent,
+    over sqrt(fine_groups)). For an exact model (the bed's expected profile) each term is a squared Student t
+    with nu = fine_groups - 1 degrees of freedom (se is estimated), i.e. F(1, nu); the p-value is
+    P(sum of n independent F(1, nu) >= chi2) from ``draws`` seeded Monte Carlo sums (deterministic). Neighbouring
+    bins are correlated (a sub-column warmer in one bin is warmer in the next): the independent-bin null has
+    a lighter tail than the true one, so the p-value errs on the strict side.
+    """
+    d = np.asarray(diff, float)
+    s = np.asarray(fine_std, float)
+    if d.shape != s.shape:
+        raise ValueError(f"diff and fine_std must have the same shape, got {d.shape} and {s.shape}")
+    if isinstance(fine_groups, bool) or not isinstance(fine_groups, (int, np.integer)) or fine_groups < 2:
+        raise ValueError(f"fine_groups must be an integer >= 2, got {fine_groups!r}")
+    ok = np.isfinite(d) & np.isfinite(s) & (s > 0)
+    n = int(ok.sum())
+    if n == 0:
+        raise ValueError("profile_chi2 needs at least one bin with a finite difference and a spread > 0")
+    nu = int(fine_groups) - 1
+    chi2 = float(np.sum((d[ok] / (s[ok] / math.sqrt(fine_groups))) ** 2))
+    null = _chi2_null(n, nu, int(draws), int(seed))
+    expected = n * nu / (nu - 2) if nu > 2 else math.inf
+    p = float(draws - np.searchsorted(null, chi2, side="left")) / draws
+    return ProfileChi2(chi2, n, nu, float(expected), p)
+
+
+@functools.lru_cache(maxsize=32)
+def _chi2_null(n: int, nu: int, draws: int, seed: int) -> np.ndarray:
+    """Sorted sums of n independent F(1, nu) = t_nu^2 (``draws`` seeded draws): profile_chi2's null."""
+    rng = np.random.default_rng(seed)
+    null = np.zeros(draws)
+    for _ in range(n):  # n vectorised draws
+        null += rng.standard_t(nu, size=draws) ** 2
+    null.sort()
+    null.setflags(write=False)
+    return null

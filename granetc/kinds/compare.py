@@ -53,6 +53,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from dem.effects import THERMAL_EFFECTS
+from dem.profiles import exact_model_fraction_within_spread, profile_chi2, spread_at_scale
 
 from ..scene import stages
 from ..scene.files import save_figure
@@ -81,12 +82,8 @@ STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
 BED_CACHE_VERSION = 1
-#: compression friction of the default sweep's loose packing branches (-)
+#: compression friction of the default sweep's loose packing branch (-)
 LOOSE_BRANCH_FRICTION = 2.0
-#: the loosest branch's generation solid fraction (``dem.random_loose``; its default is 0.35): started this sparse
-#: and compressed with friction 2, the RVEs stay as loose as the bed's bins (porosity 0.437 at 300 Pa, 0.410 at
-#: 2.8 kPa; friction 5, 20 or 1000 from the default start give no more than friction 2's 0.43 / 0.40)
-LOOSEST_BRANCH_SOLID_FRACTION = 0.15
 
 
 def default_cache_dir() -> Path:
@@ -107,6 +104,9 @@ class CompareSpec:
         bins: bins of the profiles along the heat axis.
         height_bins: bins of the profiles along the height (stress, solid fraction, coordination).
         groups: sub-columns of the cross-section whose bin means give the spread (std, ddof = 1).
+        spread_groups: a finer split of the cross-section (more than ``groups``) for the spread's statistics: the
+            same spread estimated with spread_groups - 1 degrees of freedom (``dem.profiles.spread_at_scale``),
+            and the standard error of each bin's mean for the profile's chi-square (``dem.profiles.profile_chi2``).
         wall_margin: bins farther than this many mean diameters from both heated walls make the bulk line of
             the alpha_w fit.
         wall_layer: thickness delta of the wall-zone model's near-wall layer (mean diameters, at most
@@ -141,6 +141,7 @@ class CompareSpec:
     bins: int = 16
     height_bins: int = 10
     groups: int = 4
+    spread_groups: int = 16
     wall_margin: float = 2.0
     wall_layer: float = 1.0
     windows: int = 3
@@ -180,6 +181,10 @@ class CompareSpec:
             v = getattr(self, k)
             if isinstance(v, bool) or not isinstance(v, int) or v < least:
                 raise ValueError(f"[compare].{k} must be an integer >= {least}, got {v!r}")
+        if isinstance(self.spread_groups, bool) or not isinstance(self.spread_groups, int) \
+                or self.spread_groups <= self.groups:
+            raise ValueError(f"[compare].spread_groups must be an integer above groups ({self.groups}), "
+                             f"got {self.spread_groups!r}")
         finite_positive("[compare].wall_margin", self.wall_margin, "mean diameters")
         if isinstance(self.wall_layer, bool) or not isinstance(self.wall_layer, (int, float)) \
                 or not 0.0 <= self.wall_layer <= self.wall_margin:
@@ -227,9 +232,12 @@ def default_sweep(column, material, effects: frozenset[str], stress_range: tuple
             # (dense) branch: its RVEs (porosity 0.32-0.35, coordination 6.5-7.3) are not the bed's dense windows
             # (porosity 0.36-0.39 from sampling, coordination 5.2-5.4, as this branch's); with it the bulk windows
             # went from -7..+5 % to -17..+4 % of the law, the surface ones stayed +19..+21 % (docs/scenes.md)
-            "packing": [{"kind": "random"}, {"kind": "random", "friction": LOOSE_BRANCH_FRICTION},
-                        {"kind": "random", "friction": LOOSE_BRANCH_FRICTION,
-                         "solid_fraction": LOOSEST_BRANCH_SOLID_FRACTION}],
+            # A third, looser branch (friction 2 from a generation solid fraction 0.15: porosity 0.437 at 300 Pa,
+            # 0.410 at 2.8 kPa; friction 5, 20, 1000 reach no more than friction 2's 0.43 / 0.40) covers the bed's
+            # bulk bins (0.412-0.429) but its k at equal stress is friction 2's within +1..-3 %, and on the 3 seeds
+            # it moved the heat flow by -0.2..-0.6 points and made the bulk profile's chi-square worse (p 0.5 /
+            # 0.17 / 0.054 -> 0.14 / 0.003 / 0.017): not the default (docs/scenes.md, "The law's porosity band")
+            "packing": [{"kind": "random"}, {"kind": "random", "friction": LOOSE_BRANCH_FRICTION}],
             "periodic": [True, True, True], "thermal": {"bc": "periodic"},
             "compression": {},
             "mechanics_effects": ["friction"],
@@ -447,6 +455,9 @@ def _dem_side(scene, bed) -> dict[str, Any]:
                          groups=cmp.groups)
     height = bed_profiles(p, c, axis=2, bins=cmp.height_bins, lo=zlo, hi=zhi,
                           temperatures=heat.temperatures if a == 2 else None, groups=cmp.groups)
+    # the finer split of the cross-section: the spread's statistics (its std of T only)
+    fine_std = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, temperatures=heat.temperatures,
+                            groups=cmp.spread_groups)["T"].std
     # the mean particle coordinate of each heat-axis bin (where the continuum is sampled)
     _, x_mean, _ = slab_average(p.positions[:, a], heat.temperatures, lo, hi, cmp.bins)
     scatter = particle_scatter(p.positions[:, a], heat.temperatures, lo, hi, along["T"].mean, x_mean)
@@ -467,6 +478,7 @@ def _dem_side(scene, bed) -> dict[str, Any]:
             zones, zone_error = None, str(exc)
     t3 = time.perf_counter()
     return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
+            "spread": {"groups": cmp.groups, "fine_groups": cmp.spread_groups, "fine_std": fine_std},
             "zones": zones, "zone_error": zone_error, "lo": lo, "hi": hi,
             "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
 
@@ -808,13 +820,38 @@ def _errors(dem: dict, cont: dict, bulk: np.ndarray) -> dict[str, float]:
     ok = np.isfinite(diff) & np.isfinite(T.std)
     ob = ok & bulk
     q_dem = float(dem["heat"].heat_flow_W["hot"])
+    sp = dem["spread"]
+    fine = np.asarray(sp["fine_std"], float)
+    coarse_fine = spread_at_scale(fine, sp["fine_groups"], sp["groups"])
+    okf = np.isfinite(diff) & np.isfinite(coarse_fine)
     return {"heat_flow_relative_error": (cont["heat_flow_W"]["hot"] - q_dem) / abs(q_dem),
             "profile_max_error_K": float(np.max(np.abs(diff[ok]))),
             "profile_rms_error_K": float(np.sqrt(np.mean(diff[ok] ** 2))),
             "profile_fraction_within_spread": float(np.mean(np.abs(diff[ok]) <= T.std[ok])),
             "profile_max_error_bulk_K": float(np.max(np.abs(diff[ob]))),
             "profile_fraction_within_spread_bulk": float(np.mean(np.abs(diff[ob]) <= T.std[ob])),
-            "profile_fraction_within_particle_scatter": float(np.mean(np.abs(diff[ok]) <= dem["scatter"][ok]))}
+            "profile_fraction_within_particle_scatter": float(np.mean(np.abs(diff[ok]) <= dem["scatter"][ok])),
+            # the spread's statistics (new keys; the ones above keep their meaning)
+            "profile_fraction_within_spread_fine": float(np.mean(np.abs(diff[okf]) <= coarse_fine[okf])),
+            "profile_chi2": profile_chi2(diff, fine, sp["fine_groups"]).to_dict(),
+            "profile_chi2_bulk": profile_chi2(np.where(bulk, diff, np.nan), fine, sp["fine_groups"]).to_dict()}
+
+
+def _spread_statistics(dem: dict) -> dict[str, Any]:
+    """What the bins' spread can tell (summary.json ``profile_statistics``): how many bins an exact model would
+    put within it, and how the coarse spread compares with the same spread from the finer split."""
+    sp = dem["spread"]
+    G, Gf = int(sp["groups"]), int(sp["fine_groups"])
+    s = np.asarray(dem["along"]["T"].std, float)
+    sf = spread_at_scale(sp["fine_std"], Gf, G)
+    ok = np.isfinite(s) & np.isfinite(sf)
+    n = int(ok.sum())
+    p, pf = exact_model_fraction_within_spread(G), exact_model_fraction_within_spread(G, Gf - 1)
+    return {"groups": G, "spread_groups": Gf, "bins": n,
+            "exact_model_fraction_within_spread": p, "exact_model_probability_all_within": p ** n,
+            "exact_model_fraction_within_spread_fine": pf, "exact_model_probability_all_within_fine": pf ** n,
+            "spread_ratio_coarse_to_fine": float(np.sqrt(np.mean(s[ok] ** 2) / np.mean(sf[ok] ** 2))),
+            "spread_fine_K": sf}
 
 
 def _zone_summary(scene, dem: dict, zone: dict | None, bulk: np.ndarray, two_parameter: dict) -> dict[str, Any]:
@@ -1010,6 +1047,11 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                                                 for k, e in errors.items()},
         "profile_fraction_within_particle_scatter": {k: e["profile_fraction_within_particle_scatter"]
                                                      for k, e in errors.items()},
+        "profile_fraction_within_spread_fine": {k: e["profile_fraction_within_spread_fine"]
+                                                for k, e in errors.items()},
+        "profile_chi2": {k: e["profile_chi2"] for k, e in errors.items()},
+        "profile_chi2_bulk": {k: e["profile_chi2_bulk"] for k, e in errors.items()},
+        "profile_statistics": _spread_statistics(dem),
         "profile_sampling": "the mean of T_FE over each bin's particle centres",
         "profile_at_mean_x": {k: {n: e[n] for n in ("profile_max_error_K", "profile_fraction_within_spread",
                                                     "profile_fraction_within_spread_bulk")}

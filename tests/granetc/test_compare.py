@@ -347,6 +347,7 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"wall_layer": 2.0}}, r"\[compare\].wall_layer must be a number of mean diameters in \[0, "),
     ({"compare": {"wall_layer": -1.0}}, r"\[compare\].wall_layer must be"),
     ({"compare": {"law_symmetry": "cubic"}}, r"\[compare\].law_symmetry must be one of"),
+    ({"compare": {"spread_groups": 4}}, r"\[compare\].spread_groups must be an integer above groups \(4\)"),
     ({"column": {"n": 1}}, "column n must be"),
     ({"column": {"widht": 0.05}}, "widht"),
     ({"thermal": {"bc": "walls"}}, r"\[thermal\].bc is set by the comparison"),
@@ -363,6 +364,32 @@ def test_bad_compare_input_is_a_one_line_error(tmp_path, change, msg):
     with pytest.raises(ValueError, match=msg) as exc:
         scene_from_mapping(data)
     assert "\n" not in str(exc.value)
+
+
+def test_spread_statistics_are_the_documented_figures(runs):
+    """profile_fraction_within_spread_fine and profile_chi2 recomputed from the summary's own arrays; the
+    existing keys keep their meaning (the 2x2 spread, dem.profiles_heat_axis.T.std)."""
+    from dem.profiles import exact_model_fraction_within_spread
+
+    s = runs["first"]
+    st = s["profile_statistics"]
+    assert (st["groups"], st["spread_groups"]) == (4, 16)
+    assert st["exact_model_fraction_within_spread"] == pytest.approx(exact_model_fraction_within_spread(4))
+    T = s["dem"]["profiles_heat_axis"]["T"]
+    mean, std = np.asarray(T["mean"], float), np.asarray(T["std"], float)
+    fine = np.asarray(st["spread_fine_K"], float)  # the 2x2-scale spread from the 4x4 split
+    assert np.all(np.isfinite(fine)) and np.all(fine > 0)
+    for label in ("with_alpha_w", "without_alpha_w"):
+        diff = np.asarray(s["continuum"][label]["T_at_bins_K"], float) - mean
+        assert s["profile_fraction_within_spread"][label] == pytest.approx(np.mean(np.abs(diff) <= std))
+        assert s["profile_fraction_within_spread_fine"][label] == pytest.approx(np.mean(np.abs(diff) <= fine))
+        c = s["profile_chi2"][label]
+        # se of a bin's mean = the 4x4 std / 4 = the 2x2-scale spread / 2
+        assert c["chi2"] == pytest.approx(np.sum((diff / (fine / 2.0)) ** 2), rel=1e-9)
+        assert c["bins"] == len(mean) and c["spread_dof"] == 15 and 0.0 <= c["p_value"] <= 1.0
+        assert s["profile_chi2_bulk"][label]["bins"] < c["bins"]
+    wz = s["wall_zone"]
+    assert wz["profile_chi2"]["chi2"] < s["profile_chi2"]["with_alpha_w"]["chi2"]  # the first layers fitted
 
 
 def test_default_is_the_reference_bed_and_the_cache_dir(monkeypatch, tmp_path):
