@@ -46,35 +46,6 @@ def run_seed(seed: int, cache: Path, out: Path, sets=()) -> dict:
     return json.loads(res.stdout)
 
 
-def upgrade_beds(cache: Path) -> list[str]:
-    """Beds saved before a field was added to ``dem.CompressionResult`` (e.g. ``phases``, round 5) fail to load
-    ("lacks key"); give each missing scalar field its dataclass default in the file's ``result_meta``, in place
-    (the bed itself, and its cache key, do not change). Returns the files rewritten."""
-    from dem.column import ColumnBed
-    from dem.compress import CompressionResult
-    from dem.io import atomic_write, read_npz, write_npz
-
-    done = []
-    for path in sorted(Path(cache).glob("beds/column-*.npz")):
-        d = dict(read_npz(path, "column bed file"))
-        meta = json.loads(str(d["result_meta"]))
-        missing = {}
-        for f in dataclasses.fields(CompressionResult):
-            if f.name in ("packing", "contacts") or f.name in meta or f"result.{f.name}" in d:
-                continue
-            if f.default is not dataclasses.MISSING:
-                missing[f.name] = f.default
-            elif f.default_factory is not dataclasses.MISSING:
-                missing[f.name] = f.default_factory()
-        if not missing:
-            continue
-        d["result_meta"] = np.array(json.dumps({**meta, **missing}, default=list))
-        atomic_write(path, lambda tmp: write_npz(tmp, d))
-        ColumnBed.load(path)
-        done.append(f"{path.name}: {', '.join(missing)}")
-    return done
-
-
 def _stages(seed: int, cache: Path, sets=()):
     from granetc.kinds import compare as C
     from granetc.scene.core import apply_overrides, read_toml, scene_from_mapping
@@ -288,17 +259,11 @@ def main(argv=None) -> int:
     p.add_argument("--cache", type=Path, default=Path(os.environ.get("GRANETC_CACHE_DIR", "/tmp/bed_cache")))
     p.add_argument("--out", type=Path, default=Path("compare_seeds.json"))
     p.add_argument("--runs", type=Path, default=None, help="directory of the comparisons' outputs [next to --out]")
-    p.add_argument("--upgrade-beds", action="store_true",
-                   help="first give the cached beds' records the CompressionResult fields added since they were "
-                        "saved (in place; see upgrade_beds)")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="a scene override for every seed (granetc compare --set), e.g. compare.sweep.packing=[...]")
     a = p.parse_args(argv)
     warnings.simplefilter("ignore")
     logging.disable(logging.WARNING)
-    if a.upgrade_beds:
-        for line in upgrade_beds(a.cache):
-            print(f"upgraded {line}")
     runs_dir = a.runs or a.out.with_suffix("")
     summaries = {n: run_seed(n, a.cache, runs_dir, a.sets) for n in a.seeds}
     stages = {n: _stages(n, a.cache, a.sets) for n in a.seeds}
