@@ -109,7 +109,15 @@ class CompressionSettings:
             with a fixed ``time_step`` nor with a FIRE minimiser (``minimiser`` other than ``"none"``: FIRE
             sets the step itself).
         contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
-            in (0, 1].
+            in (0, 1]. The servo walls and servo cell axes count as well: C sqrt(m_w / K_w) with K_w the
+            stiffness of that degree of freedom (``dem._timestep.servo_limit_ratio``).
+        continuation_stress_ratio: stress-following stiffness continuation (-), > 0, or None (off): compress and
+            settle with every Young's modulus times f = max(``continuation_min_factor``, min(1, sigma /
+            (continuation_stress_ratio E_min))), sigma the largest target stress and E_min the smallest modulus,
+            i.e. at the strain level sigma / E_soft of a packing at continuation_stress_ratio x E, then restore
+            the moduli as ``compress(..., soft_modulus_factor=f)`` does; off where f = 1 (high stresses). An
+            explicit ``soft_modulus_factor`` argument of ``compress`` overrides it.
+        continuation_min_factor: the smallest f of ``continuation_stress_ratio`` (-), in (0, 1).
     """
 
     contact_model: str = "hertz"
@@ -138,6 +146,8 @@ class CompressionSettings:
     settle_local_damping: float | None = None
     max_time_step_factor: float = 2.0
     contact_time_step_factor: float = 0.4
+    continuation_stress_ratio: float | None = None
+    continuation_min_factor: float = 0.01
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -190,6 +200,11 @@ class CompressionSettings:
             raise ValueError(f"max_time_step_factor must be a finite number >= 1 (1 = fixed time step), got "
                              f"{self.max_time_step_factor!r}")
         pos("contact_time_step_factor", "(-)", 1.0)
+        pos("continuation_stress_ratio", "(-)", allow_none=True)
+        pos("continuation_min_factor", "(-)", 1.0, inclusive_upper=False)
+        if self.continuation_stress_ratio is not None and self.minimiser != "none":
+            raise ValueError(f"continuation_stress_ratio (stiffness continuation) works with minimiser = 'none' only, "
+                             f"got minimiser = {self.minimiser!r}; set one of them to its default")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -807,6 +822,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         if settings.minimiser != "none":
             raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
                              f"minimiser = {settings.minimiser!r}; drop one of them")
+    if soft_modulus_factor is None:
+        soft_modulus_factor = continuation_factor(materials, target, settings)
     with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
@@ -849,7 +866,20 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         phases = log.to_dict()
         if len(stages) > 1:
             phases["stages"] = stage_rows
+            phases["soft_modulus_factor"] = float(soft_modulus_factor)
         return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds), phases=phases)
+
+
+def continuation_factor(materials, target, settings: CompressionSettings) -> float | None:
+    """The modulus factor f of ``settings.continuation_stress_ratio`` for ``target`` (Pa, per axis): max(
+    continuation_min_factor, min(1, max(target) / (continuation_stress_ratio min_m E_m))); None where that is 1
+    or the setting is off (no continuation)."""
+    if settings.continuation_stress_ratio is None:
+        return None
+    e_min = min(float(m.youngs_modulus) for m in materials)
+    f = float(np.max(target)) / (settings.continuation_stress_ratio * e_min)
+    f = max(settings.continuation_min_factor, f)
+    return None if f >= 1.0 else f
 
 
 #: largest modulus ratio of one restore stage of ``soft_modulus_factor`` (stiffness continuation) (-)
@@ -920,15 +950,23 @@ class _TimeStepControl:
         self.dt_max = settings.max_time_step_factor * self.dt_rayleigh
         self.factor = float(settings.contact_time_step_factor)
         self.lowest = math.inf    # the smallest step set (s)
+        self.particle_ratio = self.servo_ratio = math.inf  # the last check's two ratios (s^2), for tests
 
     def contact_limit(self) -> float:
-        """contact_time_step_factor min_p sqrt(m_p / sum_c k_c) (s); inf without contacts (one jitted parallel
-        pass over the particles, ``dem._timestep.contact_limit_ratio``)."""
-        from ._timestep import contact_limit_ratio
+        """contact_time_step_factor sqrt(min(min_p m_p / sum_c k_c, min_w m_w / K_w)) (s) over the particles and
+        the servo walls and servo cell axes (``dem._timestep.contact_limit_ratio``, ``servo_limit_ratio``: jitted
+        passes over the particles and the wall candidates); inf without contacts."""
+        from ._timestep import contact_limit_ratio, servo_limit_ratio
 
         e = self.eng
         r = contact_limit_ratio(e.mass, e.inc_ptr, e.inc_idx, e.pfn, e.pov, e.wptr, e.wfn, e.wov)
-        return math.inf if r == math.inf else self.factor * math.sqrt(r)
+        if r == math.inf:
+            return math.inf
+        self.servo_ratio = servo_limit_ratio(e.wall_mode, e.wall_mass, e.ww, e.wfn, e.wov, e.cell_mode, e.cell_mass,
+                                             e.pos, e.length, e.periodic, e.ptr, e.pj, e.pfn, e.pov,
+                                             float(e.s.servo_gain))
+        self.particle_ratio = r
+        return self.factor * math.sqrt(min(r, self.servo_ratio))
 
     def __call__(self) -> None:
         limit = self.contact_limit()
