@@ -34,13 +34,13 @@ from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
 #: the candidate protocols (CompressionSettings changes from the defaults)
-FIXED = dict(max_time_step_factor=1.0)
+FIXED = dict(max_time_step_factor=1.0, continuation_stress_ratio=None)  # the protocol before issue 12
 PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimiser="fire-settle", **FIXED),
              "damp0.7-settle": dict(settle_local_damping=0.7, **FIXED),
              "damp0.1-settle": dict(settle_local_damping=0.1, **FIXED),
              "damp0-settle": dict(settle_local_damping=0.0, **FIXED),
-             "dt2": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4),
-             "dt3": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6),
+             "dt2": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=None),
+             "dt3": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, continuation_stress_ratio=None),
              "dt2-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=1.4e-4),
              "dt3-cont": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, continuation_stress_ratio=1.4e-4),
              "default": {}}  # "default": dem.CompressionSettings() as it is (dt2)
@@ -143,6 +143,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=500)
     ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds first-seed .. first-seed + seeds - 1")
     ap.add_argument("--stress", type=float, default=1e5, help="target stress (Pa)")
     ap.add_argument("--fire-dt-max", type=float, default=3.0, help="fire_dt_max_factor")
     ap.add_argument("--contact-dt", type=float, default=None,
@@ -176,7 +177,7 @@ def main(argv=None) -> int:
         one(warm, args.stress, s)
     rows = {k: [] for k in protocols}
     load0 = os.getloadavg()
-    for seed in range(args.seeds):
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
         p = dem.random_loose(args.n, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=seed)
         for name, s in protocols.items():
             r = one(p, args.stress, s)
@@ -203,7 +204,7 @@ def main(argv=None) -> int:
                   f"{st['std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s}")
     phase_stats = phase_table(rows)
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "n": args.n, "stress": args.stress,
-           "seeds": args.seeds, "fire_dt_max_factor": args.fire_dt_max, "protocols": args.protocols, "custom": args.custom,
+           "seeds": args.seeds, "first_seed": args.first_seed, "fire_dt_max_factor": args.fire_dt_max, "protocols": args.protocols, "custom": args.custom,
            "load_average": load0,
            "load_average_end": os.getloadavg(), "rows": rows, "stats": stats, "phases": phase_stats}
     path = Path(args.out)

@@ -52,7 +52,8 @@ logger = logging.getLogger(__name__)
 #: servo's settling phase, the adaptive time step); a cached bed's key leaves them out, so changing their
 #: defaults does not re-settle a bed that would come out the same
 SETTLE_UNUSED_SETTINGS = ("minimiser", "fire_dt_max_factor", "settle_stress_error", "settle_local_damping",
-                          "max_time_step_factor", "contact_time_step_factor")
+                          "max_time_step_factor", "contact_time_step_factor", "continuation_stress_ratio",
+                          "continuation_min_factor")
 
 
 def settle_settings_key(settings: CompressionSettings | None) -> dict[str, Any]:

@@ -115,8 +115,10 @@ class CompressionSettings:
             settle with every Young's modulus times f = max(``continuation_min_factor``, min(1, sigma /
             (continuation_stress_ratio E_min))), sigma the largest target stress and E_min the smallest modulus,
             i.e. at the strain level sigma / E_soft of a packing at continuation_stress_ratio x E, then restore
-            the moduli as ``compress(..., soft_modulus_factor=f)`` does; off where f = 1 (high stresses). An
-            explicit ``soft_modulus_factor`` argument of ``compress`` overrides it.
+            the moduli as ``compress(..., soft_modulus_factor=f)`` does; off where f = 1 (high stresses) and
+            when the packing starts with touching spheres (a ladder's rung from the static state of the one
+            before: there is no loose packing to consolidate, and softening it un-jams it: docs/dem.md). An
+            explicit ``soft_modulus_factor`` argument of ``compress`` overrides it. Off by default (None).
         continuation_min_factor: the smallest f of ``continuation_stress_ratio`` (-), in (0, 1).
     """
 
@@ -822,7 +824,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         if settings.minimiser != "none":
             raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
                              f"minimiser = {settings.minimiser!r}; drop one of them")
-    if soft_modulus_factor is None:
+    if soft_modulus_factor is None and not _touching(packing):  # (a rung from a static state: no continuation)
         soft_modulus_factor = continuation_factor(materials, target, settings)
     with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}
@@ -868,6 +870,20 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             phases["stages"] = stage_rows
             phases["soft_modulus_factor"] = float(soft_modulus_factor)
         return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds), phases=phases)
+
+
+def _touching(packing: Packing) -> bool:
+    """Whether any two spheres of ``packing`` overlap (periodic images included): a packing that starts from a
+    static state (a ladder's rung) rather than a loose one."""
+    pos = packing.positions.copy()
+    lo, length, per = packing.box_lo, packing.lengths, np.asarray(packing.periodic, bool)
+    for a in np.flatnonzero(per):
+        pos[:, a] = lo[a] + np.mod(pos[:, a] - lo[a], length[a])
+    ptr, pj = build_pairs(pos, packing.radii, lo.copy(), length.copy(), per, 0.0)
+    pi = np.repeat(np.arange(packing.n), np.diff(ptr))
+    d = pos[pj] - pos[pi]
+    d -= np.where(per, length, 0.0) * np.where(per, np.floor(d / length + 0.5), 0.0)
+    return bool(np.any(np.einsum("ij,ij->i", d, d) < (packing.radii[pi] + packing.radii[pj]) ** 2))
 
 
 def continuation_factor(materials, target, settings: CompressionSettings) -> float | None:

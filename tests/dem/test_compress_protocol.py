@@ -67,10 +67,74 @@ def test_bad_continuation_settings_are_rejected(factor, kw, word):
                  soft_modulus_factor=factor)
 
 
-def test_the_continuation_is_no_setting_so_stored_settings_and_bed_keys_do_not_move():
-    """soft_modulus_factor is an argument of compress, not a CompressionSettings field: the resolved settings an
-    upscale store records and the column bed cache key (dem.column.settle_settings_key) are those of round 4."""
+def test_the_continuation_settings_are_not_in_the_bed_key():
+    """soft_modulus_factor is an argument of compress, not a CompressionSettings field; the stress-following
+    continuation's fields are settings (an upscale store records them) but settle_column does not read them, so
+    the column bed cache key (dem.column.settle_settings_key) leaves them out."""
     from dem.column import settle_settings_key
 
     assert "soft_modulus_factor" not in CompressionSettings().to_dict()
-    assert "soft_modulus_factor" not in settle_settings_key(None)
+    key = settle_settings_key(None)
+    assert "soft_modulus_factor" not in key
+    assert {"continuation_stress_ratio", "continuation_min_factor"} <= set(CompressionSettings().to_dict())
+    assert not {"continuation_stress_ratio", "continuation_min_factor"} & set(key)
+
+
+@pytest.mark.parametrize("stress, want", [(1e3, 0.01), (2e4, 0.01), (1e5, 1e5 / 9.646e6), (1e6, 1e6 / 9.646e6),
+                                          (9.6e6, 9.6e6 / 9.646e6), (1e7, None), ((0.0, 0.0, 1e6), 1e6 / 9.646e6)])
+def test_the_stress_following_factor_holds_sigma_over_the_soft_modulus(stress, want):
+    """f = max(floor, min(1, sigma_max / (ratio E_min))), None (no continuation) where that is 1; ratio 1.4e-4 of
+    zhang2011's E = 68.9 GPa is 9.646 MPa."""
+    from dem.compress import _stress_vector, continuation_factor
+
+    s = CompressionSettings(continuation_stress_ratio=1.4e-4)
+    soft = MAT.replace(youngs_modulus=MAT.youngs_modulus / 10)  # the smallest modulus counts
+    got = continuation_factor((MAT,), _stress_vector(stress), s)
+    assert got == (None if want is None else pytest.approx(want, rel=1e-3))
+    assert continuation_factor((MAT, soft), _stress_vector(1e5), s) == pytest.approx(1e6 / 9.646e6, rel=1e-3)
+    assert continuation_factor((MAT,), _stress_vector(stress), CompressionSettings()) is None  # off by default
+
+
+@pytest.mark.parametrize("kw, word", [(dict(continuation_stress_ratio=0.0), "continuation_stress_ratio"),
+                                      (dict(continuation_stress_ratio=-1e-4), "continuation_stress_ratio"),
+                                      (dict(continuation_min_factor=1.0), "continuation_min_factor"),
+                                      (dict(continuation_min_factor=0.0), "continuation_min_factor"),
+                                      (dict(continuation_stress_ratio=1e-4, minimiser="fire"), "minimiser")])
+def test_bad_stress_following_settings_are_rejected(kw, word):
+    with pytest.raises(ValueError, match=word):
+        CompressionSettings(**kw)
+
+
+def test_stress_following_continuation_on_a_ladder_ends_at_the_exact_hertz_states(lattice):
+    """A ladder as a sweep runs it: the lattice (touching, no overlap: a loose start) to STRESS / 10 (f at the
+    floor 0.01: E/100, E/10, E), then from that static state to STRESS: the spheres overlap there, so no
+    continuation (f would be 0.0207); each rung ends at the real modulus' exact Hertz state, the second at the
+    overlaps of the direct compression. The explicit soft_modulus_factor argument still applies to such a rung."""
+    real, _ = lattice
+    s = CompressionSettings(continuation_stress_ratio=1.4e-4, **TIGHT)
+    low = compress(simple_cubic((3, 3, 3), 1e-3), (MAT,), STRESS / 10, effects=frozenset(), settings=s)
+    assert low.converged and low.phases["soft_modulus_factor"] == pytest.approx(0.01)
+    L = low.packing.lengths
+    np.testing.assert_allclose(low.contacts.normal_force, STRESS / 10 * L[0] * L[1] / 9, rtol=1e-5)
+    high = compress(low.packing, (MAT,), STRESS, effects=frozenset(), settings=s)
+    assert high.converged and "stages" not in high.phases
+    forced = compress(low.packing, (MAT,), STRESS, effects=frozenset(), settings=s, soft_modulus_factor=0.05)
+    assert forced.converged and [st["converged"] for st in forced.phases["stages"]] == [True, True, True]
+    for r in (high, forced):
+        L = r.packing.lengths
+        np.testing.assert_allclose(r.contacts.normal_force, STRESS * L[0] * L[1] / 9, rtol=1e-5)
+        np.testing.assert_allclose(r.contacts.overlap, real.contacts.overlap, rtol=1e-5)
+
+
+def test_touching_tells_a_loose_start_from_a_static_one_across_periodic_images():
+    from dem import Packing
+    from dem.compress import _touching
+
+    loose = random_loose(60, 1e-3, solid_fraction=0.3, periodic=(True, True, True), seed=2)
+    assert not _touching(loose)
+    # two spheres overlapping by 1 % only through the periodic image along x
+    L = 10e-3
+    p = Packing(np.array([[0.2e-3, 5e-3, 5e-3], [L - 0.79e-3, 5e-3, 5e-3]]), np.full(2, 0.5e-3), np.zeros(3),
+                np.full(3, L), np.array([True, True, True]))
+    assert _touching(p)
+    assert not _touching(Packing(p.positions, p.radii, p.box_lo, p.box_hi, np.array([False, True, True])))
