@@ -100,12 +100,13 @@ class CompressionSettings:
         max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
             (default 2 with ``contact_time_step_factor`` 0.4, which passed the replicate test of issue 12 at 100 kPa
             and 1 MPa, see docs/dem.md; 1 = the fixed step of before. 3 with 0.6 passes it too on walls but lets a
-            servo-controlled periodic cell collapse along one axis: the step control does not see the cell's and
-            the walls' own mass, docs/dem.md). Above 1 the step is set at every check to
+            servo-controlled periodic cell collapse along one axis, with or without the servo walls' and cell's own
+            limit in the step control: docs/dem.md). Above 1 the step is set at every check to
             min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
             ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
             (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
-            one; wall contacts included), and never below dt_R. Same static criteria. Not used
+            one; wall contacts included) and ``contact_time_step_factor`` sqrt(m_w / K_w) over the servo walls and
+            servo cell axes, and never below dt_R. Same static criteria. Not used
             with a fixed ``time_step`` nor with a FIRE minimiser (``minimiser`` other than ``"none"``: FIRE
             sets the step itself).
         contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
@@ -956,7 +957,8 @@ def _settling_phase(eng: "_Engine", stepper, settings: CompressionSettings):
 
 class _TimeStepControl:
     """The adaptive time step of ``max_time_step_factor`` > 1: called at every check, sets ``eng.dt`` to
-    min(max_time_step_factor dt_R, contact_time_step_factor min_p sqrt(m_p / sum_c k_c)) with dt_R the
+    min(max_time_step_factor dt_R, contact_time_step_factor sqrt(min(min_p m_p / sum_c k_c, min_w m_w / K_w)))
+    (the second over the servo walls and cell axes, ``dem._timestep.servo_limit_ratio``) with dt_R the
     engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts; without
     any (a loose start, or a check right after a neighbour-list rebuild) the step is kept."""
 
