@@ -43,6 +43,10 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
              "dt3": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, continuation_stress_ratio=None),
              "dt2-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=1.4e-4),
              "dt3-cont": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, continuation_stress_ratio=1.4e-4),
+             "dt2-s3": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=None,
+                            settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
+             "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=1.4e-4,
+                                 settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
              "default": {}}  # "default": dem.CompressionSettings() as it is (dt2)
 
 
@@ -153,7 +157,8 @@ def main(argv=None) -> int:
                     help="compared with today's protocol (fixed time step, minimiser='none'); dt2 = max_time_step_factor 2 "
                          "with contact_time_step_factor 0.4 (the default), dt3 = 3 with 0.6 (collapses some servo "
                          "cells, docs/dem.md), dt2-cont / dt3-cont = those with the stress-following continuation "
-                         "(continuation_stress_ratio 1.4e-4), default = dem.CompressionSettings()")
+                         "(continuation_stress_ratio 1.4e-4), dt2-s3 = dt2 with cap 3 / 0.6 in the settling phase only, "
+                         "dt2-s3-cont = that with the continuation, default = dem.CompressionSettings()")
     ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
                     help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '
                          '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')

@@ -121,6 +121,10 @@ class CompressionSettings:
             before: there is no loose packing to consolidate, and softening it un-jams it: docs/dem.md). An
             explicit ``soft_modulus_factor`` argument of ``compress`` overrides it. Off by default (None).
         continuation_min_factor: the smallest f of ``continuation_stress_ratio`` (-), in (0, 1).
+        settle_max_time_step_factor: ``max_time_step_factor`` in the settling phase (from the first check with
+            every servo stress within ``settle_stress_error``), >= 1, or None (the same throughout). An experiment
+            of issue 12 round 6: cap 3 for the settling only, cap 2 for the densification (docs/dem.md).
+        settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None.
     """
 
     contact_model: str = "hertz"
@@ -151,6 +155,8 @@ class CompressionSettings:
     contact_time_step_factor: float = 0.4
     continuation_stress_ratio: float | None = None
     continuation_min_factor: float = 0.01
+    settle_max_time_step_factor: float | None = None
+    settle_contact_time_step_factor: float | None = None
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -205,6 +211,11 @@ class CompressionSettings:
         pos("contact_time_step_factor", "(-)", 1.0)
         pos("continuation_stress_ratio", "(-)", allow_none=True)
         pos("continuation_min_factor", "(-)", 1.0, inclusive_upper=False)
+        pos("settle_contact_time_step_factor", "(-)", 1.0, allow_none=True)
+        v = self.settle_max_time_step_factor
+        if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                  and v >= 1.0):
+            raise ValueError(f"settle_max_time_step_factor must be a finite number >= 1, or None; got {v!r}")
         if self.continuation_stress_ratio is not None and self.minimiser != "none":
             raise ValueError(f"continuation_stress_ratio (stiffness continuation) works with minimiser = 'none' only, "
                              f"got minimiser = {self.minimiser!r}; set one of them to its default")
@@ -839,7 +850,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
             on_check = _settling_phase(eng, stepper, settings)
-        adaptive = settings.max_time_step_factor > 1.0 and settings.minimiser == "none" and settings.time_step is None
+        adaptive = (max(settings.max_time_step_factor, settings.settle_max_time_step_factor or 1.0) > 1.0
+                    and settings.minimiser == "none" and settings.time_step is None)
         timings["setup"] = time.perf_counter() - t0
         log = _PhaseLog(settings)
         steps, stage_rows = 0, []
@@ -847,7 +859,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             if k:
                 eng.set_materials(mats)
                 log.phase, log.offset = len(PHASES) - 1, steps  # the restore stages are part of the settling
-            adapt = _TimeStepControl(eng, settings) if adaptive else None
+            adapt = _TimeStepControl(eng, settings, log) if adaptive else None
             part: dict = {}
             done, converged, st = _integrate(eng, stepper, settings, settings.max_steps - steps, True,
                                              None if progress is None else
@@ -962,11 +974,13 @@ class _TimeStepControl:
     engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts; without
     any (a loose start, or a check right after a neighbour-list rebuild) the step is kept."""
 
-    def __init__(self, eng: "_Engine", settings: CompressionSettings) -> None:
+    def __init__(self, eng: "_Engine", settings: CompressionSettings, log: "_PhaseLog | None" = None) -> None:
         self.eng = eng
         self.dt_rayleigh = float(eng.dt)
         self.dt_max = settings.max_time_step_factor * self.dt_rayleigh
         self.factor = float(settings.contact_time_step_factor)
+        self.log = log  # with settle_max_time_step_factor / settle_contact_time_step_factor: the phase switches them
+        self.settle = (settings.settle_max_time_step_factor, settings.settle_contact_time_step_factor)
         self.lowest = math.inf    # the smallest step set (s)
         self.particle_ratio = self.servo_ratio = math.inf  # the last check's two ratios (s^2), for tests
 
@@ -987,6 +1001,13 @@ class _TimeStepControl:
         return self.factor * math.sqrt(min(r, self.servo_ratio))
 
     def __call__(self) -> None:
+        if self.log is not None and self.log.phase == len(PHASES) - 1 and self.settle != (None, None):
+            cap, frac = self.settle
+            if cap is not None:
+                self.dt_max = cap * self.dt_rayleigh
+            if frac is not None:
+                self.factor = float(frac)
+            self.settle = (None, None)
         limit = self.contact_limit()
         if limit == math.inf:  # no forces to judge by (no contacts yet, or a check right after a list rebuild,
             return             # which resets the overlaps): keep the step

@@ -138,3 +138,28 @@ def test_touching_tells_a_loose_start_from_a_static_one_across_periodic_images()
                 np.full(3, L), np.array([True, True, True]))
     assert _touching(p)
     assert not _touching(Packing(p.positions, p.radii, p.box_lo, p.box_hi, np.array([False, True, True])))
+
+
+def test_a_settling_cap_lengthens_the_step_in_the_settling_phase_only():
+    """settle_max_time_step_factor / settle_contact_time_step_factor: with the fixed step before the settling
+    phase and cap 3 / 0.6 in it, the lattice ends at the exact Hertz state with a step above dt_R, and the
+    ramp and approach ran at dt_R."""
+    p = simple_cubic((3, 3, 3), 1e-3)
+    s = CompressionSettings(max_time_step_factor=1.0, settle_max_time_step_factor=3.0,
+                            settle_contact_time_step_factor=0.6, **TIGHT)
+    r = compress(p, (MAT,), STRESS, effects=frozenset(), settings=s)
+    assert r.converged
+    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
+    assert 1.2 * dt_r < r.time_step <= 3.0 * dt_r * (1 + 1e-12)
+    for ph in ("ramp", "approach"):
+        assert r.phases[ph]["time"] == pytest.approx(r.phases[ph]["steps"] * dt_r, rel=1e-12)
+    assert r.phases["settling"]["time"] > 1.2 * r.phases["settling"]["steps"] * dt_r
+    L = r.packing.lengths
+    np.testing.assert_allclose(r.contacts.normal_force, STRESS * L[0] * L[1] / 9, rtol=1e-5)
+
+
+@pytest.mark.parametrize("kw, word", [(dict(settle_max_time_step_factor=0.5), "settle_max_time_step_factor"),
+                                      (dict(settle_contact_time_step_factor=1.5), "settle_contact_time_step_factor")])
+def test_bad_settling_caps_are_rejected(kw, word):
+    with pytest.raises(ValueError, match=word):
+        CompressionSettings(**kw)
