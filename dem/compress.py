@@ -216,9 +216,6 @@ class CompressionSettings:
         if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                   and v >= 1.0):
             raise ValueError(f"settle_max_time_step_factor must be a finite number >= 1, or None; got {v!r}")
-        if self.continuation_stress_ratio is not None and self.minimiser != "none":
-            raise ValueError(f"continuation_stress_ratio (stiffness continuation) works with minimiser = 'none' only, "
-                             f"got minimiser = {self.minimiser!r}; set one of them to its default")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -829,15 +826,18 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     materials = _check_materials(packing, materials)
     target = _stress_vector(stress)
     mech, *_ = _mechanics_flags(effects)
+    explicit = soft_modulus_factor is not None
+    if soft_modulus_factor is None and settings.continuation_stress_ratio is not None and not _touching(packing):
+        # (a rung that starts from a static state gets no continuation)
+        soft_modulus_factor = continuation_factor(materials, target, settings)
     if soft_modulus_factor is not None:
         f = soft_modulus_factor
         if not (isinstance(f, (int, float)) and not isinstance(f, bool) and math.isfinite(f) and 0 < f < 1):
             raise ValueError(f"soft_modulus_factor must be a finite number in (0, 1) (-), or None; got {f!r}")
         if settings.minimiser != "none":
-            raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
+            what = "soft_modulus_factor" if explicit else "continuation_stress_ratio"
+            raise ValueError(f"{what} (stiffness continuation) works with minimiser = 'none' only, got "
                              f"minimiser = {settings.minimiser!r}; drop one of them")
-    if soft_modulus_factor is None and not _touching(packing):  # (a rung from a static state: no continuation)
-        soft_modulus_factor = continuation_factor(materials, target, settings)
     with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}
         t0 = time.perf_counter()

@@ -98,11 +98,16 @@ def test_the_stress_following_factor_holds_sigma_over_the_soft_modulus(stress, w
 @pytest.mark.parametrize("kw, word", [(dict(continuation_stress_ratio=0.0), "continuation_stress_ratio"),
                                       (dict(continuation_stress_ratio=-1e-4), "continuation_stress_ratio"),
                                       (dict(continuation_min_factor=1.0), "continuation_min_factor"),
-                                      (dict(continuation_min_factor=0.0), "continuation_min_factor"),
-                                      (dict(continuation_stress_ratio=1e-4, minimiser="fire"), "minimiser")])
+                                      (dict(continuation_min_factor=0.0), "continuation_min_factor")])
 def test_bad_stress_following_settings_are_rejected(kw, word):
     with pytest.raises(ValueError, match=word):
         CompressionSettings(**kw)
+
+
+def test_the_stress_following_continuation_with_fire_is_rejected_where_it_applies():
+    s = CompressionSettings(continuation_stress_ratio=1e-4, minimiser="fire")
+    with pytest.raises(ValueError, match="continuation_stress_ratio.*minimiser"):
+        compress(random_loose(20, 1e-3, solid_fraction=0.3, seed=1), (MAT,), STRESS, settings=s)
 
 
 def test_stress_following_continuation_on_a_ladder_ends_at_the_exact_hertz_states(lattice):
