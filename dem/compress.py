@@ -100,16 +100,31 @@ class CompressionSettings:
         max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
             (default 2 with ``contact_time_step_factor`` 0.4, which passed the replicate test of issue 12 at 100 kPa
             and 1 MPa, see docs/dem.md; 1 = the fixed step of before. 3 with 0.6 passes it too on walls but lets a
-            servo-controlled periodic cell collapse along one axis: the step control does not see the cell's and
-            the walls' own mass, docs/dem.md). Above 1 the step is set at every check to
+            servo-controlled periodic cell collapse along one axis, with or without the servo walls' and cell's own
+            limit in the step control: docs/dem.md). Above 1 the step is set at every check to
             min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
             ``contact_time_step_factor`` min_p sqrt(m_p / sum_c k_c) over the particles with contacts
             (k_c = 1.5 F_n / delta, the tangent stiffness of a Hertz contact, an upper bound for a linear
-            one; wall contacts included), and never below dt_R. Same static criteria. Not used
+            one; wall contacts included) and ``contact_time_step_factor`` sqrt(m_w / K_w) over the servo walls and
+            servo cell axes, and never below dt_R. Same static criteria. Not used
             with a fixed ``time_step`` nor with a FIRE minimiser (``minimiser`` other than ``"none"``: FIRE
             sets the step itself).
         contact_time_step_factor: the contact limit above, as a fraction of min_p sqrt(m_p / sum_c k_c) (-),
-            in (0, 1].
+            in (0, 1]. The servo walls and servo cell axes count as well: C sqrt(m_w / K_w) with K_w the
+            stiffness of that degree of freedom (``dem._timestep.servo_limit_ratio``).
+        continuation_stress_ratio: stress-following stiffness continuation (-), > 0, or None (off): compress and
+            settle with every Young's modulus times f = max(``continuation_min_factor``, min(1, sigma /
+            (continuation_stress_ratio E_min))), sigma the largest target stress and E_min the smallest modulus,
+            i.e. at the strain level sigma / E_soft of a packing at continuation_stress_ratio x E, then restore
+            the moduli as ``compress(..., soft_modulus_factor=f)`` does; off where f = 1 (high stresses) and
+            when the packing starts with touching spheres (a ladder's rung from the static state of the one
+            before: there is no loose packing to consolidate, and softening it un-jams it: docs/dem.md). An
+            explicit ``soft_modulus_factor`` argument of ``compress`` overrides it. Off by default (None).
+        continuation_min_factor: the smallest f of ``continuation_stress_ratio`` (-), in (0, 1).
+        settle_max_time_step_factor: ``max_time_step_factor`` in the settling phase (from the first check with
+            every servo stress within ``settle_stress_error``), >= 1, or None (the same throughout). An experiment
+            of issue 12 round 6: cap 3 for the settling only, cap 2 for the densification (docs/dem.md).
+        settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None.
     """
 
     contact_model: str = "hertz"
@@ -138,6 +153,10 @@ class CompressionSettings:
     settle_local_damping: float | None = None
     max_time_step_factor: float = 2.0
     contact_time_step_factor: float = 0.4
+    continuation_stress_ratio: float | None = None
+    continuation_min_factor: float = 0.01
+    settle_max_time_step_factor: float | None = None
+    settle_contact_time_step_factor: float | None = None
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -190,6 +209,13 @@ class CompressionSettings:
             raise ValueError(f"max_time_step_factor must be a finite number >= 1 (1 = fixed time step), got "
                              f"{self.max_time_step_factor!r}")
         pos("contact_time_step_factor", "(-)", 1.0)
+        pos("continuation_stress_ratio", "(-)", allow_none=True)
+        pos("continuation_min_factor", "(-)", 1.0, inclusive_upper=False)
+        pos("settle_contact_time_step_factor", "(-)", 1.0, allow_none=True)
+        v = self.settle_max_time_step_factor
+        if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                  and v >= 1.0):
+            raise ValueError(f"settle_max_time_step_factor must be a finite number >= 1, or None; got {v!r}")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -800,12 +826,17 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     materials = _check_materials(packing, materials)
     target = _stress_vector(stress)
     mech, *_ = _mechanics_flags(effects)
+    explicit = soft_modulus_factor is not None
+    if soft_modulus_factor is None and settings.continuation_stress_ratio is not None and not _touching(packing):
+        # (a rung that starts from a static state gets no continuation)
+        soft_modulus_factor = continuation_factor(materials, target, settings)
     if soft_modulus_factor is not None:
         f = soft_modulus_factor
         if not (isinstance(f, (int, float)) and not isinstance(f, bool) and math.isfinite(f) and 0 < f < 1):
             raise ValueError(f"soft_modulus_factor must be a finite number in (0, 1) (-), or None; got {f!r}")
         if settings.minimiser != "none":
-            raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
+            what = "soft_modulus_factor" if explicit else "continuation_stress_ratio"
+            raise ValueError(f"{what} (stiffness continuation) works with minimiser = 'none' only, got "
                              f"minimiser = {settings.minimiser!r}; drop one of them")
     with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}
@@ -819,7 +850,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
             on_check = _settling_phase(eng, stepper, settings)
-        adaptive = settings.max_time_step_factor > 1.0 and settings.minimiser == "none" and settings.time_step is None
+        adaptive = (max(settings.max_time_step_factor, settings.settle_max_time_step_factor or 1.0) > 1.0
+                    and settings.minimiser == "none" and settings.time_step is None)
         timings["setup"] = time.perf_counter() - t0
         log = _PhaseLog(settings)
         steps, stage_rows = 0, []
@@ -827,7 +859,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             if k:
                 eng.set_materials(mats)
                 log.phase, log.offset = len(PHASES) - 1, steps  # the restore stages are part of the settling
-            adapt = _TimeStepControl(eng, settings) if adaptive else None
+            adapt = _TimeStepControl(eng, settings, log) if adaptive else None
             part: dict = {}
             done, converged, st = _integrate(eng, stepper, settings, settings.max_steps - steps, True,
                                              None if progress is None else
@@ -849,7 +881,34 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         phases = log.to_dict()
         if len(stages) > 1:
             phases["stages"] = stage_rows
+            phases["soft_modulus_factor"] = float(soft_modulus_factor)
         return dataclasses.replace(res, n_neighbour_builds=int(eng.n_rebuilds), phases=phases)
+
+
+def _touching(packing: Packing) -> bool:
+    """Whether any two spheres of ``packing`` overlap (periodic images included): a packing that starts from a
+    static state (a ladder's rung) rather than a loose one."""
+    pos = packing.positions.copy()
+    lo, length, per = packing.box_lo, packing.lengths, np.asarray(packing.periodic, bool)
+    for a in np.flatnonzero(per):
+        pos[:, a] = lo[a] + np.mod(pos[:, a] - lo[a], length[a])
+    ptr, pj = build_pairs(pos, packing.radii, lo.copy(), length.copy(), per, 0.0)
+    pi = np.repeat(np.arange(packing.n), np.diff(ptr))
+    d = pos[pj] - pos[pi]
+    d -= np.where(per, length, 0.0) * np.where(per, np.floor(d / length + 0.5), 0.0)
+    return bool(np.any(np.einsum("ij,ij->i", d, d) < (packing.radii[pi] + packing.radii[pj]) ** 2))
+
+
+def continuation_factor(materials, target, settings: CompressionSettings) -> float | None:
+    """The modulus factor f of ``settings.continuation_stress_ratio`` for ``target`` (Pa, per axis): max(
+    continuation_min_factor, min(1, max(target) / (continuation_stress_ratio min_m E_m))); None where that is 1
+    or the setting is off (no continuation)."""
+    if settings.continuation_stress_ratio is None:
+        return None
+    e_min = min(float(m.youngs_modulus) for m in materials)
+    f = float(np.max(target)) / (settings.continuation_stress_ratio * e_min)
+    f = max(settings.continuation_min_factor, f)
+    return None if f >= 1.0 else f
 
 
 #: largest modulus ratio of one restore stage of ``soft_modulus_factor`` (stiffness continuation) (-)
@@ -910,27 +969,45 @@ def _settling_phase(eng: "_Engine", stepper, settings: CompressionSettings):
 
 class _TimeStepControl:
     """The adaptive time step of ``max_time_step_factor`` > 1: called at every check, sets ``eng.dt`` to
-    min(max_time_step_factor dt_R, contact_time_step_factor min_p sqrt(m_p / sum_c k_c)) with dt_R the
+    min(max_time_step_factor dt_R, contact_time_step_factor sqrt(min(min_p m_p / sum_c k_c, min_w m_w / K_w)))
+    (the second over the servo walls and cell axes, ``dem._timestep.servo_limit_ratio``) with dt_R the
     engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts; without
     any (a loose start, or a check right after a neighbour-list rebuild) the step is kept."""
 
-    def __init__(self, eng: "_Engine", settings: CompressionSettings) -> None:
+    def __init__(self, eng: "_Engine", settings: CompressionSettings, log: "_PhaseLog | None" = None) -> None:
         self.eng = eng
         self.dt_rayleigh = float(eng.dt)
         self.dt_max = settings.max_time_step_factor * self.dt_rayleigh
         self.factor = float(settings.contact_time_step_factor)
+        self.log = log  # with settle_max_time_step_factor / settle_contact_time_step_factor: the phase switches them
+        self.settle = (settings.settle_max_time_step_factor, settings.settle_contact_time_step_factor)
         self.lowest = math.inf    # the smallest step set (s)
+        self.particle_ratio = self.servo_ratio = math.inf  # the last check's two ratios (s^2), for tests
 
     def contact_limit(self) -> float:
-        """contact_time_step_factor min_p sqrt(m_p / sum_c k_c) (s); inf without contacts (one jitted parallel
-        pass over the particles, ``dem._timestep.contact_limit_ratio``)."""
-        from ._timestep import contact_limit_ratio
+        """contact_time_step_factor sqrt(min(min_p m_p / sum_c k_c, min_w m_w / K_w)) (s) over the particles and
+        the servo walls and servo cell axes (``dem._timestep.contact_limit_ratio``, ``servo_limit_ratio``: jitted
+        passes over the particles and the wall candidates); inf without contacts."""
+        from ._timestep import contact_limit_ratio, servo_limit_ratio
 
         e = self.eng
         r = contact_limit_ratio(e.mass, e.inc_ptr, e.inc_idx, e.pfn, e.pov, e.wptr, e.wfn, e.wov)
-        return math.inf if r == math.inf else self.factor * math.sqrt(r)
+        if r == math.inf:
+            return math.inf
+        self.servo_ratio = servo_limit_ratio(e.wall_mode, e.wall_mass, e.ww, e.wfn, e.wov, e.cell_mode, e.cell_mass,
+                                             e.pos, e.length, e.periodic, e.ptr, e.pj, e.pfn, e.pov,
+                                             float(e.s.servo_gain))
+        self.particle_ratio = r
+        return self.factor * math.sqrt(min(r, self.servo_ratio))
 
     def __call__(self) -> None:
+        if self.log is not None and self.log.phase == len(PHASES) - 1 and self.settle != (None, None):
+            cap, frac = self.settle
+            if cap is not None:
+                self.dt_max = cap * self.dt_rayleigh
+            if frac is not None:
+                self.factor = float(frac)
+            self.settle = (None, None)
         limit = self.contact_limit()
         if limit == math.inf:  # no forces to judge by (no contacts yet, or a check right after a list rebuild,
             return             # which resets the overlaps): keep the step
