@@ -232,6 +232,26 @@ class CompressionSettings:
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
+    def to_record(self) -> dict[str, Any]:
+        """``to_dict`` without the opt-in fields that are off (``OPT_IN_SETTINGS``): what a store or cache key
+        records. A field added later whose off value reproduces the behaviour from before it existed must not
+        change the key of results made before it (nor stop their store from resuming)."""
+        d = self.to_dict()
+        for key, dependents in OPT_IN_SETTINGS.items():
+            if d[key] is None:
+                for k in (key, *dependents):
+                    d.pop(k)
+        return d
+
+
+#: opt-in fields of ``CompressionSettings`` that are off at None (round 6, issue 12), with the fields only they
+#: read; left out of ``to_record`` while off
+OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
+    "continuation_stress_ratio": ("continuation_min_factor",),
+    "settle_max_time_step_factor": (),
+    "settle_contact_time_step_factor": (),
+}
+
 
 @dataclass(frozen=True)
 class CompressionResult:

@@ -486,7 +486,7 @@ class SweepSpec:
 
         from .point import thermal_mapping
 
-        d = {"compression": dem.CompressionSettings.from_mapping(self.compression).to_dict(),
+        d = {"compression": dem.CompressionSettings.from_mapping(self.compression).to_record(),
              "thermal": thermal.ThermalSettings.from_mapping(thermal_mapping(self.thermal)).to_dict()}
         return json.loads(json.dumps(d))
 
