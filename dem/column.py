@@ -267,13 +267,11 @@ class ColumnBed:
                 if f"result.{f.name}" in d:
                     kw[f.name] = d[f"result.{f.name}"]
                     continue
-                if f.name not in meta and f.default_factory is not dataclasses.MISSING:
+                if f.name not in meta and (f.default is not dataclasses.MISSING
+                                           or f.default_factory is not dataclasses.MISSING):
                     # a record field added after the file was written (e.g. ``phases``): the bed itself is the
                     # same, so it keeps loading with the field's default instead of forcing a re-settle
-                    kw[f.name] = f.default_factory()
-                    continue
-                if f.name not in meta and f.default is not dataclasses.MISSING:
-                    kw[f.name] = f.default
+                    kw[f.name] = f.default if f.default is not dataclasses.MISSING else f.default_factory()
                     continue
                 v = meta[f.name]
                 if f.name == "effects":

@@ -28,7 +28,7 @@ from ._mapping import reject_unknown_keys
 from .effects import MECHANICS_EFFECTS, validate_effects
 from .materials import Material
 from .network import ContactNetwork
-from .neighbours import build_pairs, check_periodic_box
+from .neighbours import build_pairs, check_periodic_box, pair_list
 from .packing import Packing
 
 __all__ = ["CompressionSettings", "CompressionResult", "compress", "detect_contacts", "rayleigh_wave_speed",
@@ -907,16 +907,10 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
 
 def _touching(packing: Packing) -> bool:
     """Whether any two spheres of ``packing`` overlap (periodic images included): a packing that starts from a
-    static state (a ladder's rung) rather than a loose one."""
-    pos = packing.positions.copy()
-    lo, length, per = packing.box_lo, packing.lengths, np.asarray(packing.periodic, bool)
-    for a in np.flatnonzero(per):
-        pos[:, a] = lo[a] + np.mod(pos[:, a] - lo[a], length[a])
-    ptr, pj = build_pairs(pos, packing.radii, lo.copy(), length.copy(), per, 0.0)
-    pi = np.repeat(np.arange(packing.n), np.diff(ptr))
-    d = pos[pj] - pos[pi]
-    d -= np.where(per, length, 0.0) * np.where(per, np.floor(d / length + 0.5), 0.0)
-    return bool(np.any(np.einsum("ij,ij->i", d, d) < (packing.radii[pi] + packing.radii[pj]) ** 2))
+    static state (a ladder's rung) rather than a loose one. (``pair_list`` with no skin lists exactly the pairs
+    whose centres are closer than r_i + r_j.)"""
+    i, _ = pair_list(packing.positions, packing.radii, packing.box_lo, packing.box_hi, packing.periodic)
+    return i.size > 0
 
 
 def continuation_factor(materials, target, settings: CompressionSettings) -> float | None:

@@ -90,9 +90,15 @@ def sphere_slab_volumes(centres: np.ndarray, radii: np.ndarray, edges: np.ndarra
     return np.diff(cap, axis=1)
 
 
+def _int_at_least(name: str, v, least: int, what: str = "") -> int:
+    """``v`` as an int, or a ValueError naming ``name`` if it is not an integer >= ``least``."""
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
+        raise ValueError(f"{name} must be an integer >= {least}{what}, got {v!r}")
+    return int(v)
+
+
 def _grid(groups: int) -> tuple[int, int]:
-    if isinstance(groups, bool) or not isinstance(groups, (int, np.integer)) or groups < 1:
-        raise ValueError(f"groups must be an integer >= 1 (sub-columns of the cross-section), got {groups!r}")
+    _int_at_least("groups", groups, 1, " (sub-columns of the cross-section)")
     gx = max(d for d in range(1, int(math.isqrt(int(groups))) + 1) if groups % d == 0)
     return gx, int(groups) // gx
 
@@ -130,8 +136,7 @@ def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, b
     """
     if axis not in (0, 1, 2):
         raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
-    if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 1:
-        raise ValueError(f"bins must be an integer >= 1, got {bins!r}")
+    _int_at_least("bins", bins, 1)
     gx, gy = _grid(groups)
     lo = float(packing.box_lo[axis]) if lo is None else float(lo)
     hi = float(packing.box_hi[axis]) if hi is None else float(hi)
@@ -661,11 +666,8 @@ def exact_model_fraction_within_spread(groups: int, spread_dof: int | None = Non
     """
     from scipy.stats import t as student_t
 
-    if isinstance(groups, bool) or not isinstance(groups, (int, np.integer)) or groups < 2:
-        raise ValueError(f"groups must be an integer >= 2 (sub-columns), got {groups!r}")
-    nu = int(groups) - 1 if spread_dof is None else spread_dof
-    if isinstance(nu, bool) or not isinstance(nu, (int, np.integer)) or nu < 1:
-        raise ValueError(f"spread_dof must be an integer >= 1, got {spread_dof!r}")
+    _int_at_least("groups", groups, 2, " (sub-columns)")
+    nu = int(groups) - 1 if spread_dof is None else _int_at_least("spread_dof", spread_dof, 1)
     return float(2.0 * student_t.cdf(math.sqrt(groups), int(nu)) - 1.0)
 
 
@@ -718,8 +720,7 @@ def profile_chi2(diff, fine_std, fine_groups: int, *, draws: int = 200_000, seed
     s = np.asarray(fine_std, float)
     if d.shape != s.shape:
         raise ValueError(f"diff and fine_std must have the same shape, got {d.shape} and {s.shape}")
-    if isinstance(fine_groups, bool) or not isinstance(fine_groups, (int, np.integer)) or fine_groups < 2:
-        raise ValueError(f"fine_groups must be an integer >= 2, got {fine_groups!r}")
+    _int_at_least("fine_groups", fine_groups, 2)
     ok = np.isfinite(d) & np.isfinite(s) & (s > 0)
     n = int(ok.sum())
     if n == 0:
