@@ -13,22 +13,31 @@ digest of the law module's source and every flag, parallel included, and (ii) ge
 to the kernel as a per-variant global, not as a closure cell: a pickled dispatcher carries a random
 per-process UUID, which would make the key differ in every process (no cache hit, ever).
 
-One step: (1) pair forces row by row over the half Verlet list (particle i and its j > i; prange over
-rows in the parallel variant, which needs no per-pair i index): the serial variant adds each contact into
-``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots (the serial one
-only in the call's last step, for the results); a candidate that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
-(parallel variant; no write races), gravity, the particle's wall contacts (wall candidates in a
-per-particle CSR list, so this is parallel too and needs no atomics), semi-implicit Euler integration with
-optional Cundall local damping and the Verlet check; the walls' contact forces are then summed over the
-candidates in (particle, wall) order. Both variants sum a particle's contacts in ascending pair order,
-then gravity, then its walls in wall order -- the order of the kernel before this layout -- so they give
-bit-identical trajectories, and the same as before. (5) Servo walls; (6) the
+One step, over the rows of the half Verlet list (particle i and its j > i) cut into contiguous blocks (one in
+the serial variant, ``PARALLEL_BLOCKS`` in the parallel one, a prange over blocks; no per-pair i index):
+(1a) the "cross" pairs, whose j lies in a later block (a suffix of each row: the rows are sorted), are
+computed first and their forces stored per pair; (1b) per block, each particle's sum starts with its cross
+pairs from earlier blocks (ascending k, over the incidence list), then the block's rows are walked in order:
+a pair inside the block is added into ``frc``/``trq`` of both particles in place, a cross pair's stored
+force into i. That is every particle's contacts in ascending pair order, the order of one serial pass over
+all rows, whatever the blocks: the variants are bit-identical, and identical to the gather kernel before
+(round 7). Particle i is complete after its row (its later pairs all have j > i, and nothing reads it again
+in this step), so gravity, its wall contacts (wall candidates in a per-particle CSR list), semi-implicit
+Euler integration with optional Cundall local damping and the Verlet check follow at once; the walls'
+contact forces are then summed over the candidates in (particle, wall) order. Per-pair forces (``pf``,
+``pc``, ``pr``, ``pfn``) are stored in a call's last step only (for the results), and for the cross pairs
+every step; a candidate that stays apart writes nothing. The block work is two serial functions per law and
+effect set (``cross_pairs_<law>_<flags>``, ``block_rows_<law>_<flags>``, each with its own cache entry),
+shared by both variants and called once per block and step: with that code inside the parfor the parallel
+variant took ~6 min and 3 GB to compile (loaded machine), and with the pair and particle code as inlined
+helpers taking the arrays the step ran 2.4x slower (not analysed; perhaps the arrays' reference counts).
+(5) Servo walls; (6) the
 servo-controlled periodic cell (only when some ``cell_mode`` is 1): each servo axis a has a length L_a with
 its own velocity, driven like a servo wall by (sigma_aa - sigma_target) V / L_a, where sigma_aa is the
 Love-Weber stress of the pair forces of this step, and the positions follow the affine map
 x_a -> lo_a + (x_a - lo_a) L_a'/L_a. Particle velocities are relative to that affine flow (the streaming
-part edot_a (x_a - lo_a) is not stored), so a contact sees v_i - v_j - edot (x) (x_j - x_i). Steps (1)
-and (3) (the wall contacts) share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
+part edot_a (x_a - lo_a) is not stored), so a contact sees v_i - v_j - edot (x) (x_j - x_i). The pairs
+and the wall contacts share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
 so a sphere-wall contact is the sphere-sphere contact with r_eff = r, m_eff = m. The kernel returns early
 when some particle or wall moved more than half the skin since the last list build, so the caller can
 rebuild it; with a servo cell the list's reference positions are remapped with the particles (the check is
