@@ -318,16 +318,21 @@ class KMultiplier(_FromMapping):
     packed beds, an effective conductivity that varies near the wall: Tsotsas & Schluender 1990, Winterberg &
     Tsotsas 2000). ``kind = "profile"`` is linear between the points ``at`` and held at the end values outside
     (as the porosity profile); ``kind = "steps"`` is piecewise constant: ``values[i]`` on
-    [``edges[i]``, ``edges[i+1]``), the end values outside. m is evaluated where K is (the DG0 cell
-    midpoints, or the DG1 nodes).
+    [``edges[i]``, ``edges[i+1]``), the end values outside; ``kind = "product"`` is the product of the
+    ``factors`` (each a multiplier table of its own, e.g. steps along x times steps along y: a near-wall layer
+    at the heated walls and one along the side walls; a product m_x(x) m_y(y) keeps a 1-D field along x
+    exact, the side layers conducting in parallel). m is evaluated where K is (the DG0 cell midpoints, or
+    the DG1 nodes).
 
     Attributes:
-        kind: "uniform", "profile" or "steps".
+        kind: "uniform", "profile", "steps" or "product".
         value: the uniform multiplier (-).
         coordinate: the profile's coordinate: "x", "y", "z" (default), "r" or "wall_distance".
         at: the profile's coordinates (m), strictly increasing (kind "profile").
         edges: the steps' edges (m), strictly increasing, one more than ``values`` (kind "steps").
         values: m (-) at ``at``, or on each step; each > 0.
+        factors: the multipliers (tables or :class:`KMultiplier`) whose product is m (kind "product", at least
+            one; a factor may not be a product itself).
     """
 
     kind: str = "uniform"
@@ -336,9 +341,22 @@ class KMultiplier(_FromMapping):
     at: tuple[float, ...] | None = None
     edges: tuple[float, ...] | None = None
     values: tuple[float, ...] | None = None
+    factors: tuple["KMultiplier", ...] | None = None
 
     def __post_init__(self) -> None:
-        _check_choice("k_multiplier.kind", self.kind, ("uniform", "profile", "steps"))
+        _check_choice("k_multiplier.kind", self.kind, ("uniform", "profile", "steps", "product"))
+        if self.kind == "product":
+            if self.at is not None or self.edges is not None or self.values is not None:
+                raise ValueError("k_multiplier.kind = 'product' takes factors (multiplier tables), not at/edges/values")
+            if not self.factors or isinstance(self.factors, (str, Mapping)):
+                raise ValueError("k_multiplier.kind = 'product' needs factors: a list of multiplier tables, e.g. "
+                                 "[{kind = 'steps', coordinate = 'x', ...}, {kind = 'steps', coordinate = 'y', ...}]")
+            fs = tuple(f if isinstance(f, KMultiplier) else KMultiplier.from_mapping(f) for f in self.factors)
+            if any(f.kind == "product" for f in fs):
+                raise ValueError("k_multiplier.factors may not be products themselves (list their factors instead)")
+            object.__setattr__(self, "factors", fs)
+        elif self.factors is not None:
+            raise ValueError("k_multiplier.factors is read only by kind = 'product'")
         if isinstance(self.value, bool) or not isinstance(self.value, (int, float)) \
                 or not (math.isfinite(self.value) and self.value > 0):
             raise ValueError(f"k_multiplier.value must be a finite number > 0 (-), got {self.value!r}")
@@ -358,7 +376,7 @@ class KMultiplier(_FromMapping):
             if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in e) \
                     or any(b <= a for a, b in zip(e, e[1:])):
                 raise ValueError(f"k_multiplier.edges must be finite and strictly increasing (m), got {list(e)}")
-        elif self.at is not None or self.edges is not None or self.values is not None:
+        elif self.kind != "product" and (self.at is not None or self.edges is not None or self.values is not None):
             raise ValueError("k_multiplier.at, edges and values are read only by kind = 'profile' / 'steps'")
         if self.values is not None and not all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                                and math.isfinite(v) and v > 0 for v in self.values):

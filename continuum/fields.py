@@ -228,8 +228,14 @@ def porosity(field: PorosityField, x: np.ndarray, info: GeometryInfo) -> np.ndar
 
 def k_multiplier(field: KMultiplier, x: np.ndarray, info: GeometryInfo) -> np.ndarray:
     """m (-) of :class:`KMultiplier` at points x (3, N): uniform, linear between ``at`` (``"profile"``) or
-    piecewise constant on [edges[i], edges[i+1]) (``"steps"``); the end values outside."""
+    piecewise constant on [edges[i], edges[i+1]) (``"steps"``); the end values outside; ``"product"``: the
+    product of its factors."""
     n = x.shape[1]
+    if field.kind == "product":
+        out = np.ones(n)
+        for f in field.factors:
+            out = out * k_multiplier(f, x, info)
+        return out
     if field.kind == "uniform":
         return np.full(n, float(field.value))
     c = profile_coordinate(field.coordinate, x, info)

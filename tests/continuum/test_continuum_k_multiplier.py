@@ -92,3 +92,55 @@ def test_wall_film_layer_and_bulk_in_series(cold):
     np.testing.assert_allclose(np.asarray(res.temperature.x.array)[: x.size], exact, rtol=0, atol=1e-9)
     # without the layer (m = 1) the same bar carries a flux this test tells apart
     assert (T_h - T_c) / (r - delta / (m * k) + delta / k) / q - 1 > 0.05
+
+
+def test_product_multiplies_its_factors():
+    f = KMultiplier.from_mapping({"kind": "product", "factors": [
+        {"kind": "steps", "coordinate": "x", "edges": [0.0, 0.05, 0.1], "values": [0.5, 1.0]},
+        {"kind": "steps", "coordinate": "y", "edges": [0.0, 0.01, 0.04], "values": [0.25, 1.0]}]})
+    x = np.array([[0.01, 0.01, 0.07, 0.07], [0.005, 0.03, 0.005, 0.03], [0.1] * 4])
+    np.testing.assert_array_equal(k_multiplier(f, x, BOX), [0.125, 0.5, 0.25, 1.0])
+    assert all(isinstance(g, KMultiplier) for g in f.factors)
+
+
+@pytest.mark.parametrize("table, msg", [
+    ({"kind": "product"}, "needs factors"),
+    ({"kind": "product", "factors": []}, "needs factors"),
+    ({"kind": "product", "factors": [{"kind": "product", "factors": [{"value": 2.0}]}]}, "may not be products"),
+    ({"kind": "product", "factors": [{"value": 2.0}], "values": [1.0]}, "takes factors"),
+    ({"kind": "steps", "edges": [0.0, 1.0], "values": [1.0], "factors": [{"value": 2.0}]}, "read only by kind"),
+    ({"kind": "product", "factors": [{"value": -1.0}]}, "k_multiplier.value must be"),
+])
+def test_bad_products(table, msg):
+    with pytest.raises(ValueError, match=msg):
+        KMultiplier.from_mapping(table)
+
+
+@pytest.mark.dolfinx
+def test_side_layers_conduct_in_parallel_with_a_series_layer_along_x():
+    """A box heated across x (Dirichlet at xmin / xmax, the y and z faces insulated), K = m_x(x) m_y(y) k: layers
+    of m_s along both y walls (parallel to the heat flow) and a layer of m_w at the hot wall (in series). The
+    field is T(x) alone, so Q = H (int m_y dy) dT / (int dx / (k m_x)) exactly; P1 on a mesh with nodes at the
+    layers' edges is exact."""
+    pytest.importorskip("dolfinx")
+    from continuum import solve_steady
+
+    L, W, H, k = 0.09, 0.06, 0.03, 8.0
+    d_s, m_lo, m_hi, d_w, m_w = 0.01, 0.4, 0.7, 0.009, 0.6
+    T_h, T_c = 283.0, 273.0
+    cfg = BedConfig.from_mapping({
+        "geometry": {"kind": "box", "lower": [0.0, 0.0, 0.0], "upper": [L, W, H], "cells": [10, 6, 1]},
+        "material": {"law": {"form": "constant", "k": k}}, "stress": {"kind": "uniform", "value": 0.0},
+        "porosity": {"kind": "uniform", "value": 0.4},
+        "k_multiplier": {"kind": "product", "factors": [
+            {"kind": "steps", "coordinate": "x", "edges": [0.0, d_w, L], "values": [m_w, 1.0]},
+            {"kind": "steps", "coordinate": "y", "edges": [0.0, d_s, W - d_s, W], "values": [m_lo, 1.0, m_hi]}]},
+        "bc": [{"tag": "xmin", "kind": "dirichlet", "temperature": T_h},
+               {"tag": "xmax", "kind": "dirichlet", "temperature": T_c}],
+        "output": {"xdmf": False, "plots": False, "summary": False}})
+    res = solve_steady(cfg, write=False)
+    conductance_y = H * (d_s * m_lo + (W - 2 * d_s) + d_s * m_hi)
+    q = conductance_y * (T_h - T_c) / (d_w / (k * m_w) + (L - d_w) / k)
+    assert res.summary["heat_flow_W"]["xmax"] == pytest.approx(q, rel=1e-9)
+    # the side layers take 1 - (int m_y dy) / W = 15 % off the section: a test that tells them apart
+    assert 1.0 - conductance_y / (H * W) == pytest.approx(0.15)
