@@ -37,7 +37,8 @@ if TYPE_CHECKING:  # dem.thermal is imported where it is used: ``import dem`` lo
 
 __all__ = ["Profile", "bed_profiles", "sphere_slab_volumes", "BedHeat", "bed_heat", "packing_heat", "window_etc",
            "segment_fractions", "window_average", "WindowTensor", "in_situ_windows", "WINDOW_ESTIMATORS",
-           "WallCoefficient", "wall_coefficient", "WallZone", "wall_zone", "PROFILE_UNITS",
+           "WallCoefficient", "wall_coefficient", "WallZone", "wall_zone", "SideWallZone", "side_wall_zone",
+           "PROFILE_UNITS",
            "exact_model_fraction_within_spread", "spread_at_scale", "ProfileChi2", "profile_chi2"]
 
 #: how a window's ETC tensor is measured: "in-situ" (the whole bed solved three times, each window's volume
@@ -648,6 +649,143 @@ def wall_zone(packing: Packing, heat: BedHeat, *, side: str = "hot", bins: int =
                          "first bin is as far from the wall temperature as the layer alone explains); make it thinner")
     return WallZone(side, 1.0 / r_film, float(delta), float(layer_k), float(wc.bulk_k),
                     float(layer_k / wc.bulk_k), s1, t1, float(wc.alpha_w))
+
+
+@dataclass(frozen=True)
+class SideWallZone:
+    """The layers along a bed's adiabatic side walls (parallel to the heat flow), measured from its steady solve.
+
+    Attributes:
+        axis: the side walls' normal (the lateral axis that is not z).
+        layer_thickness: delta (m) of the continuum's layer at each side wall.
+        ratio_lo, ratio_hi: the layer's conductivity over the interior's at the lower / upper side wall (-).
+        deficit_lo, deficit_hi: D = int (1 - k(s)/k_interior) ds over the band within ``margin`` of the wall (m):
+            the width of interior bed the wall's band fails to conduct.
+        interior_k: the interior's conductivity along the heat axis, -<q> / <g> (W/(m K)), farther than
+            ``margin`` from both side walls.
+        section_k: the same over the whole section (W/(m K)).
+        edges ((S+1,)): the slabs' edges across the side axis (m); k ((S,)): each slab's conductivity (W/(m K)).
+        porosity_interior, porosity_section: porosity of the measured region, interior and whole section (-).
+    """
+
+    axis: int
+    layer_thickness: float
+    ratio_lo: float
+    ratio_hi: float
+    deficit_lo: float
+    deficit_hi: float
+    interior_k: float
+    section_k: float
+    edges: np.ndarray = field(repr=False)
+    k: np.ndarray = field(repr=False)
+    porosity_interior: float = math.nan
+    porosity_section: float = math.nan
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"axis": self.axis, "layer_thickness": self.layer_thickness, "ratio_lo": self.ratio_lo,
+                "ratio_hi": self.ratio_hi, "deficit_lo": self.deficit_lo, "deficit_hi": self.deficit_hi,
+                "interior_k": self.interior_k, "section_k": self.section_k,
+                "section_over_interior": self.section_k / self.interior_k,
+                "porosity_interior": self.porosity_interior, "porosity_section": self.porosity_section,
+                "edges": np.asarray(self.edges).tolist(), "k": np.asarray(self.k).tolist()}
+
+
+def side_wall_zone(packing: Packing, contacts: ContactNetwork, material, heat: BedHeat, *,
+                   surface_height: float | None = None, wall_margin: float = 2.0, margin: float = 2.0,
+                   layer: float = 1.0, slab: float = 0.25, effects=frozenset({"contact-conduction"}),
+                   settings: ThermalSettings | None = None, path_settings=None) -> SideWallZone:
+    """The side walls' layers of a bed heated across ``heat.axis`` (0 or 1), measured from its solve ``heat``.
+
+    The region: farther than ``wall_margin`` mean diameters from both heated walls, from the bottom to
+    ``surface_height`` (m above the box's bottom; default the box top). It is cut into slabs ``slab`` mean
+    diameters thick across the side axis (the lateral axis that is not z); each slab's flux along the heat axis is
+    :func:`window_average`'s (the heat along the branch segments cut by the slab). The temperature field is 1-D
+    along the heat axis, so the slabs' fluxes are their conductivities times one gradient: k(s) / k_interior =
+    q(s) / q_interior, the interior the slabs farther than ``margin`` mean diameters from both side walls. For
+    each side wall the band within ``margin`` of it fails to conduct the width D = sum (1 - q(s)/q_int) ds of
+    interior bed; a layer of delta = ``layer`` mean diameters (at most ``margin``) at that wall with the ratio
+
+        ratio = 1 - D / delta
+
+    (the interior's conductivity beyond it) conducts what the band conducts: a continuum with the interior's k
+    and this layer carries the section's heat. A band that fails more than delta (ratio <= 0) is a ValueError
+    (a thicker layer). ``effects``, ``settings``, ``path_settings``: those of the solve (the network is
+    assembled again to get every heat path's edges).
+    """
+    from .effects import validate_effects
+    from .thermal.assembly import assemble_network
+    from .thermal.boundary import BOUNDARY_MODES
+    from .thermal.conductance import as_materials
+    from .thermal.etc import _path_settings
+    from .thermal.paths import PathContext
+
+    a = heat.axis
+    if a not in (0, 1):
+        raise ValueError(f"side walls are parallel to a lateral heat axis (0 or 1), got heat.axis = {a}")
+    for name, v in (("wall_margin", wall_margin), ("margin", margin), ("slab", slab)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a finite number > 0 (mean diameters), got {v!r}")
+    if not (isinstance(layer, (int, float)) and math.isfinite(layer) and 0 < layer <= margin):
+        raise ValueError(f"layer must be a number of mean diameters in (0, margin = {margin:g}], got {layer!r}")
+    sa = 1 - a
+    p = packing
+    d = 2.0 * float(np.mean(p.radii))
+    z0 = float(p.box_lo[2])
+    H = float(p.box_hi[2] - p.box_lo[2]) if surface_height is None else float(surface_height)
+    if not (math.isfinite(H) and H > 0):
+        raise ValueError(f"surface_height must be a finite height > 0 (m) above the bottom, got {surface_height!r}")
+    s = _thermal_settings(settings, "walls", directions="xyz"[a], delta_t=heat.hot_temperature - heat.cold_temperature,
+                          t0=0.5 * (heat.hot_temperature + heat.cold_temperature))
+    eff = frozenset(effects)
+    full = set(validate_effects(eff)) | BOUNDARY_MODES["walls"].implied_effects
+    tn = assemble_network(PathContext(p, contacts, as_materials(material), frozenset(full), s,
+                                      path_settings=_path_settings(path_settings, full)))
+    T = np.asarray(heat.temperatures, float)
+    ok = (tn.i < p.n) & (tn.j < p.n)  # sphere-sphere edges (the walls' couplings are not inside the region)
+    ii, jj = tn.i[ok], tn.j[ok]
+    tq = np.where(np.isfinite(T), T, 0.0)
+    qe = np.where(np.isfinite(T[ii]) & np.isfinite(T[jj]), tn.h[ok] * (tq[ii] - tq[jj]), 0.0)
+    x0 = float(p.box_lo[a]) + wall_margin * d
+    x1 = float(p.box_hi[a]) - wall_margin * d
+    if not x1 > x0:
+        raise ValueError(f"no bed lies farther than wall_margin = {wall_margin:g} mean diameters from both heated walls")
+    s_lo, W = float(p.box_lo[sa]), float(p.lengths[sa])
+    n = max(1, int(round(W / (slab * d))))
+    edges = s_lo + np.linspace(0.0, W, n + 1)
+    lo3, hi3 = np.array(p.box_lo, float), np.array(p.box_hi, float)
+    lo3[a], hi3[a], lo3[2], hi3[2] = x0, x1, z0, z0 + H
+    q = np.empty(n)
+    for m, (e0, e1) in enumerate(zip(edges[:-1], edges[1:])):
+        lo, hi = lo3.copy(), hi3.copy()
+        lo[sa], hi[sa] = e0, e1
+        q[m] = window_average(p.positions, T, ii, tn.branch[ok], qe, lo, hi)[0][a]
+    ds = np.diff(edges)
+    dist_lo, dist_hi = edges[1:] - s_lo, s_lo + W - edges[:-1]
+    inner = (edges[:-1] - s_lo >= margin * d - 1e-12 * d) & (dist_hi >= margin * d - 1e-12 * d)
+    if not inner.any():
+        raise ValueError(f"no slab lies farther than margin = {margin:g} mean diameters from both side walls")
+    q_int = float(np.sum(q[inner] * ds[inner]) / ds[inner].sum())
+    lo_int, hi_int = lo3.copy(), hi3.copy()
+    lo_int[sa], hi_int[sa] = edges[:-1][inner][0], edges[1:][inner][-1]
+    g = float(window_average(p.positions, T, ii, tn.branch[ok], qe, lo_int, hi_int)[1][a])
+    delta = layer * d
+    out = {}
+    for side, band in (("lo", dist_lo <= margin * d + 1e-12 * d), ("hi", dist_hi <= margin * d + 1e-12 * d)):
+        D = float(np.sum((1.0 - q[band] / q_int) * ds[band]))
+        r = 1.0 - D / delta
+        if not r > 0:
+            raise ValueError(f"the {side} side wall's band fails to conduct {D / d:.3g} mean diameters of interior bed, "
+                             f"more than the layer ({layer:g} mean diameters): make it thicker")
+        out[side] = (D, r)
+    # porosity of the region's interior and of its whole section (the spheres' exact slab parts along the side axis)
+    X, R = p.positions, p.radii
+    sel = (X[:, a] > x0) & (X[:, a] < x1) & (X[:, 2] < z0 + H)
+    vol = sphere_slab_volumes(X[sel, sa], R[sel], edges).sum(axis=0)
+    v_slab = (x1 - x0) * H * ds
+    k = -q / g
+    return SideWallZone(sa, float(delta), out["lo"][1], out["hi"][1], out["lo"][0], out["hi"][0], float(-q_int / g),
+                        float(np.sum(k * ds) / W), edges, k, float(1.0 - vol[inner].sum() / v_slab[inner].sum()),
+                        float(1.0 - vol.sum() / v_slab.sum()))
 
 
 # ----------------------------------------------------------------------------- the spread's statistics
