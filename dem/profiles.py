@@ -118,7 +118,7 @@ def _std_over_groups(cell: np.ndarray) -> np.ndarray:
 def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, bins: int = 20,
                  lo: float | None = None, hi: float | None = None, temperatures: np.ndarray | None = None,
                  groups: int = 4, forces: np.ndarray | None = None,
-                 wall_forces: np.ndarray | None = None) -> dict[str, Profile]:
+                 wall_forces: np.ndarray | None = None, region_lo=None, region_hi=None) -> dict[str, Profile]:
     """Profiles along ``axis`` in ``bins`` slabs between ``lo`` and ``hi`` (default: the box), see the module doc.
 
     Args:
@@ -131,6 +131,11 @@ def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, b
         forces ((M, 3), optional): full force i exerts on j per contact (N), e.g. ``CompressionResult.contact_forces``;
             default the normal force along the branch.
         wall_forces ((W, 3), optional): full force each sphere exerts on its wall (N); default the normal force.
+        region_lo, region_hi ((3,), optional): the cross-section the bins span on the two lateral axes (m; the
+            profile axis' entries are ignored: ``lo``/``hi`` set it); default the box. Only the spheres with centres
+            inside count, every volume is the region's: e.g. ``region_hi[2]`` = the measured free surface, so the
+            bins' volume ends at the surface and not at the box top (for a profile across x), or the interior
+            away from the side walls. The sub-columns of ``groups`` split the region.
 
     Returns:
         {"solid_fraction", "coordination", "sigma_v", "sigma_h"[, "T"]: Profile}.
@@ -153,7 +158,16 @@ def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, b
     inside = (b >= 0) & (b < bins)
     # sub-column of each centre
     lat = [a for a in range(3) if a != axis]
-    blo, L = packing.box_lo, packing.lengths
+    blo = np.array(packing.box_lo, float) if region_lo is None else np.asarray(region_lo, float).reshape(3).copy()
+    bhi = np.array(packing.box_hi, float) if region_hi is None else np.asarray(region_hi, float).reshape(3).copy()
+    if not (np.all(np.isfinite(blo[lat])) and np.all(np.isfinite(bhi[lat])) and np.all(bhi[lat] > blo[lat])):
+        raise ValueError(f"region_hi must exceed region_lo on the lateral axes {lat} (m), got "
+                         f"{blo.tolist()} .. {bhi.tolist()}")
+    L = bhi - blo
+    in_lat = np.ones(n, bool)
+    for ax in lat:
+        in_lat &= (X[:, ax] >= blo[ax]) & (X[:, ax] <= bhi[ax])
+    inside &= in_lat
     cx = np.clip(np.floor((X[:, lat[0]] - blo[lat[0]]) / L[lat[0]] * gx).astype(np.int64), 0, gx - 1)
     cy = np.clip(np.floor((X[:, lat[1]] - blo[lat[1]]) / L[lat[1]] * gy).astype(np.int64), 0, gy - 1)
     grp = cx * gy + cy
@@ -175,6 +189,7 @@ def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, b
     out: dict[str, Profile] = {}
     # solid fraction: every sphere's exact slab parts (whole bins), per sub-column by centre
     vol = sphere_slab_volumes(X[:, axis], R, edges)  # (N, B)
+    vol[~in_lat] = 0.0
     phi = vol.sum(axis=0) / v_bin
     phi_cell = np.zeros((bins, G))
     np.add.at(phi_cell.T, grp, vol)  # (G, B) += per particle rows: vectorised scatter over particles
