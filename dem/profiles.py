@@ -132,10 +132,11 @@ def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, b
             default the normal force along the branch.
         wall_forces ((W, 3), optional): full force each sphere exerts on its wall (N); default the normal force.
         region_lo, region_hi ((3,), optional): the cross-section the bins span on the two lateral axes (m; the
-            profile axis' entries are ignored: ``lo``/``hi`` set it); default the box. Only the spheres with centres
-            inside count, every volume is the region's: e.g. ``region_hi[2]`` = the measured free surface, so the
-            bins' volume ends at the surface and not at the box top (for a profile across x), or the interior
-            away from the side walls. The sub-columns of ``groups`` split the region.
+            profile axis' entries are ignored: ``lo``/``hi`` set it); default the box. The bins' volume is the
+            region's, the solid in it each sphere's part inside the region's cross-section, and the other profiles
+            (coordination, stress, T) count the spheres with centres inside: e.g. ``region_hi[2]`` = the measured
+            free surface, so the bins' volume ends at the surface and not at the box top (for a profile across x),
+            or the interior away from the side walls. The sub-columns of ``groups`` split the region.
 
     Returns:
         {"solid_fraction", "coordination", "sigma_v", "sigma_h"[, "T"]: Profile}.
@@ -189,7 +190,14 @@ def bed_profiles(packing: Packing, contacts: ContactNetwork, *, axis: int = 2, b
     out: dict[str, Profile] = {}
     # solid fraction: every sphere's exact slab parts (whole bins), per sub-column by centre
     vol = sphere_slab_volumes(X[:, axis], R, edges)  # (N, B)
-    vol[~in_lat] = 0.0
+    if region_lo is not None or region_hi is not None:
+        # each sphere's share inside the region's cross-section: the product of its slab fractions on the two
+        # lateral axes (exact for a sphere the region cuts on one axis; a sphere cut by a profile face and a
+        # region face at once is rare)
+        share = np.ones(n)
+        for ax in lat:
+            share *= sphere_slab_volumes(X[:, ax], R, np.array([blo[ax], bhi[ax]]))[:, 0] / (4.0 / 3.0 * math.pi * R ** 3)
+        vol *= share[:, None]
     phi = vol.sum(axis=0) / v_bin
     phi_cell = np.zeros((bins, G))
     np.add.at(phi_cell.T, grp, vol)  # (G, B) += per particle rows: vectorised scatter over particles

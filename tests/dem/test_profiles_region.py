@@ -50,3 +50,13 @@ def test_region_across_the_side_axis_counts_only_its_spheres():
     np.testing.assert_allclose(p["T"].mean, (pk.box_lo[0] + D * (np.arange(6) + 0.5)) * 10.0, rtol=1e-12)
     with pytest.raises(ValueError, match="region_hi must exceed region_lo"):
         bed_profiles(pk, ContactNetwork.empty(), axis=0, bins=6, region_lo=hi, region_hi=lo)
+
+
+def test_a_region_through_the_sphere_centres_takes_their_halves():
+    """The region's top through the centres of the fifth layer: each of its spheres has half its volume in half a
+    cell, so the solid fraction stays pi/6 (counting spheres by centre would give 5/4.5 of it)."""
+    pk = _lattice_under_a_tall_box()
+    top = np.array(pk.box_hi, float)
+    top[2] = pk.box_lo[2] + 4.5 * D
+    p = bed_profiles(pk, ContactNetwork.empty(), axis=0, bins=3, groups=1, region_hi=top)["solid_fraction"]
+    np.testing.assert_allclose(p.mean, math.pi / 6, rtol=1e-12)
