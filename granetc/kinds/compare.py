@@ -113,6 +113,12 @@ class CompareSpec:
             ``wall_margin``; 0: no wall-zone model). Each heated wall gets a film alpha_film and a layer whose
             conductivity is layer_ratio times the law's, both measured from the DEM bed
             (:func:`dem.profiles.wall_zone`); reported under ``wall_zone`` next to the two-parameter model.
+        side_wall_layer: thickness of the layer the continuum gets along each adiabatic side wall (the y walls,
+            parallel to the heat flow of lateral heating; mean diameters, at most ``wall_margin``; 0: none). Its
+            conductivity ratio to the interior is measured from the DEM solve (:func:`dem.profiles.side_wall_zone`:
+            the band within ``wall_margin`` of the wall conducts what this layer at that ratio does), and with it
+            the law takes the interior's porosity (farther than ``wall_margin`` from the side walls) instead of
+            the section's: the side walls' looser layers count once, in the layer. Vertical heating: not used.
         windows: ETC windows at evenly spaced depths (0: none).
         window_size: side of the cubic windows (mean diameters).
         window_border: thickness of the border regions (mean diameters): the whole bed's affine border for
@@ -144,6 +150,7 @@ class CompareSpec:
     spread_groups: int = 16
     wall_margin: float = 2.0
     wall_layer: float = 1.0
+    side_wall_layer: float = 1.0
     windows: int = 3
     window_size: float = 6.0
     window_border: float = 1.0
@@ -190,6 +197,10 @@ class CompareSpec:
                 or not 0.0 <= self.wall_layer <= self.wall_margin:
             raise ValueError(f"[compare].wall_layer must be a number of mean diameters in [0, wall_margin = "
                              f"{self.wall_margin:g}] (0: no wall-zone model), got {self.wall_layer!r}")
+        if isinstance(self.side_wall_layer, bool) or not isinstance(self.side_wall_layer, (int, float)) \
+                or not 0.0 <= self.side_wall_layer <= self.wall_margin:
+            raise ValueError(f"[compare].side_wall_layer must be a number of mean diameters in [0, wall_margin = "
+                             f"{self.wall_margin:g}] (0: no side-wall layer), got {self.side_wall_layer!r}")
         finite_positive("[compare].window_size", self.window_size, "mean diameters")
         finite_positive("[compare].window_border", self.window_border, "mean diameters")
         if self.window_estimator == "border" and not 2.0 * self.window_border < self.window_size:
@@ -438,8 +449,20 @@ def _walls(bed, axis: int) -> tuple[float, float]:
     return lo, hi
 
 
+def _region(bed, axis: int, side_margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The cross-section the heat-axis profiles span: the box up to the measured surface (lateral heating), and
+    with ``side_margin`` (m) > 0 only the interior that far from the side walls (y)."""
+    p = bed.packing
+    lo, hi = np.array(p.box_lo, float), np.array(p.box_hi, float)
+    if axis != 2:
+        hi[2] = lo[2] + float(bed.surface_height)
+        lo[1 - axis] += side_margin
+        hi[1 - axis] -= side_margin
+    return lo, hi
+
+
 def _dem_side(scene, bed) -> dict[str, Any]:
-    from dem.profiles import bed_heat, bed_profiles, wall_coefficient, wall_zone
+    from dem.profiles import bed_heat, bed_profiles, side_wall_zone, wall_coefficient, wall_zone
 
     cmp = scene.compare
     a = cmp.axis
@@ -451,13 +474,15 @@ def _dem_side(scene, bed) -> dict[str, Any]:
     t1 = time.perf_counter()
     lo, hi = _walls(bed, a)
     zlo, zhi = _walls(bed, 2)
+    # the bins' volume ends at the measured surface (not at the box top above it)
+    r_lo, r_hi = _region(bed, a)
     along = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, temperatures=heat.temperatures,
-                         groups=cmp.groups)
+                         groups=cmp.groups, region_lo=r_lo, region_hi=r_hi)
     height = bed_profiles(p, c, axis=2, bins=cmp.height_bins, lo=zlo, hi=zhi,
                           temperatures=heat.temperatures if a == 2 else None, groups=cmp.groups)
     # the finer split of the cross-section: the spread's statistics (its std of T only)
     fine_std = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, temperatures=heat.temperatures,
-                            groups=cmp.spread_groups)["T"].std
+                            groups=cmp.spread_groups, region_lo=r_lo, region_hi=r_hi)["T"].std
     # the mean particle coordinate of each heat-axis bin (where the continuum is sampled)
     _, x_mean, _ = slab_average(p.positions[:, a], heat.temperatures, lo, hi, cmp.bins)
     scatter = particle_scatter(p.positions[:, a], heat.temperatures, lo, hi, along["T"].mean, x_mean)
@@ -477,10 +502,27 @@ def _dem_side(scene, bed) -> dict[str, Any]:
         except ValueError as exc:
             zones, zone_error = None, str(exc)
     t3 = time.perf_counter()
+    # the side walls' layers (lateral heating) and the interior's porosity profile the law then takes
+    side, side_error, along_interior = None, None, None
+    if cmp.side_wall_layer > 0 and a != 2:
+        d = 2.0 * float(np.mean(p.radii))
+        try:
+            side = side_wall_zone(p, c, scene.material, heat, surface_height=bed.surface_height,
+                                  wall_margin=cmp.wall_margin, margin=cmp.wall_margin, layer=cmp.side_wall_layer,
+                                  effects=scene.effects & THERMAL_EFFECTS, settings=scene.thermal,
+                                  path_settings=scene.path_settings)
+            i_lo, i_hi = _region(bed, a, cmp.wall_margin * d)
+            along_interior = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, groups=cmp.groups,
+                                          region_lo=i_lo, region_hi=i_hi)
+        except ValueError as exc:
+            side, side_error = None, str(exc)
+    t4 = time.perf_counter()
     return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
             "spread": {"groups": cmp.groups, "fine_groups": cmp.spread_groups, "fine_std": fine_std},
             "zones": zones, "zone_error": zone_error, "lo": lo, "hi": hi,
-            "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
+            "side": side, "side_error": side_error, "along_interior": along_interior,
+            "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2,
+                        "dem_side_walls": t4 - t3}}
 
 
 def _window_state(packing, contacts, lo, hi) -> dict[str, float]:
@@ -715,11 +757,26 @@ def _layer_steps(lo: float, hi: float, cells: int, layers: list[tuple[float, flo
     return {"kind": "steps", "edges": edges.tolist(), "values": (1.0 / inv).tolist()}
 
 
-def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out: Path | None) -> dict[str, Any]:
+def _parallel_steps(lo: float, hi: float, cells: int, layers: list[tuple[float, float, float]]) -> dict[str, Any]:
+    """The ``k_multiplier`` steps across the side axis (one per mesh cell of ``cells`` uniform cells on [lo, hi])
+    of layers (a, b, m) parallel to the heat flow: a cell gets the mean of the multiplier over it,
+    1 + sum_i f_i (m_i - 1), so its conductance along the heat axis is the layers' exactly on any mesh (one cell:
+    the section's mean)."""
+    edges = np.linspace(lo, hi, cells + 1)
+    val = np.ones(cells)
+    for a, b, m in layers:
+        f = np.clip((np.minimum(edges[1:], b) - np.maximum(edges[:-1], a)) / np.diff(edges), 0.0, 1.0)
+        val += f * (m - 1.0)
+    return {"kind": "steps", "edges": edges.tolist(), "values": val.tolist()}
+
+
+def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out: Path | None,
+               side_walls: bool = True) -> dict[str, Any]:
     """The continuum on the bed's box with the measured (or Janssen) stress and porosity profiles; ``model``:
     ``"dirichlet"`` (the wall temperatures on the walls), ``"robin"`` (the two-parameter model: the bulk up to the
     wall, Robin h = alpha_w) or ``"wall_zone"`` (Robin h = alpha_film, the layer's multiplier on the law's K within
-    delta of each heated wall, the bulk porosity up to the wall)."""
+    delta of each heated wall, the bulk porosity up to the wall). ``side_walls`` (and a measured side-wall zone in
+    ``dem``): the side walls' layers as a multiplier across y, the law at the interior's porosity."""
     from continuum import BedConfig, solve_steady
 
     cmp = scene.compare
@@ -739,7 +796,8 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
     else:
         stress = {"kind": "janssen", **janssen["field"]}
     stress["measure"] = cmp.stress_measure
-    sf = dem["along"]["solid_fraction"]
+    side = dem.get("side") if side_walls else None
+    sf = dem["along"]["solid_fraction"] if side is None else dem["along_interior"]["solid_fraction"]
     phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
     robin = model != "dirichlet"
     if robin:
@@ -764,7 +822,15 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
     else:
         bcs = [{"tag": tags[0], "kind": "dirichlet", "temperature": cmp.hot_temperature},
                {"tag": tags[1], "kind": "dirichlet", "temperature": cmp.cold_temperature}]
-    label = model.replace("_", "-")
+    if side is not None:
+        s_ax = side.axis
+        s_lo, s_hi = float(lo[s_ax]), float(hi[s_ax])
+        dl = side.layer_thickness
+        across = {"coordinate": "xyz"[s_ax], **_parallel_steps(s_lo, s_hi, cells[s_ax], [
+            (s_lo, s_lo + dl, side.ratio_lo), (s_hi - dl, s_hi, side.ratio_hi)])}
+        factors = [across] if multiplier["kind"] == "uniform" else [multiplier, across]
+        multiplier = {"kind": "product", "factors": factors}
+    label = model.replace("_", "-") + ("" if side_walls else "-no-side-walls")
     t0 = time.perf_counter()
     cfg = BedConfig.from_mapping({
         "kind": "bed", "name": f"{scene.name}-continuum-{label}",
@@ -882,6 +948,40 @@ def _zone_summary(scene, dem: dict, zone: dict | None, bulk: np.ndarray, two_par
                         "bins (dem.profiles.wall_zone)",
             "predicted": "the bulk K (the law), hence the heat flow and every bin's temperature; the layer's K is "
                          "layer_ratio times the law's"}
+
+
+#: the figures of a model the side_walls block reports with and without the side walls' layers
+_SIDE_KEYS = ("heat_flow_relative_error", "profile_max_error_K", "profile_fraction_within_spread",
+              "profile_fraction_within_spread_bulk", "profile_fraction_within_spread_fine", "profile_chi2",
+              "profile_chi2_bulk")
+
+
+def _side_summary(scene, bed, dem: dict, law, janssen, bulk, out, timings, with_side: dict) -> dict[str, Any]:
+    """summary.json ``side_walls``: the measured side-wall zone and, for the two-parameter and the wall-zone
+    models, their errors with the layers (the defaults, as reported elsewhere) and without them."""
+    cmp = scene.compare
+    out_block: dict[str, Any] = {"layer_thickness_diameters": cmp.side_wall_layer}
+    if cmp.axis == 2:
+        return {**out_block, "status": "off (vertical heating: no side wall is parallel to the heat flow)"}
+    if cmp.side_wall_layer == 0:
+        return {**out_block, "status": "off ([compare].side_wall_layer = 0)"}
+    if dem["side"] is None:
+        return {**out_block, "status": f"not resolved: {dem['side_error']}"}
+    models = {"with_alpha_w": "robin", **({"wall_zone": "wall_zone"} if "wall_zone" in with_side else {})}
+    without = {}
+    for label, model in models.items():
+        c = _continuum(scene, bed, dem, law, janssen, model, None, side_walls=False)
+        timings[f"continuum_{label}_no_side_walls"] = c["seconds"]
+        e = _errors(dem, c, bulk)
+        without[label] = {k: e[k] for k in _SIDE_KEYS}
+    phi_i = 1.0 - np.asarray(dem["along_interior"]["solid_fraction"].mean, float)
+    phi_s = 1.0 - np.asarray(dem["along"]["solid_fraction"].mean, float)
+    return {**out_block, "status": "ok", "measured": dem["side"].to_dict(),
+            "porosity_interior_bulk_bins": float(np.mean(phi_i[bulk])),
+            "porosity_section_bulk_bins": float(np.mean(phi_s[bulk])),
+            "with": {k: {n: v[n] for n in _SIDE_KEYS} for k, v in with_side.items()}, "without": without,
+            "note": "with: the layers as a multiplier across y (dem.profiles.side_wall_zone) and the law at the "
+                    "interior's porosity; without: no layer, the law at the section's porosity"}
 
 
 def _bulk_bins(scene, bed, dem) -> np.ndarray:
@@ -1029,6 +1129,10 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     if dem["zones"] is not None:
         zone = _continuum(scene, bed, dem, law, janssen, "wall_zone", out)
         timings["continuum_wall_zone"] = zone["seconds"]
+    # the side walls' layers: the same models without them (the law at the section's porosity), for comparison
+    side_block = _side_summary(scene, bed, dem, law, janssen, bulk, out, timings,
+                               {"with_alpha_w": errors["with_alpha_w"], **({"wall_zone": _errors(dem, zone, bulk)}
+                                                                           if zone is not None else {})})
     # the same errors with the continuum sampled at each bin's mean particle coordinate (its y-z mean profile)
     errors_x = {label: _errors(dem, {**c, "T_at_bins": c["T_at_bin_x"]}, bulk) for label, c in conts.items()}
     dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
@@ -1081,6 +1185,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "stress_range_Pa": list(law_info["stress_range"]),
                 "branches": law_info["branches"], "validity": dict(law.validity)},
         "wall_zone": _zone_summary(scene, dem, zone, bulk, conts["with_alpha_w"]),
+        "side_walls": side_block,
         "windows": windows,
         "continuum": {k: {"heat_flow_W": c["heat_flow_W"], "T_at_bins_K": c["T_at_bins"],
                           "T_at_bin_x_K": c["T_at_bin_x"],
@@ -1154,6 +1259,7 @@ bins = 16               # DEM bins along the heat flow
 stress = "dem"          # the continuum's stress: the measured profile, or "janssen" fitted to it
 law_form = "power"
 wall_layer = 1.0        # the wall-zone model: film + a layer this many diameters thick, measured (0: off)
+side_wall_layer = 1.0   # the side walls' layer (lateral heating), its ratio measured; the law at the interior's porosity
 windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 

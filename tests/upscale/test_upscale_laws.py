@@ -216,3 +216,46 @@ def test_power_law_of_one_replicate_saves_undefined_spread_as_null(make_table, t
     assert all(q["m_replicate_std"] is None for q in back.quality.values())
     assert "n/a" in back.describe()
     np.testing.assert_array_equal(back.exponents["random-mu0"], law.exponents["random-mu0"])
+
+
+def test_power_law_porosity_at_stress_recovers_the_branches_compaction(make_table, tmp_path):
+    """The synthetic branches compact as phi_b = 0.36 + 0.03 b - 0.005 log10 sigma: the fitted porosity lines are
+    exact, a query at (sigma, phi_b(sigma)) is branch b's power law, halfway between the branches' porosities at
+    that stress log C is halfway, and a law saved with the lines loads with them."""
+    t = make_table(synthetic={"noise": 0.0})
+    law = PowerLaw.fit(t, porosity_at_stress=True)
+    old = PowerLaw.fit(t)
+    assert law.porosity_at_stress and not old.porosity_at_stress
+    for p in law.params:
+        b = 0 if p["label"] == "random-mu0" else 1
+        assert p["porosity_fit"]["intercept"] == pytest.approx(0.36 + 0.03 * b, abs=1e-12)
+        assert p["porosity_fit"]["slope"] == pytest.approx(-0.005 / np.log(10.0), abs=1e-12)
+    s = np.geomspace(1e4, 1e7, 7)
+    phi = lambda b: 0.36 + 0.03 * b - 0.005 * np.log10(s)  # noqa: E731
+    for p in law.params:
+        b = 0 if p["label"] == "random-mu0" else 1
+        np.testing.assert_allclose(law.k(s, phi(b)), p["C"] * s ** p["m"], rtol=1e-9)
+    p0, p1 = law.params
+    mid = law.k(s, 0.5 * (phi(0) + phi(1)))
+    np.testing.assert_allclose(mid, np.sqrt(p0["C"] * p1["C"]) * s ** (0.5 * (p0["m"] + p1["m"])), rtol=1e-9)
+    # the old form interpolates on the mean porosities: at the dense branch's porosity at 1e7 Pa (below its mean)
+    # it clamps; the new one is that branch exactly
+    with pytest.raises(ValueError, match="outside the branches' porosities there"):
+        law.k(np.array([1e4]), np.array([0.36 + 0.03 - 0.005 * 4 + 0.001]))
+    assert law.validity["porosity"] == pytest.approx((0.36 - 0.005 * 7, 0.39 - 0.005 * 4), abs=1e-12)
+    s_c, p_c = law.clip(np.array([1e4, 1e7]), np.array([0.5, 0.0]))
+    np.testing.assert_allclose(p_c, [0.39 - 0.02, 0.36 - 0.035], atol=1e-12)
+    law.save(tmp_path / "law.json")
+    back = load_law(tmp_path / "law.json")
+    assert back.porosity_at_stress
+    np.testing.assert_allclose(back.K(s, phi(1)), law.K(s, phi(1)), rtol=0, atol=0)
+    # a law file without the lines (an old one) evaluates as before
+    d = law.to_dict()
+    for p in d["params"]:
+        p.pop("porosity_fit")
+    plain = PowerLaw.from_dict(d)
+    assert not plain.porosity_at_stress
+    np.testing.assert_allclose(plain.K(s, p1["porosity"]), old.K(s, p1["porosity"]), rtol=1e-12)
+    d["params"][0]["porosity_fit"] = {"intercept": 0.4, "slope": 0.0}
+    with pytest.raises(ValueError, match="every branch has a porosity_fit"):
+        PowerLaw.from_dict(d)

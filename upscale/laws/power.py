@@ -14,6 +14,17 @@ branch's mean porosity; valid between the lowest and highest branch porosity
 (one branch: its porosity range widened by ``porosity_tolerance``) and within
 the fitted stress range.
 
+With ``porosity_at_stress`` (``fit(..., porosity_at_stress=True)``) each branch
+also carries its porosity as a line in log sigma,
+``phi_b(sigma) = a_b + c_b log sigma`` (least squares over its rungs), and the
+interpolation across branches is linear in the branches' porosities *at the
+query's stress*: a query at (sigma, phi_b(sigma)) is branch b's own power law,
+and the accepted porosity at sigma is the band between the branches there.
+A packing compacts with stress (phi falls by ~0.03 from 300 Pa to 3 kPa), so
+the branches' mean porosities are not their porosities at any one stress: at
+the top of the band a dense branch's mean can equal a loose branch's porosity
+at that stress. Laws saved without it load and evaluate as before.
+
 Fit quality per branch: ``r2`` (of log k), ``residuals`` (log k - fit),
 ``m_stderr`` (standard error of the slope), and ``m_replicates`` /
 ``m_replicate_std``: the exponent fitted to each replicate ladder separately,
@@ -63,6 +74,9 @@ class PowerLaw(TabulatedLaw):
         super().__init__(**kw)
         if not params:
             raise ValueError("a power law needs at least one branch")
+        fits = [p.get("porosity_fit") for p in params]
+        if any(f is not None for f in fits) and not all(f is not None for f in fits):
+            raise ValueError("power law: either every branch has a porosity_fit (phi = a + c log sigma) or none")
         self.params = sorted((dict(p) for p in params), key=lambda p: p["porosity"])
         self.porosity_tolerance = float(porosity_tolerance)
         self._phi = np.array([p["porosity"] for p in self.params], dtype=float)
@@ -78,6 +92,42 @@ class PowerLaw(TabulatedLaw):
             self._prange = (pr[0] - self.porosity_tolerance, pr[1] + self.porosity_tolerance)
         else:
             self._prange = (float(self._phi[0]), float(self._phi[-1]))
+        #: (B, 2) the branches' porosity lines (a, c): phi_b = a + c log sigma; None: the mean porosities
+        self._pfit = None
+        if fits[0] is not None and len(self.params) > 1:
+            self._pfit = np.array([[float(p["porosity_fit"]["intercept"]), float(p["porosity_fit"]["slope"])]
+                                   for p in self.params])
+            if not np.all(np.isfinite(self._pfit)):
+                raise ValueError("power law: porosity_fit intercept and slope must be finite")
+            P = self._branch_porosity(np.log(np.array(self._srange, float)))
+            self._prange = (float(P.min()), float(P.max()))
+
+    @property
+    def porosity_at_stress(self) -> bool:
+        """True: the branches are interpolated by their porosity at the query's stress (``porosity_fit``)."""
+        return self._pfit is not None
+
+    def _branch_porosity(self, log_s: np.ndarray) -> np.ndarray:
+        """(Q, B) each branch's porosity a_b + c_b log sigma at the (Q,) log stresses."""
+        return self._pfit[None, :, 0] + self._pfit[None, :, 1] * np.asarray(log_s, float).reshape(-1, 1)
+
+    def porosity_band(self, stress: Any) -> tuple[np.ndarray, np.ndarray]:
+        """(lowest, highest) porosity the law accepts at each stress (Pa): the branches' porosities there
+        (``porosity_at_stress``), else the validity range."""
+        s = np.asarray(stress, float)
+        if self._pfit is None:
+            return np.full(s.shape, self._prange[0]), np.full(s.shape, self._prange[1])
+        P = self._branch_porosity(np.log(s.reshape(-1)))
+        return P.min(axis=1).reshape(s.shape), P.max(axis=1).reshape(s.shape)
+
+    def clip(self, stress: Any, porosity: Any) -> tuple[np.ndarray, np.ndarray]:
+        """(stress, porosity) moved into the validity region, silently; with ``porosity_at_stress`` the porosity
+        into the band at the given stress (the stress as given: a power law extrapolates in it)."""
+        if self._pfit is None:
+            return super().clip(stress, porosity)
+        s, p = np.broadcast_arrays(np.asarray(stress, dtype=float), np.asarray(porosity, dtype=float))
+        lo, hi = self.porosity_band(np.maximum(s, 1e-300))
+        return np.clip(s, *self._srange), np.clip(p, lo, hi)
 
     @property
     def exponents(self) -> dict[str, float]:
@@ -86,8 +136,11 @@ class PowerLaw(TabulatedLaw):
 
     @classmethod
     def fit(cls, table: Any, select: Mapping[str, Any] | None = None, *, stress_variable: str = "target",
-            porosity_tolerance: float = 0.0, clamp: bool = False) -> "PowerLaw":
-        """Fit per packing branch of one slice of ``table``."""
+            porosity_tolerance: float = 0.0, clamp: bool = False, porosity_at_stress: bool = False) -> "PowerLaw":
+        """Fit per packing branch of one slice of ``table``; ``porosity_at_stress``: each branch's porosity as a
+        line in log sigma too, the branches interpolated by their porosities at the query's stress."""
+        if not isinstance(porosity_at_stress, bool):
+            raise ValueError(f"porosity_at_stress must be true or false, got {porosity_at_stress!r}")
         mask, c = slice_table(table, select, keep=("packing",), stress_variable=stress_variable)
         rows = np.flatnonzero(mask)
         params, quality = [], {}
@@ -118,6 +171,12 @@ class PowerLaw(TabulatedLaw):
                                               float(np.max(c["porosity_mean"][m]))],
                            "C": f["C"], "m": f["m"], "A": sym6(A).tolist(),
                            "stress_range": [float(sig.min()), float(sig.max())]})
+            if porosity_at_stress:
+                if np.unique(sig).size < 2:
+                    raise ValueError(f"porosity_at_stress needs two distinct stresses on branch {label!r}")
+                a, b, res, _ = line_fit(np.log(sig), c["porosity_mean"][m])
+                params[-1]["porosity_fit"] = {"intercept": float(a), "slope": float(b),
+                                              "rms_residual": float(np.sqrt(np.mean(res ** 2)))}
         return cls(params, porosity_tolerance, clamp=clamp, source=table_source(table, select or {}, stress_variable, c),
                    quality=quality)
 
@@ -140,6 +199,8 @@ class PowerLaw(TabulatedLaw):
             clamp = True
         else:
             s = check_range(s, *self._srange, what="power law: stress", unit=" Pa", clamp=clamp, stacklevel=4)
+        if self._pfit is not None:
+            return self._values_at_stress(s, p, clamp, shape)
         p = check_range(p, *self._prange, what="power law: porosity", clamp=clamp, stacklevel=4)
         if len(self._phi) == 1:
             logC = np.full(s.shape, self._logC[0])
@@ -151,6 +212,33 @@ class PowerLaw(TabulatedLaw):
             logC = ((1 - w) * self._logC[j, None] + w * self._logC[j + 1, None])[:, 0]
             m = ((1 - w) * self._m[j, None] + w * self._m[j + 1, None])[:, 0]
             A = (1 - w) * self._A[j] + w * self._A[j + 1]
+        k = np.exp(logC + m * np.log(s))
+        return unsym6(k[:, None] * A).reshape(shape + (3, 3))
+
+    def _values_at_stress(self, s: np.ndarray, p: np.ndarray, clamp: bool, shape: tuple) -> np.ndarray:
+        """K with the branches interpolated by their porosities at each query's stress (``porosity_fit``)."""
+        P = self._branch_porosity(np.log(s))  # (Q, B)
+        lo, hi = P.min(axis=1), P.max(axis=1)
+        bad = (p < lo) | (p > hi)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            msg = (f"power law: porosity {p[i]:g} at stress {s[i]:g} Pa is outside the branches' porosities there "
+                   f"[{lo[i]:.6g}, {hi[i]:.6g}] ({int(bad.sum())} of {p.size} points)")
+            if not clamp:
+                raise ValueError(msg + "; pass clamp=True to clamp with a warning")
+            warnings.warn(msg + "; clamped", LawRangeWarning, stacklevel=4)
+            p = np.clip(p, lo, hi)
+        order = np.argsort(P, axis=1, kind="stable")
+        Ps = np.take_along_axis(P, order, axis=1)
+        rows = np.arange(p.size)
+        j = np.clip(np.sum(Ps <= p[:, None], axis=1) - 1, 0, P.shape[1] - 2)
+        b0, b1 = order[rows, j], order[rows, j + 1]
+        p0, p1 = Ps[rows, j], Ps[rows, j + 1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w = np.clip(np.where(p1 > p0, (p - p0) / (p1 - p0), 0.0), 0.0, 1.0)
+        logC = (1 - w) * self._logC[b0] + w * self._logC[b1]
+        m = (1 - w) * self._m[b0] + w * self._m[b1]
+        A = (1 - w)[:, None] * self._A[b0] + w[:, None] * self._A[b1]
         k = np.exp(logC + m * np.log(s))
         return unsym6(k[:, None] * A).reshape(shape + (3, 3))
 
