@@ -78,6 +78,9 @@ NEEDS = ("friction", "contact-conduction", "wall-conduction")
 HEATINGS = ("lateral", "vertical")
 #: how the law's tensor is used: as fitted, or projected onto transverse isotropy about z (TransverseLaw)
 LAW_SYMMETRIES = ("none", "transverse")
+#: how a power law's branches are interpolated in porosity: "at_stress" (their porosities at the query's stress,
+#: ``PowerLaw.fit(porosity_at_stress=True)``) or "mean" (their mean porosities over the rungs, the form before)
+LAW_POROSITIES = ("at_stress", "mean")
 STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
@@ -130,6 +133,9 @@ class CompareSpec:
             "mean" (sigma_v + 2 sigma_h)/3 (default: the law's RVEs are tabulated on their mean stress), "vertical",
             "horizontal", "max", "min"; also used for the windows' law values.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
+        law_porosity: ``"at_stress"`` (default; a power law's branches interpolated by their porosities at the
+            query's stress, :class:`upscale.laws.PowerLaw` ``porosity_at_stress``) or ``"mean"`` (by their mean
+            porosities over the rungs: the form of rounds 4-6). Other law forms: not used.
         law_symmetry: ``"none"`` (default: the law's tensor as fitted) or ``"transverse"`` (projected onto
             transverse isotropy about z, :class:`TransverseLaw`: exact for deposits, whose ensemble is symmetric
             about the gravity axis; removes the replicates' noise in K_xx - K_yy and the off-diagonal terms).
@@ -159,6 +165,7 @@ class CompareSpec:
     stress_measure: str = "mean"
     law_form: str = "power"
     law_symmetry: str = "none"
+    law_porosity: str = "at_stress"
     mesh_cells: int = 48
     mesh_cells_height: int = 12
     cache: bool = True
@@ -174,7 +181,7 @@ class CompareSpec:
 
         for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
                               ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS),
-                              ("law_symmetry", LAW_SYMMETRIES)):
+                              ("law_symmetry", LAW_SYMMETRIES), ("law_porosity", LAW_POROSITIES)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -670,6 +677,8 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
     # free (its stress is the weight's): deposits are fitted on the slab's measured stress
     deposits = any(pk.kind == "deposit" for pk in spec.packing)
     fit = {"stress_variable": "measured"} if deposits else {}
+    if cmp.law_form == "power" and cmp.law_porosity == "at_stress":
+        fit["porosity_at_stress"] = True
     law, info = cached_law(spec, cmp.law_form, cache_root, progress=progress, workers=cmp.workers, **fit)
     table = load_table(Path(info["dir"]) / "table.h5")
     pts = table.points
@@ -716,10 +725,16 @@ class TransverseLaw:
         return getattr(self.law, name)
 
 
-def _law_spread(branches: list[dict], sigma: float, porosity: float) -> float:
+def _law_spread(branches: list[dict], sigma: float, porosity: float, at_stress: bool = False) -> float:
     """The RVEs' spread of k (std over replicates, W/(m K)) at ``sigma``: interpolated in log sigma on the
-    branch whose mean porosity is nearest ``porosity`` (clamped to the sweep's stresses)."""
-    b = min(branches, key=lambda b: abs(float(np.mean(b["porosity"])) - porosity))
+    branch whose mean porosity (``at_stress``: whose porosity at ``sigma``) is nearest ``porosity`` (clamped to
+    the sweep's stresses)."""
+    def phi(b):
+        if not at_stress:
+            return float(np.mean(b["porosity"]))
+        return float(np.interp(np.log(np.clip(sigma, b["sigma"][0], b["sigma"][-1])), np.log(b["sigma"]), b["porosity"]))
+
+    b = min(branches, key=lambda b: abs(phi(b) - porosity))
     s = float(np.clip(sigma, b["sigma"][0], b["sigma"][-1]))
     return float(np.interp(np.log(s), np.log(b["sigma"]), b["k_std"]))
 
@@ -1098,7 +1113,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                                                  cmp.stress_measure)[0])
         w["law_K"] = _law_k(law, w["law_sigma_Pa"], w["porosity"])[0]
         w["law_k"] = float(np.trace(w["law_K"])) / 3.0
-        w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"])
+        w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"],
+                                     at_stress=bool(getattr(law_info["law"], "porosity_at_stress", False)))
         w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
         # the window's own sampling noise: RVEs of n spheres scatter as 1/sqrt(n), scaled from the sweep's; and
         # measured: the scatter of k / k_law over the same-size windows tiling the cross-section at its depth
@@ -1177,7 +1193,9 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "bed_cache": {k: v for k, v in bed_info.items() if k != "load_s"},
                 "timings_recorded": dict(bed.timings)},
         "janssen": {k: v for k, v in janssen.items() if k not in ("field",)},
-        "law": {"form": cmp.law_form, "symmetry": cmp.law_symmetry, "cached": law_info["info"]["cached"],
+        "law": {"form": cmp.law_form, "symmetry": cmp.law_symmetry,
+                "porosity": cmp.law_porosity if cmp.law_form == "power" else None,
+                "cached": law_info["info"]["cached"],
                 "key": law_info["info"]["key"],
                 "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
                 "n_particles": law_info["spec"].n_particles, "n_measured_spheres": law_info["n_measured"],
