@@ -81,6 +81,10 @@ LAW_SYMMETRIES = ("none", "transverse")
 #: how a power law's branches are interpolated in porosity: "at_stress" (their porosities at the query's stress,
 #: ``PowerLaw.fit(porosity_at_stress=True)``) or "mean" (their mean porosities over the rungs, the form before)
 LAW_POROSITIES = ("at_stress", "mean")
+#: the continuum's porosity field: "bulk" (the bins beyond wall_margin of the heated walls get their mean, the
+#: others their own), "heat_axis" (each bin its own: the profile along the heat axis) or "height" (lateral
+#: heating: the bulk's profile along the height, uniform across)
+POROSITY_FIELDS = ("bulk", "heat_axis", "height")
 STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
@@ -136,6 +140,12 @@ class CompareSpec:
         law_porosity: ``"at_stress"`` (default; a power law's branches interpolated by their porosities at the
             query's stress, :class:`upscale.laws.PowerLaw` ``porosity_at_stress``) or ``"mean"`` (by their mean
             porosities over the rungs: the form of rounds 4-6). Other law forms: not used.
+        porosity_field: the continuum's porosity (the section's, or the interior's with ``side_wall_layer``, up to
+            the measured surface): ``"bulk"`` (default: the bins beyond ``wall_margin`` of the heated walls get
+            their mean, the near-wall bins their own; the two-parameter and wall-zone models give those the bulk's
+            too), ``"heat_axis"`` (every bin its own: the profile of rounds 4-6, whose bin-to-bin sampling noise,
+            +-0.005, the law's branches turn into +-4 % of k) or ``"height"`` (lateral heating: the bulk's profile
+            along the height, uniform across). Vertical heating: always the profile along the heat axis.
         law_symmetry: ``"none"`` (default: the law's tensor as fitted) or ``"transverse"`` (projected onto
             transverse isotropy about z, :class:`TransverseLaw`: exact for deposits, whose ensemble is symmetric
             about the gravity axis; removes the replicates' noise in K_xx - K_yy and the off-diagonal terms).
@@ -166,6 +176,7 @@ class CompareSpec:
     law_form: str = "power"
     law_symmetry: str = "none"
     law_porosity: str = "at_stress"
+    porosity_field: str = "bulk"
     mesh_cells: int = 48
     mesh_cells_height: int = 12
     cache: bool = True
@@ -181,7 +192,8 @@ class CompareSpec:
 
         for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
                               ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS),
-                              ("law_symmetry", LAW_SYMMETRIES), ("law_porosity", LAW_POROSITIES)):
+                              ("law_symmetry", LAW_SYMMETRIES), ("law_porosity", LAW_POROSITIES),
+                              ("porosity_field", POROSITY_FIELDS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -523,8 +535,17 @@ def _dem_side(scene, bed) -> dict[str, Any]:
                                           region_lo=i_lo, region_hi=i_hi)
         except ValueError as exc:
             side, side_error = None, str(exc)
+    # the bulk's porosity along the height (beyond wall_margin of the heated walls; the interior's with side layers)
+    height_phi = {}
+    if a != 2:
+        d = 2.0 * float(np.mean(p.radii))
+        for key, margin in (("section", 0.0), ("interior", cmp.wall_margin * d)):
+            h_lo, h_hi = _region(bed, a, margin)  # across y: the section or the interior (z: the profile's own)
+            h_lo[a], h_hi[a] = float(p.box_lo[a]) + cmp.wall_margin * d, float(p.box_hi[a]) - cmp.wall_margin * d
+            height_phi[key] = bed_profiles(p, c, axis=2, bins=cmp.height_bins, lo=zlo, hi=zhi, groups=cmp.groups,
+                                           region_lo=h_lo, region_hi=h_hi)["solid_fraction"]
     t4 = time.perf_counter()
-    return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
+    return {"height_phi": height_phi, "heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
             "spread": {"groups": cmp.groups, "fine_groups": cmp.spread_groups, "fine_std": fine_std},
             "zones": zones, "zone_error": zone_error, "lo": lo, "hi": hi,
             "side": side, "side_error": side_error, "along_interior": along_interior,
@@ -821,6 +842,14 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
         bulk = _bulk_bins(scene, bed, dem)
         phi = np.where(bulk, phi, float(np.mean(phi[bulk])))
     porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
+    if cmp.porosity_field == "bulk" and a != 2:
+        bulk_bins = _bulk_bins(scene, bed, dem)
+        phi = np.where(bulk_bins, float(np.mean(phi[bulk_bins])), phi)
+        porosity["values"] = phi.tolist()
+    elif cmp.porosity_field == "height" and a != 2:
+        hz = dem["height_phi"]["section" if side is None else "interior"]
+        porosity = {"kind": "profile", "coordinate": "z", "at": hz.centres.tolist(),
+                    "values": np.clip(1.0 - np.asarray(hz.mean, float), 0.0, 0.99).tolist()}
     multiplier = {"kind": "uniform", "value": 1.0}
     if model == "wall_zone":
         z = dem["zones"]
