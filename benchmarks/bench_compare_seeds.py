@@ -68,7 +68,8 @@ def _near_within(dem, bulk, cont) -> int:
 
 
 def leave_one_out(stages: dict) -> dict:
-    """Each seed with the mean alpha_film and layer_ratio (and alpha_w) of the other seeds."""
+    """Each seed with the mean alpha_film and layer_ratio (and alpha_w), and the side walls' mean ratios, of the
+    other seeds."""
     from granetc.kinds import compare as C
 
     out = {}
@@ -82,73 +83,40 @@ def leave_one_out(stages: dict) -> dict:
                                               layer_ratio=float(np.mean([z.layer_ratio for z in zs])))
             walls[side] = dataclasses.replace(dem["walls"][side], alpha_w=float(np.mean(
                 [stages[m][2]["walls"][side].alpha_w for m in others])))
+        side = dem.get("side")
+        if side is not None and all(stages[m][2].get("side") is not None for m in others):
+            side = dataclasses.replace(side, **{f"ratio_{e}": float(np.mean([getattr(stages[m][2]["side"], f"ratio_{e}")
+                                                                            for m in others])) for e in ("lo", "hi")})
         bulk = C._bulk_bins(sc, bed, dem)
-        zc = C._continuum(sc, bed, {**dem, "zones": zones}, law, None, "wall_zone", None)
-        tc = C._continuum(sc, bed, {**dem, "walls": walls}, law, None, "robin", None)
+        zc = C._continuum(sc, bed, {**dem, "zones": zones, "side": side}, law, None, "wall_zone", None)
+        tc = C._continuum(sc, bed, {**dem, "walls": walls, "side": side}, law, None, "robin", None)
         out[n] = {"wall_zone": {**C._errors(dem, zc, bulk), "near_wall_within": _near_within(dem, bulk, zc)},
                   "two_parameter": {**C._errors(dem, tc, bulk), "near_wall_within": _near_within(dem, bulk, tc)}}
     return out
 
 
-def side_walls(stages: dict, margin: float = 2.0, slabs: int = 30) -> dict:
-    """The adiabatic side walls' share of the bed's conductance along the heat axis (lateral heating).
-
-    From each seed's own DEM solve: the flux along x of ``slabs`` slabs across y (the heat along the branch
-    segments cut by each slab, ``dem.profiles.window_average``, over x within 2.5 d of neither heated wall and z
-    up to the surface) over the bulk gradient of ``wall_coefficient``: k_x(y). Returns the section's mean k_x,
-    the interior's (slabs farther than ``margin`` diameters from both side walls), their ratio, the porosity of
-    the section and of the interior, and the law's k_xx at the bins' porosity averaged over the height bins
-    (the stress profile the continuum takes): the continuum carries neither the side walls nor the interior."""
-    from dem.effects import validate_effects
-    from dem.profiles import _thermal_settings, sphere_slab_volumes, window_average
-    from dem.thermal.assembly import assemble_network
-    from dem.thermal.boundary import BOUNDARY_MODES
-    from dem.thermal.conductance import as_materials
-    from dem.thermal.etc import _path_settings
-    from dem.thermal.paths import PathContext
+def side_walls(stages: dict) -> dict:
+    """The adiabatic side walls (lateral heating) as the comparison measures them (``dem.profiles.side_wall_zone``,
+    each seed's own DEM solve): the interior's and the section's k_x, the layers' ratios, the porosities (up to the
+    surface), and the law's k_xx (averaged over the height bins' stresses, the continuum's) at the section's and at
+    the interior's bulk porosity: the law against the bed it stands for."""
     from granetc.kinds import compare as C
 
     out = {}
     for n, (sc, bed, dem, law) in stages.items():
-        cmp = sc.compare
-        if cmp.axis != 0:
+        z = dem.get("side")
+        if z is None:
             continue
-        p, c = bed.packing, bed.contacts
-        d = 2.0 * float(np.mean(p.radii))
-        H = float(bed.surface_height)
-        eff = sc.effects & C.THERMAL_EFFECTS
-        st = _thermal_settings(sc.thermal, "walls", directions="x", delta_t=cmp.delta_t,
-                               t0=0.5 * (cmp.hot_temperature + cmp.cold_temperature))
-        full = set(validate_effects(eff)) | BOUNDARY_MODES["walls"].implied_effects
-        tn = assemble_network(PathContext(p, c, as_materials(sc.material), frozenset(full), st,
-                                          path_settings=_path_settings(sc.path_settings, full)))
-        T = dem["heat"].temperatures
-        ok = (tn.i < p.n) & (tn.j < p.n)
-        ii, jj = tn.i[ok], tn.j[ok]
-        tq = np.where(np.isfinite(T), T, 0.0)
-        qe = np.where(np.isfinite(T[ii]) & np.isfinite(T[jj]), tn.h[ok] * (tq[ii] - tq[jj]), 0.0)
-        g = float(dem["walls"]["hot"].bulk_gradient)
-        x0, x1 = float(p.box_lo[0]) + 2.5 * d, float(p.box_hi[0]) - 2.5 * d
-        y_lo, Ly = float(p.box_lo[1]), float(p.box_hi[1] - p.box_lo[1])
-        ye = y_lo + np.linspace(0.0, Ly, slabs + 1)
-        k = np.array([-window_average(p.positions, T, ii, tn.branch[ok], qe, [x0, a, p.box_lo[2]],
-                                      [x1, b, p.box_lo[2] + H])[0][0] / g for a, b in zip(ye[:-1], ye[1:])])
-        X = p.positions
-        m = (X[:, 0] > x0) & (X[:, 0] < x1) & (X[:, 2] < p.box_lo[2] + H)
-        phi = 1.0 - sphere_slab_volumes(X[m, 1], p.radii[m], ye).sum(0) / ((x1 - x0) * H * np.diff(ye))
-        inner = (ye[:-1] - y_lo >= margin * d) & (y_lo + Ly - ye[1:] >= margin * d)
         h = dem["height"]
         sm = np.maximum((h["sigma_v"].mean + 2.0 * h["sigma_h"].mean) / 3.0, 1.0)
         bulk = C._bulk_bins(sc, bed, dem)
-        phi_bins = 1.0 - np.asarray(dem["along"]["solid_fraction"].mean, float)
-        law_k = float(np.mean(C._law_k(law, sm, np.full(sm.shape, float(np.mean(phi_bins[bulk]))))[:, 0, 0]))
-        out[n] = {"k_section": float(k.mean()), "k_interior": float(k[inner].mean()),
-                  "section_over_interior": float(k.mean() / k[inner].mean()),
-                  "dem_bulk_k": float(dem["walls"]["hot"].bulk_k),
-                  "porosity_section": float(phi.mean()), "porosity_interior": float(phi[inner].mean()),
-                  "porosity_bulk_bins": float(np.mean(phi_bins[bulk])),
-                  "law_k_xx_height_mean": law_k, "law_over_section": law_k / float(k.mean()),
-                  "law_over_interior": law_k / float(k[inner].mean()), "k_x_of_y": k.tolist()}
+        phi = {"section": float(np.mean(1.0 - np.asarray(dem["along"]["solid_fraction"].mean)[bulk])),
+               "interior": float(np.mean(1.0 - np.asarray(dem["along_interior"]["solid_fraction"].mean)[bulk]))}
+        law_k = {k: float(np.mean(C._law_k(law, sm, np.full(sm.shape, v))[:, 0, 0])) for k, v in phi.items()}
+        out[n] = {**{k: v for k, v in z.to_dict().items() if k not in ("edges",)},
+                  "porosity_bulk_bins": phi, "law_k_xx_height_mean": law_k,
+                  "law_over_section": law_k["section"] / z.section_k,
+                  "law_over_interior": law_k["interior"] / z.interior_k}
     return out
 
 
@@ -217,7 +185,22 @@ def table(result: dict) -> str:
     row("rms 2x2 spread / the 4x4 estimate", lambda s, n: f"{s['profile_statistics']['spread_ratio_coarse_to_fine']:.2f}")
     row("profile max error (K): wall-zone / two-parameter", lambda s, n: (
         f"{s['wall_zone']['profile_max_error_K']:.3f} / {s['profile_max_error_K']['with_alpha_w']:.3f}"))
+    def side(s, model, key):
+        sw = s["side_walls"]
+        return sw["with"][model][key], sw["without"][model][key]
+
+    row("heat flow error without the side walls' layers: wall-zone / two-parameter", lambda s, n: (
+        f"{pct(side(s, 'wall_zone', 'heat_flow_relative_error')[1])} / "
+        f"{pct(side(s, 'with_alpha_w', 'heat_flow_relative_error')[1])}"))
+    row("bins within the 2x2 spread without the side walls: wall-zone / two-parameter", lambda s, n: (
+        f"{cnt(side(s, 'wall_zone', 'profile_fraction_within_spread')[1], s)} / "
+        f"{cnt(side(s, 'with_alpha_w', 'profile_fraction_within_spread')[1], s)}"))
+    row("chi² (p) without the side walls, wall-zone: all / bulk bins", lambda s, n: (
+        f"{chi(side(s, 'wall_zone', 'profile_chi2')[1])}; {chi(side(s, 'wall_zone', 'profile_chi2_bulk')[1])}"))
     row("windows within the spread (of 3)", lambda s, n: f"{round(3 * s['windows_fraction_within_spread'])}")
+    row("windows' K_xx / (trace/3): bed / law", lambda s, n: ", ".join(
+        f"{3 * w['K'][0][0] / np.trace(w['K']):.2f} / {3 * w['law_K'][0][0] / np.trace(w['law_K']):.2f}"
+        for w in s["windows"]))
     row("law: RVEs, porosity band", lambda s, n: (
         f"{s['law_n_rves']}, {s['law_validity']['porosity'][0]:.3f}-{s['law_validity']['porosity'][1]:.3f}"))
     loo = result.get("leave_one_out") or {}
@@ -242,14 +225,34 @@ def table(result: dict) -> str:
         def srow(label, fn):
             rows.append(f"| {label} | " + " | ".join(fn(sw[n]) if n in sw else "-" for n in seeds) + " |")
         srow("k_x: interior (> 2 d from the side walls) / section (W/(m K))", lambda d: (
-            f"{d['k_interior']:.2f} / {d['k_section']:.2f} ({100 * (d['section_over_interior'] - 1):+.1f} %)"))
-        srow("porosity: interior / section / bulk bins (to the box top)", lambda d: (
-            f"{d['porosity_interior']:.3f} / {d['porosity_section']:.3f} / {d['porosity_bulk_bins']:.3f}"))
-        srow("law k_xx (height mean at the bulk bins' porosity) / section, / interior", lambda d: (
-            f"{d['law_k_xx_height_mean']:.2f}: {100 * (d['law_over_section'] - 1):+.1f} %, "
-            f"{100 * (d['law_over_interior'] - 1):+.1f} %"))
+            f"{d['interior_k']:.2f} / {d['section_k']:.2f} ({100 * (d['section_over_interior'] - 1):+.1f} %)"))
+        srow("side layers (1 d): ratio lo / hi (deficit D / d)", lambda d: (
+            f"{d['ratio_lo']:.3f} / {d['ratio_hi']:.3f} ({d['deficit_lo'] / d['layer_thickness']:.3f} / "
+            f"{d['deficit_hi'] / d['layer_thickness']:.3f})"))
+        srow("porosity of the bulk bins (to the surface): interior / section", lambda d: (
+            f"{d['porosity_bulk_bins']['interior']:.4f} / {d['porosity_bulk_bins']['section']:.4f}"))
+        srow("law k_xx at the interior's porosity / the interior's k_x; at the section's / the section's", lambda d: (
+            f"{d['law_k_xx_height_mean']['interior']:.2f}: {100 * (d['law_over_interior'] - 1):+.1f} %; "
+            f"{d['law_k_xx_height_mean']['section']:.2f}: {100 * (d['law_over_section'] - 1):+.1f} %"))
     head = "| | " + " | ".join(f"seed {n}" for n in seeds) + " |\n|---|" + "---|" * len(seeds)
     return f"commit {result['commit']}\n" + head + "\n" + "\n".join(rows)
+
+
+#: the summary.json keys a seed's record keeps (the table's and the docs' figures)
+SUMMARY_KEYS = ("heat_flow_relative_error", "profile_max_error_K", "profile_fraction_within_spread",
+                "profile_fraction_within_spread_bulk", "profile_fraction_within_particle_scatter",
+                "profile_fraction_within_spread_fine", "profile_chi2", "profile_chi2_bulk", "profile_statistics",
+                "windows_fraction_within_spread", "wall_zone", "side_walls")
+#: the keys of each window a seed's record keeps
+WINDOW_KEYS = ("depth_m", "k", "law_k", "law_k_std", "window_k_std", "within_spread", "K", "law_K", "porosity",
+               "law_sigma_Pa")
+
+
+def seed_record(summary: dict) -> dict:
+    """One seed's record in the JSON: the summary's figures, alpha_w, the law's validity and size, the windows."""
+    return {**{k: summary[k] for k in SUMMARY_KEYS}, "alpha_w": summary["dem"]["alpha_w"],
+            "law_validity": summary["law"]["validity"], "law_n_rves": summary["law"]["n_rves"],
+            "windows": [{k: w[k] for k in WINDOW_KEYS} for w in summary["windows"]]}
 
 
 def main(argv=None) -> int:
@@ -269,18 +272,7 @@ def main(argv=None) -> int:
     stages = {n: _stages(n, a.cache, a.sets) for n in a.seeds}
     result = {"commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                                        text=True).stdout.strip(), "sets": a.sets,
-              "seeds": {n: {k: summaries[n][k] for k in (
-                  "heat_flow_relative_error", "profile_max_error_K", "profile_fraction_within_spread",
-                  "profile_fraction_within_spread_bulk", "profile_fraction_within_particle_scatter",
-                  "profile_fraction_within_spread_fine", "profile_chi2", "profile_chi2_bulk", "profile_statistics",
-                  "windows_fraction_within_spread", "wall_zone")} | {"alpha_w": summaries[n]["dem"]["alpha_w"],
-                                                                     "law_validity": summaries[n]["law"]["validity"],
-                                                                     "law_n_rves": summaries[n]["law"]["n_rves"],
-                                                                     "windows": [{k: w[k] for k in (
-                                                                         "depth_m", "k", "law_k", "law_k_std",
-                                                                         "window_k_std", "within_spread")}
-                                                                         for w in summaries[n]["windows"]]}
-                  for n in a.seeds},
+              "seeds": {n: seed_record(summaries[n]) for n in a.seeds},
               "leave_one_out": leave_one_out(stages) if len(a.seeds) > 1 else None,
               "layers": layers(stages, a.layers), "side_walls": side_walls(stages)}
     a.out.write_text(json.dumps(result, indent=1, default=float))
