@@ -134,8 +134,12 @@ class CompareSpec:
         stress: the continuum's stress field: ``"dem"`` (the measured profile along the height) or
             ``"janssen"`` (Janssen fitted to it).
         stress_measure: the scalar of (sigma_v, sigma_h) the law takes (``continuum`` ``stress.measure``):
-            "mean" (sigma_v + 2 sigma_h)/3 (default: the law's RVEs are tabulated on their mean stress), "vertical",
-            "horizontal", "max", "min"; also used for the windows' law values.
+            ``"heat_axis"`` (default: the normal stress on the heat axis, sigma_h for lateral heating and sigma_v
+            for vertical; the windows' trace(K)/3 against the law at the mean stress): periodic RVEs compressed
+            to the bed's (sigma_h, sigma_h, sigma_v), sigma_h / sigma_v = 0.75, conduct across 4-5 % less than
+            isotropic ones at the same mean stress, as the isotropic law at sigma_h does (docs/scenes.md); or
+            "mean" (sigma_v + 2 sigma_h)/3 (the RVEs' own, the default of rounds 4-6), "vertical", "horizontal",
+            "max", "min", also used for the windows' law values.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
         law_porosity: ``"at_stress"`` (default; a power law's branches interpolated by their porosities at the
             query's stress, :class:`upscale.laws.PowerLaw` ``porosity_at_stress``) or ``"mean"`` (by their mean
@@ -172,7 +176,7 @@ class CompareSpec:
     window_border: float = 1.0
     window_estimator: str = "in-situ"
     stress: str = "dem"
-    stress_measure: str = "mean"
+    stress_measure: str = "heat_axis"
     law_form: str = "power"
     law_symmetry: str = "none"
     law_porosity: str = "at_stress"
@@ -191,7 +195,8 @@ class CompareSpec:
         from dem.profiles import WINDOW_ESTIMATORS
 
         for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
-                              ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS),
+                              ("stress_measure", STRESS_MEASURES + ("heat_axis",)),
+                              ("window_estimator", WINDOW_ESTIMATORS),
                               ("law_symmetry", LAW_SYMMETRIES), ("law_porosity", LAW_POROSITIES),
                               ("porosity_field", POROSITY_FIELDS)):
             if getattr(self, name) not in choices:
@@ -239,6 +244,19 @@ class CompareSpec:
     def axis(self) -> int:
         """The heat axis: 0 (x) for lateral heating, 2 (z) for vertical."""
         return 0 if self.heating == "lateral" else 2
+
+    @property
+    def continuum_stress_measure(self) -> str:
+        """The continuum's ``stress.measure``: ``heat_axis`` is the normal stress on the heat axis (sigma_h for
+        lateral heating, sigma_v for vertical)."""
+        if self.stress_measure != "heat_axis":
+            return self.stress_measure
+        return "horizontal" if self.heating == "lateral" else "vertical"
+
+    @property
+    def window_stress_measure(self) -> str:
+        """The stress the windows' trace(K)/3 is compared at: the mean for ``heat_axis``, else stress_measure."""
+        return "mean" if self.stress_measure == "heat_axis" else self.stress_measure
 
     @property
     def delta_t(self) -> float:
@@ -831,7 +849,7 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
                   "horizontal_values": np.maximum(h["sigma_h"].mean, 0.0).tolist()}
     else:
         stress = {"kind": "janssen", **janssen["field"]}
-    stress["measure"] = cmp.stress_measure
+    stress["measure"] = cmp.continuum_stress_measure
     side = dem.get("side") if side_walls else None
     sf = dem["along"]["solid_fraction"] if side is None else dem["along_interior"]["solid_fraction"]
     phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
@@ -1139,7 +1157,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         from continuum.fields import stress_measure
 
         w["law_sigma_Pa"] = float(stress_measure(np.array([w["sigma_v_Pa"]]), np.array([w["sigma_h_Pa"]]),
-                                                 cmp.stress_measure)[0])
+                                                 cmp.window_stress_measure)[0])
         w["law_K"] = _law_k(law, w["law_sigma_Pa"], w["porosity"])[0]
         w["law_k"] = float(np.trace(w["law_K"])) / 3.0
         w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"],
@@ -1151,7 +1169,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         ratios = []
         for t in w.get("tiles", []):
             ts = float(stress_measure(np.array([t["sigma_v_Pa"]]), np.array([t["sigma_h_Pa"]]),
-                                      cmp.stress_measure)[0])
+                                      cmp.window_stress_measure)[0])
             t["law_k"] = float(np.trace(_law_k(law, ts, t["porosity"])[0])) / 3.0
             ratios.append(t["k"] / t["law_k"])
         w["window_k_std_tiles"] = (float(np.std(ratios, ddof=1)) * w["law_k"] if len(ratios) >= 3 else None)
@@ -1187,6 +1205,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     walls = {side: dataclasses.asdict(w) for side, w in dem["walls"].items()}
     summary = {
         "heating": cmp.heating, "axis": "xyz"[a], "stress_field": cmp.stress, "stress_measure": cmp.stress_measure,
+        "stress_measure_continuum": cmp.continuum_stress_measure, "stress_measure_windows": cmp.window_stress_measure,
         "heat_flow_relative_error": {k: e["heat_flow_relative_error"] for k, e in errors.items()},
         "profile_max_error_K": {k: e["profile_max_error_K"] for k, e in errors.items()},
         "profile_rms_error_K": {k: e["profile_rms_error_K"] for k, e in errors.items()},
