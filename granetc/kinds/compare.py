@@ -1036,11 +1036,24 @@ def _side_summary(scene, bed, dem: dict, law, janssen, bulk, out, timings, with_
         timings[f"continuum_{label}_no_side_walls"] = c["seconds"]
         e = _errors(dem, c, bulk)
         without[label] = {k: e[k] for k in _SIDE_KEYS}
+    from continuum.fields import stress_measure
+
     phi_i = 1.0 - np.asarray(dem["along_interior"]["solid_fraction"].mean, float)
     phi_s = 1.0 - np.asarray(dem["along"]["solid_fraction"].mean, float)
-    return {**out_block, "status": "ok", "measured": dem["side"].to_dict(),
+    # the law's k along the heat axis where the continuum queries it (the height bins' stresses, the bulk porosity),
+    # next to the DEM's k of the interior and of the section: the law against the bed it stands for
+    h = dem["height"]
+    sm = np.maximum(stress_measure(np.maximum(h["sigma_v"].mean, 0.0), np.maximum(h["sigma_h"].mean, 0.0),
+                                   cmp.continuum_stress_measure), 1.0)
+    a = cmp.axis
+    law_k = {k: float(np.mean(_law_k(law, sm, np.full(sm.shape, float(np.mean(v[bulk]))))[:, a, a]))
+             for k, v in (("interior", phi_i), ("section", phi_s))}
+    z = dem["side"]
+    return {**out_block, "status": "ok", "measured": z.to_dict(),
             "porosity_interior_bulk_bins": float(np.mean(phi_i[bulk])),
             "porosity_section_bulk_bins": float(np.mean(phi_s[bulk])),
+            "law_k_heat_axis": law_k, "law_over_interior": law_k["interior"] / z.interior_k,
+            "law_over_section": law_k["section"] / z.section_k,
             "with": {k: {n: v[n] for n in _SIDE_KEYS} for k, v in with_side.items()}, "without": without,
             "note": "with: the layers as a multiplier across y (dem.profiles.side_wall_zone) and the law at the "
                     "interior's porosity; without: no layer, the law at the section's porosity"}

@@ -29,8 +29,13 @@ TEST_COLUMN = {"n": 800, "diameter": D, "width": 7 * D, "seed": 2}
 #: a soft test material (E = 5 MPa, the settle modulus: no restore stage), so the bed settles and the RVEs
 #: compress in seconds; the comparison does not care which material it is, as long as both sides use it
 TEST_MATERIAL = {"preset": "zhang2011", "youngs_modulus": 5.0e6}
+#: the side walls' layers off: a 7-diameter column has no interior to measure them against (its bands within
+#: wall_margin = 1.5 d of each side wall leave 4 d, whose k across y scatters 2.7-7.5 W/(m K) slab to slab; there
+#: the law at the interior's porosity is 7 % below the interior's k and the heat flow with alpha_w -5.4 %, against
+#: +1.0 % without the layers; the reference bed, 15 d wide: law / interior 0.99-1.01, docs/scenes.md);
+#: test_side_walls_on_the_test_bed runs them
 TEST_COMPARE = {"bins": 10, "height_bins": 6, "groups": 4, "wall_margin": 1.5, "windows": 2, "window_size": 4.5,
-                "mesh_cells": 40, "mesh_cells_height": 8, "workers": 1,
+                "mesh_cells": 40, "mesh_cells_height": 8, "workers": 1, "side_wall_layer": 0.0,
                 "sweep": {"n_particles": 200, "replicates": 2}}
 
 
@@ -390,6 +395,40 @@ def test_spread_statistics_are_the_documented_figures(runs):
         assert s["profile_chi2_bulk"][label]["bins"] < c["bins"]
     wz = s["wall_zone"]
     assert wz["profile_chi2"]["chi2"] < s["profile_chi2"]["with_alpha_w"]["chi2"]  # the first layers fitted
+
+
+def test_side_walls_on_the_test_bed(runs):
+    """The side walls' layers (side_wall_layer = 1 d): the summary's block with the measured ratios, the models with
+    and without them; the layers' multiplier across y conducts what the measured bands do: at the same porosity the
+    continuum's heat flow with them is the section's mean multiplier, 1 - (2 delta - delta r_lo - delta r_hi) / W,
+    times the one without (exact: T is 1-D along x, the layers conduct in parallel)."""
+    scene = scene_from_mapping(_scene(runs["cache"], side_wall_layer=1.0), name="side")
+    bed, info = compare._bed(scene, runs["cache"], False)
+    assert info["cached"]
+    side = compare._dem_side(scene, bed)
+    z = side["side"]
+    assert z is not None and z.axis == 1
+    d = 2.0 * float(np.mean(bed.packing.radii))
+    assert z.layer_thickness == pytest.approx(d, rel=1e-12)
+    assert 0.0 < z.ratio_lo < 1.0 and 0.0 < z.ratio_hi < 1.0 and z.section_k < z.interior_k
+    assert z.porosity_interior < z.porosity_section  # the side walls' loose layers
+    law = compare._law(scene, side["height"], runs["cache"], False)["law"]
+    same_phi = {**side, "along_interior": side["along"]}
+    on = compare._continuum(scene, bed, same_phi, law, None, "dirichlet", None)
+    off = compare._continuum(scene, bed, same_phi, law, None, "dirichlet", None, side_walls=False)
+    W = float(bed.packing.lengths[1])
+    factor = 1.0 - z.layer_thickness * (2.0 - z.ratio_lo - z.ratio_hi) / W
+    assert on["heat_flow_W"]["hot"] == pytest.approx(factor * off["heat_flow_W"]["hot"], rel=1e-9)
+    np.testing.assert_allclose(on["T_at_bins"], off["T_at_bins"], rtol=0, atol=1e-9)
+    s = run_scene(scene, None, progress=False)
+    sw = s["side_walls"]
+    assert sw["status"] == "ok" and sw["measured"]["ratio_lo"] == pytest.approx(z.ratio_lo, rel=1e-12)
+    assert set(sw["with"]) == set(sw["without"]) == {"with_alpha_w", "wall_zone"}
+    assert sw["with"]["wall_zone"]["heat_flow_relative_error"] == s["wall_zone"]["heat_flow_relative_error"]
+    assert sw["without"]["wall_zone"]["heat_flow_relative_error"] == pytest.approx(
+        runs["first"]["wall_zone"]["heat_flow_relative_error"], rel=1e-9)  # = the scene with side_wall_layer = 0
+    assert sw["porosity_interior_bulk_bins"] < sw["porosity_section_bulk_bins"]
+    assert runs["first"]["side_walls"]["status"].startswith("off")
 
 
 def test_default_is_the_reference_bed_and_the_cache_dir(monkeypatch, tmp_path):
