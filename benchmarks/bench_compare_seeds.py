@@ -98,8 +98,10 @@ def leave_one_out(stages: dict) -> dict:
 def side_walls(stages: dict) -> dict:
     """The adiabatic side walls (lateral heating) as the comparison measures them (``dem.profiles.side_wall_zone``,
     each seed's own DEM solve): the interior's and the section's k_x, the layers' ratios, the porosities (up to the
-    surface), and the law's k_xx (averaged over the height bins' stresses, the continuum's) at the section's and at
-    the interior's bulk porosity: the law against the bed it stands for."""
+    surface), and the law's k_xx (averaged over the height bins) at the section's and at the interior's bulk
+    porosity, at the mean stress (sigma_v + 2 sigma_h)/3 and at the continuum's stress measure (default sigma_h):
+    the law against the bed it stands for."""
+    from continuum.fields import stress_measure
     from granetc.kinds import compare as C
 
     out = {}
@@ -108,15 +110,22 @@ def side_walls(stages: dict) -> dict:
         if z is None:
             continue
         h = dem["height"]
-        sm = np.maximum((h["sigma_v"].mean + 2.0 * h["sigma_h"].mean) / 3.0, 1.0)
+        sv, sh = np.maximum(h["sigma_v"].mean, 0.0), np.maximum(h["sigma_h"].mean, 0.0)
+        sm = np.maximum(stress_measure(sv, sh, "mean"), 1.0)
+        sc_m = np.maximum(stress_measure(sv, sh, sc.compare.continuum_stress_measure), 1.0)
         bulk = C._bulk_bins(sc, bed, dem)
         phi = {"section": float(np.mean(1.0 - np.asarray(dem["along"]["solid_fraction"].mean)[bulk])),
                "interior": float(np.mean(1.0 - np.asarray(dem["along_interior"]["solid_fraction"].mean)[bulk]))}
         law_k = {k: float(np.mean(C._law_k(law, sm, np.full(sm.shape, v))[:, 0, 0])) for k, v in phi.items()}
+        law_kc = {k: float(np.mean(C._law_k(law, sc_m, np.full(sm.shape, v))[:, 0, 0])) for k, v in phi.items()}
         out[n] = {**{k: v for k, v in z.to_dict().items() if k not in ("edges",)},
                   "porosity_bulk_bins": phi, "law_k_xx_height_mean": law_k,
                   "law_over_section": law_k["section"] / z.section_k,
-                  "law_over_interior": law_k["interior"] / z.interior_k}
+                  "law_over_interior": law_k["interior"] / z.interior_k,
+                  "continuum_stress_measure": sc.compare.continuum_stress_measure,
+                  "law_k_xx_height_mean_continuum": law_kc,
+                  "law_over_interior_continuum": law_kc["interior"] / z.interior_k,
+                  "law_over_section_continuum": law_kc["section"] / z.section_k}
     return out
 
 
@@ -231,9 +240,15 @@ def table(result: dict) -> str:
             f"{d['deficit_hi'] / d['layer_thickness']:.3f})"))
         srow("porosity of the bulk bins (to the surface): interior / section", lambda d: (
             f"{d['porosity_bulk_bins']['interior']:.4f} / {d['porosity_bulk_bins']['section']:.4f}"))
-        srow("law k_xx at the interior's porosity / the interior's k_x; at the section's / the section's", lambda d: (
-            f"{d['law_k_xx_height_mean']['interior']:.2f}: {100 * (d['law_over_interior'] - 1):+.1f} %; "
-            f"{d['law_k_xx_height_mean']['section']:.2f}: {100 * (d['law_over_section'] - 1):+.1f} %"))
+        srow("law k_xx at the mean stress: at the interior's porosity / the interior's k_x; at the section's / "
+             "the section's", lambda d: (
+                 f"{d['law_k_xx_height_mean']['interior']:.2f}: {100 * (d['law_over_interior'] - 1):+.1f} %; "
+                 f"{d['law_k_xx_height_mean']['section']:.2f}: {100 * (d['law_over_section'] - 1):+.1f} %"))
+        srow("law k_xx at the continuum's stress (σ_h): the same", lambda d: (
+            f"{d['law_k_xx_height_mean_continuum']['interior']:.2f}: "
+            f"{100 * (d['law_over_interior_continuum'] - 1):+.1f} %; "
+            f"{d['law_k_xx_height_mean_continuum']['section']:.2f}: "
+            f"{100 * (d['law_over_section_continuum'] - 1):+.1f} %"))
     head = "| | " + " | ".join(f"seed {n}" for n in seeds) + " |\n|---|" + "---|" * len(seeds)
     return f"commit {result['commit']}\n" + head + "\n" + "\n".join(rows)
 

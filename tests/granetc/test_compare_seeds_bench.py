@@ -73,7 +73,10 @@ def test_table_renders_the_recorded_figures():
                                  "deficit_hi": 0.32 * 6e-3, "layer_thickness": 6e-3,
                                  "porosity_bulk_bins": {"interior": 0.4, "section": 0.412},
                                  "law_k_xx_height_mean": {"interior": 8.4 * 1.02, "section": 8.1},
-                                 "law_over_interior": 1.02, "law_over_section": 8.1 / (8.4 * 0.96)} for n in (1, 2)}}
+                                 "law_over_interior": 1.02, "law_over_section": 8.1 / (8.4 * 0.96),
+                                 "law_k_xx_height_mean_continuum": {"interior": 8.4 * 0.99, "section": 7.8},
+                                 "law_over_interior_continuum": 0.99,
+                                 "law_over_section_continuum": 7.8 / (8.4 * 0.96)} for n in (1, 2)}}
     text = B.table(result)
     lines = text.splitlines()
     assert lines[0] == "commit abc" and lines[1] == "| | seed 1 | seed 2 |"
@@ -92,6 +95,8 @@ def test_table_renders_the_recorded_figures():
         "| 0.700 / 0.680 (0.300 / 0.320) | 0.700 / 0.680 (0.300 / 0.320) |")
     assert rows["k_x: interior (> 2 d from the side walls) / section (W/(m K))"].endswith(
         "| 8.40 / 8.06 (-4.0 %) | 8.40 / 8.06 (-4.0 %) |")
+    assert rows["law k_xx at the continuum's stress (σ_h): the same"].endswith(
+        "| 8.32: -1.0 %; 7.80: -3.3 % | 8.32: -1.0 %; 7.80: -3.3 % |")
     # a seed without a figure shows "-" in that column, the others are still rendered
     del result["seeds"][2]["side_walls"]["without"]
     assert B.table(result).splitlines()[3:][[r.split(" | ")[0].lstrip("| ") for r in lines[3:]].index(
