@@ -1174,7 +1174,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         w["law_K"] = _law_k(law, w["law_sigma_Pa"], w["porosity"])[0]
         w["law_k"] = float(np.trace(w["law_K"])) / 3.0
         w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"],
-                                     at_stress=bool(getattr(law_info["law"], "porosity_at_stress", False)))
+                                     at_stress=cmp.law_form == "power" and cmp.law_porosity == "at_stress")
         w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
         # the window's own sampling noise: RVEs of n spheres scatter as 1/sqrt(n), scaled from the sweep's; and
         # measured: the scatter of k / k_law over the same-size windows tiling the cross-section at its depth
