@@ -2,8 +2,9 @@
 
 For each column seed: ``granetc compare examples/compare.toml --set column.seed=N`` (each seed settles its own
 bed and, the sweep's seed following the column's, makes its own law; both cached in ``--cache``), then from the
-cached bed and law: the wall-zone model with the film and layer of the *other* seeds (leave one out, next to the
-two-parameter model with their mean alpha_w), and the wall-zone model at several layer thicknesses. Writes one
+cached bed and law: the wall-zone model with the film and layer (and the side walls' ratios) of the *other* seeds
+(leave one out, next to the two-parameter model with their mean alpha_w), the wall-zone model at several layer
+thicknesses, and the side walls as measured against the law at the interior's porosity. Writes one
 JSON (``--out``) and prints the docs' 3-seed table (markdown, :func:`table`): heat flow, bins within the spread
 (the 2x2 sub-columns' std with its 3 degrees of freedom, and the same spread estimated from the 4x4 split),
 what an exact model would score, the profile's chi-square (``dem.profiles.profile_chi2``), windows, the

@@ -23,9 +23,13 @@ measured stress) gives a law (``law_form``) through :func:`upscale.cache.cached_
 sweep spec; the law is queried with the porosity clipped into its band and, for a power law, the stress
 extrapolated (sigma^m) past its rungs; the continuum solver solves the bed's box with the stress field ``"dem"`` (the
 measured sigma_v, sigma_h profile along the height, ``kind = "profile"``) or ``"janssen"`` (Janssen's
-solution with the lateral ratio fitted to the measured sigma_v) and the measured solid-fraction profile
-along the heat axis (porosity ``kind = "profile"``), once with Dirichlet walls and once with a Robin
-condition h = alpha_w, ambient = the wall temperature, on the hot and the cold wall.
+solution with the lateral ratio fitted to the measured sigma_v), the law at the normal stress on the heat axis
+(``stress_measure = "heat_axis"``) and at its branches' porosity at that stress (``law_porosity``), and the
+measured porosity up to the surface (``porosity_field``), once with Dirichlet walls and once with a Robin
+condition h = alpha_w, ambient = the wall temperature, on the hot and the cold wall (and a third time with the
+wall-zone model, ``wall_layer``). Lateral heating: the adiabatic side walls' layers, measured
+(:func:`dem.profiles.side_wall_zone`), are a multiplier across y, the law then at the interior's porosity
+(``side_wall_layer``; summary ``side_walls`` with the models without them).
 
 Reported (summary.json): ``heat_flow_relative_error``, ``profile_max_error_K`` and
 ``profile_fraction_within_spread`` (each ``{"with_alpha_w", "without_alpha_w"}``: the continuum against the
