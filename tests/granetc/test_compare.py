@@ -467,3 +467,17 @@ def test_particle_scatter_is_the_scatter_about_the_profile():
     c, xm, mean = compare.slab_average(x, t + e, 0.0, 0.09, 20)
     s = compare.particle_scatter(x, t + e, 0.0, 0.09, mean, xm)
     np.testing.assert_allclose(s, 0.05, rtol=0.01)
+
+
+@pytest.mark.parametrize("cells", [1, 5, 12, 15])
+def test_parallel_steps_keep_the_section_conductance_on_any_mesh(cells):
+    """The side layers' steps across y: each cell the mean of the multiplier over it, so the section's conductance
+    (the cells' widths times their values) is the layers' exactly, whether the cells meet the layers' edges or not."""
+    lo, hi, d = 0.0, 0.09, 0.006
+    st = compare._parallel_steps(lo, hi, cells, [(lo, lo + d, 0.7), (hi - d, hi, 0.6)])
+    e, v = np.asarray(st["edges"]), np.asarray(st["values"])
+    assert st["kind"] == "steps" and e.size == cells + 1 and e[0] == lo and e[-1] == hi
+    exact = (hi - lo) - d * (1 - 0.7) - d * (1 - 0.6)
+    assert float(np.sum(np.diff(e) * v)) == pytest.approx(exact, rel=1e-12)
+    if cells == 15:  # edges on the layers' edges: the layers' own values
+        assert v[0] == pytest.approx(0.7) and v[-1] == pytest.approx(0.6) and np.all(v[1:-1] == 1.0)
