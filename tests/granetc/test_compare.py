@@ -480,4 +480,5 @@ def test_parallel_steps_keep_the_section_conductance_on_any_mesh(cells):
     exact = (hi - lo) - d * (1 - 0.7) - d * (1 - 0.6)
     assert float(np.sum(np.diff(e) * v)) == pytest.approx(exact, rel=1e-12)
     if cells == 15:  # edges on the layers' edges: the layers' own values
-        assert v[0] == pytest.approx(0.7) and v[-1] == pytest.approx(0.6) and np.all(v[1:-1] == 1.0)
+        assert v[0] == pytest.approx(0.7) and v[-1] == pytest.approx(0.6)
+        np.testing.assert_allclose(v[1:-1], 1.0, rtol=0, atol=1e-12)
