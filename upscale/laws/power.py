@@ -74,10 +74,10 @@ class PowerLaw(TabulatedLaw):
         super().__init__(**kw)
         if not params:
             raise ValueError("a power law needs at least one branch")
-        fits = [p.get("porosity_fit") for p in params]
+        self.params = sorted((dict(p) for p in params), key=lambda p: p["porosity"])
+        fits = [p.get("porosity_fit") for p in self.params]
         if any(f is not None for f in fits) and not all(f is not None for f in fits):
             raise ValueError("power law: either every branch has a porosity_fit (phi = a + c log sigma) or none")
-        self.params = sorted((dict(p) for p in params), key=lambda p: p["porosity"])
         self.porosity_tolerance = float(porosity_tolerance)
         self._phi = np.array([p["porosity"] for p in self.params], dtype=float)
         self._logC = np.log(np.array([p["C"] for p in self.params], dtype=float))
