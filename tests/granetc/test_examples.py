@@ -162,6 +162,9 @@ def check_compare(tmp_path):
                                         'youngs_modulus = 5.0e6}', "compare.bins=10", "compare.height_bins=6",
                                         "compare.wall_margin=1.5", "compare.windows=1", "compare.window_size=4.5",
                                         "compare.sweep.n_particles=200", "compare.sweep.replicates=2",
+                                        # a 7-diameter column has no interior to measure the side walls'
+                                        # layers against (docs/scenes.md); they are tested apart
+                                        "compare.side_wall_layer=0",
                                         f"compare.cache_dir={json.dumps(str(tmp_path / 'cache'))}"])
     e = s["heat_flow_relative_error"]
     assert abs(e["with_alpha_w"]) < abs(e["without_alpha_w"])
