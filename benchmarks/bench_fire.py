@@ -33,21 +33,27 @@ import dem  # noqa: E402
 from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
+#: the settling cap off: cap and contact fraction the same in every phase (the default before round 7)
+NO_SETTLE = dict(settle_max_time_step_factor=None, settle_contact_time_step_factor=None)
 #: the candidate protocols (CompressionSettings changes from the defaults)
-FIXED = dict(max_time_step_factor=1.0, continuation_stress_ratio=None)  # the protocol before issue 12
+FIXED = dict(max_time_step_factor=1.0, continuation_stress_ratio=None, **NO_SETTLE)  # the protocol before issue 12
+CONT = dict(continuation_stress_ratio=1.4e-4)
 PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimiser="fire-settle", **FIXED),
              "damp0.7-settle": dict(settle_local_damping=0.7, **FIXED),
              "damp0.1-settle": dict(settle_local_damping=0.1, **FIXED),
              "damp0-settle": dict(settle_local_damping=0.0, **FIXED),
-             "dt2": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=None),
-             "dt3": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, continuation_stress_ratio=None),
-             "dt2-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=1.4e-4),
-             "dt3-cont": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, continuation_stress_ratio=1.4e-4),
+             "dt2": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=None,
+                         **NO_SETTLE),
+             "dt3": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, continuation_stress_ratio=None,
+                         **NO_SETTLE),
+             "dt2-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT, **NO_SETTLE),
+             "dt3-cont": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, **CONT, **NO_SETTLE),
              "dt2-s3": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=None,
                             settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
-             "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=1.4e-4,
+             "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT,
                                  settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
-             "default": {}}  # "default": dem.CompressionSettings() as it is (dt2)
+             "default": {},  # dem.CompressionSettings() as it is (dt2-s3 since round 7)
+             "default-cont": dict(CONT)}  # "default": dem.CompressionSettings() as it is (dt2)
 
 
 def settings_of(name: str, args) -> "dem.CompressionSettings":
@@ -158,7 +164,8 @@ def main(argv=None) -> int:
                          "with contact_time_step_factor 0.4 (the default), dt3 = 3 with 0.6 (collapses some servo "
                          "cells, docs/dem.md), dt2-cont / dt3-cont = those with the stress-following continuation "
                          "(continuation_stress_ratio 1.4e-4), dt2-s3 = dt2 with cap 3 / 0.6 in the settling phase only, "
-                         "dt2-s3-cont = that with the continuation, default = dem.CompressionSettings()")
+                         "dt2-s3-cont = that with the continuation, default = dem.CompressionSettings() (dt2-s3 since round 7), "
+                         "default-cont = that with the continuation")
     ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
                     help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '
                          '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')
@@ -169,7 +176,8 @@ def main(argv=None) -> int:
     if args.trace is not None:
         return trace(args)
     # "today": the protocol before issue 12 (fixed Rayleigh-based step, plain damped stepping); the default of
-    # dem.compress is now the adaptive step, protocol "dt2" (max_time_step_factor 2, contact_time_step_factor 0.4)
+    # dem.compress is now the adaptive step with the settling cap, protocol "dt2-s3" (max_time_step_factor 2,
+    # contact_time_step_factor 0.4; 3 and 0.6 in the settling phase)
     protocols = {"today": (dem.CompressionSettings(**FIXED), {})}
     for name in args.protocols:
         protocols[name] = (settings_of(name, args), {})
@@ -194,19 +202,26 @@ def main(argv=None) -> int:
     print(f"\n{args.n} spheres to {args.stress:g} Pa, {args.seeds} seeds, load {load0} -> {os.getloadavg()}")
     for name in args.protocols:
         stats[name] = {}
-        print(f"\n{'figure':16s} {'today':>20s} {name:>20s} {'ratio':>11s} {'within spread':>14s}")
+        print(f"\n{'figure':16s} {'today':>20s} {name:>20s} {'ratio':>11s} {'within spread':>14s} "
+              f"{'paired diff +- 2 s.e.':>24s}")
         for key in ("solid_fraction", "coordination", "etc_mean", "steps", "wall_s", "cpu_s"):
             a = np.array([r[key] for r in rows["today"]], float)
             b = np.array([r[key] for r in rows[name]], float)
             se = np.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size) if a.size > 1 else np.nan
             within = bool(abs(b.mean() - a.mean()) <= 2 * se) if key in ("solid_fraction", "coordination",
                                                                           "etc_mean") else None
+            # the same seeds: the paired difference (per seed) and 2 of its standard errors, a sharper test of a
+            # systematic shift than the replicate spread (the criterion of issue 12, within_2se)
+            d = b - a
+            pse = float(d.std(ddof=1) / np.sqrt(d.size)) if d.size > 1 else np.nan
             stats[name][key] = {"today_mean": a.mean(), "today_std": a.std(ddof=1) if a.size > 1 else 0.0,
                                 "mean": b.mean(), "std": b.std(ddof=1) if b.size > 1 else 0.0,
-                                "ratio": b.mean() / a.mean(), "within_2se": within}
+                                "ratio": b.mean() / a.mean(), "within_2se": within,
+                                "paired_diff": float(d.mean()), "paired_2se": 2 * pse}
             st = stats[name][key]
             print(f"{key:16s} {st['today_mean']:11.4g} +- {st['today_std']:7.2g} {st['mean']:11.4g} +- "
-                  f"{st['std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s}")
+                  f"{st['std']:7.2g} {st['ratio']:11.3f} {'' if within is None else str(within):>14s} "
+                  f"{d.mean():+11.4g} +- {2 * pse:9.2g}")
     phase_stats = phase_table(rows)
     out = {"machine": platform.platform(), "cpus": os.cpu_count(), "n": args.n, "stress": args.stress,
            "seeds": args.seeds, "first_seed": args.first_seed, "fire_dt_max_factor": args.fire_dt_max, "protocols": args.protocols, "custom": args.custom,

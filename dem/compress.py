@@ -99,7 +99,8 @@ class CompressionSettings:
             None = ``local_damping`` throughout (damping by phase).
         max_time_step_factor: the time step may grow up to this multiple of the Rayleigh-based one (-), >= 1
             (default 2 with ``contact_time_step_factor`` 0.4, which passed the replicate test of issue 12 at 100 kPa
-            and 1 MPa, see docs/dem.md; 1 = the fixed step of before. 3 with 0.6 passes it too on walls but lets a
+            and 1 MPa, see docs/dem.md; 1 = the fixed step of before, with the settling cap
+            ``settle_max_time_step_factor`` = None as well. 3 with 0.6 passes it too on walls but lets a
             servo-controlled periodic cell collapse along one axis, with or without the servo walls' and cell's own
             limit in the step control: docs/dem.md). Above 1 the step is set at every check to
             min(max_time_step_factor dt_R, contact limit), dt_R the Rayleigh-based step, the contact limit being
@@ -118,13 +119,19 @@ class CompressionSettings:
             i.e. at the strain level sigma / E_soft of a packing at continuation_stress_ratio x E, then restore
             the moduli as ``compress(..., soft_modulus_factor=f)`` does; off where f = 1 (high stresses) and
             when the packing starts with touching spheres (a ladder's rung from the static state of the one
-            before: there is no loose packing to consolidate, and softening it un-jams it: docs/dem.md). An
-            explicit ``soft_modulus_factor`` argument of ``compress`` overrides it. Off by default (None).
+            before: there is no loose packing to consolidate, and softening it un-jams it: docs/dem.md). A FIRE
+            ``minimiser`` ignores it (as it ignores ``max_time_step_factor``). An explicit ``soft_modulus_factor``
+            argument of ``compress`` overrides it. Off by default (None).
         continuation_min_factor: the smallest f of ``continuation_stress_ratio`` (-), in (0, 1).
         settle_max_time_step_factor: ``max_time_step_factor`` in the settling phase (from the first check with
-            every servo stress within ``settle_stress_error``), >= 1, or None (the same throughout). An experiment
-            of issue 12 round 6: cap 3 for the settling only, cap 2 for the densification (docs/dem.md).
-        settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None.
+            every servo stress within ``settle_stress_error``), >= 1, or None (the same throughout). Default 3 with
+            ``settle_contact_time_step_factor`` 0.6 (the settling cap, issue 12 round 7: cap 3 for the settling
+            only, cap 2 for the densification; it passed the 10-seed replicate test at 10 kPa, 100 kPa, 1 MPa and
+            10 MPa, docs/dem.md). It applies with ``max_time_step_factor`` = 1 too: the fixed step of before issue
+            12 is ``max_time_step_factor = 1, settle_max_time_step_factor = None,
+            settle_contact_time_step_factor = None``; None for both = the protocol of round 6 (cap 2 throughout).
+        settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None
+            (the same throughout). Default 0.6.
     """
 
     contact_model: str = "hertz"
@@ -155,8 +162,8 @@ class CompressionSettings:
     contact_time_step_factor: float = 0.4
     continuation_stress_ratio: float | None = None
     continuation_min_factor: float = 0.01
-    settle_max_time_step_factor: float | None = None
-    settle_contact_time_step_factor: float | None = None
+    settle_max_time_step_factor: float | None = 3.0
+    settle_contact_time_step_factor: float | None = 0.6
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -244,8 +251,15 @@ class CompressionSettings:
         return d
 
 
-#: opt-in fields of ``CompressionSettings`` that are off at None (round 6, issue 12), with the fields only they
-#: read; left out of ``to_record`` while off
+#: the ``CompressionSettings`` changes that give the fixed Rayleigh-based step of before issue 12 (no adaptive step,
+#: the settling cap off)
+FIXED_STEP: dict[str, Any] = {"max_time_step_factor": 1.0, "settle_max_time_step_factor": None,
+                              "settle_contact_time_step_factor": None}
+
+#: fields of ``CompressionSettings`` that are off at None (round 6, issue 12), with the fields only they read;
+#: left out of ``to_record`` while off, so a store or key made before the field existed matches the field set off.
+#: The settling cap (settle_*) is on by default since round 7: the default record has it, so a store or cache key
+#: of round 6's defaults is refused / moves, and the same settings with both set to None match it again
 OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
     "continuation_stress_ratio": ("continuation_min_factor",),
     "settle_max_time_step_factor": (),
@@ -846,17 +860,17 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
     materials = _check_materials(packing, materials)
     target = _stress_vector(stress)
     mech, *_ = _mechanics_flags(effects)
-    explicit = soft_modulus_factor is not None
-    if soft_modulus_factor is None and settings.continuation_stress_ratio is not None and not _touching(packing):
-        # (a rung that starts from a static state gets no continuation)
+    if (soft_modulus_factor is None and settings.continuation_stress_ratio is not None and settings.minimiser == "none"
+            and not _touching(packing)):
+        # (a rung that starts from a static state gets no continuation; a FIRE minimiser ignores it, as it ignores
+        # the adaptive step)
         soft_modulus_factor = continuation_factor(materials, target, settings)
     if soft_modulus_factor is not None:
         f = soft_modulus_factor
         if not (isinstance(f, (int, float)) and not isinstance(f, bool) and math.isfinite(f) and 0 < f < 1):
             raise ValueError(f"soft_modulus_factor must be a finite number in (0, 1) (-), or None; got {f!r}")
         if settings.minimiser != "none":
-            what = "soft_modulus_factor" if explicit else "continuation_stress_ratio"
-            raise ValueError(f"{what} (stiffness continuation) works with minimiser = 'none' only, got "
+            raise ValueError(f"soft_modulus_factor (stiffness continuation) works with minimiser = 'none' only, got "
                              f"minimiser = {settings.minimiser!r}; drop one of them")
     with _numba_threads(packing.n, settings):
         timings: dict[str, float] = {}

@@ -7,6 +7,7 @@ import pytest
 from dem import (CompressionSettings, compress, critical_time_step, detect_contacts, get_material, random_loose,
                  rayleigh_wave_speed, simple_cubic)
 from dem.averages import love_weber_stress
+from dem.compress import FIXED_STEP
 
 MAT = get_material("zhang2011")
 TIGHT = dict(unbalanced_force_tol=1e-7, kinetic_energy_tol=1e-12, stress_tol=1e-7, max_steps=200_000)
@@ -23,7 +24,7 @@ def sc_fixed_step():
     """The same with the fixed Rayleigh-based step (max_time_step_factor = 1, the protocol before issue 12)."""
     p = simple_cubic((3, 3, 3), 1e-3)
     return compress(p, (MAT,), 2e5, effects=frozenset(),
-                    settings=CompressionSettings(max_time_step_factor=1.0, **TIGHT))
+                    settings=CompressionSettings(**FIXED_STEP, **TIGHT))
 
 
 def test_simple_cubic_carries_sigma_d2_per_contact(sc_state):
@@ -189,7 +190,9 @@ def test_adaptive_time_step_follows_the_contact_stiffness_and_keeps_the_exact_st
     the same fixed point (Hertz forces of the lattice)."""
     assert CompressionSettings().max_time_step_factor == 2.0  # the default since the replicate test (docs/dem.md)
     p = simple_cubic((3, 3, 3), 1e-3)
-    s = CompressionSettings(max_time_step_factor=3.0, **TIGHT)
+    # (the settling cap off: one cap and one contact fraction throughout)
+    s = CompressionSettings(max_time_step_factor=3.0, settle_max_time_step_factor=None,
+                            settle_contact_time_step_factor=None, **TIGHT)
     r = compress(p, (MAT,), stress, effects=frozenset(), settings=s)
     assert r.converged
     dt_r = 0.7 * critical_time_step(p.radii, (MAT,))

@@ -27,12 +27,14 @@ def test_phases_add_up_to_the_steps_and_their_simulated_time():
     assert r.converged
     ph = r.phases
     assert sum(ph[k]["steps"] for k in PHASES) == r.n_steps
-    # every step is between dt_R and the cap (max_time_step_factor) dt_R of the adaptive step, so is the mean step
-    # of the simulated time
+    # every step is between dt_R and the cap dt_R of the adaptive step (max_time_step_factor until the settling
+    # phase, settle_max_time_step_factor in it), so is the mean step of each phase's simulated time
     dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
-    cap = CompressionSettings().max_time_step_factor
+    s = CompressionSettings()
+    for k, cap in (("ramp", s.max_time_step_factor), ("approach", s.max_time_step_factor),
+                   ("settling", s.settle_max_time_step_factor)):
+        assert ph[k]["steps"] * dt_r * (1 - 1e-12) <= ph[k]["time"] <= ph[k]["steps"] * cap * dt_r * (1 + 1e-12)
     t = sum(ph[k]["time"] for k in PHASES)
-    assert r.n_steps * dt_r * (1 - 1e-12) <= t <= r.n_steps * cap * dt_r * (1 + 1e-12)
     assert t > 1.2 * r.n_steps * dt_r  # the step did grow
     assert ph["ramp"]["steps"] > 0 and ph["settling"]["steps"] > 0
     # the static criteria all held at the last check, and each failed last no later than the last check
@@ -104,10 +106,18 @@ def test_bad_stress_following_settings_are_rejected(kw, word):
         CompressionSettings(**kw)
 
 
-def test_the_stress_following_continuation_with_fire_is_rejected_where_it_applies():
-    s = CompressionSettings(continuation_stress_ratio=1e-4, minimiser="fire")
-    with pytest.raises(ValueError, match="continuation_stress_ratio.*minimiser"):
-        compress(random_loose(20, 1e-3, solid_fraction=0.3, seed=1), (MAT,), STRESS, settings=s)
+def test_a_fire_minimiser_ignores_the_stress_following_continuation():
+    """FIRE sets its own step, so it ignores continuation_stress_ratio as it ignores max_time_step_factor: the same
+    packing, bit for bit, with and without it; an explicit soft_modulus_factor argument with FIRE is an error."""
+    p = random_loose(20, 1e-3, solid_fraction=0.3, seed=1)
+    for minimiser in ("fire", "fire-settle"):
+        a = compress(p, (MAT,), STRESS, settings=CompressionSettings(minimiser=minimiser))
+        b = compress(p, (MAT,), STRESS, settings=CompressionSettings(continuation_stress_ratio=1e-4,
+                                                                     minimiser=minimiser))
+        assert a.converged and "stages" not in b.phases and a.n_steps == b.n_steps
+        np.testing.assert_array_equal(a.packing.positions, b.packing.positions)
+    with pytest.raises(ValueError, match="soft_modulus_factor.*minimiser"):
+        compress(p, (MAT,), STRESS, settings=CompressionSettings(minimiser="fire"), soft_modulus_factor=0.1)
 
 
 def test_stress_following_continuation_on_a_ladder_ends_at_the_exact_hertz_states(lattice):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from dem import CompressionSettings, compress, get_material, random_loose, simple_cubic
+from dem.compress import FIXED_STEP
 from dem.fire import fire_mix
 
 MAT = get_material("zhang2011")
@@ -55,7 +56,7 @@ def test_fire_compression_of_simple_cubic_carries_sigma_d2_per_contact():
 def test_fire_random_frictional_compression_is_static_and_takes_fewer_steps():
     p = random_loose(300, 2e-3, seed=5)
     crit = dict(unbalanced_force_tol=5e-3, kinetic_energy_tol=1e-4, stress_tol=5e-3)
-    a = compress(p, (MAT,), 1e5, settings=CompressionSettings(max_time_step_factor=1.0, **crit))  # fixed step
+    a = compress(p, (MAT,), 1e5, settings=CompressionSettings(**FIXED_STEP, **crit))  # fixed step
     b = compress(p, (MAT,), 1e5, settings=CompressionSettings(minimiser="fire", **crit))
     assert b.converged and b.unbalanced_force_ratio < 5e-3 and b.kinetic_energy_ratio < 1e-4
     np.testing.assert_allclose(b.wall_stress, 1e5, rtol=5e-3)
@@ -75,7 +76,7 @@ def test_bad_minimiser_settings_are_rejected(kw):
 def test_fire_for_the_settling_only_reaches_the_same_static_criteria():
     p = random_loose(300, 2e-3, seed=5)
     crit = dict(unbalanced_force_tol=5e-3, kinetic_energy_tol=1e-4, stress_tol=5e-3)
-    a = compress(p, (MAT,), 1e5, settings=CompressionSettings(max_time_step_factor=1.0, **crit))  # fixed step
+    a = compress(p, (MAT,), 1e5, settings=CompressionSettings(**FIXED_STEP, **crit))  # fixed step
     b = compress(p, (MAT,), 1e5, settings=CompressionSettings(minimiser="fire-settle", **crit))
     assert b.converged and b.unbalanced_force_ratio < 5e-3 and b.kinetic_energy_ratio < 1e-4
     np.testing.assert_allclose(b.wall_stress, 1e5, rtol=5e-3)

@@ -92,7 +92,8 @@ def test_synthetic_gas_sweep_same_table_either_layout_and_failure_per_ladder(tmp
 
 
 def _default_of_the_v1_store(mp: pytest.MonkeyPatch) -> None:
-    """Make the fixed time step (``max_time_step_factor = 1``) the default again, as when the v1 store was written.
+    """Make the fixed time step (``max_time_step_factor = 1``, the settling cap off: ``settle_max_time_step_factor``
+    and ``settle_contact_time_step_factor`` None) the default again, as when the v1 store was written.
 
     The v1 store predates the recorded resolved settings, and upscale/store.py resumes such a store with the
     defaults of today. Since issue 12 the default is the adaptive step, so resuming it as it is would mix two
@@ -108,6 +109,8 @@ def _default_of_the_v1_store(mp: pytest.MonkeyPatch) -> None:
     defaults = list(init.__defaults__)
     assert len(defaults) == len(names)  # every field has a default: they line up
     defaults[names.index("max_time_step_factor")] = 1.0
+    defaults[names.index("settle_max_time_step_factor")] = None  # the settling cap (the default since round 7)
+    defaults[names.index("settle_contact_time_step_factor")] = None
     mp.setattr(init, "__defaults__", tuple(defaults))
 
 

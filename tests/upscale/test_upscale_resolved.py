@@ -20,8 +20,11 @@ def _manifest(resolved):
 
 def test_resolved_settings_fill_every_default():
     r = SweepSpec.from_mapping({**DEM, "compression": {"local_damping": 0.2}}).resolved_settings()
-    # every field, but the opt-in ones while off (dem.compress.OPT_IN_SETTINGS: they change no result then)
-    off = {k for key, dep in OPT_IN_SETTINGS.items() for k in (key, *dep)}
+    # every field, but the opt-in ones while off (dem.compress.OPT_IN_SETTINGS at None: they change no result then;
+    # the continuation is off by default, the settling cap on since round 7)
+    base = dem.CompressionSettings()
+    off = {k for key, dep in OPT_IN_SETTINGS.items() if getattr(base, key) is None for k in (key, *dep)}
+    assert off == {"continuation_stress_ratio", "continuation_min_factor"}
     assert set(r["compression"]) == {f.name for f in dataclasses.fields(dem.CompressionSettings)} - off
     on = SweepSpec.from_mapping({**DEM, "compression": {"continuation_stress_ratio": 1e-4}}).resolved_settings()
     assert on["compression"]["continuation_stress_ratio"] == 1e-4
@@ -65,16 +68,47 @@ def test_the_cache_key_follows_the_resolved_settings(monkeypatch):
 
 
 def test_an_opt_in_setting_left_off_keeps_the_keys_of_before_it_existed(tmp_path):
-    """Round 6 added opt-in compression fields (off at None). A sweep spec that does not use them keeps the cache key
-    it had at b473533 (pinned: 4ea2016804ec8b58-c0332b0c; a conscious default change moves it), so laws cached
-    then are found; a store recorded then (without the fields) resumes; turning one on changes the key."""
+    """Round 6 added opt-in compression fields (off at None). The continuation is still off by default: its fields
+    stay out of the record, so a store recorded without them resumes; turning it on changes the key and is refused
+    naming it."""
     spec = SweepSpec.from_mapping(DEM)
-    assert spec.cache_key() == "4ea2016804ec8b58-c0332b0c"
     was = {**spec.resolved_settings()}
-    assert not set(OPT_IN_SETTINGS) & set(was["compression"])
+    assert "continuation_stress_ratio" not in was["compression"]
+    assert "continuation_min_factor" not in was["compression"]
     SweepStore(tmp_path / "s").open(_manifest(was))
     SweepStore(tmp_path / "s").open(_manifest(spec.resolved_settings()))
-    on = SweepSpec.from_mapping({**DEM, "compression": {"settle_max_time_step_factor": 3.0}})
+    on = SweepSpec.from_mapping({**DEM, "compression": {"continuation_stress_ratio": 1.4e-4}})
     assert on.cache_key() != spec.cache_key()
-    with pytest.raises(ValueError, match=r"compression.settle_max_time_step_factor = None \(now 3.0\)"):
+    with pytest.raises(ValueError, match=r"compression.continuation_stress_ratio = None \(now 0.00014\)"):
         SweepStore(tmp_path / "s").open(_manifest(on.resolved_settings()))
+
+
+#: the resolved compression part of ``DEM``'s cache key with round 6's defaults (b473533 .. b0d05f6: the settling
+#: cap off), and with round 7's (the settling cap 3 / 0.6 on by default)
+ROUND6_RESOLVED_KEY = "c0332b0c"
+ROUND7_KEY = "4ea2016804ec8b58-234bc8ed"
+
+
+def test_the_settling_cap_default_moves_the_key_and_refuses_a_round_6_store(tmp_path):
+    """The settling cap (settle_max_time_step_factor 3, settle_contact_time_step_factor 0.6) became the default in
+    round 7: a conscious default change, so the cache key of a spec that does not set them moves (pinned), a store
+    recorded with round 6's defaults (no settle_* fields) is refused naming both keys, and setting both to None (the
+    settling cap off, the old behaviour) gives round 6's resolved settings and key part again, and resumes it."""
+    spec = SweepSpec.from_mapping(DEM)
+    assert dem.CompressionSettings().settle_max_time_step_factor == 3.0
+    assert dem.CompressionSettings().settle_contact_time_step_factor == 0.6
+    assert spec.cache_key() == ROUND7_KEY
+    now = spec.resolved_settings()
+    assert now["compression"]["settle_max_time_step_factor"] == 3.0
+    assert now["compression"]["settle_contact_time_step_factor"] == 0.6
+    off = SweepSpec.from_mapping({**DEM, "compression": {"settle_max_time_step_factor": None,
+                                                         "settle_contact_time_step_factor": None}})
+    round6 = off.resolved_settings()
+    assert not {"settle_max_time_step_factor", "settle_contact_time_step_factor"} & set(round6["compression"])
+    assert off.cache_key().split("-")[1] == ROUND6_RESOLVED_KEY
+    assert spec.cache_key().split("-")[1] != ROUND6_RESOLVED_KEY
+    SweepStore(tmp_path / "s").open(_manifest(round6))  # a store written with round 6's defaults
+    with pytest.raises(ValueError, match=r"compression.settle_contact_time_step_factor = None \(now 0.6\); "
+                                         r"compression.settle_max_time_step_factor = None \(now 3.0\)"):
+        SweepStore(tmp_path / "s").open(_manifest(now))
+    SweepStore(tmp_path / "s").open(_manifest(round6))  # with the cap off it resumes
