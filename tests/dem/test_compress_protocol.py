@@ -42,6 +42,23 @@ def test_phases_add_up_to_the_steps_and_their_simulated_time():
     assert max(ph["last_failed"].values()) < r.n_steps
 
 
+def test_the_settling_cap_is_the_default_and_fixed_step_turns_every_adaptive_part_off():
+    """Round 7: the settling phase runs at cap 3 / 0.6 by default (its simulated time per step above the
+    densification's cap 2), and FIXED_STEP (max_time_step_factor 1, the settling cap off) is the Rayleigh-based step
+    in every phase, as before issue 12."""
+    from dem.compress import FIXED_STEP
+
+    p = random_loose(100, 1e-3, diameter_std=0.2, solid_fraction=0.3, seed=4)
+    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
+    d = compress(p, (MAT,), 1e5)
+    assert d.converged and d.phases["settling"]["time"] > 2.0 * d.phases["settling"]["steps"] * dt_r
+    f = compress(p, (MAT,), 1e5, settings=CompressionSettings(**FIXED_STEP))
+    assert f.converged and f.time_step == pytest.approx(dt_r, rel=1e-12)
+    for k in PHASES:
+        assert f.phases[k]["time"] == pytest.approx(f.phases[k]["steps"] * dt_r, rel=1e-12)
+    assert d.n_steps < f.n_steps
+
+
 def test_stiffness_continuation_ends_at_the_exact_hertz_state_of_the_real_modulus(lattice):
     """With soft_modulus_factor 0.01 the lattice is compressed at E/100, then E/10, then E (stages of at most
     RESTORE_STAGE_FACTOR); the end state is the real modulus' one: the same Hertz overlaps as without
