@@ -52,6 +52,8 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
                             settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
              "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT,
                                  settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
+             "dt1-s3": dict(max_time_step_factor=1.0, continuation_stress_ratio=None,  # the fixed step until the
+                            settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),  # settling phase
              "default": {},  # dem.CompressionSettings() as it is (dt2-s3 since round 7)
              "default-cont": dict(CONT)}  # "default": dem.CompressionSettings() as it is (dt2)
 
