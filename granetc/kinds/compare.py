@@ -23,9 +23,13 @@ measured stress) gives a law (``law_form``) through :func:`upscale.cache.cached_
 sweep spec; the law is queried with the porosity clipped into its band and, for a power law, the stress
 extrapolated (sigma^m) past its rungs; the continuum solver solves the bed's box with the stress field ``"dem"`` (the
 measured sigma_v, sigma_h profile along the height, ``kind = "profile"``) or ``"janssen"`` (Janssen's
-solution with the lateral ratio fitted to the measured sigma_v) and the measured solid-fraction profile
-along the heat axis (porosity ``kind = "profile"``), once with Dirichlet walls and once with a Robin
-condition h = alpha_w, ambient = the wall temperature, on the hot and the cold wall.
+solution with the lateral ratio fitted to the measured sigma_v), the law at the normal stress on the heat axis
+(``stress_measure = "heat_axis"``) and at its branches' porosity at that stress (``law_porosity``), and the
+measured porosity up to the surface (``porosity_field``), once with Dirichlet walls and once with a Robin
+condition h = alpha_w, ambient = the wall temperature, on the hot and the cold wall (and a third time with the
+wall-zone model, ``wall_layer``). Lateral heating: the adiabatic side walls' layers, measured
+(:func:`dem.profiles.side_wall_zone`), are a multiplier across y, the law then at the interior's porosity
+(``side_wall_layer``; summary ``side_walls`` with the models without them).
 
 Reported (summary.json): ``heat_flow_relative_error``, ``profile_max_error_K`` and
 ``profile_fraction_within_spread`` (each ``{"with_alpha_w", "without_alpha_w"}``: the continuum against the
@@ -78,6 +82,13 @@ NEEDS = ("friction", "contact-conduction", "wall-conduction")
 HEATINGS = ("lateral", "vertical")
 #: how the law's tensor is used: as fitted, or projected onto transverse isotropy about z (TransverseLaw)
 LAW_SYMMETRIES = ("none", "transverse")
+#: how a power law's branches are interpolated in porosity: "at_stress" (their porosities at the query's stress,
+#: ``PowerLaw.fit(porosity_at_stress=True)``) or "mean" (their mean porosities over the rungs, the form before)
+LAW_POROSITIES = ("at_stress", "mean")
+#: the continuum's porosity field: "bulk" (the bins beyond wall_margin of the heated walls get their mean, the
+#: others their own), "heat_axis" (each bin its own: the profile along the heat axis) or "height" (lateral
+#: heating: the bulk's profile along the height, uniform across)
+POROSITY_FIELDS = ("bulk", "heat_axis", "height")
 STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
@@ -113,6 +124,12 @@ class CompareSpec:
             ``wall_margin``; 0: no wall-zone model). Each heated wall gets a film alpha_film and a layer whose
             conductivity is layer_ratio times the law's, both measured from the DEM bed
             (:func:`dem.profiles.wall_zone`); reported under ``wall_zone`` next to the two-parameter model.
+        side_wall_layer: thickness of the layer the continuum gets along each adiabatic side wall (the y walls,
+            parallel to the heat flow of lateral heating; mean diameters, at most ``wall_margin``; 0: none). Its
+            conductivity ratio to the interior is measured from the DEM solve (:func:`dem.profiles.side_wall_zone`:
+            the band within ``wall_margin`` of the wall conducts what this layer at that ratio does), and with it
+            the law takes the interior's porosity (farther than ``wall_margin`` from the side walls) instead of
+            the section's: the side walls' looser layers count once, in the layer. Vertical heating: not used.
         windows: ETC windows at evenly spaced depths (0: none).
         window_size: side of the cubic windows (mean diameters).
         window_border: thickness of the border regions (mean diameters): the whole bed's affine border for
@@ -121,9 +138,22 @@ class CompareSpec:
         stress: the continuum's stress field: ``"dem"`` (the measured profile along the height) or
             ``"janssen"`` (Janssen fitted to it).
         stress_measure: the scalar of (sigma_v, sigma_h) the law takes (``continuum`` ``stress.measure``):
-            "mean" (sigma_v + 2 sigma_h)/3 (default: the law's RVEs are tabulated on their mean stress), "vertical",
-            "horizontal", "max", "min"; also used for the windows' law values.
+            ``"heat_axis"`` (default: the normal stress on the heat axis, sigma_h for lateral heating and sigma_v
+            for vertical; the windows' trace(K)/3 against the law at the mean stress): periodic RVEs compressed
+            to the bed's (sigma_h, sigma_h, sigma_v), sigma_h / sigma_v = 0.75, conduct across 4-5 % less than
+            isotropic ones at the same mean stress, as the isotropic law at sigma_h does (docs/scenes.md); or
+            "mean" (sigma_v + 2 sigma_h)/3 (the RVEs' own, the default of rounds 4-6), "vertical", "horizontal",
+            "max", "min", also used for the windows' law values.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
+        law_porosity: ``"at_stress"`` (default; a power law's branches interpolated by their porosities at the
+            query's stress, :class:`upscale.laws.PowerLaw` ``porosity_at_stress``) or ``"mean"`` (by their mean
+            porosities over the rungs: the form of rounds 4-6). Other law forms: not used.
+        porosity_field: the continuum's porosity (the section's, or the interior's with ``side_wall_layer``, up to
+            the measured surface): ``"bulk"`` (default: the bins beyond ``wall_margin`` of the heated walls get
+            their mean, the near-wall bins their own; the two-parameter and wall-zone models give those the bulk's
+            too), ``"heat_axis"`` (every bin its own: the profile of rounds 4-6, whose bin-to-bin sampling noise,
+            +-0.005, the law's branches turn into +-4 % of k) or ``"height"`` (lateral heating: the bulk's profile
+            along the height, uniform across). Vertical heating: always the profile along the heat axis.
         law_symmetry: ``"none"`` (default: the law's tensor as fitted) or ``"transverse"`` (projected onto
             transverse isotropy about z, :class:`TransverseLaw`: exact for deposits, whose ensemble is symmetric
             about the gravity axis; removes the replicates' noise in K_xx - K_yy and the off-diagonal terms).
@@ -144,14 +174,17 @@ class CompareSpec:
     spread_groups: int = 16
     wall_margin: float = 2.0
     wall_layer: float = 1.0
+    side_wall_layer: float = 1.0
     windows: int = 3
     window_size: float = 6.0
     window_border: float = 1.0
     window_estimator: str = "in-situ"
     stress: str = "dem"
-    stress_measure: str = "mean"
+    stress_measure: str = "heat_axis"
     law_form: str = "power"
     law_symmetry: str = "none"
+    law_porosity: str = "at_stress"
+    porosity_field: str = "bulk"
     mesh_cells: int = 48
     mesh_cells_height: int = 12
     cache: bool = True
@@ -166,8 +199,10 @@ class CompareSpec:
         from dem.profiles import WINDOW_ESTIMATORS
 
         for name, choices in (("heating", HEATINGS), ("stress", STRESS_FIELDS), ("law_form", tuple(FIT_FORMS)),
-                              ("stress_measure", STRESS_MEASURES), ("window_estimator", WINDOW_ESTIMATORS),
-                              ("law_symmetry", LAW_SYMMETRIES)):
+                              ("stress_measure", STRESS_MEASURES + ("heat_axis",)),
+                              ("window_estimator", WINDOW_ESTIMATORS),
+                              ("law_symmetry", LAW_SYMMETRIES), ("law_porosity", LAW_POROSITIES),
+                              ("porosity_field", POROSITY_FIELDS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
@@ -190,6 +225,10 @@ class CompareSpec:
                 or not 0.0 <= self.wall_layer <= self.wall_margin:
             raise ValueError(f"[compare].wall_layer must be a number of mean diameters in [0, wall_margin = "
                              f"{self.wall_margin:g}] (0: no wall-zone model), got {self.wall_layer!r}")
+        if isinstance(self.side_wall_layer, bool) or not isinstance(self.side_wall_layer, (int, float)) \
+                or not 0.0 <= self.side_wall_layer <= self.wall_margin:
+            raise ValueError(f"[compare].side_wall_layer must be a number of mean diameters in [0, wall_margin = "
+                             f"{self.wall_margin:g}] (0: no side-wall layer), got {self.side_wall_layer!r}")
         finite_positive("[compare].window_size", self.window_size, "mean diameters")
         finite_positive("[compare].window_border", self.window_border, "mean diameters")
         if self.window_estimator == "border" and not 2.0 * self.window_border < self.window_size:
@@ -209,6 +248,19 @@ class CompareSpec:
     def axis(self) -> int:
         """The heat axis: 0 (x) for lateral heating, 2 (z) for vertical."""
         return 0 if self.heating == "lateral" else 2
+
+    @property
+    def continuum_stress_measure(self) -> str:
+        """The continuum's ``stress.measure``: ``heat_axis`` is the normal stress on the heat axis (sigma_h for
+        lateral heating, sigma_v for vertical)."""
+        if self.stress_measure != "heat_axis":
+            return self.stress_measure
+        return "horizontal" if self.heating == "lateral" else "vertical"
+
+    @property
+    def window_stress_measure(self) -> str:
+        """The stress the windows' trace(K)/3 is compared at: the mean for ``heat_axis``, else stress_measure."""
+        return "mean" if self.stress_measure == "heat_axis" else self.stress_measure
 
     @property
     def delta_t(self) -> float:
@@ -438,8 +490,20 @@ def _walls(bed, axis: int) -> tuple[float, float]:
     return lo, hi
 
 
+def _region(bed, axis: int, side_margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The cross-section the heat-axis profiles span: the box up to the measured surface (lateral heating), and
+    with ``side_margin`` (m) > 0 only the interior that far from the side walls (y)."""
+    p = bed.packing
+    lo, hi = np.array(p.box_lo, float), np.array(p.box_hi, float)
+    if axis != 2:
+        hi[2] = lo[2] + float(bed.surface_height)
+        lo[1 - axis] += side_margin
+        hi[1 - axis] -= side_margin
+    return lo, hi
+
+
 def _dem_side(scene, bed) -> dict[str, Any]:
-    from dem.profiles import bed_heat, bed_profiles, wall_coefficient, wall_zone
+    from dem.profiles import bed_heat, bed_profiles, side_wall_zone, wall_coefficient, wall_zone
 
     cmp = scene.compare
     a = cmp.axis
@@ -451,13 +515,15 @@ def _dem_side(scene, bed) -> dict[str, Any]:
     t1 = time.perf_counter()
     lo, hi = _walls(bed, a)
     zlo, zhi = _walls(bed, 2)
+    # the bins' volume ends at the measured surface (not at the box top above it)
+    r_lo, r_hi = _region(bed, a)
     along = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, temperatures=heat.temperatures,
-                         groups=cmp.groups)
+                         groups=cmp.groups, region_lo=r_lo, region_hi=r_hi)
     height = bed_profiles(p, c, axis=2, bins=cmp.height_bins, lo=zlo, hi=zhi,
                           temperatures=heat.temperatures if a == 2 else None, groups=cmp.groups)
     # the finer split of the cross-section: the spread's statistics (its std of T only)
     fine_std = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, temperatures=heat.temperatures,
-                            groups=cmp.spread_groups)["T"].std
+                            groups=cmp.spread_groups, region_lo=r_lo, region_hi=r_hi)["T"].std
     # the mean particle coordinate of each heat-axis bin (where the continuum is sampled)
     _, x_mean, _ = slab_average(p.positions[:, a], heat.temperatures, lo, hi, cmp.bins)
     scatter = particle_scatter(p.positions[:, a], heat.temperatures, lo, hi, along["T"].mean, x_mean)
@@ -477,10 +543,36 @@ def _dem_side(scene, bed) -> dict[str, Any]:
         except ValueError as exc:
             zones, zone_error = None, str(exc)
     t3 = time.perf_counter()
-    return {"heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
+    # the side walls' layers (lateral heating) and the interior's porosity profile the law then takes
+    side, side_error, along_interior = None, None, None
+    if cmp.side_wall_layer > 0 and a != 2:
+        d = 2.0 * float(np.mean(p.radii))
+        try:
+            side = side_wall_zone(p, c, scene.material, heat, surface_height=bed.surface_height,
+                                  wall_margin=cmp.wall_margin, margin=cmp.wall_margin, layer=cmp.side_wall_layer,
+                                  effects=scene.effects & THERMAL_EFFECTS, settings=scene.thermal,
+                                  path_settings=scene.path_settings)
+            i_lo, i_hi = _region(bed, a, cmp.wall_margin * d)
+            along_interior = bed_profiles(p, c, axis=a, bins=cmp.bins, lo=lo, hi=hi, groups=cmp.groups,
+                                          region_lo=i_lo, region_hi=i_hi)
+        except ValueError as exc:
+            side, side_error = None, str(exc)
+    # the bulk's porosity along the height (beyond wall_margin of the heated walls; the interior's with side layers)
+    height_phi = {}
+    if a != 2:
+        d = 2.0 * float(np.mean(p.radii))
+        for key, margin in (("section", 0.0), ("interior", cmp.wall_margin * d)):
+            h_lo, h_hi = _region(bed, a, margin)  # across y: the section or the interior (z: the profile's own)
+            h_lo[a], h_hi[a] = float(p.box_lo[a]) + cmp.wall_margin * d, float(p.box_hi[a]) - cmp.wall_margin * d
+            height_phi[key] = bed_profiles(p, c, axis=2, bins=cmp.height_bins, lo=zlo, hi=zhi, groups=cmp.groups,
+                                           region_lo=h_lo, region_hi=h_hi)["solid_fraction"]
+    t4 = time.perf_counter()
+    return {"height_phi": height_phi, "heat": heat, "along": along, "height": height, "x_mean": x_mean, "scatter": scatter, "walls": walls,
             "spread": {"groups": cmp.groups, "fine_groups": cmp.spread_groups, "fine_std": fine_std},
             "zones": zones, "zone_error": zone_error, "lo": lo, "hi": hi,
-            "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2}}
+            "side": side, "side_error": side_error, "along_interior": along_interior,
+            "timings": {"dem_heat": t1 - t0, "dem_profiles": t2 - t1, "dem_wall_coefficient": t3 - t2,
+                        "dem_side_walls": t4 - t3}}
 
 
 def _window_state(packing, contacts, lo, hi) -> dict[str, float]:
@@ -628,6 +720,8 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
     # free (its stress is the weight's): deposits are fitted on the slab's measured stress
     deposits = any(pk.kind == "deposit" for pk in spec.packing)
     fit = {"stress_variable": "measured"} if deposits else {}
+    if cmp.law_form == "power" and cmp.law_porosity == "at_stress":
+        fit["porosity_at_stress"] = True
     law, info = cached_law(spec, cmp.law_form, cache_root, progress=progress, workers=cmp.workers, **fit)
     table = load_table(Path(info["dir"]) / "table.h5")
     pts = table.points
@@ -674,10 +768,16 @@ class TransverseLaw:
         return getattr(self.law, name)
 
 
-def _law_spread(branches: list[dict], sigma: float, porosity: float) -> float:
+def _law_spread(branches: list[dict], sigma: float, porosity: float, at_stress: bool = False) -> float:
     """The RVEs' spread of k (std over replicates, W/(m K)) at ``sigma``: interpolated in log sigma on the
-    branch whose mean porosity is nearest ``porosity`` (clamped to the sweep's stresses)."""
-    b = min(branches, key=lambda b: abs(float(np.mean(b["porosity"])) - porosity))
+    branch whose mean porosity (``at_stress``: whose porosity at ``sigma``) is nearest ``porosity`` (clamped to
+    the sweep's stresses)."""
+    def phi(b):
+        if not at_stress:
+            return float(np.mean(b["porosity"]))
+        return float(np.interp(np.log(np.clip(sigma, b["sigma"][0], b["sigma"][-1])), np.log(b["sigma"]), b["porosity"]))
+
+    b = min(branches, key=lambda b: abs(phi(b) - porosity))
     s = float(np.clip(sigma, b["sigma"][0], b["sigma"][-1]))
     return float(np.interp(np.log(s), np.log(b["sigma"]), b["k_std"]))
 
@@ -715,11 +815,26 @@ def _layer_steps(lo: float, hi: float, cells: int, layers: list[tuple[float, flo
     return {"kind": "steps", "edges": edges.tolist(), "values": (1.0 / inv).tolist()}
 
 
-def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out: Path | None) -> dict[str, Any]:
+def _parallel_steps(lo: float, hi: float, cells: int, layers: list[tuple[float, float, float]]) -> dict[str, Any]:
+    """The ``k_multiplier`` steps across the side axis (one per mesh cell of ``cells`` uniform cells on [lo, hi])
+    of layers (a, b, m) parallel to the heat flow: a cell gets the mean of the multiplier over it,
+    1 + sum_i f_i (m_i - 1), so its conductance along the heat axis is the layers' exactly on any mesh (one cell:
+    the section's mean)."""
+    edges = np.linspace(lo, hi, cells + 1)
+    val = np.ones(cells)
+    for a, b, m in layers:
+        f = np.clip((np.minimum(edges[1:], b) - np.maximum(edges[:-1], a)) / np.diff(edges), 0.0, 1.0)
+        val += f * (m - 1.0)
+    return {"kind": "steps", "edges": edges.tolist(), "values": val.tolist()}
+
+
+def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out: Path | None,
+               side_walls: bool = True) -> dict[str, Any]:
     """The continuum on the bed's box with the measured (or Janssen) stress and porosity profiles; ``model``:
     ``"dirichlet"`` (the wall temperatures on the walls), ``"robin"`` (the two-parameter model: the bulk up to the
     wall, Robin h = alpha_w) or ``"wall_zone"`` (Robin h = alpha_film, the layer's multiplier on the law's K within
-    delta of each heated wall, the bulk porosity up to the wall)."""
+    delta of each heated wall, the bulk porosity up to the wall). ``side_walls`` (and a measured side-wall zone in
+    ``dem``): the side walls' layers as a multiplier across y, the law at the interior's porosity."""
     from continuum import BedConfig, solve_steady
 
     cmp = scene.compare
@@ -738,8 +853,9 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
                   "horizontal_values": np.maximum(h["sigma_h"].mean, 0.0).tolist()}
     else:
         stress = {"kind": "janssen", **janssen["field"]}
-    stress["measure"] = cmp.stress_measure
-    sf = dem["along"]["solid_fraction"]
+    stress["measure"] = cmp.continuum_stress_measure
+    side = dem.get("side") if side_walls else None
+    sf = dem["along"]["solid_fraction"] if side is None else dem["along_interior"]["solid_fraction"]
     phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
     robin = model != "dirichlet"
     if robin:
@@ -748,6 +864,14 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
         bulk = _bulk_bins(scene, bed, dem)
         phi = np.where(bulk, phi, float(np.mean(phi[bulk])))
     porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
+    if cmp.porosity_field == "bulk" and a != 2:
+        bulk_bins = _bulk_bins(scene, bed, dem)
+        phi = np.where(bulk_bins, float(np.mean(phi[bulk_bins])), phi)
+        porosity["values"] = phi.tolist()
+    elif cmp.porosity_field == "height" and a != 2:
+        hz = dem["height_phi"]["section" if side is None else "interior"]
+        porosity = {"kind": "profile", "coordinate": "z", "at": hz.centres.tolist(),
+                    "values": np.clip(1.0 - np.asarray(hz.mean, float), 0.0, 0.99).tolist()}
     multiplier = {"kind": "uniform", "value": 1.0}
     if model == "wall_zone":
         z = dem["zones"]
@@ -764,7 +888,15 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
     else:
         bcs = [{"tag": tags[0], "kind": "dirichlet", "temperature": cmp.hot_temperature},
                {"tag": tags[1], "kind": "dirichlet", "temperature": cmp.cold_temperature}]
-    label = model.replace("_", "-")
+    if side is not None:
+        s_ax = side.axis
+        s_lo, s_hi = float(lo[s_ax]), float(hi[s_ax])
+        dl = side.layer_thickness
+        across = {"coordinate": "xyz"[s_ax], **_parallel_steps(s_lo, s_hi, cells[s_ax], [
+            (s_lo, s_lo + dl, side.ratio_lo), (s_hi - dl, s_hi, side.ratio_hi)])}
+        factors = [across] if multiplier["kind"] == "uniform" else [multiplier, across]
+        multiplier = {"kind": "product", "factors": factors}
+    label = model.replace("_", "-") + ("" if side_walls else "-no-side-walls")
     t0 = time.perf_counter()
     cfg = BedConfig.from_mapping({
         "kind": "bed", "name": f"{scene.name}-continuum-{label}",
@@ -884,6 +1016,53 @@ def _zone_summary(scene, dem: dict, zone: dict | None, bulk: np.ndarray, two_par
                          "layer_ratio times the law's"}
 
 
+#: the figures of a model the side_walls block reports with and without the side walls' layers
+_SIDE_KEYS = ("heat_flow_relative_error", "profile_max_error_K", "profile_fraction_within_spread",
+              "profile_fraction_within_spread_bulk", "profile_fraction_within_spread_fine", "profile_chi2",
+              "profile_chi2_bulk")
+
+
+def _side_summary(scene, bed, dem: dict, law, janssen, bulk, out, timings, with_side: dict) -> dict[str, Any]:
+    """summary.json ``side_walls``: the measured side-wall zone and, for the two-parameter and the wall-zone
+    models, their errors with the layers (the defaults, as reported elsewhere) and without them."""
+    cmp = scene.compare
+    out_block: dict[str, Any] = {"layer_thickness_diameters": cmp.side_wall_layer}
+    if cmp.axis == 2:
+        return {**out_block, "status": "off (vertical heating: no side wall is parallel to the heat flow)"}
+    if cmp.side_wall_layer == 0:
+        return {**out_block, "status": "off ([compare].side_wall_layer = 0)"}
+    if dem["side"] is None:
+        return {**out_block, "status": f"not resolved: {dem['side_error']}"}
+    models = {"with_alpha_w": "robin", **({"wall_zone": "wall_zone"} if "wall_zone" in with_side else {})}
+    without = {}
+    for label, model in models.items():
+        c = _continuum(scene, bed, dem, law, janssen, model, None, side_walls=False)
+        timings[f"continuum_{label}_no_side_walls"] = c["seconds"]
+        e = _errors(dem, c, bulk)
+        without[label] = {k: e[k] for k in _SIDE_KEYS}
+    from continuum.fields import stress_measure
+
+    phi_i = 1.0 - np.asarray(dem["along_interior"]["solid_fraction"].mean, float)
+    phi_s = 1.0 - np.asarray(dem["along"]["solid_fraction"].mean, float)
+    # the law's k along the heat axis where the continuum queries it (the height bins' stresses, the bulk porosity),
+    # next to the DEM's k of the interior and of the section: the law against the bed it stands for
+    h = dem["height"]
+    sm = np.maximum(stress_measure(np.maximum(h["sigma_v"].mean, 0.0), np.maximum(h["sigma_h"].mean, 0.0),
+                                   cmp.continuum_stress_measure), 1.0)
+    a = cmp.axis
+    law_k = {k: float(np.mean(_law_k(law, sm, np.full(sm.shape, float(np.mean(v[bulk]))))[:, a, a]))
+             for k, v in (("interior", phi_i), ("section", phi_s))}
+    z = dem["side"]
+    return {**out_block, "status": "ok", "measured": z.to_dict(),
+            "porosity_interior_bulk_bins": float(np.mean(phi_i[bulk])),
+            "porosity_section_bulk_bins": float(np.mean(phi_s[bulk])),
+            "law_k_heat_axis": law_k, "law_over_interior": law_k["interior"] / z.interior_k,
+            "law_over_section": law_k["section"] / z.section_k,
+            "with": {k: {n: v[n] for n in _SIDE_KEYS} for k, v in with_side.items()}, "without": without,
+            "note": "with: the layers as a multiplier across y (dem.profiles.side_wall_zone) and the law at the "
+                    "interior's porosity; without: no layer, the law at the section's porosity"}
+
+
 def _bulk_bins(scene, bed, dem) -> np.ndarray:
     """Bins of the heat-axis profile farther than wall_margin mean diameters from both heated walls."""
     d = 2.0 * float(np.mean(bed.packing.radii))
@@ -995,10 +1174,11 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         from continuum.fields import stress_measure
 
         w["law_sigma_Pa"] = float(stress_measure(np.array([w["sigma_v_Pa"]]), np.array([w["sigma_h_Pa"]]),
-                                                 cmp.stress_measure)[0])
+                                                 cmp.window_stress_measure)[0])
         w["law_K"] = _law_k(law, w["law_sigma_Pa"], w["porosity"])[0]
         w["law_k"] = float(np.trace(w["law_K"])) / 3.0
-        w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"])
+        w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"],
+                                     at_stress=cmp.law_form == "power" and cmp.law_porosity == "at_stress")
         w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
         # the window's own sampling noise: RVEs of n spheres scatter as 1/sqrt(n), scaled from the sweep's; and
         # measured: the scatter of k / k_law over the same-size windows tiling the cross-section at its depth
@@ -1006,7 +1186,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         ratios = []
         for t in w.get("tiles", []):
             ts = float(stress_measure(np.array([t["sigma_v_Pa"]]), np.array([t["sigma_h_Pa"]]),
-                                      cmp.stress_measure)[0])
+                                      cmp.window_stress_measure)[0])
             t["law_k"] = float(np.trace(_law_k(law, ts, t["porosity"])[0])) / 3.0
             ratios.append(t["k"] / t["law_k"])
         w["window_k_std_tiles"] = (float(np.std(ratios, ddof=1)) * w["law_k"] if len(ratios) >= 3 else None)
@@ -1029,6 +1209,10 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     if dem["zones"] is not None:
         zone = _continuum(scene, bed, dem, law, janssen, "wall_zone", out)
         timings["continuum_wall_zone"] = zone["seconds"]
+    # the side walls' layers: the same models without them (the law at the section's porosity), for comparison
+    side_block = _side_summary(scene, bed, dem, law, janssen, bulk, out, timings,
+                               {"with_alpha_w": errors["with_alpha_w"], **({"wall_zone": _errors(dem, zone, bulk)}
+                                                                           if zone is not None else {})})
     # the same errors with the continuum sampled at each bin's mean particle coordinate (its y-z mean profile)
     errors_x = {label: _errors(dem, {**c, "T_at_bins": c["T_at_bin_x"]}, bulk) for label, c in conts.items()}
     dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
@@ -1038,6 +1222,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     walls = {side: dataclasses.asdict(w) for side, w in dem["walls"].items()}
     summary = {
         "heating": cmp.heating, "axis": "xyz"[a], "stress_field": cmp.stress, "stress_measure": cmp.stress_measure,
+        "stress_measure_continuum": cmp.continuum_stress_measure, "stress_measure_windows": cmp.window_stress_measure,
         "heat_flow_relative_error": {k: e["heat_flow_relative_error"] for k, e in errors.items()},
         "profile_max_error_K": {k: e["profile_max_error_K"] for k, e in errors.items()},
         "profile_rms_error_K": {k: e["profile_rms_error_K"] for k, e in errors.items()},
@@ -1073,7 +1258,9 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "bed_cache": {k: v for k, v in bed_info.items() if k != "load_s"},
                 "timings_recorded": dict(bed.timings)},
         "janssen": {k: v for k, v in janssen.items() if k not in ("field",)},
-        "law": {"form": cmp.law_form, "symmetry": cmp.law_symmetry, "cached": law_info["info"]["cached"],
+        "law": {"form": cmp.law_form, "symmetry": cmp.law_symmetry,
+                "porosity": cmp.law_porosity if cmp.law_form == "power" else None,
+                "cached": law_info["info"]["cached"],
                 "key": law_info["info"]["key"],
                 "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
                 "n_particles": law_info["spec"].n_particles, "n_measured_spheres": law_info["n_measured"],
@@ -1081,6 +1268,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "stress_range_Pa": list(law_info["stress_range"]),
                 "branches": law_info["branches"], "validity": dict(law.validity)},
         "wall_zone": _zone_summary(scene, dem, zone, bulk, conts["with_alpha_w"]),
+        "side_walls": side_block,
         "windows": windows,
         "continuum": {k: {"heat_flow_W": c["heat_flow_W"], "T_at_bins_K": c["T_at_bins"],
                           "T_at_bin_x_K": c["T_at_bin_x"],
@@ -1154,6 +1342,7 @@ bins = 16               # DEM bins along the heat flow
 stress = "dem"          # the continuum's stress: the measured profile, or "janssen" fitted to it
 law_form = "power"
 wall_layer = 1.0        # the wall-zone model: film + a layer this many diameters thick, measured (0: off)
+side_wall_layer = 1.0   # the side walls' layer (lateral heating), its ratio measured; the law at the interior's porosity
 windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 
