@@ -237,8 +237,9 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 rj = rad[j]
                 s = ri + rj
                 if d2 >= s * s:
-                    # cheap rejection: a candidate apart writes nothing but its gap when it separates; its force entries are
-                    # zero already or are cleared here (at once for a cross pair, whose stored force is read while pov > 0, and in a call's last step); a spring left over (e.g. by a rebuild) is cleared
+                    # cheap rejection: a candidate apart writes nothing but its gap when it separates; its force entries
+                    # are zero already or are cleared here (at once for a cross pair, whose stored force is read while
+                    # pov > 0, and in a call's last step); a spring left over (e.g. by a rebuild) is cleared
                     if pov[k] > 0.0 or (last and pfn[k] != 0.0):
                         pfn[k] = 0.0
                         pf[k, 0] = 0.0
@@ -279,19 +280,18 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                 sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
                 syy += fy * dy
                 szz += fz * dz
-                if True:
-                    if FRICTION:
-                        pc[k, 0] = cx
-                        pc[k, 1] = cy
-                        pc[k, 2] = cz
-                    if ROLLING:
-                        pr[k, 0] = rx
-                        pr[k, 1] = ry
-                        pr[k, 2] = rz
-                    pf[k, 0] = fx
-                    pf[k, 1] = fy
-                    pf[k, 2] = fz
-                    pfn[k] = fn
+                if FRICTION:
+                    pc[k, 0] = cx
+                    pc[k, 1] = cy
+                    pc[k, 2] = cz
+                if ROLLING:
+                    pr[k, 0] = rx
+                    pr[k, 1] = ry
+                    pr[k, 2] = rz
+                pf[k, 0] = fx
+                pf[k, 1] = fy
+                pf[k, 2] = fz
+                pfn[k] = fn
         return sxx, syy, szz
 
     def block_rows(i0, i1, g1, last, dt, box, damp, half_skin2, ref_pos, grav, parts, pairs, walls, ptab,
@@ -375,8 +375,9 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     rj = rad[j]
                     s = ri + rj
                     if d2 >= s * s:
-                        # cheap rejection: a candidate apart writes nothing but its gap when it separates; its force entries are
-                        # zero already or are cleared here (in a call's last step, for the results); a spring left over (e.g. by a rebuild) is cleared
+                        # cheap rejection: a candidate apart writes nothing but its gap when it separates; its force
+                        # entries are zero already or are cleared here (in a call's last step, for the results); a
+                        # spring left over (e.g. by a rebuild) is cleared
                         if last and pfn[k] != 0.0:
                             pfn[k] = 0.0
                             pf[k, 0] = 0.0
