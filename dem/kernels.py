@@ -13,31 +13,22 @@ digest of the law module's source and every flag, parallel included, and (ii) ge
 to the kernel as a per-variant global, not as a closure cell: a pickled dispatcher carries a random
 per-process UUID, which would make the key differ in every process (no cache hit, ever).
 
-One step, over the rows of the half Verlet list (particle i and its j > i) cut into contiguous blocks (one in
-the serial variant, ``PARALLEL_BLOCKS`` in the parallel one, a prange over blocks; no per-pair i index):
-(1a) the "cross" pairs, whose j lies in a later block (a suffix of each row: the rows are sorted), are
-computed first and their forces stored per pair; (1b) per block, each particle's sum starts with its cross
-pairs from earlier blocks (ascending k, over the incidence list), then the block's rows are walked in order:
-a pair inside the block is added into ``frc``/``trq`` of both particles in place, a cross pair's stored
-force into i. That is every particle's contacts in ascending pair order, the order of one serial pass over
-all rows, whatever the blocks: the variants are bit-identical, and identical to the gather kernel before
-(round 7). Particle i is complete after its row (its later pairs all have j > i, and nothing reads it again
-in this step), so gravity, its wall contacts (wall candidates in a per-particle CSR list), semi-implicit
-Euler integration with optional Cundall local damping and the Verlet check follow at once; the walls'
-contact forces are then summed over the candidates in (particle, wall) order. Per-pair forces (``pf``,
-``pc``, ``pr``, ``pfn``) are stored in a call's last step only (for the results), and for the cross pairs
-every step; a candidate that stays apart writes nothing. The block work is two serial functions per law and
-effect set (``cross_pairs_<law>_<flags>``, ``block_rows_<law>_<flags>``, each with its own cache entry),
-shared by both variants and called once per block and step: with that code inside the parfor the parallel
-variant took ~6 min and 3 GB to compile (loaded machine), and with the pair and particle code as inlined
-helpers taking the arrays the step ran 2.4x slower (not analysed; perhaps the arrays' reference counts).
-(5) Servo walls; (6) the
+One step: (1) pair forces row by row over the half Verlet list (particle i and its j > i; prange over
+rows in the parallel variant, which needs no per-pair i index): the serial variant adds each contact into
+``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots (the serial one
+only in the call's last step, for the results); a candidate that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
+(parallel variant; no write races), gravity, the particle's wall contacts (wall candidates in a
+per-particle CSR list, so this is parallel too and needs no atomics), semi-implicit Euler integration with
+optional Cundall local damping and the Verlet check; the walls' contact forces are then summed over the
+candidates in (particle, wall) order. Both variants sum a particle's contacts in ascending pair order,
+then gravity, then its walls in wall order -- the order of the kernel before this layout -- so they give
+bit-identical trajectories, and the same as before. (5) Servo walls; (6) the
 servo-controlled periodic cell (only when some ``cell_mode`` is 1): each servo axis a has a length L_a with
 its own velocity, driven like a servo wall by (sigma_aa - sigma_target) V / L_a, where sigma_aa is the
 Love-Weber stress of the pair forces of this step, and the positions follow the affine map
 x_a -> lo_a + (x_a - lo_a) L_a'/L_a. Particle velocities are relative to that affine flow (the streaming
-part edot_a (x_a - lo_a) is not stored), so a contact sees v_i - v_j - edot (x) (x_j - x_i). The pairs
-and the wall contacts share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
+part edot_a (x_a - lo_a) is not stored), so a contact sees v_i - v_j - edot (x) (x_j - x_i). Steps (1)
+and (3) (the wall contacts) share one inlined contact routine, ``_contact``: a wall is a sphere of infinite radius and mass,
 so a sphere-wall contact is the sphere-sphere contact with r_eff = r, m_eff = m. The kernel returns early
 when some particle or wall moved more than half the skin since the last list build, so the caller can
 rebuild it; with a servo cell the list's reference positions are remapped with the particles (the check is
@@ -148,13 +139,6 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
     return fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz
 
 
-#: blocks of rows of the parallel step kernel (prange over blocks; a block's pairs with j in a later block go
-#: through per-pair storage: more blocks, more threads busy, more stores). A constant, not the thread count:
-#: ``numba.get_num_threads()`` in a kernel makes it uncacheable (a ctypes pointer); the results do not depend
-#: on the blocks anyway (each particle's contacts are summed in ascending pair order)
-PARALLEL_BLOCKS = 8
-
-
 def make_advance(contact_model: str, friction: bool, gravity: bool, rolling: bool, parallel: bool = True):
     """The time-stepping kernel for one contact law and effect set (compiled on first call, cached on disk).
 
@@ -176,192 +160,74 @@ def _source_digest(func) -> str:
     return hashlib.sha256(inspect.getsource(mod).encode()).hexdigest()[:16]
 
 
-_ROWS_JIT: dict = {}
-
-
-def _jit_rows(g):
-    """One compiled block function per qualname (shared by the serial and the parallel kernel)."""
-    if g.__qualname__ not in _ROWS_JIT:
-        _ROWS_JIT[g.__qualname__] = njit(cache=True, **KERNEL_OPTIONS)(g)
-    return _ROWS_JIT[g.__qualname__]
-
-
 @lru_cache(maxsize=None)
 def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, parallel: bool):
     law = contact_law(name)
     FRICTION, GRAVITY, ROLLING = friction, gravity, rolling
-    PARALLEL = parallel  # the serial variant is one block: no cross pairs
+    # serial variant: the pair loop adds each contact straight into frc/trq of both particles (no gather pass);
+    # every particle's sum runs over its pairs in ascending k, as the gather does, so the two are bit-identical
+    SCATTER = not parallel
     flags = f"f{int(friction)}g{int(gravity)}r{int(rolling)}p{int(parallel)}"
     # part of the cache key: law, its source, every flag (parallel included)
     VARIANT = f"{name}:{_source_digest(law.coefficients)}:{flags}:{sorted(KERNEL_OPTIONS['fastmath'])}"
-    # the block functions are serial code, the same for both variants: one cache entry per law and effect set
-    rflags = flags[:-2]
-    VARIANT_ROWS = VARIANT.replace(flags, rflags)
 
-    def cross_pairs(x0, x1, xrow, xk0, last, dt, box, parts, pairs, ptab):  # pragma: no cover - jitted
-        """The cross pairs (j in a later block) of rows xrow[x0:x1], each row's from xk0[x] on (its suffix: the
-        rows are sorted): forces stored per pair, for ``block_rows``. Returns the Love-Weber sums (3)."""
-        _variant = VARIANT_ROWS  # noqa: F841 (keys the on-disk cache entry)
-        pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat = parts
-        ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx = pairs
-        px, py, pz, lx, ly, lz, ex, ey, ez = box
-        sxx = 0.0
-        syy = 0.0
-        szz = 0.0
-        for x in range(x0, x1):
-            i = xrow[x]
-            xi = pos[i, 0]
-            yi = pos[i, 1]
-            zi = pos[i, 2]
-            ri = rad[i]
-            mi = mass[i]
-            ma = mat[i]
-            vix = vel[i, 0]
-            viy = vel[i, 1]
-            viz = vel[i, 2]
-            oix = omg[i, 0]
-            oiy = omg[i, 1]
-            oiz = omg[i, 2]
-            for k in range(xk0[x], ptr[i + 1]):
-                j = pj[k]
-                dx = pos[j, 0] - xi
-                dy = pos[j, 1] - yi
-                dz = pos[j, 2] - zi
-                if px:
-                    dx -= lx * math.floor(dx / lx + 0.5)
-                if py:
-                    dy -= ly * math.floor(dy / ly + 0.5)
-                if pz:
-                    dz -= lz * math.floor(dz / lz + 0.5)
-                d2 = dx * dx + dy * dy + dz * dz
-                rj = rad[j]
-                s = ri + rj
-                if d2 >= s * s:
-                    # cheap rejection: a candidate apart writes nothing but its gap when it separates; its force entries
-                    # are zero already or are cleared here (at once for a cross pair, whose stored force is read while
-                    # pov > 0, and in a call's last step); a spring left over (e.g. by a rebuild) is cleared
-                    if pov[k] > 0.0 or (last and pfn[k] != 0.0):
-                        pfn[k] = 0.0
-                        pf[k, 0] = 0.0
-                        pf[k, 1] = 0.0
-                        pf[k, 2] = 0.0
-                        if FRICTION:
-                            pc[k, 0] = 0.0
-                            pc[k, 1] = 0.0
-                            pc[k, 2] = 0.0
-                        if ROLLING:
-                            pr[k, 0] = 0.0
-                            pr[k, 1] = 0.0
-                            pr[k, 2] = 0.0
-                    if pov[k] > 0.0:
-                        pov[k] = s - math.sqrt(d2)
-                    if FRICTION:
-                        if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
-                            shear[k, 0] = 0.0
-                            shear[k, 1] = 0.0
-                            shear[k, 2] = 0.0
-                    continue
-                d = math.sqrt(d2)
-                mj = mass[j]
-                mb = mat[j]
-                fn, fx, fy, fz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
-                    _coefficients, FRICTION, ROLLING, s - d, ri * rj / s, mi * mj / (mi + mj),
-                    ptab[ma, mb, 0], ptab[ma, mb, 1], ptab[ma, mb, 2], ptab[ma, mb, 3], ptab[ma, mb, 4],
-                    dx / d, dy / d, dz / d,
-                    vix - vel[j, 0] - ex * dx, viy - vel[j, 1] - ey * dy, viz - vel[j, 2] - ez * dz,
-                    ri * oix + rj * omg[j, 0], ri * oiy + rj * omg[j, 1], ri * oiz + rj * omg[j, 2],
-                    oix - omg[j, 0], oiy - omg[j, 1], oiz - omg[j, 2],
-                    shear[k, 0], shear[k, 1], shear[k, 2], dt)
-                if FRICTION:
-                    shear[k, 0] = ux
-                    shear[k, 1] = uy
-                    shear[k, 2] = uz
-                pov[k] = s - d
-                sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
-                syy += fy * dy
-                szz += fz * dz
-                if FRICTION:
-                    pc[k, 0] = cx
-                    pc[k, 1] = cy
-                    pc[k, 2] = cz
-                if ROLLING:
-                    pr[k, 0] = rx
-                    pr[k, 1] = ry
-                    pr[k, 2] = rz
-                pf[k, 0] = fx
-                pf[k, 1] = fy
-                pf[k, 2] = fz
-                pfn[k] = fn
-        return sxx, syy, szz
-
-    def block_rows(i0, i1, g1, last, dt, box, damp, half_skin2, ref_pos, grav, parts, pairs, walls, ptab,
-                   wtab):  # pragma: no cover - jitted
-        """Rows i0:i1 of one block: particles i0:g1 first gather their cross pairs from earlier blocks (ascending
-        k); then row by row, a pair inside the block is added into both particles in place and a touching cross
-        pair's stored force into i, which is every particle's contacts in ascending pair order; row i's particle
-        is then complete (its later pairs all have j > i: nothing reads it again in this step), so gravity, its
-        walls, the integration and the Verlet check follow at once. Returns (the Love-Weber sums (3), the
-        number of particles that moved more than half the skin)."""
-        _variant = VARIANT_ROWS  # noqa: F841 (keys the on-disk cache entry)
-        pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat = parts
-        px, py, pz, lx, ly, lz, ex, ey, ez = box
-        ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx = pairs
-        wptr, ww, wshear, wf, wfn, wov, wall_pos, wall_vel = walls
-        sxx = 0.0
-        syy = 0.0
-        szz = 0.0
+    def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
+                ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
+                wptr, ww, wshear, wf, wfn, wov,
+                wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
+                grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2,
+                cell_mode, cell_vel, cell_mass, cell_stress, cell_vmax, ref_length,
+                cell_strain_max):  # pragma: no cover
+        _variant = VARIANT  # noqa: F841 (a closure cell: keys the on-disk cache entry)
+        # _coefficients (the law's kernel) is a global of each variant's own namespace, set below
+        n = pos.shape[0]
+        nw = ww.shape[0]
+        done = 0
         moved = 0
-        k0 = ptr[i0]
-        for p in range(i0, i1):
-            gx = 0.0
-            gy = 0.0
-            gz = 0.0
-            tx = 0.0
-            ty = 0.0
-            tz = 0.0
-            if p < g1:
-                r = rad[p]
-                for e in range(inc_ptr[p], inc_ptr[p + 1]):
-                    k = inc_idx[e]
-                    if k >= 0:
-                        break
-                    k = -k - 1
-                    if k >= k0:
-                        break
-                    if pov[k] > 0.0:
-                        gx -= pf[k, 0]
-                        gy -= pf[k, 1]
-                        gz -= pf[k, 2]
-                        if ROLLING:
-                            tx -= pr[k, 0]
-                            ty -= pr[k, 1]
-                            tz -= pr[k, 2]
-                        if FRICTION:
-                            tx += r * pc[k, 0]
-                            ty += r * pc[k, 1]
-                            tz += r * pc[k, 2]
-            frc[p, 0] = gx
-            frc[p, 1] = gy
-            frc[p, 2] = gz
-            trq[p, 0] = tx
-            trq[p, 1] = ty
-            trq[p, 2] = tz
-        for i in range(i0, i1):
-            xi = pos[i, 0]
-            yi = pos[i, 1]
-            zi = pos[i, 2]
-            ri = rad[i]
-            mi = mass[i]
-            ma = mat[i]
-            vix = vel[i, 0]
-            viy = vel[i, 1]
-            viz = vel[i, 2]
-            oix = omg[i, 0]
-            oiy = omg[i, 1]
-            oiz = omg[i, 2]
-            for k in range(ptr[i], ptr[i + 1]):
-                j = pj[k]
-                if j < i1:  # a pair inside the block: computed and added into both particles
+        cell_on = cell_mode[0] == 1 or cell_mode[1] == 1 or cell_mode[2] == 1
+        for _step in range(n_steps):
+            # the serial variant stores the per-pair forces (pf, pc, pr, pfn) only in the call's last step:
+            # nothing inside the call reads them, and a call that returns early is followed by a list rebuild
+            last = _step == n_steps - 1
+            for a in range(3):
+                if not periodic[a]:
+                    lo[a] = wall_pos[2 * a]
+                    length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
+            lx, ly, lz = length[0], length[1], length[2]
+            px, py, pz = periodic[0], periodic[1], periodic[2]
+            # affine strain rate of a servo-controlled periodic cell (0 elsewhere): velocities are relative
+            # to the affine flow, so a contact's relative velocity is v_i - v_j - edot (x) (x_j - x_i)
+            ex = cell_vel[0] / lx
+            ey = cell_vel[1] / ly
+            ez = cell_vel[2] / lz
+            sxx = 0.0
+            syy = 0.0
+            szz = 0.0
+            if SCATTER:
+                for p in range(n):
+                    frc[p, 0] = 0.0
+                    frc[p, 1] = 0.0
+                    frc[p, 2] = 0.0
+                    trq[p, 0] = 0.0
+                    trq[p, 1] = 0.0
+                    trq[p, 2] = 0.0
+            # (1) pair forces, row by row of the half list: the i side is summed in registers, the j side is
+            # added into frc/trq straight away (serial) or stored per pair for the gather (parallel)
+            for i in prange(n):
+                xi = pos[i, 0]
+                yi = pos[i, 1]
+                zi = pos[i, 2]
+                ri = rad[i]
+                mi = mass[i]
+                ma = mat[i]
+                vix = vel[i, 0]
+                viy = vel[i, 1]
+                viz = vel[i, 2]
+                oix = omg[i, 0]
+                oiy = omg[i, 1]
+                oiz = omg[i, 2]
+                for k in range(ptr[i], ptr[i + 1]):
+                    j = pj[k]
                     dx = pos[j, 0] - xi
                     dy = pos[j, 1] - yi
                     dz = pos[j, 2] - zi
@@ -375,10 +241,12 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                     rj = rad[j]
                     s = ri + rj
                     if d2 >= s * s:
-                        # cheap rejection: a candidate apart writes nothing but its gap when it separates; its force
-                        # entries are zero already or are cleared here (in a call's last step, for the results); a
-                        # spring left over (e.g. by a rebuild) is cleared
-                        if last and pfn[k] != 0.0:
+                        # cheap rejection: a candidate that did not touch in the last step (pov <= 0) has zero
+                        # force entries already (a rebuild starts them at zero) and keeps its last gap, so
+                        # nothing is written; one that just separated gets zero forces and its gap; the shear
+                        # history is cleared only where some is left (e.g. carried over by a rebuild)
+                        # (serial: forces stored in an earlier call's last step are cleared in this call's)
+                        if (not SCATTER and pov[k] > 0.0) or (SCATTER and last and pfn[k] != 0.0):
                             pfn[k] = 0.0
                             pf[k, 0] = 0.0
                             pf[k, 1] = 0.0
@@ -414,11 +282,30 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         shear[k, 0] = ux
                         shear[k, 1] = uy
                         shear[k, 2] = uz
-                    pov[k] = s - d
-                    sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
-                    syy += fy * dy
-                    szz += fz * dz
-                    if last:
+                    if SCATTER:
+                        frc[i, 0] += fx
+                        frc[i, 1] += fy
+                        frc[i, 2] += fz
+                        if ROLLING:
+                            trq[i, 0] += rx
+                            trq[i, 1] += ry
+                            trq[i, 2] += rz
+                        if FRICTION:
+                            trq[i, 0] += ri * cx
+                            trq[i, 1] += ri * cy
+                            trq[i, 2] += ri * cz
+                        frc[j, 0] -= fx
+                        frc[j, 1] -= fy
+                        frc[j, 2] -= fz
+                        if ROLLING:
+                            trq[j, 0] -= rx
+                            trq[j, 1] -= ry
+                            trq[j, 2] -= rz
+                        if FRICTION:
+                            trq[j, 0] += rj * cx
+                            trq[j, 1] += rj * cy
+                            trq[j, 2] += rj * cz
+                    if not SCATTER or last:  # the gather's input (parallel) and the results (both)
                         if FRICTION:
                             pc[k, 0] = cx
                             pc[k, 1] = cy
@@ -431,263 +318,158 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         pf[k, 1] = fy
                         pf[k, 2] = fz
                         pfn[k] = fn
-                    frc[i, 0] += fx
-                    frc[i, 1] += fy
-                    frc[i, 2] += fz
-                    if ROLLING:
-                        trq[i, 0] += rx
-                        trq[i, 1] += ry
-                        trq[i, 2] += rz
-                    if FRICTION:
-                        trq[i, 0] += ri * cx
-                        trq[i, 1] += ri * cy
-                        trq[i, 2] += ri * cz
-                    frc[j, 0] -= fx
-                    frc[j, 1] -= fy
-                    frc[j, 2] -= fz
-                    if ROLLING:
-                        trq[j, 0] -= rx
-                        trq[j, 1] -= ry
-                        trq[j, 2] -= rz
-                    if FRICTION:
-                        trq[j, 0] += rj * cx
-                        trq[j, 1] += rj * cy
-                        trq[j, 2] += rj * cz
-                elif pov[k] > 0.0:  # a touching cross pair, computed by cross_pairs: its stored force into i
-                    frc[i, 0] += pf[k, 0]
-                    frc[i, 1] += pf[k, 1]
-                    frc[i, 2] += pf[k, 2]
-                    if ROLLING:
-                        trq[i, 0] += pr[k, 0]
-                        trq[i, 1] += pr[k, 1]
-                        trq[i, 2] += pr[k, 2]
-                    if FRICTION:
-                        trq[i, 0] += ri * pc[k, 0]
-                        trq[i, 1] += ri * pc[k, 1]
-                        trq[i, 2] += ri * pc[k, 2]
-            # particle i is complete: gravity, its walls (a wall is a sphere of infinite radius and mass: r_eff = r,
-            # m_eff = m), semi-implicit Euler with optional Cundall local damping, the Verlet check
-            r = rad[i]
-            mp = mass[i]
-            fx = frc[i, 0]
-            fy = frc[i, 1]
-            fz = frc[i, 2]
-            tx = trq[i, 0]
-            ty = trq[i, 1]
-            tz = trq[i, 2]
-            if GRAVITY:
-                fx += mp * grav[0]
-                fy += mp * grav[1]
-                fz += mp * grav[2]
-            for e in range(wptr[i], wptr[i + 1]):
-                w = ww[e]
-                a = w // 2
-                if w % 2 == 0:
-                    h = pos[i, a] - wall_pos[w]
-                    sg = -1.0
-                else:
-                    h = wall_pos[w] - pos[i, a]
-                    sg = 1.0
-                delta = r - h
-                wov[e] = delta
-                if delta <= 0.0:
-                    wfn[e] = 0.0
-                    wf[e, 0] = 0.0
-                    wf[e, 1] = 0.0
-                    wf[e, 2] = 0.0
-                    if FRICTION:
-                        wshear[e, 0] = 0.0
-                        wshear[e, 1] = 0.0
-                        wshear[e, 2] = 0.0
-                    continue
-                nx = 0.0
-                ny = 0.0
-                nz = 0.0
-                dvx = vel[i, 0]
-                dvy = vel[i, 1]
-                dvz = vel[i, 2]
-                if a == 0:
-                    nx = sg
-                    dvx -= wall_vel[w]
-                elif a == 1:
-                    ny = sg
-                    dvy -= wall_vel[w]
-                else:
-                    nz = sg
-                    dvz -= wall_vel[w]
-                ma = mat[i]
-                fn, gx, gy, gz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
-                    _coefficients, FRICTION, ROLLING, delta, r, mp,
-                    wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4],
-                    nx, ny, nz, dvx, dvy, dvz, r * omg[i, 0], r * omg[i, 1], r * omg[i, 2],
-                    omg[i, 0], omg[i, 1], omg[i, 2], wshear[e, 0], wshear[e, 1], wshear[e, 2], dt)
-                if FRICTION:
-                    wshear[e, 0] = ux
-                    wshear[e, 1] = uy
-                    wshear[e, 2] = uz
-                    tx += r * cx
-                    ty += r * cy
-                    tz += r * cz
-                if ROLLING:
-                    tx += rx
-                    ty += ry
-                    tz += rz
-                fx += gx
-                fy += gy
-                fz += gz
-                wf[e, 0] = gx
-                wf[e, 1] = gy
-                wf[e, 2] = gz
-                wfn[e] = fn
-            frc[i, 0] = fx
-            frc[i, 1] = fy
-            frc[i, 2] = fz
-            trq[i, 0] = tx
-            trq[i, 1] = ty
-            trq[i, 2] = tz
-            # semi-implicit Euler with optional Cundall local damping
-            im = 1.0 / mp
-            ii = inv_inertia[i]
-            if damp > 0.0:
-                fx -= damp * abs(fx) * _sgn(vel[i, 0])
-                fy -= damp * abs(fy) * _sgn(vel[i, 1])
-                fz -= damp * abs(fz) * _sgn(vel[i, 2])
-                tx -= damp * abs(tx) * _sgn(omg[i, 0])
-                ty -= damp * abs(ty) * _sgn(omg[i, 1])
-                tz -= damp * abs(tz) * _sgn(omg[i, 2])
-            v0 = vel[i, 0] + fx * im * dt
-            v1 = vel[i, 1] + fy * im * dt
-            v2 = vel[i, 2] + fz * im * dt
-            vel[i, 0] = v0
-            vel[i, 1] = v1
-            vel[i, 2] = v2
-            omg[i, 0] += tx * ii * dt
-            omg[i, 1] += ty * ii * dt
-            omg[i, 2] += tz * ii * dt
-            q0 = pos[i, 0] + v0 * dt
-            q1 = pos[i, 1] + v1 * dt
-            q2 = pos[i, 2] + v2 * dt
-            pos[i, 0] = q0
-            pos[i, 1] = q1
-            pos[i, 2] = q2
-            d0 = q0 - ref_pos[i, 0]
-            d1 = q1 - ref_pos[i, 1]
-            dd2 = q2 - ref_pos[i, 2]
-            if d0 * d0 + d1 * d1 + dd2 * dd2 > half_skin2:
-                moved += 1
-        return sxx, syy, szz, moved
-
-    def advance(n_steps, dt, pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat, ptab, wtab,
-                ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx,
-                wptr, ww, wshear, wf, wfn, wov,
-                wall_pos, wall_vel, wall_mass, wall_mode, target, wall_force, lo, length, periodic,
-                grav, servo_gain, damp, wall_damp, vmax, ref_pos, ref_wall, half_skin2,
-                cell_mode, cell_vel, cell_mass, cell_stress, cell_vmax, ref_length,
-                cell_strain_max):  # pragma: no cover
-        _variant = VARIANT  # noqa: F841 (a closure cell: keys the on-disk cache entry)
-        # _coefficients (the law's kernel) is a global of each variant's own namespace, set below
-        n = pos.shape[0]
-        nw = ww.shape[0]
-        done = 0
-        moved = 0
-        cell_on = cell_mode[0] == 1 or cell_mode[1] == 1 or cell_mode[2] == 1
-        # the rows in nb contiguous blocks of about equal work (candidates + particles), one per thread; the
-        # pairs of a block's rows whose j lies in a later block ("cross" pairs, a suffix of each row: the rows
-        # are sorted) are listed once per call; gend[b] bounds the particles of block b
-        # that are the j of some cross pair
-        nb = 1
-        if PARALLEL:
-            nb = max(min(PARALLEL_BLOCKS, n), 1)
-        bstart = np.empty(nb + 1, np.int64)
-        bstart[0] = 0
-        bstart[nb] = n
-        total = ptr[n] + n
-        for b in range(1, nb):
-            goal = (total * b) // nb
-            a = bstart[b - 1]
-            c = n
-            while a < c:  # first row i with ptr[i] + i >= goal
-                h = (a + c) // 2
-                if ptr[h] + h < goal:
-                    a = h + 1
-                else:
-                    c = h
-            bstart[b] = a
-        # rows with cross pairs, by block (xptr): row xrow[x]'s cross pairs are k >= xk0[x] (a suffix: rows are sorted)
-        xptr = np.zeros(nb + 1, np.int64)
-        for b in range(nb - 1):
-            bend = bstart[b + 1]
-            for i in range(bstart[b], bend):
-                if ptr[i + 1] > ptr[i] and pj[ptr[i + 1] - 1] >= bend:
-                    xptr[b + 1] += 1
-        for b in range(nb):
-            xptr[b + 1] += xptr[b]
-        xrow = np.empty(xptr[nb], np.int64)
-        xk0 = np.empty(xptr[nb], np.int64)
-        gend = bstart[:nb].copy()
-        for b in range(nb - 1):
-            bend = bstart[b + 1]
-            x = xptr[b]
-            for i in range(bstart[b], bend):
-                k = ptr[i + 1] - 1
-                if k < ptr[i] or pj[k] < bend:
-                    continue
-                while k >= ptr[i] and pj[k] >= bend:
-                    j = pj[k]
-                    t = b + 1
-                    while j >= bstart[t + 1]:
-                        t += 1
-                    if j + 1 > gend[t]:
-                        gend[t] = j + 1
-                    k -= 1
-                xrow[x] = i
-                xk0[x] = k + 1
-                x += 1
-        for _step in range(n_steps):
-            # the per-pair forces (pf, pc, pr, pfn) are stored only in the call's last step (nothing inside the
-            # call reads them, and a call that returns early is followed by a list rebuild), except for the
-            # cross pairs, whose forces the next pass reads
-            last = _step == n_steps - 1
-            for a in range(3):
-                if not periodic[a]:
-                    lo[a] = wall_pos[2 * a]
-                    length[a] = wall_pos[2 * a + 1] - wall_pos[2 * a]
-            lx, ly, lz = length[0], length[1], length[2]
-            px, py, pz = periodic[0], periodic[1], periodic[2]
-            # affine strain rate of a servo-controlled periodic cell (0 elsewhere): velocities are relative
-            # to the affine flow, so a contact's relative velocity is v_i - v_j - edot (x) (x_j - x_i)
-            ex = cell_vel[0] / lx
-            ey = cell_vel[1] / ly
-            ez = cell_vel[2] / lz
-            box = (px, py, pz, lx, ly, lz, ex, ey, ez)
-            sxx = 0.0
-            syy = 0.0
-            szz = 0.0
-            parts = (pos, vel, omg, frc, trq, rad, mass, inv_inertia, mat)
-            pairs = (ptr, pj, shear, pf, pc, pr, pfn, pov, inc_ptr, inc_idx)
-            walls = (wptr, ww, wshear, wf, wfn, wov, wall_pos, wall_vel)
-            # (1a) the cross pairs (none in the serial variant): forces stored per pair
-            if PARALLEL:
-                for b in prange(nb):
-                    s = _cross_pairs(xptr[b], xptr[b + 1], xrow, xk0, last, dt, box, parts, pairs, ptab)
-                    sxx += s[0]
-                    syy += s[1]
-                    szz += s[2]
-            # (1b) per block (``_block_rows``): each particle's sum starts with its cross pairs from earlier blocks,
-            # then the block's rows are walked in order; gravity, walls and the integration of a particle follow
-            # its row at once. Every particle's contacts are summed in ascending pair order, whatever the blocks
-            moved = 0
-            for b in prange(nb):
-                s = _block_rows(bstart[b], bstart[b + 1], gend[b], last, dt, box, damp, half_skin2, ref_pos, grav,
-                                parts, pairs, walls, ptab, wtab)
-                sxx += s[0]
-                syy += s[1]
-                szz += s[2]
-                moved += s[3]
+                    pov[k] = s - d
+                    sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i
+                    syy += fy * dy
+                    szz += fz * dz
             vol = lx * ly * lz
             cell_stress[0] = -sxx / vol
             cell_stress[1] = -syy / vol
             cell_stress[2] = -szz / vol
+            # (2)-(4) one pass per particle: the j-side gather (parallel variant; j side first, then the i side,
+            # the serial variant's order), gravity, its wall contacts (a wall is a sphere of infinite radius and
+            # mass: r_eff = r, m_eff = m), integration and the Verlet check
+            moved = 0
+            for p in prange(n):
+                r = rad[p]
+                mp = mass[p]
+                if SCATTER:
+                    fx = frc[p, 0]
+                    fy = frc[p, 1]
+                    fz = frc[p, 2]
+                    tx = trq[p, 0]
+                    ty = trq[p, 1]
+                    tz = trq[p, 2]
+                else:
+                    fx = 0.0
+                    fy = 0.0
+                    fz = 0.0
+                    tx = 0.0
+                    ty = 0.0
+                    tz = 0.0
+                    for e in range(inc_ptr[p], inc_ptr[p + 1]):  # every incident pair, ascending k (the serial order)
+                        k = inc_idx[e]
+                        if k >= 0:
+                            fx += pf[k, 0]
+                            fy += pf[k, 1]
+                            fz += pf[k, 2]
+                            if ROLLING:
+                                tx += pr[k, 0]
+                                ty += pr[k, 1]
+                                tz += pr[k, 2]
+                        else:
+                            k = -k - 1
+                            fx -= pf[k, 0]
+                            fy -= pf[k, 1]
+                            fz -= pf[k, 2]
+                            if ROLLING:
+                                tx -= pr[k, 0]
+                                ty -= pr[k, 1]
+                                tz -= pr[k, 2]
+                        if FRICTION:
+                            tx += r * pc[k, 0]
+                            ty += r * pc[k, 1]
+                            tz += r * pc[k, 2]
+                if GRAVITY:
+                    fx += mp * grav[0]
+                    fy += mp * grav[1]
+                    fz += mp * grav[2]
+                for e in range(wptr[p], wptr[p + 1]):
+                    w = ww[e]
+                    a = w // 2
+                    if w % 2 == 0:
+                        h = pos[p, a] - wall_pos[w]
+                        sg = -1.0
+                    else:
+                        h = wall_pos[w] - pos[p, a]
+                        sg = 1.0
+                    delta = r - h
+                    wov[e] = delta
+                    if delta <= 0.0:
+                        wfn[e] = 0.0
+                        wf[e, 0] = 0.0
+                        wf[e, 1] = 0.0
+                        wf[e, 2] = 0.0
+                        if FRICTION:
+                            wshear[e, 0] = 0.0
+                            wshear[e, 1] = 0.0
+                            wshear[e, 2] = 0.0
+                        continue
+                    nx = 0.0
+                    ny = 0.0
+                    nz = 0.0
+                    dvx = vel[p, 0]
+                    dvy = vel[p, 1]
+                    dvz = vel[p, 2]
+                    if a == 0:
+                        nx = sg
+                        dvx -= wall_vel[w]
+                    elif a == 1:
+                        ny = sg
+                        dvy -= wall_vel[w]
+                    else:
+                        nz = sg
+                        dvz -= wall_vel[w]
+                    ma = mat[p]
+                    fn, gx, gy, gz, ux, uy, uz, cx, cy, cz, rx, ry, rz = _contact(
+                        _coefficients, FRICTION, ROLLING, delta, r, mp,
+                        wtab[ma, 0], wtab[ma, 1], wtab[ma, 2], wtab[ma, 3], wtab[ma, 4],
+                        nx, ny, nz, dvx, dvy, dvz, r * omg[p, 0], r * omg[p, 1], r * omg[p, 2],
+                        omg[p, 0], omg[p, 1], omg[p, 2], wshear[e, 0], wshear[e, 1], wshear[e, 2], dt)
+                    if FRICTION:
+                        wshear[e, 0] = ux
+                        wshear[e, 1] = uy
+                        wshear[e, 2] = uz
+                        tx += r * cx
+                        ty += r * cy
+                        tz += r * cz
+                    if ROLLING:
+                        tx += rx
+                        ty += ry
+                        tz += rz
+                    fx += gx
+                    fy += gy
+                    fz += gz
+                    wf[e, 0] = gx
+                    wf[e, 1] = gy
+                    wf[e, 2] = gz
+                    wfn[e] = fn
+                frc[p, 0] = fx
+                frc[p, 1] = fy
+                frc[p, 2] = fz
+                trq[p, 0] = tx
+                trq[p, 1] = ty
+                trq[p, 2] = tz
+                # semi-implicit Euler with optional Cundall local damping
+                im = 1.0 / mp
+                ii = inv_inertia[p]
+                if damp > 0.0:
+                    fx -= damp * abs(fx) * _sgn(vel[p, 0])
+                    fy -= damp * abs(fy) * _sgn(vel[p, 1])
+                    fz -= damp * abs(fz) * _sgn(vel[p, 2])
+                    tx -= damp * abs(tx) * _sgn(omg[p, 0])
+                    ty -= damp * abs(ty) * _sgn(omg[p, 1])
+                    tz -= damp * abs(tz) * _sgn(omg[p, 2])
+                v0 = vel[p, 0] + fx * im * dt
+                v1 = vel[p, 1] + fy * im * dt
+                v2 = vel[p, 2] + fz * im * dt
+                vel[p, 0] = v0
+                vel[p, 1] = v1
+                vel[p, 2] = v2
+                omg[p, 0] += tx * ii * dt
+                omg[p, 1] += ty * ii * dt
+                omg[p, 2] += tz * ii * dt
+                q0 = pos[p, 0] + v0 * dt
+                q1 = pos[p, 1] + v1 * dt
+                q2 = pos[p, 2] + v2 * dt
+                pos[p, 0] = q0
+                pos[p, 1] = q1
+                pos[p, 2] = q2
+                d0 = q0 - ref_pos[p, 0]
+                d1 = q1 - ref_pos[p, 1]
+                dd2 = q2 - ref_pos[p, 2]
+                if d0 * d0 + d1 * d1 + dd2 * dd2 > half_skin2:
+                    moved += 1
             # the walls' contact forces, summed over the candidates in (particle, wall) order
             for w in range(6):
                 wall_force[w] = 0.0
@@ -765,10 +547,6 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
     # the same code with the law's coefficients as a global of its own (see the module docstring)
     glob = dict(globals())
     glob["_coefficients"] = law.coefficients
-    for f, gname in ((cross_pairs, "_cross_pairs"), (block_rows, "_block_rows")):
-        g = types.FunctionType(f.__code__, glob, f.__name__, f.__defaults__, f.__closure__)
-        g.__qualname__ = f"{f.__name__}_{name}_{rflags}"
-        glob[gname] = _jit_rows(g)
     fn = types.FunctionType(advance.__code__, glob, advance.__name__, advance.__defaults__, advance.__closure__)
     fn.__qualname__ = f"advance_{name}_{flags}"
     fn.__doc__ = f"DEM time step: {law.description}; {flags}."

@@ -146,11 +146,10 @@ def test_separating_pair_loses_force_and_shear_history(rebuild_first):
 @pytest.mark.parametrize("effects", [("friction", "gravity"),
                                      pytest.param(("friction", "rolling-resistance"), marks=pytest.mark.slow),
                                      pytest.param((), marks=pytest.mark.slow)])
-def test_serial_and_parallel_kernels_give_identical_trajectories(effects):
-    """The serial kernel walks all rows as one block, the parallel one as ``PARALLEL_BLOCKS`` blocks (here ~8
-    particles each: most pairs cross a block boundary, some span several), the pairs whose j is in a later block
-    computed first and stored: both sum every particle's contacts in ascending pair order, so positions,
-    velocities, springs and the per-pair forces (stored in a call's last step) agree bit for bit (damping, walls
+def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects):
+    """The serial kernel adds each contact into both particles in the pair loop, the parallel one gathers per
+    particle: both sum a particle's contacts in ascending pair order, so positions, velocities, springs and the
+    per-pair forces (the serial kernel stores them in a call's last step only) agree bit for bit (damping, walls
     and list rebuilds included)."""
     rng = np.random.default_rng(5)
     n = 60
