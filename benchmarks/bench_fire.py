@@ -33,8 +33,11 @@ import dem  # noqa: E402
 from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
-#: the settling cap off: cap and contact fraction the same in every phase (the default before round 7)
-NO_SETTLE = dict(settle_max_time_step_factor=None, settle_contact_time_step_factor=None)
+#: the settling cap off: cap and contact fraction the same in every phase (the default before round 7), the ramp's
+#: cap too (the Rayleigh-based step in the ramp is the default since round 8)
+NO_SETTLE = dict(settle_max_time_step_factor=None, settle_contact_time_step_factor=None, ramp_max_time_step_factor=None)
+#: round 7's default: the settling cap, the ramp at the approach's cap
+R7 = dict(settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6, ramp_max_time_step_factor=None)
 #: the candidate protocols (CompressionSettings changes from the defaults)
 FIXED = dict(max_time_step_factor=1.0, continuation_stress_ratio=None, **NO_SETTLE)  # the protocol before issue 12
 CONT = dict(continuation_stress_ratio=1.4e-4)
@@ -49,12 +52,11 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
              "dt2-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT, **NO_SETTLE),
              "dt3-cont": dict(max_time_step_factor=3.0, contact_time_step_factor=0.6, **CONT, **NO_SETTLE),
              "dt2-s3": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, continuation_stress_ratio=None,
-                            settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
-             "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT,
-                                 settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),
+                            **R7),  # round 7's default
+             "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT, **R7),
              "dt1-s3": dict(max_time_step_factor=1.0, continuation_stress_ratio=None,  # the fixed step until the
                             settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),  # settling phase
-             "default": {},  # dem.CompressionSettings() as it is (dt2-s3 since round 7)
+             "default": {},  # dem.CompressionSettings() as it is (dt2-s3 with the ramp at dt_R since round 8)
              "default-cont": dict(CONT)}  # "default": dem.CompressionSettings() as it is (dt2)
 
 
@@ -166,7 +168,8 @@ def main(argv=None) -> int:
                          "with contact_time_step_factor 0.4 (the default), dt3 = 3 with 0.6 (collapses some servo "
                          "cells, docs/dem.md), dt2-cont / dt3-cont = those with the stress-following continuation "
                          "(continuation_stress_ratio 1.4e-4), dt2-s3 = dt2 with cap 3 / 0.6 in the settling phase only, "
-                         "dt2-s3-cont = that with the continuation, default = dem.CompressionSettings() (dt2-s3 since round 7), "
+                         "dt2-s3-cont = that with the continuation (dt2-s3 = round 7's default), default = dem.CompressionSettings() (dt2-s3 "
+                         "with the ramp at dt_R, ramp_max_time_step_factor 1, since round 8), "
                          "default-cont = that with the continuation")
     ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
                     help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '

@@ -132,6 +132,12 @@ class CompressionSettings:
             settle_contact_time_step_factor = None``; None for both = the protocol of round 6 (cap 2 throughout).
         settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None
             (the same throughout). Default 0.6.
+        ramp_max_time_step_factor: ``max_time_step_factor`` in the ramp (until the first check with every servo
+            stress within ``RAMP_STRESS_ERROR`` = 0.5 of its target: the walls or cell close on the loose packing and
+            the spheres collide at up to the wall speed cap), >= 1, or None (the same as the approach's). Default 1,
+            the Rayleigh-based step (issue 12 round 8: cap 2 in both the ramp and the approach shifted phi at 10 kPa by
+            +0.0022 against the fixed step on 20 seeds, a step-size effect of the dynamic densification; the fixed
+            step in the ramp only removes it at ~1 % more steps above 10 kPa, docs/dem.md). None = round 7's protocol.
     """
 
     contact_model: str = "hertz"
@@ -164,6 +170,7 @@ class CompressionSettings:
     continuation_min_factor: float = 0.01
     settle_max_time_step_factor: float | None = 3.0
     settle_contact_time_step_factor: float | None = 0.6
+    ramp_max_time_step_factor: float | None = 1.0
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -219,10 +226,11 @@ class CompressionSettings:
         pos("continuation_stress_ratio", "(-)", allow_none=True)
         pos("continuation_min_factor", "(-)", 1.0, inclusive_upper=False)
         pos("settle_contact_time_step_factor", "(-)", 1.0, allow_none=True)
-        v = self.settle_max_time_step_factor
-        if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                                  and v >= 1.0):
-            raise ValueError(f"settle_max_time_step_factor must be a finite number >= 1, or None; got {v!r}")
+        for name in ("settle_max_time_step_factor", "ramp_max_time_step_factor"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                      and v >= 1.0):
+                raise ValueError(f"{name} must be a finite number >= 1, or None; got {v!r}")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -254,7 +262,7 @@ class CompressionSettings:
 #: the ``CompressionSettings`` changes that give the fixed Rayleigh-based step of before issue 12 (no adaptive step,
 #: the settling cap off)
 FIXED_STEP: dict[str, Any] = {"max_time_step_factor": 1.0, "settle_max_time_step_factor": None,
-                              "settle_contact_time_step_factor": None}
+                              "settle_contact_time_step_factor": None, "ramp_max_time_step_factor": None}
 
 #: fields of ``CompressionSettings`` that are off at None (round 6, issue 12), with the fields only they read;
 #: left out of ``to_record`` while off, so a store or key made before the field existed matches the field set off.
@@ -264,6 +272,7 @@ OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
     "continuation_stress_ratio": ("continuation_min_factor",),
     "settle_max_time_step_factor": (),
     "settle_contact_time_step_factor": (),
+    "ramp_max_time_step_factor": (),  # on (1) by default since round 8: None = round 7's protocol and record
 }
 
 
@@ -997,7 +1006,9 @@ def _settling_phase(eng: "_Engine", stepper, settings: CompressionSettings):
 
 class _TimeStepControl:
     """The adaptive time step of ``max_time_step_factor`` > 1: called at every check, sets ``eng.dt`` to
-    min(max_time_step_factor dt_R, contact_time_step_factor sqrt(min(min_p m_p / sum_c k_c, min_w m_w / K_w)))
+    min(cap dt_R, contact_time_step_factor sqrt(min(min_p m_p / sum_c k_c, min_w m_w / K_w))), the cap being
+    ``ramp_max_time_step_factor`` in the ramp, ``settle_max_time_step_factor`` in the settling phase (when set) and
+    ``max_time_step_factor`` otherwise (without a phase log: ``max_time_step_factor``)
     (the second over the servo walls and cell axes, ``dem._timestep.servo_limit_ratio``) with dt_R the
     engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts; without
     any (a loose start, or a check right after a neighbour-list rebuild) the step is kept."""
@@ -1006,9 +1017,11 @@ class _TimeStepControl:
         self.eng = eng
         self.dt_rayleigh = float(eng.dt)
         self.dt_max = settings.max_time_step_factor * self.dt_rayleigh
-        self.factor = float(settings.contact_time_step_factor)
+        self.factor = self.base_factor = float(settings.contact_time_step_factor)
         self.log = log  # with settle_max_time_step_factor / settle_contact_time_step_factor: the phase switches them
         self.settle = (settings.settle_max_time_step_factor, settings.settle_contact_time_step_factor)
+        self.ramp = settings.ramp_max_time_step_factor  # the ramp's cap (phase 0), None = max_time_step_factor
+        self.cap = float(settings.max_time_step_factor)
         self.lowest = math.inf    # the smallest step set (s)
         self.particle_ratio = self.servo_ratio = math.inf  # the last check's two ratios (s^2), for tests
 
@@ -1029,13 +1042,10 @@ class _TimeStepControl:
         return self.factor * math.sqrt(min(r, self.servo_ratio))
 
     def __call__(self) -> None:
-        if self.log is not None and self.log.phase == len(PHASES) - 1 and self.settle != (None, None):
-            cap, frac = self.settle
-            if cap is not None:
-                self.dt_max = cap * self.dt_rayleigh
-            if frac is not None:
-                self.factor = float(frac)
-            self.settle = (None, None)
+        phase = self.log.phase if self.log is not None else 1
+        cap, frac = self.settle if phase == len(PHASES) - 1 else (self.ramp if phase == 0 else None, None)
+        self.dt_max = (self.cap if cap is None else cap) * self.dt_rayleigh
+        self.factor = self.base_factor if frac is None else float(frac)
         limit = self.contact_limit()
         if limit == math.inf:  # no forces to judge by (no contacts yet, or a check right after a list rebuild,
             return             # which resets the overlaps): keep the step

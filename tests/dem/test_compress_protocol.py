@@ -27,11 +27,12 @@ def test_phases_add_up_to_the_steps_and_their_simulated_time():
     assert r.converged
     ph = r.phases
     assert sum(ph[k]["steps"] for k in PHASES) == r.n_steps
-    # every step is between dt_R and the cap dt_R of the adaptive step (max_time_step_factor until the settling
-    # phase, settle_max_time_step_factor in it), so is the mean step of each phase's simulated time
+    # every step is between dt_R and the cap dt_R of the adaptive step (ramp_max_time_step_factor in the ramp,
+    # max_time_step_factor in the approach, settle_max_time_step_factor in the settling), so is the mean step of each
+    # phase's simulated time
     dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
     s = CompressionSettings()
-    for k, cap in (("ramp", s.max_time_step_factor), ("approach", s.max_time_step_factor),
+    for k, cap in (("ramp", s.ramp_max_time_step_factor), ("approach", s.max_time_step_factor),
                    ("settling", s.settle_max_time_step_factor)):
         assert ph[k]["steps"] * dt_r * (1 - 1e-12) <= ph[k]["time"] <= ph[k]["steps"] * cap * dt_r * (1 + 1e-12)
     t = sum(ph[k]["time"] for k in PHASES)
@@ -190,7 +191,22 @@ def test_a_settling_cap_lengthens_the_step_in_the_settling_phase_only():
     np.testing.assert_allclose(r.contacts.normal_force, STRESS * L[0] * L[1] / 9, rtol=1e-5)
 
 
+def test_the_ramp_runs_at_the_rayleigh_step_by_default():
+    """Round 8: ramp_max_time_step_factor = 1 (the default) keeps the ramp (until the stress is within 50 %) at dt_R
+    exactly, the approach still adapts up to cap 2; None gives the ramp the approach's cap again (round 7)."""
+    p = random_loose(100, 1e-3, diameter_std=0.2, solid_fraction=0.3, seed=4)
+    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
+    d = compress(p, (MAT,), 1e5)
+    assert d.converged and d.phases["ramp"]["steps"] > 0
+    assert d.phases["ramp"]["time"] == pytest.approx(d.phases["ramp"]["steps"] * dt_r, rel=1e-12)
+    assert d.phases["approach"]["time"] > 1.2 * d.phases["approach"]["steps"] * dt_r
+    r7 = compress(p, (MAT,), 1e5, settings=CompressionSettings(ramp_max_time_step_factor=None))
+    assert r7.converged and r7.phases["ramp"]["time"] > 1.2 * r7.phases["ramp"]["steps"] * dt_r
+
+
 @pytest.mark.parametrize("kw, word", [(dict(settle_max_time_step_factor=0.5), "settle_max_time_step_factor"),
+                                      (dict(ramp_max_time_step_factor=0.9), "ramp_max_time_step_factor"),
+                                      (dict(ramp_max_time_step_factor=float("nan")), "ramp_max_time_step_factor"),
                                       (dict(settle_contact_time_step_factor=1.5), "settle_contact_time_step_factor")])
 def test_bad_settling_caps_are_rejected(kw, word):
     with pytest.raises(ValueError, match=word):

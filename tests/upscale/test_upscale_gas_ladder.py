@@ -111,6 +111,7 @@ def _default_of_the_v1_store(mp: pytest.MonkeyPatch) -> None:
     defaults[names.index("max_time_step_factor")] = 1.0
     defaults[names.index("settle_max_time_step_factor")] = None  # the settling cap (the default since round 7)
     defaults[names.index("settle_contact_time_step_factor")] = None
+    defaults[names.index("ramp_max_time_step_factor")] = None  # the ramp's cap (the default since round 8)
     mp.setattr(init, "__defaults__", tuple(defaults))
 
 

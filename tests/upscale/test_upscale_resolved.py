@@ -87,6 +87,10 @@ def test_an_opt_in_setting_left_off_keeps_the_keys_of_before_it_existed(tmp_path
 #: cap off), and with round 7's (the settling cap 3 / 0.6 on by default)
 ROUND6_RESOLVED_KEY = "c0332b0c"
 ROUND7_KEY = "4ea2016804ec8b58-234bc8ed"
+#: the same with round 8's defaults (the ramp at the Rayleigh-based step, ramp_max_time_step_factor 1)
+ROUND8_KEY = "4ea2016804ec8b58-5bf70638"
+#: round 7's defaults: the ramp's cap as the approach's
+ROUND7 = {"ramp_max_time_step_factor": None}
 
 
 def test_the_settling_cap_default_moves_the_key_and_refuses_a_round_6_store(tmp_path):
@@ -94,15 +98,17 @@ def test_the_settling_cap_default_moves_the_key_and_refuses_a_round_6_store(tmp_
     round 7: a conscious default change, so the cache key of a spec that does not set them moves (pinned), a store
     recorded with round 6's defaults (no settle_* fields) is refused naming both keys, and setting both to None (the
     settling cap off, the old behaviour) gives round 6's resolved settings and key part again, and resumes it."""
-    spec = SweepSpec.from_mapping(DEM)
+    # round 7's defaults (round 8's below; a compression table in the spec moves the fingerprint part of the key, the
+    # resolved part is the settings')
+    spec = SweepSpec.from_mapping({**DEM, "compression": dict(ROUND7)})
     assert dem.CompressionSettings().settle_max_time_step_factor == 3.0
     assert dem.CompressionSettings().settle_contact_time_step_factor == 0.6
-    assert spec.cache_key() == ROUND7_KEY
+    assert spec.cache_key().split("-")[1] == ROUND7_KEY.split("-")[1]
     now = spec.resolved_settings()
     assert now["compression"]["settle_max_time_step_factor"] == 3.0
     assert now["compression"]["settle_contact_time_step_factor"] == 0.6
     off = SweepSpec.from_mapping({**DEM, "compression": {"settle_max_time_step_factor": None,
-                                                         "settle_contact_time_step_factor": None}})
+                                                         "settle_contact_time_step_factor": None, **ROUND7}})
     round6 = off.resolved_settings()
     assert not {"settle_max_time_step_factor", "settle_contact_time_step_factor"} & set(round6["compression"])
     assert off.cache_key().split("-")[1] == ROUND6_RESOLVED_KEY
@@ -112,3 +118,23 @@ def test_the_settling_cap_default_moves_the_key_and_refuses_a_round_6_store(tmp_
                                          r"compression.settle_max_time_step_factor = None \(now 3.0\)"):
         SweepStore(tmp_path / "s").open(_manifest(now))
     SweepStore(tmp_path / "s").open(_manifest(round6))  # with the cap off it resumes
+
+
+def test_the_ramp_cap_default_moves_the_key_and_refuses_a_round_7_store(tmp_path):
+    """Round 8: the ramp runs at the Rayleigh-based step by default (ramp_max_time_step_factor 1; cap 2 there shifted
+    phi at 10 kPa, docs/dem.md): the cache key of a spec that does not set it moves (pinned), a store recorded with
+    round 7's defaults (no ramp field) is refused naming the key, and the field set to None (round 7's protocol)
+    gives round 7's key again and resumes that store."""
+    assert dem.CompressionSettings().ramp_max_time_step_factor == 1.0
+    spec = SweepSpec.from_mapping(DEM)
+    assert spec.cache_key() == ROUND8_KEY != ROUND7_KEY
+    now = spec.resolved_settings()
+    assert now["compression"]["ramp_max_time_step_factor"] == 1.0
+    old = SweepSpec.from_mapping({**DEM, "compression": dict(ROUND7)})
+    round7 = old.resolved_settings()
+    assert "ramp_max_time_step_factor" not in round7["compression"]
+    assert old.cache_key().split("-")[1] == ROUND7_KEY.split("-")[1]
+    SweepStore(tmp_path / "s").open(_manifest(round7))  # a store written with round 7's defaults
+    with pytest.raises(ValueError, match=r"compression.ramp_max_time_step_factor = None \(now 1.0\)"):
+        SweepStore(tmp_path / "s").open(_manifest(now))
+    SweepStore(tmp_path / "s").open(_manifest(round7))  # with the ramp's cap as round 7's it resumes
