@@ -34,9 +34,27 @@ def set_materials(self, materials):
 dc._Engine.set_materials = set_materials
 
 
+_integrate = dc._integrate
+soft_tol = [1.0]
+REAL_E = float(dem.get_material("zhang2011").youngs_modulus)
+
+
+def integrate(eng, stepper, settings, *a, **k):
+    """Experiment "_soft_tol": the soft stages of the continuation stop at the unbalanced-force and kinetic-energy
+    tolerances times this (restored before fully static); the last stage has the real ones."""
+    if soft_tol[0] != 1.0 and eng.materials[0].youngs_modulus < 0.99 * REAL_E:
+        settings = settings.replace(unbalanced_force_tol=settings.unbalanced_force_tol * soft_tol[0],
+                                    kinetic_energy_tol=settings.kinetic_energy_tol * soft_tol[0])
+    return _integrate(eng, stepper, settings, *a, **k)
+
+
+dc._integrate = integrate
+
+
 def run(p, stress, kw):
     kw = dict(kw)
     keep_motion[0] = bool(kw.pop("_keep_motion", False))
+    soft_tol[0] = float(kw.pop("_soft_tol", 1.0))
     return bf.one(p, stress, bf.split_custom(kw))
 
 
@@ -48,8 +66,11 @@ stress, first, n = stored["stress"], stored["first_seed"], stored["seeds"]
 rows = {"today": stored["rows"]["today"], **{k: [] for k in prot}}
 load0 = os.getloadavg()
 warm = dem.random_loose(200, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=999)
-for kw in prot.values():
-    run(warm, stress, kw)
+for kw in prot.values():  # JIT / cache load only (its ETC may fail on a 200-sphere packing: the border region
+    try:                    # can leave too few connected inner spheres)
+        run(warm, stress, kw)
+    except ValueError as e:
+        print(f"warm-up: {e}", flush=True)
 if check:
     p = dem.random_loose(500, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=first)
     r = bf.one(p, stress, (dem.CompressionSettings(**bf.FIXED), {}))
