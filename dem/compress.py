@@ -129,7 +129,8 @@ class CompressionSettings:
             only, cap 2 for the densification; it passed the 10-seed replicate test at 10 kPa, 100 kPa, 1 MPa and
             10 MPa, docs/dem.md). It applies with ``max_time_step_factor`` = 1 too: the fixed step of before issue
             12 is ``max_time_step_factor = 1, settle_max_time_step_factor = None,
-            settle_contact_time_step_factor = None``; None for both = the protocol of round 6 (cap 2 throughout).
+            settle_contact_time_step_factor = None`` (``FIXED_STEP``, with ``ramp_max_time_step_factor`` None too);
+            None for both = the protocol of round 6 (cap 2 throughout, with ``ramp_max_time_step_factor`` None).
         settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None
             (the same throughout). Default 0.6.
         ramp_max_time_step_factor: ``max_time_step_factor`` in the ramp (until the first check with every servo
@@ -137,7 +138,8 @@ class CompressionSettings:
             the spheres collide at up to the wall speed cap), >= 1, or None (the same as the approach's). Default 1,
             the Rayleigh-based step (issue 12 round 8: cap 2 in both the ramp and the approach shifted phi at 10 kPa by
             +0.0022 against the fixed step on 20 seeds, a step-size effect of the dynamic densification; the fixed
-            step in the ramp only removes it at ~1 % more steps above 10 kPa, docs/dem.md). None = round 7's protocol.
+            step in the ramp removes it, at 0.86-1.09x round 7's steps from 10 kPa to 10 MPa, docs/dem.md). None =
+            round 7's protocol. Above 1 with ``max_time_step_factor`` 1 it turns the step control on by itself.
     """
 
     contact_model: str = "hertz"
@@ -893,7 +895,8 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             stepper = FireMinimiser(eng, settings.fire_dt_max_factor)
         if settings.minimiser == "fire-settle" or settings.settle_local_damping is not None:
             on_check = _settling_phase(eng, stepper, settings)
-        adaptive = (max(settings.max_time_step_factor, settings.settle_max_time_step_factor or 1.0) > 1.0
+        adaptive = (max(settings.max_time_step_factor, settings.settle_max_time_step_factor or 1.0,
+                        settings.ramp_max_time_step_factor or 1.0) > 1.0
                     and settings.minimiser == "none" and settings.time_step is None)
         timings["setup"] = time.perf_counter() - t0
         log = _PhaseLog(settings)

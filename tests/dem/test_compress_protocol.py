@@ -193,7 +193,10 @@ def test_a_settling_cap_lengthens_the_step_in_the_settling_phase_only():
 
 def test_the_ramp_runs_at_the_rayleigh_step_by_default():
     """Round 8: ramp_max_time_step_factor = 1 (the default) keeps the ramp (until the stress is within 50 %) at dt_R
-    exactly, the approach still adapts up to cap 2; None gives the ramp the approach's cap again (round 7)."""
+    exactly, the approach still adapts up to cap 2; None gives the ramp the approach's cap again (round 7); a ramp cap
+    above 1 on its own turns the step control on."""
+    from dem.compress import FIXED_STEP
+
     p = random_loose(100, 1e-3, diameter_std=0.2, solid_fraction=0.3, seed=4)
     dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
     d = compress(p, (MAT,), 1e5)
@@ -202,6 +205,11 @@ def test_the_ramp_runs_at_the_rayleigh_step_by_default():
     assert d.phases["approach"]["time"] > 1.2 * d.phases["approach"]["steps"] * dt_r
     r7 = compress(p, (MAT,), 1e5, settings=CompressionSettings(ramp_max_time_step_factor=None))
     assert r7.converged and r7.phases["ramp"]["time"] > 1.2 * r7.phases["ramp"]["steps"] * dt_r
+    # a ramp cap alone turns the step control on: cap 2 in the ramp, the fixed step after it
+    ramp = compress(p, (MAT,), 1e5, settings=CompressionSettings(**{**FIXED_STEP, "ramp_max_time_step_factor": 2.0}))
+    assert ramp.converged and ramp.phases["ramp"]["time"] > 1.2 * ramp.phases["ramp"]["steps"] * dt_r
+    for k in ("approach", "settling"):
+        assert ramp.phases[k]["time"] == pytest.approx(ramp.phases[k]["steps"] * dt_r, rel=1e-12)
 
 
 @pytest.mark.parametrize("kw, word", [(dict(settle_max_time_step_factor=0.5), "settle_max_time_step_factor"),
