@@ -10,7 +10,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-__all__ = ["dem_ladder", "deposit_ladder", "resolve_material", "path_settings_mappings", "path_settings"]
+__all__ = ["dem_ladder", "target_stress", "deposit_ladder", "resolve_material", "path_settings_mappings", "path_settings"]
 
 
 def resolve_material(spec: str | Mapping[str, Any]):  # -> dem.Material
@@ -101,6 +101,16 @@ def _compressive_mean(stress_tensor: np.ndarray) -> float:
     return abs(p)
 
 
+def target_stress(mean_stress: float, stress_ratio: float = 1.0):
+    """The compression target of a rung: ``mean_stress`` (Pa) itself when ``stress_ratio`` is 1 (isotropic), else
+    the tensor diagonal (3 s / (1 + 2 r)) (r, r, 1) (Pa; x, y lateral, z vertical), whose mean is s and whose
+    sigma_h / sigma_v is r (``SweepSpec.stress_ratio``)."""
+    s, r = float(mean_stress), float(stress_ratio)
+    if r == 1.0:
+        return s
+    return (3.0 * s / (1.0 + 2.0 * r)) * np.array([r, r, 1.0])
+
+
 def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None],
                skip: Mapping[str, set[int]]) -> None:
     """Compress one packing through ``task["stress"]`` (ascending); at each rung, the ETC of every (p, T) state.
@@ -110,6 +120,9 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
     network (the gas lens and radiation edges depend on p and T, the contacts do not) and solves
     it. Rungs recorded for every state are compressed (the next rung continues from their state)
     but not solved. Each state's numbers are those of a ladder computed alone.
+
+    ``task["stress_ratio"]`` r (default 1): each rung's stress is the mean, the target (3 s / (1 + 2 r)) (r, r, 1)
+    (:func:`target_stress`).
 
     Timings of a record: ``compress`` is the rung's compression divided among the states solved
     there (``compress_rung`` the whole of it, ``n_states`` the divisor); ``thermal`` is the state's own.
@@ -140,7 +153,8 @@ def dem_ladder(task: dict[str, Any], on_record: Callable[[dict[str, Any]], None]
         if rung > last:
             break
         t0 = time.perf_counter()
-        res = dem.compress(packing, (mech_mat,), float(sigma), effects=mech_effects, settings=csettings)
+        res = dem.compress(packing, (mech_mat,), target_stress(sigma, task.get("stress_ratio", 1.0)),
+                           effects=mech_effects, settings=csettings)
         t_comp = time.perf_counter() - t0
         packing = res.packing
         st_tensor = np.asarray(res.stress_tensor, dtype=float)

@@ -253,6 +253,14 @@ class SweepSpec:
         temperature: temperature of the RVE (K) seen by the gas and radiation paths; ``None`` keeps
             ``gas.temperature`` / ``radiation.temperature`` (their defaults, 300 K). With point = "dem" a
             temperature needs ``gas-conduction`` or ``radiation``.
+        stress_ratio: sigma_h / sigma_v of the compression (-), > 0: the lateral (x, y) over the vertical (z)
+            normal stress. 1 (default): isotropic. Otherwise each rung's stress s is the MEAN compressive stress
+            tr(sigma)/3 and the target tensor is (3 s / (1 + 2 r)) (r, r, 1), so the stress axis, the records'
+            ``mean_stress`` and a law's stress all mean the same thing (a law of such a sweep is queried at the
+            mean stress; its tensor carries the anisotropy, K_xx = K_yy < K_zz for r < 1). Random and lattice
+            packings only (a deposit's lid sets sigma_v alone); the packings' seeds do not depend on it (the
+            RVEs of a sweep at another ratio are the same packings, compressed otherwise: paired). In the
+            fingerprint only when not 1 (the keys of isotropic sweeps stay those of before it existed).
         n_particles: particles per RVE (lattices: rounded to whole unit cells).
         replicates: packings per grid point with different seeds (the paper: 10).
         seed: base seed of the seed derivation (:func:`ladder_seed`).
@@ -282,6 +290,7 @@ class SweepSpec:
     hardness: tuple[float | None, ...] = (None,)
     gas_pressure: tuple[float | None, ...] = (None,)
     temperature: tuple[float | None, ...] = (None,)
+    stress_ratio: float = 1.0
     n_particles: int = 500
     replicates: int = 3
     seed: int = 0
@@ -323,6 +332,16 @@ class SweepSpec:
         s(self, "hardness", _axis("hardness", self.hardness, unit="Pa", allow_none=True))
         s(self, "gas_pressure", _axis("gas_pressure", self.gas_pressure, unit="Pa", allow_none=True))
         s(self, "temperature", _axis("temperature", self.temperature, unit="K", allow_none=True))
+        s(self, "stress_ratio", _finite_pos("stress_ratio", self.stress_ratio, "(sigma_h / sigma_v)"))
+        if self.stress_ratio != 1.0:
+            if self.point != "dem":
+                raise ValueError(f"stress_ratio = {self.stress_ratio:g} needs point = \"dem\" (the synthetic law "
+                                 "has no stress tensor); remove stress_ratio")
+            dep = [p.label for p in pk if p.kind == "deposit"]
+            if dep:
+                raise ValueError(f"stress_ratio = {self.stress_ratio:g} does not apply to the deposit packing "
+                                 f"{dep[0]!r} (its lid sets sigma_v; sigma_h is the bed's own): use a random or "
+                                 "lattice packing, or remove stress_ratio")
         for name in ("n_particles", "replicates"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -471,6 +490,8 @@ class SweepSpec:
         for key in ("gas", "radiation"):
             if not d[key]:
                 d.pop(key)
+        if d["stress_ratio"] == 1.0:
+            d.pop("stress_ratio")
         return stable_hash(d)
 
     def resolved_settings(self) -> dict[str, Any]:
@@ -514,7 +535,8 @@ class SweepSpec:
                       else None),
             "diameter": self.diameter[idd], "diameter_std": self.diameter_std,
             "material": self.material[im], "roughness": self.roughness[ir], "hardness": self.hardness[ih],
-            "n_particles": self.n_particles, "periodic": list(self.periodic), "aspect": list(self.aspect),
+            "n_particles": self.n_particles, "stress_ratio": self.stress_ratio,
+            "periodic": list(self.periodic), "aspect": list(self.aspect),
             "mechanics_effects": list(self.mechanics_effects), "thermal_effects": list(self.thermal_effects),
             "compression": dict(self.compression), "thermal": dict(self.thermal),
             "gas": dict(self.gas), "radiation": dict(self.radiation),

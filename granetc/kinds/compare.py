@@ -95,6 +95,11 @@ CACHE_ENV = "GRANETC_CACHE_DIR"
 BED_CACHE_VERSION = 1
 #: compression friction of the default sweep's loose packing branch (-)
 LOOSE_BRANCH_FRICTION = 2.0
+#: the least interior (mean diameters) across y that the side walls' layers are measured against: the column's
+#: width less wall_margin at each side wall. The 7 d test column (wall_margin 1.5 d: 4 d of interior) scatters
+#: 2.7-7.5 W/(m K) slab to slab there and its layers moved the heat flow to -5.4 % (+1.0 % without); the 15 d
+#: reference bed (11 d of interior) measures the interior's k_x to the law's 1-2 % (docs/scenes.md)
+MIN_SIDE_INTERIOR_DIAMETERS = 6.0
 
 
 def default_cache_dir() -> Path:
@@ -306,6 +311,20 @@ def _sweep_table(cmp: CompareSpec, column, material, effects, stress_range) -> d
     return out
 
 
+def check_side_interior(cmp: CompareSpec, column) -> None:
+    """Refuse the side walls' layers on a column too narrow to measure them against an interior: lateral heating
+    with ``side_wall_layer > 0`` needs ``width - 2 wall_margin >= MIN_SIDE_INTERIOR_DIAMETERS`` mean diameters."""
+    if cmp.heating != "lateral" or cmp.side_wall_layer == 0 or column.periodic_sides:
+        return
+    interior = column.side / column.diameter - 2.0 * cmp.wall_margin
+    if interior < MIN_SIDE_INTERIOR_DIAMETERS:
+        raise ValueError(f"[compare].side_wall_layer = {cmp.side_wall_layer:g} needs an interior to measure the "
+                         f"side walls' layers against: the column is {column.side / column.diameter:.3g} mean "
+                         f"diameters wide, {interior:.3g} d after wall_margin = {cmp.wall_margin:g} d at each side "
+                         f"wall, less than {MIN_SIDE_INTERIOR_DIAMETERS:g} d; set [compare].side_wall_layer = 0 "
+                         f"or widen [column].width")
+
+
 def build(data, effects, *, name, base_dir) -> dict:
     from dem import CompressionSettings
     from dem.column import ColumnSpec
@@ -330,6 +349,7 @@ def build(data, effects, *, name, base_dir) -> dict:
     column = ColumnSpec.from_mapping(dict(column_table))
     stages.check_memory(int(column.n), "[column]")
     cmp = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
+    check_side_interior(cmp, column)
     if cmp.heating == "vertical" and not column.surcharge > 0:
         raise ValueError("[compare].heating = \"vertical\" needs a lid: set [column].surcharge > 0 (Pa), or use "
                          "heating = \"lateral\"")

@@ -358,6 +358,10 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"law_symmetry": "cubic"}}, r"\[compare\].law_symmetry must be one of"),
     ({"compare": {"side_wall_layer": 2.0}}, r"\[compare\].side_wall_layer must be a number of mean diameters in \[0, "),
     ({"compare": {"side_wall_layer": True}}, r"\[compare\].side_wall_layer must be"),
+    # the 7 d test column: 4 d of interior after wall_margin = 1.5 d at each side wall (the least: 6 d)
+    ({"compare": {"side_wall_layer": 1.0}}, r"side_wall_layer = 1 needs an interior .* 7 mean diameters wide, 4 d "
+                                            r"after wall_margin = 1.5 d .* less than 6 d; set \[compare\]"
+                                            r".side_wall_layer = 0 or widen \[column\].width"),
     ({"compare": {"law_porosity": "median"}}, r"\[compare\].law_porosity must be one of"),
     ({"compare": {"porosity_field": "x"}}, r"\[compare\].porosity_field must be one of"),
     ({"compare": {"stress_measure": "axis"}}, r"\[compare\].stress_measure must be one of"),
@@ -406,11 +410,27 @@ def test_spread_statistics_are_the_documented_figures(runs):
     assert wz["profile_chi2"]["chi2"] < s["profile_chi2"]["with_alpha_w"]["chi2"]  # the first layers fitted
 
 
-def test_side_walls_on_the_test_bed(runs):
+def test_side_walls_need_an_interior(tmp_path):
+    """The narrow-column check: the least interior across y is accepted, a hair less is not; vertical heating and
+    side_wall_layer = 0 take none."""
+    least = compare.MIN_SIDE_INTERIOR_DIAMETERS
+    margin = 0.5 * (7.0 - least)  # the 7 d column
+    s = scene_from_mapping(_scene(tmp_path, side_wall_layer=margin, wall_margin=margin, wall_layer=margin))
+    assert s.compare.side_wall_layer == margin
+    with pytest.raises(ValueError, match="needs an interior"):
+        scene_from_mapping(_scene(tmp_path, side_wall_layer=margin, wall_margin=margin * 1.001, wall_layer=margin))
+    data = _scene(tmp_path, side_wall_layer=1.0, heating="vertical")
+    data["column"]["surcharge"] = 500.0
+    assert scene_from_mapping(data).compare.side_wall_layer == 1.0
+
+
+def test_side_walls_on_the_test_bed(runs, monkeypatch):
     """The side walls' layers (side_wall_layer = 1 d): the summary's block with the measured ratios, the models with
     and without them; the layers' multiplier across y conducts what the measured bands do: at the same porosity the
     continuum's heat flow with them is the section's mean multiplier, 1 - (2 delta - delta r_lo - delta r_hi) / W,
-    times the one without (exact: T is 1-D along x, the layers conduct in parallel)."""
+    times the one without (exact: T is 1-D along x, the layers conduct in parallel). The 7 d column is narrower
+    than the least interior of the scene check (MIN_SIDE_INTERIOR_DIAMETERS): lowered here to test the mechanism."""
+    monkeypatch.setattr(compare, "MIN_SIDE_INTERIOR_DIAMETERS", 3.0)
     scene = scene_from_mapping(_scene(runs["cache"], side_wall_layer=1.0), name="side")
     bed, info = compare._bed(scene, runs["cache"], False)
     assert info["cached"]

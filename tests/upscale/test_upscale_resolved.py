@@ -112,3 +112,21 @@ def test_the_settling_cap_default_moves_the_key_and_refuses_a_round_6_store(tmp_
                                          r"compression.settle_max_time_step_factor = None \(now 3.0\)"):
         SweepStore(tmp_path / "s").open(_manifest(now))
     SweepStore(tmp_path / "s").open(_manifest(round6))  # with the cap off it resumes
+
+
+#: the fingerprint part of ``DEM``'s cache key (the spec as written; the resolved part after the "-" is pinned
+#: above): a sweep that does not set stress_ratio, or sets it to 1, keeps it
+DEM_FINGERPRINT = "4ea2016804ec8b58"
+
+
+def test_stress_ratio_enters_the_key_only_when_not_one():
+    """stress_ratio = 1 (the default, isotropic) is left out of the fingerprint: the key of every sweep made before
+    it existed stays; any other ratio is in it (a cache must not serve isotropic RVEs for anisotropic ones)."""
+    spec = SweepSpec.from_mapping(DEM)
+    assert spec.stress_ratio == 1.0 and spec.fingerprint() == DEM_FINGERPRINT
+    one = SweepSpec.from_mapping({**DEM, "stress_ratio": 1.0})
+    assert one == spec and one.cache_key() == spec.cache_key()
+    r = SweepSpec.from_mapping({**DEM, "stress_ratio": 0.75})
+    assert r.fingerprint() != DEM_FINGERPRINT and r.cache_key().split("-")[1] == spec.cache_key().split("-")[1]
+    assert SweepSpec.from_mapping({**DEM, "stress_ratio": 0.5}).fingerprint() != r.fingerprint()
+    assert SweepSpec.from_mapping(r.to_dict()).fingerprint() == r.fingerprint()
