@@ -149,6 +149,12 @@ class CompareSpec:
             isotropic ones at the same mean stress, as the isotropic law at sigma_h does (docs/scenes.md); or
             "mean" (sigma_v + 2 sigma_h)/3 (the RVEs' own, the default of rounds 4-6), "vertical", "horizontal",
             "max", "min", also used for the windows' law values.
+        law_stress_ratio: sigma_h / sigma_v of the law's RVEs (``upscale.SweepSpec.stress_ratio``): ``1``
+            (default: isotropic RVEs; with ``stress_measure = "heat_axis"`` the isotropic law read at sigma_h),
+            ``"bed"`` (the DEM bed's measured ratio, sum of sigma_h / sum of sigma_v over the height bins, to 0.01)
+            or a number > 0. Not 1: the sweep's stress is the RVEs' mean stress, the law's tensor carries the
+            anisotropy and ``heat_axis`` reads it at the bed's mean stress (sigma_v + 2 sigma_h)/3: K_xx is the
+            heated axis's own.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
         law_porosity: ``"at_stress"`` (default; a power law's branches interpolated by their porosities at the
             query's stress, :class:`upscale.laws.PowerLaw` ``porosity_at_stress``) or ``"mean"`` (by their mean
@@ -187,6 +193,7 @@ class CompareSpec:
     stress: str = "dem"
     stress_measure: str = "heat_axis"
     law_form: str = "power"
+    law_stress_ratio: float | str = 1.0
     law_symmetry: str = "none"
     law_porosity: str = "at_stress"
     porosity_field: str = "bulk"
@@ -211,6 +218,17 @@ class CompareSpec:
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
+        r = self.law_stress_ratio
+        if isinstance(r, str):
+            if r != "bed":
+                raise ValueError(f"[compare].law_stress_ratio must be \"bed\" (the bed's measured sigma_h / sigma_v) "
+                                 f"or a number > 0, got {r!r}")
+        else:
+            finite_positive("[compare].law_stress_ratio", r, "(sigma_h / sigma_v)")
+            object.__setattr__(self, "law_stress_ratio", float(r))
+        if self.law_stress_ratio != 1.0 and "stress_ratio" in self.sweep:
+            raise ValueError("[compare].law_stress_ratio sets the sweep's stress_ratio: remove "
+                             "[compare.sweep].stress_ratio")
         finite_positive("[compare].hot_temperature", self.hot_temperature, "K")
         finite_positive("[compare].cold_temperature", self.cold_temperature, "K")
         if self.hot_temperature <= self.cold_temperature:
@@ -257,9 +275,12 @@ class CompareSpec:
     @property
     def continuum_stress_measure(self) -> str:
         """The continuum's ``stress.measure``: ``heat_axis`` is the normal stress on the heat axis (sigma_h for
-        lateral heating, sigma_v for vertical)."""
+        lateral heating, sigma_v for vertical; with an anisotropic law, ``law_stress_ratio`` not 1, the mean stress:
+        the law's own variable, its tensor the heat axis's K)."""
         if self.stress_measure != "heat_axis":
             return self.stress_measure
+        if self.law_stress_ratio != 1.0:
+            return "mean"
         return "horizontal" if self.heating == "lateral" else "vertical"
 
     @property
@@ -301,8 +322,11 @@ def default_sweep(column, material, effects: frozenset[str], stress_range: tuple
             "thermal_effects": sorted(effects & THERMAL_EFFECTS - {"wall-conduction", "transient"})}
 
 
-def _sweep_table(cmp: CompareSpec, column, material, effects, stress_range) -> dict[str, Any]:
+def _sweep_table(cmp: CompareSpec, column, material, effects, stress_range, stress_ratio: float = 1.0
+                 ) -> dict[str, Any]:
     base = default_sweep(column, material, effects, stress_range)
+    if stress_ratio != 1.0:
+        base["stress_ratio"] = float(stress_ratio)
     user = dict(cmp.sweep)
     out = {**base, **user}
     for key in ("thermal", "compression"):
@@ -367,7 +391,8 @@ def build(data, effects, *, name, base_dir) -> dict:
     window_thermal, _ = stages.thermal_section({"thermal": {**thermal, "bc": "border", "directions": "xyz"}},
                                                effects - {"wall-conduction"})
     # the sweep table: validated now with a placeholder stress range (the real one comes from the bed)
-    SweepSpec.from_mapping(_sweep_table(cmp, column, material, effects, None))
+    SweepSpec.from_mapping(_sweep_table(cmp, column, material, effects, None,
+                                        0.75 if cmp.law_stress_ratio == "bed" else cmp.law_stress_ratio))
     return {"material": material, "column": column, "compression": compression, "compare": cmp,
             "thermal": bed_thermal, "window_thermal": window_thermal,
             "path_settings": stages.path_settings_section(data, effects),
@@ -729,13 +754,30 @@ def _stress_range(height) -> tuple[float, float]:
     return lo, hi
 
 
+def bed_stress_ratio(height) -> float:
+    """The bed's sigma_h / sigma_v: the sum of sigma_h over the sum of sigma_v over the height bins where both are
+    finite and > 0 (the deep bins weigh most, as their stress does), rounded to 0.01 (a stable sweep key)."""
+    sv = np.asarray(height["sigma_v"].mean, float)
+    sh = np.asarray(height["sigma_h"].mean, float)
+    m = np.isfinite(sv) & np.isfinite(sh) & (sv > 0) & (sh > 0)
+    if not m.any():
+        raise ValueError("the bed carries no compressive stress in any height bin; is it settled?")
+    return round(float(np.sum(sh[m]) / np.sum(sv[m])), 2)
+
+
+def law_stress_ratio(cmp: CompareSpec, height) -> float:
+    """The law's RVEs' sigma_h / sigma_v: ``law_stress_ratio``, the bed's (:func:`bed_stress_ratio`) for "bed"."""
+    return bed_stress_ratio(height) if cmp.law_stress_ratio == "bed" else float(cmp.law_stress_ratio)
+
+
 def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
     from upscale import SweepSpec, cached_law
     from upscale.table import load_table
 
     cmp = scene.compare
     rng = _stress_range(height)
-    spec = SweepSpec.from_mapping(_sweep_table(cmp, scene.column, scene.material, scene.effects, rng))
+    ratio = law_stress_ratio(cmp, height)
+    spec = SweepSpec.from_mapping(_sweep_table(cmp, scene.column, scene.material, scene.effects, rng, ratio))
     # a deposit's lid meets its rung's stress within a few %, but a rung below the slab's own overburden stays
     # free (its stress is the weight's): deposits are fitted on the slab's measured stress
     deposits = any(pk.kind == "deposit" for pk in spec.packing)
@@ -756,7 +798,7 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
         branches.append({"label": str(label), **col})
     # the spheres an RVE's K is measured on (a periodic cell: all; a deposit: its slab's), for the window spread
     n_measured = float(np.mean(np.asarray(table.rves["n_particles"], float)))
-    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches,
+    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches, "stress_ratio": ratio,
             "n_measured": n_measured, "stress_variable": fit.get("stress_variable", "target")}
 
 
@@ -1285,7 +1327,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
                 "n_particles": law_info["spec"].n_particles, "n_measured_spheres": law_info["n_measured"],
                 "packing": [pk.kind for pk in law_info["spec"].packing], "stress_variable": law_info["stress_variable"],
-                "stress_range_Pa": list(law_info["stress_range"]),
+                "stress_range_Pa": list(law_info["stress_range"]), "stress_ratio": law_info["stress_ratio"],
+                "stress_ratio_setting": cmp.law_stress_ratio, "bed_stress_ratio": bed_stress_ratio(dem["height"]),
                 "branches": law_info["branches"], "validity": dict(law.validity)},
         "wall_zone": _zone_summary(scene, dem, zone, bulk, conts["with_alpha_w"]),
         "side_walls": side_block,

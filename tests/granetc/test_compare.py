@@ -363,6 +363,12 @@ def test_cli_door(runs, tmp_path, capsys):
                                             r"after wall_margin = 1.5 d .* less than 6 d; set \[compare\]"
                                             r".side_wall_layer = 0 or widen \[column\].width"),
     ({"compare": {"law_porosity": "median"}}, r"\[compare\].law_porosity must be one of"),
+    ({"compare": {"law_stress_ratio": "measured"}}, r"\[compare\].law_stress_ratio must be \"bed\" .* or a number"),
+    ({"compare": {"law_stress_ratio": 0.0}}, r"\[compare\].law_stress_ratio must be a finite number > 0"),
+    ({"compare": {"law_stress_ratio": [0.7]}}, r"\[compare\].law_stress_ratio must be a number or a string"),
+    ({"compare": {"law_stress_ratio": 0.7, "sweep": {"stress_ratio": 0.7}}},
+     r"law_stress_ratio sets the sweep's stress_ratio: remove \[compare.sweep\].stress_ratio"),
+    ({"compare": {"sweep": {"stress_ratio": -1.0}}}, r"stress_ratio must be a finite number > 0"),
     ({"compare": {"porosity_field": "x"}}, r"\[compare\].porosity_field must be one of"),
     ({"compare": {"stress_measure": "axis"}}, r"\[compare\].stress_measure must be one of"),
     ({"compare": {"spread_groups": 4}}, r"\[compare\].spread_groups must be an integer above groups \(4\)"),
@@ -458,6 +464,46 @@ def test_side_walls_on_the_test_bed(runs, monkeypatch):
         runs["first"]["wall_zone"]["heat_flow_relative_error"], rel=1e-9)  # = the scene with side_wall_layer = 0
     assert sw["porosity_interior_bulk_bins"] < sw["porosity_section_bulk_bins"]
     assert runs["first"]["side_walls"]["status"].startswith("off")
+
+
+def test_bed_stress_ratio_is_the_sum_ratio_of_the_height_bins():
+    from types import SimpleNamespace as P
+
+    h = {"sigma_v": P(mean=np.array([np.nan, 100.0, 1000.0, 3000.0, 0.0])),
+         "sigma_h": P(mean=np.array([50.0, 90.0, 700.0, 2200.0, 10.0]))}
+    assert compare.bed_stress_ratio(h) == round(2990.0 / 4100.0, 2) == 0.73
+    c = compare.CompareSpec(law_stress_ratio="bed")
+    assert compare.law_stress_ratio(c, h) == 0.73 and c.continuum_stress_measure == "mean"
+    assert compare.law_stress_ratio(compare.CompareSpec(law_stress_ratio=2), h) == 2.0
+    iso = compare.CompareSpec()
+    assert iso.law_stress_ratio == 1.0 and iso.continuum_stress_measure == "horizontal"
+    assert compare.CompareSpec(law_stress_ratio=0.7, stress_measure="vertical").continuum_stress_measure == "vertical"
+
+
+def test_law_at_the_beds_stress_ratio_on_the_test_bed(runs):
+    """law_stress_ratio = "bed": the sweep's RVEs under the bed's measured sigma_h / sigma_v (a sweep of its own,
+    cached apart), their law's tensor anisotropic (K_xx = K_yy below K_zz, as the bed's windows), read at the mean
+    stress; the isotropic default (1) is the scene of before, to the bit."""
+    s = run_scene(scene_from_mapping(_scene(runs["cache"], law_stress_ratio="bed"), name="ratio"), None,
+                  progress=False)
+    law = s["law"]
+    assert law["stress_ratio"] == law["bed_stress_ratio"] == round(law["bed_stress_ratio"], 2)
+    assert 0.3 < law["stress_ratio"] < 1.0 and law["stress_ratio_setting"] == "bed"
+    assert s["stress_measure_continuum"] == "mean" and law["key"] != runs["first"]["law"]["key"]
+    assert runs["first"]["law"]["stress_ratio"] == 1.0 and runs["first"]["stress_measure_continuum"] == "horizontal"
+    scene = scene_from_mapping(_scene(runs["cache"], law_stress_ratio="bed"), name="ratio")
+    bed, _ = compare._bed(scene, runs["cache"], False)
+    side = compare._dem_side(scene, bed)
+    info = compare._law(scene, side["height"], runs["cache"], False)
+    assert info["info"]["cached"] and info["spec"].stress_ratio == law["stress_ratio"]
+    K = compare._law_k(info["law"], 1000.0, 0.40)[0]
+    assert K[0, 0] < K[2, 2] and K[1, 1] < K[2, 2]
+    iso = compare._law(scene_from_mapping(_scene(runs["cache"]), name="iso"), side["height"], runs["cache"], False)
+    Ki = compare._law_k(iso["law"], 1000.0, 0.40)[0]
+    # the RVEs under sigma_h < sigma_v conduct less across than along z, relative to the isotropic ones
+    assert K[0, 0] / K[2, 2] < Ki[0, 0] / Ki[2, 2]
+    one = run_scene(scene_from_mapping(_scene(runs["cache"], law_stress_ratio=1.0), name="one"), None, progress=False)
+    assert _errors(one) == _errors(runs["first"])
 
 
 def test_default_is_the_reference_bed_and_the_cache_dir(monkeypatch, tmp_path):
