@@ -213,6 +213,8 @@ def table(result: dict) -> str:
         for w in s["windows"]))
     row("law: RVEs, porosity band", lambda s, n: (
         f"{s['law_n_rves']}, {s['law_validity']['porosity'][0]:.3f}-{s['law_validity']['porosity'][1]:.3f}"))
+    row("law: RVEs' σ_h/σ_v (the bed's), the continuum's stress", lambda s, n: (
+        f"{s['law_stress_ratio']:.2f} ({s['bed_stress_ratio']:.2f}), {s['stress_measure_continuum']}"))
     loo = result.get("leave_one_out") or {}
     if loo:
         def lrow(label, fn):
@@ -268,6 +270,9 @@ def seed_record(summary: dict) -> dict:
     """One seed's record in the JSON: the summary's figures, alpha_w, the law's validity and size, the windows."""
     return {**{k: summary[k] for k in SUMMARY_KEYS}, "alpha_w": summary["dem"]["alpha_w"],
             "law_validity": summary["law"]["validity"], "law_n_rves": summary["law"]["n_rves"],
+            "law_stress_ratio": summary["law"].get("stress_ratio", 1.0),
+            "bed_stress_ratio": summary["law"].get("bed_stress_ratio"),
+            "stress_measure_continuum": summary.get("stress_measure_continuum"),
             "windows": [{k: w[k] for k in WINDOW_KEYS} for w in summary["windows"]]}
 
 

@@ -50,7 +50,9 @@ def _summary(hf):
                                                     "wall_zone": _model(hf, 0.95)},
                            "without": {"with_alpha_w": _model(hf - 0.02, 0.8), "wall_zone": _model(hf - 0.019, 0.9)}},
             "dem": {"alpha_w": {"hot": {"alpha_w": 1900.0}, "cold": {"alpha_w": 1800.0}}, "n_particles": 20000},
-            "law": {"validity": {"stress": [300.0, 2800.0], "porosity": [0.39, 0.43]}, "n_rves": 24},
+            "law": {"validity": {"stress": [300.0, 2800.0], "porosity": [0.39, 0.43]}, "n_rves": 24,
+                    "stress_ratio": 0.74, "bed_stress_ratio": 0.74},
+            "stress_measure_continuum": "mean",
             "windows": [{"depth_m": 0.5, "k": 9.5, "law_k": 9.2, "law_k_std": 0.1, "window_k_std": 0.2,
                          "within_spread": True, "K": K, "law_K": np.eye(3).tolist(), "porosity": 0.4,
                          "law_sigma_Pa": 2500.0, "extra": 1}]}
@@ -58,7 +60,8 @@ def _summary(hf):
 
 def test_seed_record_keeps_the_table_figures_and_drops_the_rest():
     rec = B.seed_record(_summary(0.01))
-    assert set(rec) == set(B.SUMMARY_KEYS) | {"alpha_w", "law_validity", "law_n_rves", "windows"}
+    assert set(rec) == set(B.SUMMARY_KEYS) | {"alpha_w", "law_validity", "law_n_rves", "windows", "law_stress_ratio",
+                                              "bed_stress_ratio", "stress_measure_continuum"}
     assert rec["law_n_rves"] == 24 and rec["alpha_w"]["hot"]["alpha_w"] == 1900.0
     assert set(rec["windows"][0]) == set(B.WINDOW_KEYS)  # "extra" left out
 
@@ -88,6 +91,7 @@ def test_table_renders_the_recorded_figures():
     assert rows["heat flow error without the side walls' layers: wall-zone / two-parameter"].endswith(
         "| -0.67 % / -0.77 % | -5.30 % / -5.40 % |")
     assert rows["windows within the spread (of 3)"].endswith("| 2 | 2 |")
+    assert rows["law: RVEs' σ_h/σ_v (the bed's), the continuum's stress"].endswith("| 0.74 (0.74), mean | 0.74 (0.74), mean |")
     assert rows["windows' K_xx / (trace/3): bed / law"].endswith("| 0.90 / 1.00 | 0.90 / 1.00 |")
     assert rows["leave one out: heat flow wall-zone / two-parameter"].endswith("| +2.00 % / +1.00 % | -3.00 % / -4.00 % |")
     assert rows["leave one out: bins within (2x2 / 4x4 estimate), wall-zone"].endswith("| 16 / 16 | 15 / 15 |")
