@@ -1406,6 +1406,8 @@ stress = "dem"          # the continuum's stress: the measured profile, or "jans
 law_form = "power"
 wall_layer = 1.0        # the wall-zone model: film + a layer this many diameters thick, measured (0: off)
 side_wall_layer = 1.0   # the side walls' layer (lateral heating), its ratio measured; the law at the interior's porosity
+                        # (0 on a column narrower than 6 d + 2 wall_margin: no interior to measure it against)
+# law_stress_ratio = "bed"  # the law's RVEs under the bed's sigma_h/sigma_v, read at the mean stress (default 1)
 windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 
