@@ -17,7 +17,7 @@ border regions of its own, :func:`dem.profiles.window_etc`).
 
 **Multiscale.** A sweep of periodic RVEs covering the bed's measured stress range (``[compare.sweep]``, a
 ``[sweep]`` table over defaults derived from the bed: the column's diameter and material, 4 log-spaced
-stresses, 3 replicates of 300 spheres; ``packing = [{kind = "deposit"}]`` takes deposited RVEs instead:
+stresses, 6 replicates of 300 spheres; ``packing = [{kind = "deposit"}]`` takes deposited RVEs instead:
 poured under gravity into a cell periodic in x and y, measured on an interior slab, fitted on the slab's
 measured stress) gives a law (``law_form``) through :func:`upscale.cache.cached_law`, computed once per
 sweep spec; the law is queried with the porosity clipped into its band and, for a power law, the stress
@@ -298,13 +298,15 @@ def default_sweep(column, material, effects: frozenset[str], stress_range: tuple
                   ) -> dict[str, Any]:
     """The ``[sweep]`` table the multiscale side runs by default: periodic RVEs of the column's spheres and
     material, ``stress_range`` (Pa; the bed's measured mean stresses) in 4 log-spaced steps, two packing branches
-    (compressed with the material's friction, and with friction 2: looser), 3 replicates of 300 spheres,
+    (compressed with the material's friction, and with friction 2: looser), 6 replicates of 300 spheres,
     seeded by the column's seed, with the scene's thermal effects (walls aside)."""
     lo, hi = stress_range if stress_range is not None else (1.0e3, 1.0e4)
     return {"name": "compare-law", "stress": {"min": float(lo), "max": float(hi), "num": 4},
             "diameter": [float(column.diameter)], "diameter_std": float(column.diameter_std),
             "material": [{k: v for k, v in dataclasses.asdict(material).items()}],
-            "n_particles": 300, "replicates": 3, "seed": int(column.seed),
+            # 6 replicates (48 RVEs, ~7 s at load 5): with 3 the law's realisation moved the 3 seeds' heat flow by up
+            # to 1.8 points (docs/scenes.md, round 8)
+            "n_particles": 300, "replicates": 6, "seed": int(column.seed),
             # the material's friction (dense) and a loose branch: a poured bed is looser than an isotropically
             # compressed periodic cell, so the law's porosity range should reach towards the bed's. No frictionless
             # (dense) branch: its RVEs (porosity 0.32-0.35, coordination 6.5-7.3) are not the bed's dense windows
@@ -1414,7 +1416,7 @@ windows = 3             # ETC windows at several depths
 [compare.sweep]         # the periodic RVEs of the law (a [sweep] table; stress defaults to the bed's range)
 # packing = [{{kind = "deposit"}}]  # RVEs poured under gravity instead (the bed's connectivity near its surface)
 n_particles = 300
-replicates = 3
+replicates = 6
 
 {OUTPUT}"""
 
