@@ -394,7 +394,8 @@ class SweepSpec:
         return cls(**dict(d))
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain data (JSON/TOML-able); ``SweepSpec.from_mapping(spec.to_dict()) == spec``."""
+        """Plain data (JSON/TOML-able); ``SweepSpec.from_mapping(spec.to_dict()) == spec``. ``stress_ratio`` only when
+        it is not 1."""
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
@@ -404,6 +405,8 @@ class SweepSpec:
                 v = list(v)
             elif isinstance(v, Mapping):
                 v = dict(v)
+            if f.name == "stress_ratio" and v == 1.0:
+                continue  # at its default left out: the plain data (stores' manifests) of isotropic sweeps as before
             out[f.name] = v
         return out
 
@@ -490,9 +493,7 @@ class SweepSpec:
         for key in ("gas", "radiation"):
             if not d[key]:
                 d.pop(key)
-        if d["stress_ratio"] == 1.0:
-            d.pop("stress_ratio")
-        return stable_hash(d)
+        return stable_hash(d)  # stress_ratio: in d only when not 1 (to_dict)
 
     def resolved_settings(self) -> dict[str, Any]:
         """The compression and thermal settings the DEM workers will use, every default filled in (JSON-ready;

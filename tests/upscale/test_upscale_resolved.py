@@ -129,4 +129,5 @@ def test_stress_ratio_enters_the_key_only_when_not_one():
     r = SweepSpec.from_mapping({**DEM, "stress_ratio": 0.75})
     assert r.fingerprint() != DEM_FINGERPRINT and r.cache_key().split("-")[1] == spec.cache_key().split("-")[1]
     assert SweepSpec.from_mapping({**DEM, "stress_ratio": 0.5}).fingerprint() != r.fingerprint()
-    assert SweepSpec.from_mapping(r.to_dict()).fingerprint() == r.fingerprint()
+    assert SweepSpec.from_mapping(r.to_dict()) == r and r.to_dict()["stress_ratio"] == 0.75
+    assert "stress_ratio" not in spec.to_dict()  # the plain data of an isotropic sweep as before
