@@ -17,7 +17,7 @@ border regions of its own, :func:`dem.profiles.window_etc`).
 
 **Multiscale.** A sweep of periodic RVEs covering the bed's measured stress range (``[compare.sweep]``, a
 ``[sweep]`` table over defaults derived from the bed: the column's diameter and material, 4 log-spaced
-stresses, 3 replicates of 300 spheres; ``packing = [{kind = "deposit"}]`` takes deposited RVEs instead:
+stresses, 6 replicates of 300 spheres; ``packing = [{kind = "deposit"}]`` takes deposited RVEs instead:
 poured under gravity into a cell periodic in x and y, measured on an interior slab, fitted on the slab's
 measured stress) gives a law (``law_form``) through :func:`upscale.cache.cached_law`, computed once per
 sweep spec; the law is queried with the porosity clipped into its band and, for a power law, the stress
@@ -95,6 +95,11 @@ CACHE_ENV = "GRANETC_CACHE_DIR"
 BED_CACHE_VERSION = 1
 #: compression friction of the default sweep's loose packing branch (-)
 LOOSE_BRANCH_FRICTION = 2.0
+#: the least interior (mean diameters) across y that the side walls' layers are measured against: the column's
+#: width less wall_margin at each side wall. The 7 d test column (wall_margin 1.5 d: 4 d of interior) scatters
+#: 2.7-7.5 W/(m K) slab to slab there and its layers moved the heat flow to -5.4 % (+1.0 % without); the 15 d
+#: reference bed (11 d of interior) measures the interior's k_x to the law's 1-2 % (docs/scenes.md)
+MIN_SIDE_INTERIOR_DIAMETERS = 6.0
 
 
 def default_cache_dir() -> Path:
@@ -144,6 +149,12 @@ class CompareSpec:
             isotropic ones at the same mean stress, as the isotropic law at sigma_h does (docs/scenes.md); or
             "mean" (sigma_v + 2 sigma_h)/3 (the RVEs' own, the default of rounds 4-6), "vertical", "horizontal",
             "max", "min", also used for the windows' law values.
+        law_stress_ratio: sigma_h / sigma_v of the law's RVEs (``upscale.SweepSpec.stress_ratio``): ``1``
+            (default: isotropic RVEs; with ``stress_measure = "heat_axis"`` the isotropic law read at sigma_h),
+            ``"bed"`` (the DEM bed's measured ratio, sum of sigma_h / sum of sigma_v over the height bins, to 0.01)
+            or a number > 0. Not 1: the sweep's stress is the RVEs' mean stress, the law's tensor carries the
+            anisotropy and ``heat_axis`` reads it at the bed's mean stress (sigma_v + 2 sigma_h)/3: K_xx is the
+            heated axis's own.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
         law_porosity: ``"at_stress"`` (default; a power law's branches interpolated by their porosities at the
             query's stress, :class:`upscale.laws.PowerLaw` ``porosity_at_stress``) or ``"mean"`` (by their mean
@@ -182,6 +193,7 @@ class CompareSpec:
     stress: str = "dem"
     stress_measure: str = "heat_axis"
     law_form: str = "power"
+    law_stress_ratio: float | str = 1.0
     law_symmetry: str = "none"
     law_porosity: str = "at_stress"
     porosity_field: str = "bulk"
@@ -206,6 +218,17 @@ class CompareSpec:
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
                                  f"got {getattr(self, name)!r}")
+        r = self.law_stress_ratio
+        if isinstance(r, str):
+            if r != "bed":
+                raise ValueError(f"[compare].law_stress_ratio must be \"bed\" (the bed's measured sigma_h / sigma_v) "
+                                 f"or a number > 0, got {r!r}")
+        else:
+            finite_positive("[compare].law_stress_ratio", r, "(sigma_h / sigma_v)")
+            object.__setattr__(self, "law_stress_ratio", float(r))
+        if self.law_stress_ratio != 1.0 and "stress_ratio" in self.sweep:
+            raise ValueError("[compare].law_stress_ratio sets the sweep's stress_ratio: remove "
+                             "[compare.sweep].stress_ratio")
         finite_positive("[compare].hot_temperature", self.hot_temperature, "K")
         finite_positive("[compare].cold_temperature", self.cold_temperature, "K")
         if self.hot_temperature <= self.cold_temperature:
@@ -252,9 +275,12 @@ class CompareSpec:
     @property
     def continuum_stress_measure(self) -> str:
         """The continuum's ``stress.measure``: ``heat_axis`` is the normal stress on the heat axis (sigma_h for
-        lateral heating, sigma_v for vertical)."""
+        lateral heating, sigma_v for vertical; with an anisotropic law, ``law_stress_ratio`` not 1, the mean stress:
+        the law's own variable, its tensor the heat axis's K)."""
         if self.stress_measure != "heat_axis":
             return self.stress_measure
+        if self.law_stress_ratio != 1.0:
+            return "mean"
         return "horizontal" if self.heating == "lateral" else "vertical"
 
     @property
@@ -272,13 +298,15 @@ def default_sweep(column, material, effects: frozenset[str], stress_range: tuple
                   ) -> dict[str, Any]:
     """The ``[sweep]`` table the multiscale side runs by default: periodic RVEs of the column's spheres and
     material, ``stress_range`` (Pa; the bed's measured mean stresses) in 4 log-spaced steps, two packing branches
-    (compressed with the material's friction, and with friction 2: looser), 3 replicates of 300 spheres,
+    (compressed with the material's friction, and with friction 2: looser), 6 replicates of 300 spheres,
     seeded by the column's seed, with the scene's thermal effects (walls aside)."""
     lo, hi = stress_range if stress_range is not None else (1.0e3, 1.0e4)
     return {"name": "compare-law", "stress": {"min": float(lo), "max": float(hi), "num": 4},
             "diameter": [float(column.diameter)], "diameter_std": float(column.diameter_std),
             "material": [{k: v for k, v in dataclasses.asdict(material).items()}],
-            "n_particles": 300, "replicates": 3, "seed": int(column.seed),
+            # 6 replicates (48 RVEs, ~7 s at load 5): with 3 the law's realisation moved the 3 seeds' heat flow by up
+            # to 1.8 points (docs/scenes.md, round 8)
+            "n_particles": 300, "replicates": 6, "seed": int(column.seed),
             # the material's friction (dense) and a loose branch: a poured bed is looser than an isotropically
             # compressed periodic cell, so the law's porosity range should reach towards the bed's. No frictionless
             # (dense) branch: its RVEs (porosity 0.32-0.35, coordination 6.5-7.3) are not the bed's dense windows
@@ -296,14 +324,31 @@ def default_sweep(column, material, effects: frozenset[str], stress_range: tuple
             "thermal_effects": sorted(effects & THERMAL_EFFECTS - {"wall-conduction", "transient"})}
 
 
-def _sweep_table(cmp: CompareSpec, column, material, effects, stress_range) -> dict[str, Any]:
+def _sweep_table(cmp: CompareSpec, column, material, effects, stress_range, stress_ratio: float = 1.0
+                 ) -> dict[str, Any]:
     base = default_sweep(column, material, effects, stress_range)
+    if stress_ratio != 1.0:
+        base["stress_ratio"] = float(stress_ratio)
     user = dict(cmp.sweep)
     out = {**base, **user}
     for key in ("thermal", "compression"):
         if key in user and isinstance(user[key], Mapping):
             out[key] = {**base[key], **dict(user[key])}
     return out
+
+
+def check_side_interior(cmp: CompareSpec, column) -> None:
+    """Refuse the side walls' layers on a column too narrow to measure them against an interior: lateral heating
+    with ``side_wall_layer > 0`` needs ``width - 2 wall_margin >= MIN_SIDE_INTERIOR_DIAMETERS`` mean diameters."""
+    if cmp.heating != "lateral" or cmp.side_wall_layer == 0 or column.periodic_sides:
+        return
+    interior = column.side / column.diameter - 2.0 * cmp.wall_margin
+    if interior < MIN_SIDE_INTERIOR_DIAMETERS:
+        raise ValueError(f"[compare].side_wall_layer = {cmp.side_wall_layer:g} needs an interior to measure the "
+                         f"side walls' layers against: the column is {column.side / column.diameter:.3g} mean "
+                         f"diameters wide, {interior:.3g} d after wall_margin = {cmp.wall_margin:g} d at each side "
+                         f"wall, less than {MIN_SIDE_INTERIOR_DIAMETERS:g} d; set [compare].side_wall_layer = 0 "
+                         f"or widen [column].width")
 
 
 def build(data, effects, *, name, base_dir) -> dict:
@@ -330,6 +375,7 @@ def build(data, effects, *, name, base_dir) -> dict:
     column = ColumnSpec.from_mapping(dict(column_table))
     stages.check_memory(int(column.n), "[column]")
     cmp = build_dataclass(CompareSpec, data.get("compare", {}), "[compare]")
+    check_side_interior(cmp, column)
     if cmp.heating == "vertical" and not column.surcharge > 0:
         raise ValueError("[compare].heating = \"vertical\" needs a lid: set [column].surcharge > 0 (Pa), or use "
                          "heating = \"lateral\"")
@@ -347,7 +393,8 @@ def build(data, effects, *, name, base_dir) -> dict:
     window_thermal, _ = stages.thermal_section({"thermal": {**thermal, "bc": "border", "directions": "xyz"}},
                                                effects - {"wall-conduction"})
     # the sweep table: validated now with a placeholder stress range (the real one comes from the bed)
-    SweepSpec.from_mapping(_sweep_table(cmp, column, material, effects, None))
+    SweepSpec.from_mapping(_sweep_table(cmp, column, material, effects, None,
+                                        0.75 if cmp.law_stress_ratio == "bed" else cmp.law_stress_ratio))
     return {"material": material, "column": column, "compression": compression, "compare": cmp,
             "thermal": bed_thermal, "window_thermal": window_thermal,
             "path_settings": stages.path_settings_section(data, effects),
@@ -709,13 +756,30 @@ def _stress_range(height) -> tuple[float, float]:
     return lo, hi
 
 
+def bed_stress_ratio(height) -> float:
+    """The bed's sigma_h / sigma_v: the sum of sigma_h over the sum of sigma_v over the height bins where both are
+    finite and > 0 (the deep bins weigh most, as their stress does), rounded to 0.01 (a stable sweep key)."""
+    sv = np.asarray(height["sigma_v"].mean, float)
+    sh = np.asarray(height["sigma_h"].mean, float)
+    m = np.isfinite(sv) & np.isfinite(sh) & (sv > 0) & (sh > 0)
+    if not m.any():
+        raise ValueError("the bed carries no compressive stress in any height bin; is it settled?")
+    return round(float(np.sum(sh[m]) / np.sum(sv[m])), 2)
+
+
+def law_stress_ratio(cmp: CompareSpec, height) -> float:
+    """The law's RVEs' sigma_h / sigma_v: ``law_stress_ratio``, the bed's (:func:`bed_stress_ratio`) for "bed"."""
+    return bed_stress_ratio(height) if cmp.law_stress_ratio == "bed" else float(cmp.law_stress_ratio)
+
+
 def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
     from upscale import SweepSpec, cached_law
     from upscale.table import load_table
 
     cmp = scene.compare
     rng = _stress_range(height)
-    spec = SweepSpec.from_mapping(_sweep_table(cmp, scene.column, scene.material, scene.effects, rng))
+    ratio = law_stress_ratio(cmp, height)
+    spec = SweepSpec.from_mapping(_sweep_table(cmp, scene.column, scene.material, scene.effects, rng, ratio))
     # a deposit's lid meets its rung's stress within a few %, but a rung below the slab's own overburden stays
     # free (its stress is the weight's): deposits are fitted on the slab's measured stress
     deposits = any(pk.kind == "deposit" for pk in spec.packing)
@@ -736,7 +800,7 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
         branches.append({"label": str(label), **col})
     # the spheres an RVE's K is measured on (a periodic cell: all; a deposit: its slab's), for the window spread
     n_measured = float(np.mean(np.asarray(table.rves["n_particles"], float)))
-    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches,
+    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches, "stress_ratio": ratio,
             "n_measured": n_measured, "stress_variable": fit.get("stress_variable", "target")}
 
 
@@ -1265,7 +1329,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "dir": law_info["info"]["dir"], "n_rves": law_info["spec"].n_rves,
                 "n_particles": law_info["spec"].n_particles, "n_measured_spheres": law_info["n_measured"],
                 "packing": [pk.kind for pk in law_info["spec"].packing], "stress_variable": law_info["stress_variable"],
-                "stress_range_Pa": list(law_info["stress_range"]),
+                "stress_range_Pa": list(law_info["stress_range"]), "stress_ratio": law_info["stress_ratio"],
+                "stress_ratio_setting": cmp.law_stress_ratio, "bed_stress_ratio": bed_stress_ratio(dem["height"]),
                 "branches": law_info["branches"], "validity": dict(law.validity)},
         "wall_zone": _zone_summary(scene, dem, zone, bulk, conts["with_alpha_w"]),
         "side_walls": side_block,
@@ -1343,13 +1408,15 @@ stress = "dem"          # the continuum's stress: the measured profile, or "jans
 law_form = "power"
 wall_layer = 1.0        # the wall-zone model: film + a layer this many diameters thick, measured (0: off)
 side_wall_layer = 1.0   # the side walls' layer (lateral heating), its ratio measured; the law at the interior's porosity
+                        # (0 on a column narrower than 6 d + 2 wall_margin: no interior to measure it against)
+# law_stress_ratio = "bed"  # the law's RVEs under the bed's sigma_h/sigma_v, read at the mean stress (default 1)
 windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 
 [compare.sweep]         # the periodic RVEs of the law (a [sweep] table; stress defaults to the bed's range)
 # packing = [{{kind = "deposit"}}]  # RVEs poured under gravity instead (the bed's connectivity near its surface)
 n_particles = 300
-replicates = 3
+replicates = 6
 
 {OUTPUT}"""
 
