@@ -358,7 +358,17 @@ def test_cli_door(runs, tmp_path, capsys):
     ({"compare": {"law_symmetry": "cubic"}}, r"\[compare\].law_symmetry must be one of"),
     ({"compare": {"side_wall_layer": 2.0}}, r"\[compare\].side_wall_layer must be a number of mean diameters in \[0, "),
     ({"compare": {"side_wall_layer": True}}, r"\[compare\].side_wall_layer must be"),
+    # the 7 d test column: 4 d of interior after wall_margin = 1.5 d at each side wall (the least: 6 d)
+    ({"compare": {"side_wall_layer": 1.0}}, r"side_wall_layer = 1 needs an interior .* 7 mean diameters wide, 4 d "
+                                            r"after wall_margin = 1.5 d .* less than 6 d; set \[compare\]"
+                                            r".side_wall_layer = 0 or widen \[column\].width"),
     ({"compare": {"law_porosity": "median"}}, r"\[compare\].law_porosity must be one of"),
+    ({"compare": {"law_stress_ratio": "measured"}}, r"\[compare\].law_stress_ratio must be \"bed\" .* or a number"),
+    ({"compare": {"law_stress_ratio": 0.0}}, r"\[compare\].law_stress_ratio must be a finite number > 0"),
+    ({"compare": {"law_stress_ratio": [0.7]}}, r"\[compare\].law_stress_ratio must be a number or a string"),
+    ({"compare": {"law_stress_ratio": 0.7, "sweep": {"stress_ratio": 0.7}}},
+     r"law_stress_ratio sets the sweep's stress_ratio: remove \[compare.sweep\].stress_ratio"),
+    ({"compare": {"sweep": {"stress_ratio": -1.0}}}, r"stress_ratio must be a finite number > 0"),
     ({"compare": {"porosity_field": "x"}}, r"\[compare\].porosity_field must be one of"),
     ({"compare": {"stress_measure": "axis"}}, r"\[compare\].stress_measure must be one of"),
     ({"compare": {"spread_groups": 4}}, r"\[compare\].spread_groups must be an integer above groups \(4\)"),
@@ -406,11 +416,27 @@ def test_spread_statistics_are_the_documented_figures(runs):
     assert wz["profile_chi2"]["chi2"] < s["profile_chi2"]["with_alpha_w"]["chi2"]  # the first layers fitted
 
 
-def test_side_walls_on_the_test_bed(runs):
+def test_side_walls_need_an_interior(tmp_path):
+    """The narrow-column check: the least interior across y is accepted, a hair less is not; vertical heating and
+    side_wall_layer = 0 take none."""
+    least = compare.MIN_SIDE_INTERIOR_DIAMETERS
+    margin = 0.5 * (7.0 - least)  # the 7 d column
+    s = scene_from_mapping(_scene(tmp_path, side_wall_layer=margin, wall_margin=margin, wall_layer=margin))
+    assert s.compare.side_wall_layer == margin
+    with pytest.raises(ValueError, match="needs an interior"):
+        scene_from_mapping(_scene(tmp_path, side_wall_layer=margin, wall_margin=margin * 1.001, wall_layer=margin))
+    data = _scene(tmp_path, side_wall_layer=1.0, heating="vertical")
+    data["column"]["surcharge"] = 500.0
+    assert scene_from_mapping(data).compare.side_wall_layer == 1.0
+
+
+def test_side_walls_on_the_test_bed(runs, monkeypatch):
     """The side walls' layers (side_wall_layer = 1 d): the summary's block with the measured ratios, the models with
     and without them; the layers' multiplier across y conducts what the measured bands do: at the same porosity the
     continuum's heat flow with them is the section's mean multiplier, 1 - (2 delta - delta r_lo - delta r_hi) / W,
-    times the one without (exact: T is 1-D along x, the layers conduct in parallel)."""
+    times the one without (exact: T is 1-D along x, the layers conduct in parallel). The 7 d column is narrower
+    than the least interior of the scene check (MIN_SIDE_INTERIOR_DIAMETERS): lowered here to test the mechanism."""
+    monkeypatch.setattr(compare, "MIN_SIDE_INTERIOR_DIAMETERS", 3.0)
     scene = scene_from_mapping(_scene(runs["cache"], side_wall_layer=1.0), name="side")
     bed, info = compare._bed(scene, runs["cache"], False)
     assert info["cached"]
@@ -438,6 +464,46 @@ def test_side_walls_on_the_test_bed(runs):
         runs["first"]["wall_zone"]["heat_flow_relative_error"], rel=1e-9)  # = the scene with side_wall_layer = 0
     assert sw["porosity_interior_bulk_bins"] < sw["porosity_section_bulk_bins"]
     assert runs["first"]["side_walls"]["status"].startswith("off")
+
+
+def test_bed_stress_ratio_is_the_sum_ratio_of_the_height_bins():
+    from types import SimpleNamespace as P
+
+    h = {"sigma_v": P(mean=np.array([np.nan, 100.0, 1000.0, 3000.0, 0.0])),
+         "sigma_h": P(mean=np.array([50.0, 90.0, 700.0, 2200.0, 10.0]))}
+    assert compare.bed_stress_ratio(h) == round(2990.0 / 4100.0, 2) == 0.73
+    c = compare.CompareSpec(law_stress_ratio="bed")
+    assert compare.law_stress_ratio(c, h) == 0.73 and c.continuum_stress_measure == "mean"
+    assert compare.law_stress_ratio(compare.CompareSpec(law_stress_ratio=2), h) == 2.0
+    iso = compare.CompareSpec()
+    assert iso.law_stress_ratio == 1.0 and iso.continuum_stress_measure == "horizontal"
+    assert compare.CompareSpec(law_stress_ratio=0.7, stress_measure="vertical").continuum_stress_measure == "vertical"
+
+
+def test_law_at_the_beds_stress_ratio_on_the_test_bed(runs):
+    """law_stress_ratio = "bed": the sweep's RVEs under the bed's measured sigma_h / sigma_v (a sweep of its own,
+    cached apart), their law's tensor anisotropic (K_xx = K_yy below K_zz, as the bed's windows), read at the mean
+    stress; the isotropic default (1) is the scene of before, to the bit."""
+    s = run_scene(scene_from_mapping(_scene(runs["cache"], law_stress_ratio="bed"), name="ratio"), None,
+                  progress=False)
+    law = s["law"]
+    assert law["stress_ratio"] == law["bed_stress_ratio"] == round(law["bed_stress_ratio"], 2)
+    assert 0.3 < law["stress_ratio"] < 1.0 and law["stress_ratio_setting"] == "bed"
+    assert s["stress_measure_continuum"] == "mean" and law["key"] != runs["first"]["law"]["key"]
+    assert runs["first"]["law"]["stress_ratio"] == 1.0 and runs["first"]["stress_measure_continuum"] == "horizontal"
+    scene = scene_from_mapping(_scene(runs["cache"], law_stress_ratio="bed"), name="ratio")
+    bed, _ = compare._bed(scene, runs["cache"], False)
+    side = compare._dem_side(scene, bed)
+    info = compare._law(scene, side["height"], runs["cache"], False)
+    assert info["info"]["cached"] and info["spec"].stress_ratio == law["stress_ratio"]
+    K = compare._law_k(info["law"], 1000.0, 0.40)[0]
+    assert K[0, 0] < K[2, 2] and K[1, 1] < K[2, 2]
+    iso = compare._law(scene_from_mapping(_scene(runs["cache"]), name="iso"), side["height"], runs["cache"], False)
+    Ki = compare._law_k(iso["law"], 1000.0, 0.40)[0]
+    # the RVEs under sigma_h < sigma_v conduct less across than along z, relative to the isotropic ones
+    assert K[0, 0] / K[2, 2] < Ki[0, 0] / Ki[2, 2]
+    one = run_scene(scene_from_mapping(_scene(runs["cache"], law_stress_ratio=1.0), name="one"), None, progress=False)
+    assert _errors(one) == _errors(runs["first"])
 
 
 def test_default_is_the_reference_bed_and_the_cache_dir(monkeypatch, tmp_path):

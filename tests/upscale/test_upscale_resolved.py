@@ -138,3 +138,22 @@ def test_the_ramp_cap_default_moves_the_key_and_refuses_a_round_7_store(tmp_path
     with pytest.raises(ValueError, match=r"compression.ramp_max_time_step_factor = None \(now 1.0\)"):
         SweepStore(tmp_path / "s").open(_manifest(now))
     SweepStore(tmp_path / "s").open(_manifest(round7))  # with the ramp's cap as round 7's it resumes
+
+
+#: the fingerprint part of ``DEM``'s cache key (the spec as written; the resolved part after the "-" is pinned
+#: above): a sweep that does not set stress_ratio, or sets it to 1, keeps it
+DEM_FINGERPRINT = "4ea2016804ec8b58"
+
+
+def test_stress_ratio_enters_the_key_only_when_not_one():
+    """stress_ratio = 1 (the default, isotropic) is left out of the fingerprint: the key of every sweep made before
+    it existed stays; any other ratio is in it (a cache must not serve isotropic RVEs for anisotropic ones)."""
+    spec = SweepSpec.from_mapping(DEM)
+    assert spec.stress_ratio == 1.0 and spec.fingerprint() == DEM_FINGERPRINT
+    one = SweepSpec.from_mapping({**DEM, "stress_ratio": 1.0})
+    assert one == spec and one.cache_key() == spec.cache_key()
+    r = SweepSpec.from_mapping({**DEM, "stress_ratio": 0.75})
+    assert r.fingerprint() != DEM_FINGERPRINT and r.cache_key().split("-")[1] == spec.cache_key().split("-")[1]
+    assert SweepSpec.from_mapping({**DEM, "stress_ratio": 0.5}).fingerprint() != r.fingerprint()
+    assert SweepSpec.from_mapping(r.to_dict()) == r and r.to_dict()["stress_ratio"] == 0.75
+    assert "stress_ratio" not in spec.to_dict()  # the plain data of an isotropic sweep as before
