@@ -44,10 +44,7 @@ import types
 from functools import lru_cache
 
 import numpy as np
-from llvmlite import ir as llvm_ir
 from numba import njit, prange
-from numba import types as nbt
-from numba.extending import intrinsic
 
 from .contact import contact_law
 
@@ -57,25 +54,8 @@ __all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
 #: raise that Numba's default "python" model puts on every float division and ``%`` (a division by zero gives
 #: inf/nan as in C; the arithmetic is unchanged: bit-identical results). No ``fastmath``: even the subset
 #: {"contract", "arcp", "nsz", "afn"} (10 % less CPU time) made the serial and parallel variants differ in the
-#: last bits (FMA contraction and reciprocals are chosen per code shape), see docs/dem.md. Round 8: the fused
-#: multiply-adds that "contract" gave (~9 % of CPU time; "arcp" gave nothing) are written out instead
-#: (``_fma`` in ``_contact`` and |l|^2), so both variants round the same way by construction
+#: last bits (FMA contraction and reciprocals are chosen per code shape), see docs/dem.md
 KERNEL_OPTIONS = dict(error_model="numpy", fastmath=set())
-
-
-@intrinsic
-def _fma(typingctx, a, b, c):
-    """a b + c (float64) with one rounding: LLVM's ``llvm.fma`` (one vfmadd on an FMA CPU). Written out where the
-    contact arithmetic wants it, so the serial and the parallel kernel round the same way by construction
-    (the ``fastmath`` flag "contract" lets LLVM choose per code shape, which broke their bit identity)."""
-    if a != nbt.float64 or b != nbt.float64 or c != nbt.float64:
-        return None
-
-    def codegen(context, builder, signature, args):
-        f64 = llvm_ir.DoubleType()
-        fn = builder.module.declare_intrinsic("llvm.fma", [f64], llvm_ir.FunctionType(f64, [f64, f64, f64]))
-        return builder.call(fn, args)
-    return nbt.float64(nbt.float64, nbt.float64, nbt.float64), codegen
 
 
 @njit(cache=True, inline="always")
@@ -101,12 +81,11 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
     -mu_r r_eff f_n omega/|omega|.
     """
     kn, kt, cn, ct = coefficients(delta, r_eff, m_eff, e_star, g_star, zeta)
-    # fused multiply-adds (_fma) along the chain delta -> F_n -> F_t -> the Coulomb cap (round 8)
-    vrx = _fma(wy, nz, _fma(-wz, ny, dvx))
-    vry = _fma(wz, nx, _fma(-wx, nz, dvy))
-    vrz = _fma(wx, ny, _fma(-wy, nx, dvz))
-    vn = _fma(vrz, nz, _fma(vry, ny, vrx * nx))
-    fn = _fma(kn, delta, cn * vn)
+    vrx = dvx + (wy * nz - wz * ny)
+    vry = dvy + (wz * nx - wx * nz)
+    vrz = dvz + (wx * ny - wy * nx)
+    vn = vrx * nx + vry * ny + vrz * nz
+    fn = kn * delta + cn * vn
     if fn < 0.0:
         fn = 0.0
     fx = -fn * nx
@@ -116,17 +95,17 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
     cy = 0.0
     cz = 0.0
     if friction:
-        vtx = _fma(-vn, nx, vrx)
-        vty = _fma(-vn, ny, vry)
-        vtz = _fma(-vn, nz, vrz)
-        un = _fma(uz, nz, _fma(uy, ny, ux * nx))
-        ux = _fma(vtx, dt, _fma(-un, nx, ux))
-        uy = _fma(vty, dt, _fma(-un, ny, uy))
-        uz = _fma(vtz, dt, _fma(-un, nz, uz))
-        ftx = _fma(-kt, ux, -ct * vtx)
-        fty = _fma(-kt, uy, -ct * vty)
-        ftz = _fma(-kt, uz, -ct * vtz)
-        ft2 = _fma(ftz, ftz, _fma(fty, fty, ftx * ftx))
+        vtx = vrx - vn * nx
+        vty = vry - vn * ny
+        vtz = vrz - vn * nz
+        un = ux * nx + uy * ny + uz * nz
+        ux = ux - un * nx + vtx * dt
+        uy = uy - un * ny + vty * dt
+        uz = uz - un * nz + vtz * dt
+        ftx = -kt * ux - ct * vtx
+        fty = -kt * uy - ct * vty
+        ftz = -kt * uz - ct * vtz
+        ft2 = ftx * ftx + fty * fty + ftz * ftz
         lim = mu * fn
         if ft2 > lim * lim:
             sc = lim / math.sqrt(ft2)
@@ -134,19 +113,19 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
             fty *= sc
             ftz *= sc
             if kt > 0.0:
-                ux = -_fma(ct, vtx, ftx) / kt
-                uy = -_fma(ct, vty, fty) / kt
-                uz = -_fma(ct, vtz, ftz) / kt
+                ux = -(ftx + ct * vtx) / kt
+                uy = -(fty + ct * vty) / kt
+                uz = -(ftz + ct * vtz) / kt
             else:
                 ux = 0.0
                 uy = 0.0
                 uz = 0.0
-        fx = _fma(-fn, nx, ftx)
-        fy = _fma(-fn, ny, fty)
-        fz = _fma(-fn, nz, ftz)
-        cx = _fma(ny, ftz, -nz * fty)
-        cy = _fma(nz, ftx, -nx * ftz)
-        cz = _fma(nx, fty, -ny * ftx)
+        fx += ftx
+        fy += fty
+        fz += ftz
+        cx = ny * ftz - nz * fty
+        cy = nz * ftx - nx * ftz
+        cz = nx * fty - ny * ftx
     rx = 0.0
     ry = 0.0
     rz = 0.0
@@ -258,7 +237,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         dy -= ly * math.floor(dy / ly + 0.5)
                     if pz:
                         dz -= lz * math.floor(dz / lz + 0.5)
-                    d2 = _fma(dz, dz, _fma(dy, dy, dx * dx))
+                    d2 = dx * dx + dy * dy + dz * dz
                     rj = rad[j]
                     s = ri + rj
                     if d2 >= s * s:

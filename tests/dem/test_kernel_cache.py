@@ -76,21 +76,6 @@ def test_every_variant_is_compiled_with_the_kernel_options():
         assert opts["error_model"] == "numpy" and set(opts["fastmath"]) == set(KERNEL_OPTIONS["fastmath"]), v
 
 
-def test_fused_multiply_add_rounds_once():
-    """``kernels._fma`` (the contact arithmetic's explicit fused multiply-adds, round 8) is a b + c with one
-    rounding, in a function compiled with the kernels' options: b = c = 1 + 2^-30, a = -(1 + 2^-29) give
-    2^-60, where a separate multiply and add give 0 (b c rounds to 1 + 2^-29)."""
-    from numba import njit
-
-    from dem.kernels import KERNEL_OPTIONS, _fma
-
-    f = njit(**KERNEL_OPTIONS)(lambda a, b, c: _fma(a, b, c))
-    b = 1.0 + 2.0 ** -30
-    assert f(b, b, -(1.0 + 2.0 ** -29)) == 2.0 ** -60
-    assert b * b - (1.0 + 2.0 ** -29) == 0.0
-    assert f(2.0, 3.0, 1.0) == 7.0
-
-
 def test_make_advance_rejects_an_unknown_law_listing_the_valid_ones():
     with pytest.raises(ValueError, match="hertzian.*valid: hertz, linear"):
         make_advance("hertzian", True, False, False)

@@ -142,18 +142,15 @@ def test_separating_pair_loses_force_and_shear_history(rebuild_first):
         np.testing.assert_allclose(eng.pov, -1e-5, rtol=1e-6)
 
 
-# each effect set compiles two kernels (~1.5 min on 2 cores); the frictionless one is in the default run since
-# round 8 (explicit fused multiply-adds in the contact arithmetic): it is the one that always failed with
-# fastmath "contract" (rounds 5 and 8); the rolling variant is slow
+# the rolling and frictionless variants each compile two more kernels (~1.5 min on 2 cores): slow
 @pytest.mark.parametrize("effects", [("friction", "gravity"),
                                      pytest.param(("friction", "rolling-resistance"), marks=pytest.mark.slow),
-                                     ()])
+                                     pytest.param((), marks=pytest.mark.slow)])
 def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects):
     """The serial kernel adds each contact into both particles in the pair loop, the parallel one gathers per
-    particle: both sum a particle's contacts in ascending pair order, and the contact arithmetic's fused
-    multiply-adds are explicit (no fastmath), so positions, velocities, springs and the per-pair forces (the
-    serial kernel stores them in a call's last step only) agree bit for bit (damping, walls and list rebuilds
-    included)."""
+    particle: both sum a particle's contacts in ascending pair order, so positions, velocities, springs and the
+    per-pair forces (the serial kernel stores them in a call's last step only) agree bit for bit (damping, walls
+    and list rebuilds included)."""
     rng = np.random.default_rng(5)
     n = 60
     rad = rng.uniform(0.8e-3, 1.2e-3, n)
