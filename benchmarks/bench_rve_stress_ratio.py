@@ -21,6 +21,7 @@ import numpy as np
 def run(means, seeds, ratio: float, frictions=(None, 2.0)) -> list[dict]:
     import dem
     import dem.thermal as thermal
+    from upscale.point import target_stress
 
     mat = dem.get_material("zhang2011").replace(youngs_modulus=5.0e6)
     cs = dem.CompressionSettings()
@@ -31,8 +32,7 @@ def run(means, seeds, ratio: float, frictions=(None, 2.0)) -> list[dict]:
             mech = mat if fr is None else mat.replace(friction=fr)
             for seed in seeds:
                 for r in (1.0, ratio):
-                    sv = 3.0 * mean / (1.0 + 2.0 * r)
-                    target = np.array([r * sv, r * sv, sv])
+                    target = np.broadcast_to(target_stress(mean, r), (3,))
                     pk = dem.random_loose(300, 6e-3, diameter_std=0.25, periodic=(True, True, True), seed=seed)
                     t0 = time.process_time()
                     res = dem.compress(pk, (mech,), target * 1330.0 / mean, effects=frozenset({"friction"}),

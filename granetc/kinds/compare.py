@@ -592,8 +592,8 @@ def _dem_side(scene, bed) -> dict[str, Any]:
     t3 = time.perf_counter()
     # the side walls' layers (lateral heating) and the interior's porosity profile the law then takes
     side, side_error, along_interior = None, None, None
+    d = 2.0 * float(np.mean(p.radii))
     if cmp.side_wall_layer > 0 and a != 2:
-        d = 2.0 * float(np.mean(p.radii))
         try:
             side = side_wall_zone(p, c, scene.material, heat, surface_height=bed.surface_height,
                                   wall_margin=cmp.wall_margin, margin=cmp.wall_margin, layer=cmp.side_wall_layer,
@@ -607,7 +607,6 @@ def _dem_side(scene, bed) -> dict[str, Any]:
     # the bulk's porosity along the height (beyond wall_margin of the heated walls; the interior's with side layers)
     height_phi = {}
     if a != 2:
-        d = 2.0 * float(np.mean(p.radii))
         for key, margin in (("section", 0.0), ("interior", cmp.wall_margin * d)):
             h_lo, h_hi = _region(bed, a, margin)  # across y: the section or the interior (z: the profile's own)
             h_lo[a], h_hi[a] = float(p.box_lo[a]) + cmp.wall_margin * d, float(p.box_hi[a]) - cmp.wall_margin * d
@@ -922,17 +921,15 @@ def _continuum(scene, bed, dem: dict, law, janssen: dict | None, model: str, out
     sf = dem["along"]["solid_fraction"] if side is None else dem["along_interior"]["solid_fraction"]
     phi = np.clip(1.0 - np.asarray(sf.mean, float), 0.0, 0.99)
     robin = model != "dirichlet"
+    bulk = _bulk_bins(scene, bed, dem)
     if robin:
         # the two-parameter model: the bulk up to the wall, the near-wall excess resistance all in alpha_w
         # (the bins wall_coefficient's bulk line ignores get the bulk porosity, else it would count twice)
-        bulk = _bulk_bins(scene, bed, dem)
         phi = np.where(bulk, phi, float(np.mean(phi[bulk])))
-    porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
     if cmp.porosity_field == "bulk" and a != 2:
-        bulk_bins = _bulk_bins(scene, bed, dem)
-        phi = np.where(bulk_bins, float(np.mean(phi[bulk_bins])), phi)
-        porosity["values"] = phi.tolist()
-    elif cmp.porosity_field == "height" and a != 2:
+        phi = np.where(bulk, float(np.mean(phi[bulk])), phi)
+    porosity = {"kind": "profile", "coordinate": "xyz"[a], "at": sf.centres.tolist(), "values": phi.tolist()}
+    if cmp.porosity_field == "height" and a != 2:
         hz = dem["height_phi"]["section" if side is None else "interior"]
         porosity = {"kind": "profile", "coordinate": "z", "at": hz.centres.tolist(),
                     "values": np.clip(1.0 - np.asarray(hz.mean, float), 0.0, 0.99).tolist()}

@@ -202,16 +202,18 @@ class PowerLaw(TabulatedLaw):
         if self._pfit is not None:
             return self._values_at_stress(s, p, clamp, shape)
         p = check_range(p, *self._prange, what="power law: porosity", clamp=clamp, stacklevel=4)
-        if len(self._phi) == 1:
-            logC = np.full(s.shape, self._logC[0])
-            m = np.full(s.shape, self._m[0])
-            A = np.broadcast_to(self._A[0], s.shape + (6,))
-        else:
-            j = np.clip(np.searchsorted(self._phi, p, side="right") - 1, 0, len(self._phi) - 2)
-            w = ((p - self._phi[j]) / (self._phi[j + 1] - self._phi[j]))[:, None]
-            logC = ((1 - w) * self._logC[j, None] + w * self._logC[j + 1, None])[:, 0]
-            m = ((1 - w) * self._m[j, None] + w * self._m[j + 1, None])[:, 0]
-            A = (1 - w) * self._A[j] + w * self._A[j + 1]
+        if len(self._phi) == 1:  # the one branch (weight 0 on its copy)
+            zero = np.zeros(s.shape, np.int64)
+            return self._blend(s, zero, zero, np.zeros(s.shape), shape)
+        j = np.clip(np.searchsorted(self._phi, p, side="right") - 1, 0, len(self._phi) - 2)
+        w = (p - self._phi[j]) / (self._phi[j + 1] - self._phi[j])
+        return self._blend(s, j, j + 1, w, shape)
+
+    def _blend(self, s: np.ndarray, b0: np.ndarray, b1: np.ndarray, w: np.ndarray, shape: tuple) -> np.ndarray:
+        """K at stresses s (Q,) between branches b0 and b1 (Q,) with weight w (Q,) on b1: log C, m and A linear in w."""
+        logC = (1 - w) * self._logC[b0] + w * self._logC[b1]
+        m = (1 - w) * self._m[b0] + w * self._m[b1]
+        A = (1 - w)[:, None] * self._A[b0] + w[:, None] * self._A[b1]
         k = np.exp(logC + m * np.log(s))
         return unsym6(k[:, None] * A).reshape(shape + (3, 3))
 
@@ -236,11 +238,7 @@ class PowerLaw(TabulatedLaw):
         p0, p1 = Ps[rows, j], Ps[rows, j + 1]
         with np.errstate(invalid="ignore", divide="ignore"):
             w = np.clip(np.where(p1 > p0, (p - p0) / (p1 - p0), 0.0), 0.0, 1.0)
-        logC = (1 - w) * self._logC[b0] + w * self._logC[b1]
-        m = (1 - w) * self._m[b0] + w * self._m[b1]
-        A = (1 - w)[:, None] * self._A[b0] + w[:, None] * self._A[b1]
-        k = np.exp(logC + m * np.log(s))
-        return unsym6(k[:, None] * A).reshape(shape + (3, 3))
+        return self._blend(s, b0, b1, w, shape)
 
     @property
     def validity(self) -> dict[str, tuple[float, float]]:
