@@ -44,11 +44,14 @@ import types
 from functools import lru_cache
 
 import numpy as np
+from llvmlite import ir as llvm_ir
 from numba import njit, prange
+from numba import types as nbt
+from numba.extending import intrinsic
 
 from .contact import contact_law
 
-__all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
+__all__ = ["make_advance", "diagnostics", "transfer_history", "incidence", "fma_is_native"]
 
 #: compile options of the step kernels (issue 12, round 5): ``error_model="numpy"`` drops the zero check and
 #: raise that Numba's default "python" model puts on every float division and ``%`` (a division by zero gives
@@ -56,6 +59,42 @@ __all__ = ["make_advance", "diagnostics", "transfer_history", "incidence"]
 #: {"contract", "arcp", "nsz", "afn"} (10 % less CPU time) made the serial and parallel variants differ in the
 #: last bits (FMA contraction and reciprocals are chosen per code shape), see docs/dem.md
 KERNEL_OPTIONS = dict(error_model="numpy", fastmath=set())
+
+
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """a b + c (float64) with one rounding: LLVM's ``llvm.fma`` (one vfmadd on an FMA CPU). Written out where the
+    contact arithmetic wants it, so the serial and the parallel kernel round the same way by construction
+    (the ``fastmath`` flag "contract" lets LLVM choose per code shape, which broke their bit identity).
+
+    On a target without FMA instructions (an old x86-64, or ``NUMBA_CPU_NAME=generic``) LLVM lowers
+    ``llvm.fma`` to a call of libm's correctly rounded ``fma``: the same results, bit for bit, but slower;
+    :func:`fma_is_native` tells which one the kernels get."""
+    if a != nbt.float64 or b != nbt.float64 or c != nbt.float64:
+        return None
+
+    def codegen(context, builder, signature, args):
+        f64 = llvm_ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [f64], llvm_ir.FunctionType(f64, [f64, f64, f64]))
+        return builder.call(fn, args)
+    return nbt.float64(nbt.float64, nbt.float64, nbt.float64), codegen
+
+
+def _fma_probe(a, b, c):  # pragma: no cover - jitted
+    return _fma(a, b, c)
+
+
+def fma_is_native() -> bool:
+    """True when the kernels' fused multiply-adds (:func:`_fma`) compile to FMA instructions on this machine
+    and Numba target (``NUMBA_CPU_NAME`` / ``NUMBA_CPU_FEATURES``), False when they become calls of libm's
+    ``fma`` (same results, slower step: an old CPU or a portable ``generic`` target). Compiles a one-line
+    probe with the kernels' options (not cached, ~0.2 s) and looks for the libm symbol in its assembly."""
+    import re
+
+    probe = njit(cache=False, **KERNEL_OPTIONS)(_fma_probe)
+    probe(1.0, 2.0, 3.0)
+    asm = probe.inspect_asm(probe.signatures[0])
+    return re.search(r"\bfma\b", asm) is None
 
 
 @njit(cache=True, inline="always")
@@ -81,11 +120,12 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
     -mu_r r_eff f_n omega/|omega|.
     """
     kn, kt, cn, ct = coefficients(delta, r_eff, m_eff, e_star, g_star, zeta)
-    vrx = dvx + (wy * nz - wz * ny)
-    vry = dvy + (wz * nx - wx * nz)
-    vrz = dvz + (wx * ny - wy * nx)
-    vn = vrx * nx + vry * ny + vrz * nz
-    fn = kn * delta + cn * vn
+    # fused multiply-adds (_fma) along the chain delta -> F_n -> F_t -> the Coulomb cap (round 8)
+    vrx = _fma(wy, nz, _fma(-wz, ny, dvx))
+    vry = _fma(wz, nx, _fma(-wx, nz, dvy))
+    vrz = _fma(wx, ny, _fma(-wy, nx, dvz))
+    vn = _fma(vrz, nz, _fma(vry, ny, vrx * nx))
+    fn = _fma(kn, delta, cn * vn)
     if fn < 0.0:
         fn = 0.0
     fx = -fn * nx
@@ -95,17 +135,17 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
     cy = 0.0
     cz = 0.0
     if friction:
-        vtx = vrx - vn * nx
-        vty = vry - vn * ny
-        vtz = vrz - vn * nz
-        un = ux * nx + uy * ny + uz * nz
-        ux = ux - un * nx + vtx * dt
-        uy = uy - un * ny + vty * dt
-        uz = uz - un * nz + vtz * dt
-        ftx = -kt * ux - ct * vtx
-        fty = -kt * uy - ct * vty
-        ftz = -kt * uz - ct * vtz
-        ft2 = ftx * ftx + fty * fty + ftz * ftz
+        vtx = _fma(-vn, nx, vrx)
+        vty = _fma(-vn, ny, vry)
+        vtz = _fma(-vn, nz, vrz)
+        un = _fma(uz, nz, _fma(uy, ny, ux * nx))
+        ux = _fma(vtx, dt, _fma(-un, nx, ux))
+        uy = _fma(vty, dt, _fma(-un, ny, uy))
+        uz = _fma(vtz, dt, _fma(-un, nz, uz))
+        ftx = _fma(-kt, ux, -ct * vtx)
+        fty = _fma(-kt, uy, -ct * vty)
+        ftz = _fma(-kt, uz, -ct * vtz)
+        ft2 = _fma(ftz, ftz, _fma(fty, fty, ftx * ftx))
         lim = mu * fn
         if ft2 > lim * lim:
             sc = lim / math.sqrt(ft2)
@@ -113,19 +153,19 @@ def _contact(coefficients, friction, rolling, delta, r_eff, m_eff, e_star, g_sta
             fty *= sc
             ftz *= sc
             if kt > 0.0:
-                ux = -(ftx + ct * vtx) / kt
-                uy = -(fty + ct * vty) / kt
-                uz = -(ftz + ct * vtz) / kt
+                ux = -_fma(ct, vtx, ftx) / kt
+                uy = -_fma(ct, vty, fty) / kt
+                uz = -_fma(ct, vtz, ftz) / kt
             else:
                 ux = 0.0
                 uy = 0.0
                 uz = 0.0
-        fx += ftx
-        fy += fty
-        fz += ftz
-        cx = ny * ftz - nz * fty
-        cy = nz * ftx - nx * ftz
-        cz = nx * fty - ny * ftx
+        fx = _fma(-fn, nx, ftx)
+        fy = _fma(-fn, ny, fty)
+        fz = _fma(-fn, nz, ftz)
+        cx = _fma(ny, ftz, -nz * fty)
+        cy = _fma(nz, ftx, -nx * ftz)
+        cz = _fma(nx, fty, -ny * ftx)
     rx = 0.0
     ry = 0.0
     rz = 0.0
@@ -237,7 +277,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         dy -= ly * math.floor(dy / ly + 0.5)
                     if pz:
                         dz -= lz * math.floor(dz / lz + 0.5)
-                    d2 = dx * dx + dy * dy + dz * dz
+                    d2 = _fma(dz, dz, _fma(dy, dy, dx * dx))
                     rj = rad[j]
                     s = ri + rj
                     if d2 >= s * s:
