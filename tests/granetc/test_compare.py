@@ -115,28 +115,100 @@ def test_summary_keys_and_files(runs):
     assert lo < hi and hi == pytest.approx(float(np.max(sv)), rel=0.5)
 
 
-def test_acceptance_on_the_test_bed(runs):
-    """Issue 13's acceptance, with alpha_w: the continuum within the DEM bins' spread, heat flow within 5 %.
+def test_acceptance_on_the_test_bed(runs, monkeypatch):
+    """Issue 13's acceptance, with alpha_w: the heat flow within 5 % and the bulk profile consistent with the DEM
+    bins; and both criteria fail for a wrong law or a wrong wall model (mutations).
 
     The heat flow is judged over three realisations of the law (RVE seeds 2, 3, 4; the bed is the same, from
     the cache): one law from 2 x 200-sphere replicates is a random draw (its k scatters by several %), and
     single draws fall on both sides of 5 % (measured, heat-flow error with alpha_w for seeds 2 / 3 / 4: fixed
-    time step +4.2 / +5.8 / +6.3 %, the adaptive default +5.6 / +3.0 / +5.5 %)."""
+    time step +4.2 / +5.8 / +6.3 %, the adaptive default +5.6 / +3.0 / +5.5 %; round 9, fecf7ca's kernel
+    -4.4 / +1.0 / -2.3 %, the FMA kernel +0.0 / +2.8 / +1.0 %).
+
+    The bulk profile (issue 12, round 9): it was "each of the 6 bulk bins within the DEM spread (the std of the
+    bin over 4 sub-columns), for every law seed". For an exact model a bin is within with probability
+    P(|t_3| <= 2) = 0.861 (``dem.profiles.exact_model_fraction_within_spread``: the bin mean's error is the
+    spread / 2, the spread itself has 3 degrees of freedom), so all 6 are within with 0.861^6 = 0.41 (bins
+    taken independent): a false-failure rate near 60 % per bed realisation, and any round-off change re-draws
+    the bed. Measured over law seeds 2-9 (benchmarks/results/r9_fma9/compare_seeds_*.json): fecf7ca's bed,
+    0 of 48 bin tests outside; the same bed settled by the FMA kernel, 3 of 48 (seeds 3, 7, 9: one bin
+    each), so the old test failed there on seed 3 for no physical reason. The criterion now is the
+    chi-square of the bulk bins against the standard errors of the bin means from the 16-sub-column spread
+    (``profile_chi2_bulk``: each term F(1, 15) for an exact model), p >= 0.01 for every law seed: a
+    false-failure rate of about 1 % per bed (somewhat more: neighbouring bins are correlated, which the
+    independent-bin null ignores). Measured p, seeds 2-9: 0.70-0.79 on fecf7ca's bed, 0.51-0.75 on the FMA
+    kernel's. Mutations that must fail, run below on the same bed (measured on both beds, seeds 2-4): the law's
+    K times 0.9 or 1.1 fails on the heat flow (mean -10.5 / +6.5 % on fecf7ca's bed, -7.7 / +10.0 % on the FMA
+    kernel's); the DEM side's alpha_w of both heated walls halved fails on the profile (chi2 77-127 for 6 bins,
+    p < 1e-4 on every seed and bed; doubled: p <= 0.003). A uniformly scaled law hardly moves the bulk profile
+    (p 0.29-0.75 at 0.9 and 1.1): the heat flow is what sees it; a 5 % law error is within the 5 % heat-flow
+    tolerance (the continuum's own error here is -2 to +3 %); alpha_w times 0.7 fails on both beds (smallest p
+    of the three seeds 0.005 / 0.0009), times 1.5 on neither (0.041 / 0.011; the old criterion caught that one
+    too, at its ~60 % false-failure rate). Never loosened: the 5 % and the spread are the physics tolerances;
+    only the statistic that judges "within the spread" changed."""
+    seeds = (2, 3, 4)
+
+    class ScaledLaw:  # a law whose K is off by a constant factor (mutation)
+        def __init__(self, law, factor):
+            self.law, self.factor = law, factor
+
+        def K(self, *a, **k):
+            return self.factor * np.asarray(self.law.K(*a, **k), float)
+
+        def k(self, *a, **k):
+            return self.factor * np.asarray(self.law.k(*a, **k), float)
+
+        def to_dict(self):
+            return {**self.law.to_dict(), "mutation_factor": self.factor}
+
+        def __getattr__(self, name):
+            if name == "law":
+                raise AttributeError(name)
+            return getattr(self.law, name)
+
+    def summaries(law_factor=1.0, alpha_factor=1.0, seeds=seeds):
+        out = [runs["first"]] if (law_factor, alpha_factor) == (1.0, 1.0) else []
+        with monkeypatch.context() as mp:
+            law, side = compare._law, compare._dem_side
+            if law_factor != 1.0:
+                mp.setattr(compare, "_law", lambda *a, **k: {**(d := law(*a, **k)),
+                                                              "law": ScaledLaw(d["law"], law_factor)})
+            if alpha_factor != 1.0:
+                mp.setattr(compare, "_dem_side", lambda *a, **k: {**(d := side(*a, **k)), "walls": {
+                    w: dataclasses.replace(c, alpha_w=c.alpha_w * alpha_factor) for w, c in d["walls"].items()}})
+            for seed in seeds[len(out):]:
+                sweep = {**TEST_COMPARE["sweep"], "seed": seed}
+                o = run_scene(scene_from_mapping(_scene(runs["cache"], sweep=sweep), name=f"seed{seed}"), None,
+                              progress=False)
+                assert o["dem"]["bed_cache"]["cached"]  # the same bed, another law
+                out.append(o)
+        return out
+
+    def heat_flow_ok(ss):
+        errors = [s["heat_flow_relative_error"]["with_alpha_w"] for s in ss]
+        return abs(float(np.mean(errors))) < 0.05, errors
+
+    def profile_ok(ss):
+        p = [s["profile_chi2_bulk"]["with_alpha_w"]["p_value"] for s in ss]
+        return min(p) >= 0.01, p
+
+    ss = summaries()
+    assert ss[0]["profile_chi2_bulk"]["with_alpha_w"]["bins"] == 6 and ss[0]["profile_chi2_bulk"]["with_alpha_w"][
+        "spread_dof"] == 15
+    ok, errors = heat_flow_ok(ss)
+    assert ok, errors
+    ok, p = profile_ok(ss)
+    assert ok, p
+    # the mutations: a law 10 % off fails on the heat flow, a wall model with half the alpha_w on the profile
+    for factor in (0.9, 1.1):
+        ok, errors = heat_flow_ok(summaries(law_factor=factor))
+        assert not ok, (factor, errors)
+    ok, p = profile_ok(summaries(alpha_factor=0.5, seeds=(2,)))
+    assert not ok, p
     s = runs["first"]
-    errors = [s["heat_flow_relative_error"]["with_alpha_w"]]
-    for seed in (3, 4):
-        sweep = {**TEST_COMPARE["sweep"], "seed": seed}
-        other = run_scene(scene_from_mapping(_scene(runs["cache"], sweep=sweep), name=f"seed{seed}"), None,
-                          progress=False)
-        assert other["dem"]["bed_cache"]["cached"]  # the same bed, another law
-        errors.append(other["heat_flow_relative_error"]["with_alpha_w"])
-        assert other["profile_fraction_within_spread_bulk"]["with_alpha_w"] == 1.0
-    assert abs(float(np.mean(errors))) < 0.05, errors
-    # every bulk bin (beyond wall_margin) within the DEM spread; the near-wall layers, which the two-parameter
-    # model lumps into alpha_w, may miss it (measured: 1 of 10 bins on Debian 12, 3 of 10 with Debian 13's
-    # Numba and NumPy round-off: the first at the hot wall and the last two at the cold wall, as on the
-    # reference bed; docs/scenes.md)
-    assert s["profile_fraction_within_spread_bulk"]["with_alpha_w"] == 1.0
+    # the near-wall layers, which the two-parameter model lumps into alpha_w, may miss the spread (measured: 1 of
+    # 10 bins on Debian 12, 3 of 10 with Debian 13's Numba and NumPy round-off: the first at the hot wall and the
+    # last two at the cold wall, as on the reference bed; docs/scenes.md)
     assert s["profile_fraction_within_spread"]["with_alpha_w"] >= 0.7
     # alpha_w matters: without it the wall jump is missing and the heat flow is too large
     assert s["heat_flow_relative_error"]["without_alpha_w"] > s["heat_flow_relative_error"]["with_alpha_w"]
