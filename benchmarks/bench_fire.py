@@ -35,9 +35,13 @@ from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 MAT = dem.get_material("zhang2011")
 #: the settling cap off: cap and contact fraction the same in every phase (the default before round 7), the ramp's
 #: cap too (the Rayleigh-based step in the ramp is the default since round 8)
-NO_SETTLE = dict(settle_max_time_step_factor=None, settle_contact_time_step_factor=None, ramp_max_time_step_factor=None)
-#: round 7's default: the settling cap, the ramp at the approach's cap
-R7 = dict(settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6, ramp_max_time_step_factor=None)
+NO_SETTLE = dict(settle_max_time_step_factor=None, settle_contact_time_step_factor=None, ramp_max_time_step_factor=None,
+                 spin_time_step_limit=None)
+#: round 7's default: the settling cap, the ramp at the approach's cap (no spin limit: round 9's default)
+R7 = dict(settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6, ramp_max_time_step_factor=None,
+          spin_time_step_limit=None)
+#: round 8's default: round 9's without the spin limit in the settling
+R8 = dict(spin_time_step_limit=None)
 #: the candidate protocols (CompressionSettings changes from the defaults)
 FIXED = dict(max_time_step_factor=1.0, continuation_stress_ratio=None, **NO_SETTLE)  # the protocol before issue 12
 CONT = dict(continuation_stress_ratio=1.4e-4)
@@ -55,9 +59,11 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
                             **R7),  # round 7's default
              "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT, **R7),
              "dt1-s3": dict(max_time_step_factor=1.0, continuation_stress_ratio=None,  # the fixed step until the
-                            settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6),  # settling phase
-             "default": {},  # dem.CompressionSettings() as it is (dt2-s3 with the ramp at dt_R since round 8)
-             "default-cont": dict(CONT)}  # "default": dem.CompressionSettings() as it is (dt2)
+                            settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6,  # settling phase
+                            spin_time_step_limit=None),
+             "r8": dict(R8), "r8-cont": dict(CONT, **R8),  # round 8's default (the spin limit off)
+             "default": {},  # dem.CompressionSettings() as it is (dt2-s3 with the ramp at dt_R since round 8, the
+             "default-cont": dict(CONT)}  # spin limit in the settling since round 9)
 
 
 def settings_of(name: str, args) -> "dem.CompressionSettings":
@@ -169,8 +175,9 @@ def main(argv=None) -> int:
                          "cells, docs/dem.md), dt2-cont / dt3-cont = those with the stress-following continuation "
                          "(continuation_stress_ratio 1.4e-4), dt2-s3 = dt2 with cap 3 / 0.6 in the settling phase only, "
                          "dt2-s3-cont = that with the continuation (dt2-s3 = round 7's default), default = dem.CompressionSettings() (dt2-s3 "
-                         "with the ramp at dt_R, ramp_max_time_step_factor 1, since round 8), "
-                         "default-cont = that with the continuation")
+                         "with the ramp at dt_R, ramp_max_time_step_factor 1, since round 8, and the spin limit in the "
+                         "settling, spin_time_step_limit 'settle', since round 9), default-cont = that with the "
+                         "continuation, r8 / r8-cont = round 8's default (the spin limit off)")
     ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
                     help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '
                          '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')

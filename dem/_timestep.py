@@ -123,3 +123,37 @@ def servo_limit_ratio(wall_mode, wall_mass, ww, wfn, wov, cell_mode, cell_mass, 
                 if r < best:
                     best = r
     return best
+
+
+@njit(cache=True, parallel=True)
+def rotation_limit_ratio(inv_inertia, rad, mat, kt_tab, wall_kt, pi, pj, inc_ptr, inc_idx, pfn, pov, wptr, wfn,
+                         wov):  # pragma: no cover - jitted
+    """min_p I_p / (r_p^2 sum_c k_t,c) over the particles with touching contacts (s^2): the ratio of a sphere's
+    rotation, its tangential springs k_t acting at the lever arm r_p on its moment of inertia I_p = 0.4 m_p r_p^2;
+    inf when there is none. k_t,c = kt_tab[a, b] 1.5 F_n / delta (the Mindlin k_t = 8 G* sqrt(R* delta) over the
+    Hertz tangent 2 E* sqrt(R* delta), i.e. kt_tab = 4 G* / E*; 0 without friction) for a pair of materials a, b,
+    and wall_kt[a] 1.5 F_n / delta for a wall contact (0 for frictionless walls). ``pi``/``pj``: both ends of every
+    pair; the rest as in ``contact_limit_ratio``.
+
+    With k_t / k_n = 2 (1 - nu) / (2 - nu) (~0.86 at nu = 0.25) and I = 0.4 m r^2 this ratio is ~0.47 of the
+    translational one, so a step set by the normal stiffness alone is ~1.5 times too long for the spin modes
+    (docs/dem.md "round 8: a lattice that would not come to rest")."""
+    n = inv_inertia.shape[0]
+    ratio = np.empty(n)
+    for p in prange(n):
+        k = 0.0
+        for e in range(inc_ptr[p], inc_ptr[p + 1]):
+            c = inc_idx[e]
+            if c < 0:
+                c = -c - 1
+            if pov[c] > 0.0:
+                k += kt_tab[mat[pi[c]], mat[pj[c]]] * 1.5 * pfn[c] / pov[c]
+        for e in range(wptr[p], wptr[p + 1]):
+            if wov[e] > 0.0:
+                k += wall_kt[mat[p]] * 1.5 * wfn[e] / wov[e]
+        ratio[p] = 1.0 / (inv_inertia[p] * rad[p] * rad[p] * k) if k > 0.0 else np.inf
+    best = np.inf
+    for p in range(n):
+        if ratio[p] < best:
+            best = ratio[p]
+    return best

@@ -40,6 +40,8 @@ logger = logging.getLogger(__name__)
 
 #: values of ``CompressionSettings.minimiser``
 MINIMISERS = ("none", "fire", "fire-settle")
+#: values of ``CompressionSettings.spin_time_step_limit``: off, in every phase, in the settling phase only
+SPIN_TIME_STEP_LIMITS = (None, "always", "settle")
 
 
 def _from_mapping(cls, d: Mapping[str, Any]):
@@ -129,7 +131,8 @@ class CompressionSettings:
             only, cap 2 for the densification; it passed the 10-seed replicate test at 10 kPa, 100 kPa, 1 MPa and
             10 MPa, docs/dem.md). It applies with ``max_time_step_factor`` = 1 too: the fixed step of before issue
             12 is ``max_time_step_factor = 1, settle_max_time_step_factor = None,
-            settle_contact_time_step_factor = None`` (``FIXED_STEP``, with ``ramp_max_time_step_factor`` None too);
+            settle_contact_time_step_factor = None`` (``FIXED_STEP``, with ``ramp_max_time_step_factor`` and
+            ``spin_time_step_limit`` None too);
             None for both = the protocol of round 6 (cap 2 throughout, with ``ramp_max_time_step_factor`` None).
         settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None
             (the same throughout). Default 0.6.
@@ -140,6 +143,18 @@ class CompressionSettings:
             +0.0022 against the fixed step on 20 seeds, a step-size effect of the dynamic densification; the fixed
             step in the ramp removes it, at 0.86-1.09x round 7's steps from 10 kPa to 10 MPa, docs/dem.md). None =
             round 7's protocol. Above 1 with ``max_time_step_factor`` 1 it turns the step control on by itself.
+        spin_time_step_limit: the spheres' spin on their tangential springs in the adaptive step's contact limit:
+            ``"settle"`` (the default since issue 12 round 9: in the settling phase), ``"always"`` (every phase) or
+            None (off: round 8's protocol and record). The contact limit then also takes ``contact_time_step_factor``
+            (``settle_contact_time_step_factor`` in the settling) sqrt(min_p I_p / (r_p^2 sum_c k_t,c)) over the
+            particles with touching contacts (``dem._timestep.rotation_limit_ratio``: the Mindlin k_t = 8 G*
+            sqrt(R* delta), computed as 4 G*/E* x 1.5 F_n / delta, an upper bound for the linear law as the normal
+            term is; wall contacts with ``wall_friction`` > 0 count; frictional packings only). With I = 0.4 m r^2
+            and k_t / k_n ~ 0.86 this term is ~0.47 of the translational one, so the settling cap's step (set by the
+            normal stiffnesses) was ~1.5x too long for the spin modes, where the sign-based local damping of the
+            torques drove a spin limit cycle (a jittered FCC lattice never came to rest; docs/dem.md "round 9").
+            It passed the replicate test at 10 kPa (20 seeds), 100 kPa, 1 MPa and 10 MPa. Only with the adaptive
+            step (not with ``FIXED_STEP``, a fixed ``time_step`` or a FIRE minimiser).
     """
 
     contact_model: str = "hertz"
@@ -173,6 +188,7 @@ class CompressionSettings:
     settle_max_time_step_factor: float | None = 3.0
     settle_contact_time_step_factor: float | None = 0.6
     ramp_max_time_step_factor: float | None = 1.0
+    spin_time_step_limit: str | None = "settle"
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -233,6 +249,9 @@ class CompressionSettings:
             if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                       and v >= 1.0):
                 raise ValueError(f"{name} must be a finite number >= 1, or None; got {v!r}")
+        if self.spin_time_step_limit not in SPIN_TIME_STEP_LIMITS:
+            raise ValueError(f"spin_time_step_limit must be one of {', '.join(repr(m) for m in SPIN_TIME_STEP_LIMITS)},"
+                             f" got {self.spin_time_step_limit!r}")
         g = tuple(self.gravity)
         if len(g) != 3 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in g):
             raise ValueError(f"gravity must be three finite numbers (m/s^2), got {self.gravity!r}")
@@ -264,7 +283,8 @@ class CompressionSettings:
 #: the ``CompressionSettings`` changes that give the fixed Rayleigh-based step of before issue 12 (no adaptive step,
 #: the settling cap off)
 FIXED_STEP: dict[str, Any] = {"max_time_step_factor": 1.0, "settle_max_time_step_factor": None,
-                              "settle_contact_time_step_factor": None, "ramp_max_time_step_factor": None}
+                              "settle_contact_time_step_factor": None, "ramp_max_time_step_factor": None,
+                              "spin_time_step_limit": None}
 
 #: fields of ``CompressionSettings`` that are off at None (round 6, issue 12), with the fields only they read;
 #: left out of ``to_record`` while off, so a store or key made before the field existed matches the field set off.
@@ -275,6 +295,7 @@ OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
     "settle_max_time_step_factor": (),
     "settle_contact_time_step_factor": (),
     "ramp_max_time_step_factor": (),  # on (1) by default since round 8: None = round 7's protocol and record
+    "spin_time_step_limit": (),  # round 9: None = no spin limit in the step control (round 8's record)
 }
 
 
@@ -600,6 +621,10 @@ class _Engine:
         wtab = wtab.copy()
         wtab[:, 3] = self.s.wall_friction
         self.wtab = np.ascontiguousarray(wtab)
+        # k_t / k_n of the Hertz-Mindlin springs (8 G* over the tangent 2 E*) per material pair and for the walls
+        # (0 where frictionless), for the spin limit of the adaptive step (dem._timestep.rotation_limit_ratio)
+        self.kt_tab = np.ascontiguousarray(4.0 * self.ptab[..., 1] / self.ptab[..., 0] * (self.ptab[..., 3] > 0))
+        self.wall_kt = np.ascontiguousarray(4.0 * wtab[:, 1] / wtab[:, 0] * (wtab[:, 3] > 0))
 
     def set_materials(self, materials) -> None:
         """Swap the contact constants for those of ``materials`` (the same densities: the masses stay) and reset
@@ -1026,13 +1051,15 @@ class _TimeStepControl:
         self.ramp = settings.ramp_max_time_step_factor  # the ramp's cap (phase 0), None = max_time_step_factor
         self.cap = float(settings.max_time_step_factor)
         self.lowest = math.inf    # the smallest step set (s)
-        self.particle_ratio = self.servo_ratio = math.inf  # the last check's two ratios (s^2), for tests
+        self.particle_ratio = self.servo_ratio = self.rotation_ratio = math.inf  # the last check's ratios (s^2)
+        self.spin = settings.spin_time_step_limit  # None, "always" or "settle"
+        self.spin_on = self.spin == "always"
 
     def contact_limit(self) -> float:
         """contact_time_step_factor sqrt(min(min_p m_p / sum_c k_c, min_w m_w / K_w)) (s) over the particles and
         the servo walls and servo cell axes (``dem._timestep.contact_limit_ratio``, ``servo_limit_ratio``: jitted
         passes over the particles and the wall candidates); inf without contacts."""
-        from ._timestep import contact_limit_ratio, servo_limit_ratio
+        from ._timestep import contact_limit_ratio, rotation_limit_ratio, servo_limit_ratio
 
         e = self.eng
         r = contact_limit_ratio(e.mass, e.inc_ptr, e.inc_idx, e.pfn, e.pov, e.wptr, e.wfn, e.wov)
@@ -1041,12 +1068,16 @@ class _TimeStepControl:
         self.servo_ratio = servo_limit_ratio(e.wall_mode, e.wall_mass, e.ww, e.wfn, e.wov, e.cell_mode, e.cell_mass,
                                              e.pos, e.length, e.periodic, e.ptr, e.pj, e.pfn, e.pov,
                                              float(e.s.servo_gain))
+        if self.spin_on and e.friction:  # the spheres' spin on their tangential springs (round 9)
+            self.rotation_ratio = rotation_limit_ratio(e.inv_inertia, e.rad, e.mat, e.kt_tab, e.wall_kt, e.pi, e.pj,
+                                                       e.inc_ptr, e.inc_idx, e.pfn, e.pov, e.wptr, e.wfn, e.wov)
         self.particle_ratio = r
-        return self.factor * math.sqrt(min(r, self.servo_ratio))
+        return self.factor * math.sqrt(min(r, self.rotation_ratio, self.servo_ratio))
 
     def __call__(self) -> None:
         phase = self.log.phase if self.log is not None else 1
         cap, frac = self.settle if phase == len(PHASES) - 1 else (self.ramp if phase == 0 else None, None)
+        self.spin_on = self.spin == "always" or (self.spin == "settle" and phase == len(PHASES) - 1)
         self.dt_max = (self.cap if cap is None else cap) * self.dt_rayleigh
         self.factor = self.base_factor if frac is None else float(frac)
         limit = self.contact_limit()

@@ -1,7 +1,11 @@
-"""A 2x2x2 FCC lattice between servo walls, its positions moved by 1e-6 of the radius (docs/dem.md "Round 8: a
-lattice that would not come to rest"): with the default settling step (2.5 dt_R here) the Cundall damping of the
-spins keeps a sliding limit cycle going; the documented workarounds, a settling cap of 2 or no local damping in the
-settling, bring it to rest within a few hundred steps, while the exact lattice is static in 200 steps either way."""
+"""A 2x2x2 FCC lattice between servo walls, its positions moved by 1e-12 or 1e-6 of the radius (docs/dem.md
+"Round 8: a lattice that would not come to rest", "round 9"): at round 8's settling step (2.5 dt_R here, set by the
+normal stiffnesses alone) the Cundall damping of the spins keeps a sliding spin limit cycle going. Since round 9 the
+settling step also respects the spheres' spin on their tangential springs (``spin_time_step_limit = "settle"``, the
+default), and the lattice is static within a few hundred steps; with that limit off the cycle is back (the check
+that this test still sees the mechanism), and round 8's documented workarounds still work."""
+import math
+
 import numpy as np
 import pytest
 
@@ -9,6 +13,7 @@ import dem
 from dem.packing import Packing, fcc
 
 R = 1.5e-3
+MAT = dem.get_material("zhang2011")
 
 
 def _jittered(eps):
@@ -18,10 +23,7 @@ def _jittered(eps):
                    p.periodic)
 
 
-@pytest.mark.parametrize("changes", [{"settle_max_time_step_factor": 2.0}, {"settle_local_damping": 0.0}])
-def test_the_jittered_lattice_comes_to_rest_with_the_documented_workarounds(changes):
-    s = dem.CompressionSettings(max_steps=3000).replace(**changes)
-    res = dem.compress(_jittered(1e-6), (dem.get_material("zhang2011"),), 1e5, settings=s)
+def _check_static(res, s):
     assert res.converged and res.n_steps <= 500
     assert res.unbalanced_force_ratio < s.unbalanced_force_tol
     # no rattler: every sphere of the lattice stays in the load-carrying skeleton
@@ -29,7 +31,36 @@ def test_the_jittered_lattice_comes_to_rest_with_the_documented_workarounds(chan
     np.testing.assert_allclose(np.diag(res.stress_tensor), 1e5, rtol=5e-3)
 
 
+@pytest.mark.parametrize("eps", [1e-12, 1e-6])
+def test_the_jittered_lattice_comes_to_rest_by_default(eps):
+    s = dem.CompressionSettings(max_steps=3000)
+    assert s.spin_time_step_limit == "settle"
+    res = dem.compress(_jittered(eps), (MAT,), 1e5, settings=s)
+    _check_static(res, s)
+    # the spin limit set the settling step: below round 8's 2.5 dt_R (about 1.7 dt_R)
+    dt_r = s.time_step_factor * dem.critical_time_step(res.packing.radii, (MAT,))
+    assert 1.0 < res.time_step / dt_r < 2.0
+
+
+def test_without_the_spin_limit_the_limit_cycle_is_back():
+    """Round 8's protocol (the spin limit off): the jittered lattice is not static after 3000 steps (it was not
+    after 2e5 either), a net force of the order of the contact forces on the spinning spheres."""
+    s = dem.CompressionSettings(max_steps=3000, spin_time_step_limit=None)
+    res = dem.compress(_jittered(1e-6), (MAT,), 1e5, settings=s)
+    assert not res.converged
+    assert res.unbalanced_force_ratio > 0.3
+    dt_r = s.time_step_factor * dem.critical_time_step(res.packing.radii, (MAT,))
+    assert res.time_step / dt_r == pytest.approx(2.5, abs=0.1)
+
+
+@pytest.mark.parametrize("changes", [{"settle_max_time_step_factor": 2.0}, {"settle_local_damping": 0.0}])
+def test_round_8s_workarounds_still_bring_it_to_rest(changes):
+    s = dem.CompressionSettings(max_steps=3000, spin_time_step_limit=None).replace(**changes)
+    res = dem.compress(_jittered(1e-6), (MAT,), 1e5, settings=s)
+    _check_static(res, s)
+
+
 def test_the_exact_lattice_is_static_at_the_default_step():
-    res = dem.compress(_jittered(0.0), (dem.get_material("zhang2011"),), 1e5,
-                       settings=dem.CompressionSettings(max_steps=3000))
+    res = dem.compress(_jittered(0.0), (MAT,), 1e5, settings=dem.CompressionSettings(max_steps=3000))
     assert res.converged and res.n_steps <= 300
+    assert math.isfinite(res.time_step)

@@ -89,8 +89,10 @@ ROUND6_RESOLVED_KEY = "c0332b0c"
 ROUND7_KEY = "4ea2016804ec8b58-234bc8ed"
 #: the same with round 8's defaults (the ramp at the Rayleigh-based step, ramp_max_time_step_factor 1)
 ROUND8_KEY = "4ea2016804ec8b58-5bf70638"
+#: round 8's defaults: no spin limit in the settling step (round 9's default; its key in test_upscale_resolved_spin.py)
+ROUND8 = {"spin_time_step_limit": None}
 #: round 7's defaults: the ramp's cap as the approach's
-ROUND7 = {"ramp_max_time_step_factor": None}
+ROUND7 = {"ramp_max_time_step_factor": None, **ROUND8}
 
 
 def test_the_settling_cap_default_moves_the_key_and_refuses_a_round_6_store(tmp_path):
@@ -126,8 +128,8 @@ def test_the_ramp_cap_default_moves_the_key_and_refuses_a_round_7_store(tmp_path
     round 7's defaults (no ramp field) is refused naming the key, and the field set to None (round 7's protocol)
     gives round 7's key again and resumes that store."""
     assert dem.CompressionSettings().ramp_max_time_step_factor == 1.0
-    spec = SweepSpec.from_mapping(DEM)
-    assert spec.cache_key() == ROUND8_KEY != ROUND7_KEY
+    spec = SweepSpec.from_mapping({**DEM, "compression": dict(ROUND8)})  # round 8's defaults (round 9's: the spin)
+    assert spec.cache_key().split("-")[1] == ROUND8_KEY.split("-")[1] != ROUND7_KEY.split("-")[1]
     now = spec.resolved_settings()
     assert now["compression"]["ramp_max_time_step_factor"] == 1.0
     old = SweepSpec.from_mapping({**DEM, "compression": dict(ROUND7)})

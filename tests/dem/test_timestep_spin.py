@@ -1,0 +1,103 @@
+"""The spin term of the adaptive step's contact limit (issue 12 round 9, ``spin_time_step_limit``): a sphere's
+rotation on its tangential springs, I_p / (r_p^2 sum_c k_t,c) with the Mindlin k_t = 8 G* sqrt(R* delta), against
+exact lattice answers, and where it applies (the settling phase by default, frictional packings only)."""
+import math
+
+import numpy as np
+import pytest
+
+from dem import CompressionSettings, get_material, simple_cubic
+from dem.contact import pair_tables
+
+MAT = get_material("zhang2011")
+
+
+def _squeezed_cubic(r=1e-3, delta=2e-7):
+    """A periodic 3^3 simple cubic lattice at spacing a = 2r - delta: 6 contacts per sphere, each of overlap delta."""
+    a = 2 * r - delta
+    p = simple_cubic((3, 3, 3), r, periodic=(True, True, True))
+    return type(p)(p.positions * (a / (2 * r)), p.radii, p.box_lo * (a / (2 * r)), p.box_hi * (a / (2 * r)),
+                   p.periodic)
+
+
+def _control(packing, settings, mech=frozenset({"friction"}), phase=None):
+    from dem.compress import PHASES, _Engine, _PhaseLog, _TimeStepControl
+
+    eng = _Engine(packing, (MAT,), np.full(3, 1e5), mech, settings)
+    eng.run(1)
+    log = None
+    if phase is not None:
+        log = _PhaseLog(settings)
+        log.phase = PHASES.index(phase)
+    return eng, _TimeStepControl(eng, settings, log)
+
+
+def test_the_spin_limit_of_a_cubic_lattice_is_its_moment_of_inertia_over_six_mindlin_springs():
+    """Every sphere of the lattice has 6 contacts of k_t = 8 G* sqrt(R* delta) (R* = r/2) acting at the lever arm r
+    on I = 0.4 m r^2: the spin ratio is 0.4 m / (6 k_t); the translational one m / (6 k_n) with the Hertz tangent
+    k_n = 2 E* sqrt(R* delta). For zhang2011 the spin ratio is the smaller (k_t / k_n = 4 G*/E* > 0.4), so with the
+    spin limit on it sets the step: C sqrt(0.4 m / (6 k_t))."""
+    r, delta = 1e-3, 2e-7
+    s = CompressionSettings(max_time_step_factor=1000.0, contact_time_step_factor=0.4, spin_time_step_limit="always")
+    eng, ctl = _control(_squeezed_cubic(r, delta), s)
+    ptab = pair_tables((MAT,))[0]
+    e_star, g_star = ptab[0, 0, 0], ptab[0, 0, 1]
+    sq = math.sqrt(0.5 * r * delta)
+    k_n, k_t = 2.0 * e_star * sq, 8.0 * g_star * sq
+    m = 4 / 3 * math.pi * r ** 3 * MAT.density
+    assert 0.4 / k_t < 1.0 / k_n  # the spin binds for this material
+    ctl()
+    assert ctl.particle_ratio == pytest.approx(m / (6 * k_n), rel=1e-9)
+    assert ctl.rotation_ratio == pytest.approx(0.4 * m / (6 * k_t), rel=1e-9)
+    assert eng.dt == pytest.approx(0.4 * math.sqrt(0.4 * m / (6 * k_t)), rel=1e-9)
+    # off: the translational term alone, as before round 9
+    eng, ctl = _control(_squeezed_cubic(r, delta), s.replace(spin_time_step_limit=None))
+    ctl()
+    assert ctl.rotation_ratio == math.inf
+    assert eng.dt == pytest.approx(0.4 * math.sqrt(m / (6 * k_n)), rel=1e-9)
+
+
+def test_the_spin_limit_counts_the_wall_contacts_with_the_walls_own_springs():
+    """One sphere squeezed by delta between two z walls with wall friction: two contacts of k_t = 8 G*_w sqrt(r
+    delta) (G*_w the sphere-wall constant of dem.contact.pair_tables); frictionless walls add none."""
+    from dem import Packing
+    from dem.compress import _Engine, _TimeStepControl
+
+    r, delta = 1e-3, 2e-6
+    p = Packing(np.zeros((1, 3)), np.array([r]), np.full(3, -2 * r), np.array([2 * r, 2 * r, r]))
+    s = CompressionSettings(max_time_step_factor=1000.0, contact_time_step_factor=0.5, wall_friction=0.3,
+                            spin_time_step_limit="always")
+    eng = _Engine(p, (MAT,), np.array([0.0, 0.0, 1e5]), frozenset({"friction"}), s)
+    eng.wall_pos[4:] = (-(r - delta), r - delta)
+    eng.rebuild()
+    eng.run(1)
+    ctl = _TimeStepControl(eng, s)
+    ctl()
+    g_w = pair_tables((MAT,))[1][0, 1]
+    m = 4 / 3 * math.pi * r ** 3 * MAT.density
+    assert ctl.rotation_ratio == pytest.approx(0.4 * m / (2 * 8.0 * g_w * math.sqrt(r * delta)), rel=1e-9)
+    eng = _Engine(p, (MAT,), np.array([0.0, 0.0, 1e5]), frozenset({"friction"}), s.replace(wall_friction=0.0))
+    eng.wall_pos[4:] = (-(r - delta), r - delta)
+    eng.rebuild()
+    eng.run(1)
+    ctl = _TimeStepControl(eng, s.replace(wall_friction=0.0))
+    ctl()
+    assert ctl.rotation_ratio == math.inf
+
+
+@pytest.mark.parametrize("phase, on", [("ramp", False), ("approach", False), ("settling", True)])
+def test_the_default_spin_limit_applies_in_the_settling_phase_only(phase, on):
+    assert CompressionSettings().spin_time_step_limit == "settle"
+    s = CompressionSettings(max_time_step_factor=1000.0, settle_max_time_step_factor=1000.0)
+    eng, ctl = _control(_squeezed_cubic(), s, phase=phase)
+    ctl()
+    assert (ctl.rotation_ratio < math.inf) == on
+    # frictionless spheres have no tangential springs: never
+    eng, ctl = _control(_squeezed_cubic(), s, mech=frozenset(), phase=phase)
+    ctl()
+    assert ctl.rotation_ratio == math.inf
+
+
+def test_a_bad_spin_limit_is_rejected_naming_the_choices():
+    with pytest.raises(ValueError, match=r"spin_time_step_limit must be one of None, 'always', 'settle'"):
+        CompressionSettings(spin_time_step_limit="on")
