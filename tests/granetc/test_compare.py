@@ -238,7 +238,9 @@ def test_wall_zone_model_on_the_test_bed(runs):
                 "profile_fraction_within_particle_scatter", "profile_fraction_within_spread_near_wall"):
         assert np.isfinite(wz[key]), key
     assert abs(wz["heat_flow_relative_error"]) < 0.1
-    assert wz["profile_fraction_within_spread_bulk"] == 1.0
+    # the bulk by the acceptance's chi-square (all 6 bins within the 4-sub-column spread fails ~60 % of the bed
+    # realisations for an exact model: test_acceptance_on_the_test_bed; it failed on the FMA kernel's bed, 5 of 6)
+    assert wz["profile_chi2_bulk"]["p_value"] >= 0.01, wz["profile_chi2_bulk"]
     near, near_two = (wz[f"profile_fraction_within_spread_near_wall{k}"] for k in ("", "_two_parameter"))
     assert near >= near_two
     # over the whole profile, weighted by the bins' spreads (the max error, one bin, was a coin toss: it held on 1
