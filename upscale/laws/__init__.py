@@ -6,7 +6,9 @@ Forms (the registry :data:`LAW_FORMS`):
 - ``interp``: PCHIP in log sigma, linear in porosity, exact at the grid (:class:`InterpLaw`); from a
   table with gas-pressure/temperature axes also PCHIP in log p and linear in T;
 - ``power``: k = C sigma^m per porosity branch (:class:`PowerLaw`);
-- ``series``: the paper's Eq. (55), 1/k = G0 + n G1, n = d_ref/d (:class:`SeriesLaw`).
+- ``series``: the paper's Eq. (55), 1/k = G0 + n G1, n = d_ref/d (:class:`SeriesLaw`);
+- ``blend``: two laws blended in log sigma, one below a stress band, the other above (:class:`BlendLaw`;
+  made from two laws, not fitted).
 
 Every law has ``K(stress, porosity) -> (..., 3, 3)`` (W/(m K), vectorised),
 ``k`` (isotropic part), ``validity``, ``variables`` (its arguments), ``to_dict``;
@@ -26,15 +28,17 @@ from typing import Any, Mapping
 
 from ._base import ConductivityLaw, ConstantLaw
 from ._branches import LawRangeWarning
+from .blend import BlendLaw
 from .interp import InterpLaw
 from .power import PowerLaw
 from .series import SeriesLaw
 
-__all__ = ["ConductivityLaw", "ConstantLaw", "InterpLaw", "PowerLaw", "SeriesLaw", "LawRangeWarning",
+__all__ = ["ConductivityLaw", "ConstantLaw", "BlendLaw", "InterpLaw", "PowerLaw", "SeriesLaw", "LawRangeWarning",
            "LAW_FORMS", "FIT_FORMS", "load_law", "law_from_dict", "fit_law", "law_variables"]
 
 #: form name -> law class (each has from_dict)
-LAW_FORMS: dict[str, type] = {"constant": ConstantLaw, "interp": InterpLaw, "power": PowerLaw, "series": SeriesLaw}
+LAW_FORMS: dict[str, type] = {"constant": ConstantLaw, "interp": InterpLaw, "power": PowerLaw, "series": SeriesLaw,
+                               "blend": BlendLaw}
 #: forms that can be fitted to a table
 FIT_FORMS: dict[str, type] = {"interp": InterpLaw, "power": PowerLaw, "series": SeriesLaw}
 
@@ -46,7 +50,7 @@ def law_variables(law: Any) -> tuple[str, ...]:
 
 
 #: entries of a law's dict that hold its coefficients (fit statistics may be NaN/null: they are not read)
-_COEFFICIENT_KEYS = ("k", "tensor", "params", "data", "branches", "G0", "G1")
+_COEFFICIENT_KEYS = ("k", "tensor", "params", "data", "branches", "G0", "G1", "stress_lo", "stress_hi")
 
 
 def _non_finite(x: Any) -> bool:
