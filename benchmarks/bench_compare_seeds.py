@@ -15,6 +15,7 @@ Usage:
     PYTHONPATH=$PWD python benchmarks/bench_compare_seeds.py --seeds 1 2 3 --layers 0.75 1 1.5 2
     PYTHONPATH=$PWD python benchmarks/bench_compare_seeds.py --set \
         'compare.sweep.packing=[{kind = "random"}, {kind = "random", friction = 2.0}]'   # the round-5 law
+    PYTHONPATH=$PWD python benchmarks/bench_compare_seeds.py --set 'compare.law_blend="deposit"'  # round 9
 """
 from __future__ import annotations
 
@@ -208,11 +209,17 @@ def table(result: dict) -> str:
     row("chi² (p) without the side walls, wall-zone: all / bulk bins", lambda s, n: (
         f"{chi(side(s, 'wall_zone', 'profile_chi2')[1])}; {chi(side(s, 'wall_zone', 'profile_chi2_bulk')[1])}"))
     row("windows within the spread (of 3)", lambda s, n: f"{round(3 * s['windows_fraction_within_spread'])}")
+    row("windows: k / law − 1 (depth, within)", lambda s, n: ", ".join(
+        f"{100 * (w['k'] / w['law_k'] - 1):+.1f} % ({1e3 * w['depth_m']:.0f} mm, {'in' if w['within_spread'] else 'out'})"
+        for w in s["windows"]))
     row("windows' K_xx / (trace/3): bed / law", lambda s, n: ", ".join(
         f"{3 * w['K'][0][0] / np.trace(w['K']):.2f} / {3 * w['law_K'][0][0] / np.trace(w['law_K']):.2f}"
         for w in s["windows"]))
     row("law: RVEs, porosity band", lambda s, n: (
         f"{s['law_n_rves']}, {s['law_validity']['porosity'][0]:.3f}-{s['law_validity']['porosity'][1]:.3f}"))
+    row("law blend (compare.law_blend): deposit RVEs, band", lambda s, n: (
+        "none" if not s.get("law_blend") else
+        f"{s['law_blend']['n_rves']} deposits, {s['law_blend']['stress_Pa'][0]:g}-{s['law_blend']['stress_Pa'][1]:g} Pa"))
     row("law: RVEs' σ_h/σ_v (the bed's), the continuum's stress", lambda s, n: (
         f"{s['law_stress_ratio']:.2f} ({s['bed_stress_ratio']:.2f}), {s['stress_measure_continuum']}"))
     loo = result.get("leave_one_out") or {}
@@ -263,7 +270,7 @@ SUMMARY_KEYS = ("heat_flow_relative_error", "profile_max_error_K", "profile_frac
                 "windows_fraction_within_spread", "wall_zone", "side_walls")
 #: the keys of each window a seed's record keeps
 WINDOW_KEYS = ("depth_m", "k", "law_k", "law_k_std", "window_k_std", "within_spread", "K", "law_K", "porosity",
-               "law_sigma_Pa")
+               "law_sigma_Pa", "law_blend_weight")
 
 
 def seed_record(summary: dict) -> dict:
@@ -273,7 +280,9 @@ def seed_record(summary: dict) -> dict:
             "law_stress_ratio": summary["law"].get("stress_ratio", 1.0),
             "bed_stress_ratio": summary["law"].get("bed_stress_ratio"),
             "stress_measure_continuum": summary.get("stress_measure_continuum"),
-            "windows": [{k: w[k] for k in WINDOW_KEYS} for w in summary["windows"]]}
+            "law_blend": {k: v for k, v in (summary["law"].get("blend") or {}).items() if k != "branches"} or None,
+            "time_s_law": summary["time_s"]["law"],
+            "windows": [{k: w.get(k) for k in WINDOW_KEYS} for w in summary["windows"]]}
 
 
 def main(argv=None) -> int:

@@ -20,7 +20,9 @@ border regions of its own, :func:`dem.profiles.window_etc`).
 stresses, 6 replicates of 300 spheres; ``packing = [{kind = "deposit"}]`` takes deposited RVEs instead:
 poured under gravity into a cell periodic in x and y, measured on an interior slab, fitted on the slab's
 measured stress) gives a law (``law_form``) through :func:`upscale.cache.cached_law`, computed once per
-sweep spec; the law is queried with the porosity clipped into its band and, for a power law, the stress
+sweep spec; ``law_blend = "deposit"`` adds a second sweep of deposited RVEs (``[compare.blend_sweep]`` over the
+sweep's table, its own cache key) whose law holds below ``law_blend_stress`` and is blended in log sigma into the
+sweep's law up to its upper end (:class:`upscale.laws.BlendLaw`); the law is queried with the porosity clipped into its band and, for a power law, the stress
 extrapolated (sigma^m) past its rungs; the continuum solver solves the bed's box with the stress field ``"dem"`` (the
 measured sigma_v, sigma_h profile along the height, ``kind = "profile"``) or ``"janssen"`` (Janssen's
 solution with the lateral ratio fitted to the measured sigma_v), the law at the normal stress on the heat axis
@@ -89,6 +91,13 @@ LAW_POROSITIES = ("at_stress", "mean")
 #: others their own), "heat_axis" (each bin its own: the profile along the heat axis) or "height" (lateral
 #: heating: the bulk's profile along the height, uniform across)
 POROSITY_FIELDS = ("bulk", "heat_axis", "height")
+#: the law at low stress (``[compare].law_blend``): "none" (the sweep's law everywhere) or "deposit" (a law of
+#: deposited RVEs below ``law_blend_stress``, blended in log sigma into the sweep's law: upscale.laws.BlendLaw)
+LAW_BLENDS = ("none", "deposit")
+#: the default band of the blend (Pa, the law's stress variable): up to 450 Pa the deposits' advantage over the
+#: periodic RVEs is measured against the bed's surface windows (280-420 Pa), from 2 kPa the periodic law against
+#: the bulk's (2.1-3.0 kPa); the two laws' k cross at ~1.2 kPa, near the band's geometric mean (949 Pa)
+LAW_BLEND_STRESS = (450.0, 2000.0)
 STRESS_FIELDS = ("dem", "janssen")
 #: the environment variable naming the default cache directory (else ~/.cache/granetc)
 CACHE_ENV = "GRANETC_CACHE_DIR"
@@ -156,6 +165,16 @@ class CompareSpec:
             anisotropy and ``heat_axis`` reads it at the bed's mean stress (sigma_v + 2 sigma_h)/3: K_xx is the
             heated axis's own.
         law_form: the law fitted to the sweep (``upscale.laws.FIT_FORMS``).
+        law_blend: ``"none"`` (default: the sweep's law at every stress) or ``"deposit"``: a second sweep of
+            deposited RVEs (``blend_sweep``) gives a law for low stress, blended into the sweep's law across
+            ``law_blend_stress`` (:class:`upscale.laws.BlendLaw`: a smoothstep in log sigma; the RVEs' spread blended
+            with the same weight). Near the free surface a poured bed keeps its deep coordination, a deposit has
+            it, an isotropically compressed periodic RVE does not (docs/scenes.md).
+        law_blend_stress: (lo, hi) (Pa, in the law's stress variable): the deposit law below lo, the sweep's law
+            above hi (default :data:`LAW_BLEND_STRESS`).
+        blend_sweep: a ``[sweep]`` table over the deposit sweep's defaults (the sweep's table with
+            ``packing = [{kind = "deposit"}]``); cached and keyed as the sweep is (its own key). Only with
+            ``law_blend = "deposit"``.
         law_porosity: ``"at_stress"`` (default; a power law's branches interpolated by their porosities at the
             query's stress, :class:`upscale.laws.PowerLaw` ``porosity_at_stress``) or ``"mean"`` (by their mean
             porosities over the rungs: the form of rounds 4-6). Other law forms: not used.
@@ -196,6 +215,8 @@ class CompareSpec:
     law_stress_ratio: float | str = 1.0
     law_symmetry: str = "none"
     law_porosity: str = "at_stress"
+    law_blend: str = "none"
+    law_blend_stress: tuple[float, float] = LAW_BLEND_STRESS
     porosity_field: str = "bulk"
     mesh_cells: int = 48
     mesh_cells_height: int = 12
@@ -203,6 +224,7 @@ class CompareSpec:
     cache_dir: str | None = None
     workers: int | None = None
     sweep: Mapping[str, Any] = field(default_factory=dict)
+    blend_sweep: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         from upscale.laws import FIT_FORMS
@@ -214,6 +236,7 @@ class CompareSpec:
                               ("stress_measure", STRESS_MEASURES + ("heat_axis",)),
                               ("window_estimator", WINDOW_ESTIMATORS),
                               ("law_symmetry", LAW_SYMMETRIES), ("law_porosity", LAW_POROSITIES),
+                              ("law_blend", LAW_BLENDS),
                               ("porosity_field", POROSITY_FIELDS)):
             if getattr(self, name) not in choices:
                 raise ValueError(f"[compare].{name} must be one of {', '.join(map(repr, choices))}, "
@@ -266,6 +289,14 @@ class CompareSpec:
             raise ValueError(f"[compare].workers must be an integer >= 1, got {self.workers!r}")
         if not isinstance(self.sweep, Mapping):
             raise ValueError("[compare].sweep must be a table (a [sweep] table: stress, n_particles, replicates, ...)")
+        bs = self.law_blend_stress
+        if not (len(bs) == 2 and all(math.isfinite(v) and v > 0 for v in bs) and bs[0] < bs[1]):
+            raise ValueError(f"[compare].law_blend_stress must be two stresses 0 < lo < hi (Pa), got {list(bs)!r}")
+        if not isinstance(self.blend_sweep, Mapping):
+            raise ValueError("[compare].blend_sweep must be a table (a [sweep] table over the deposit sweep's defaults)")
+        if self.blend_sweep and self.law_blend == "none":
+            raise ValueError("[compare].blend_sweep is read only with law_blend = \"deposit\": set it, or remove "
+                             "[compare.blend_sweep]")
 
     @property
     def axis(self) -> int:
@@ -337,6 +368,20 @@ def _sweep_table(cmp: CompareSpec, column, material, effects, stress_range, stre
     return out
 
 
+def _blend_sweep_table(cmp: CompareSpec, column, material, effects, stress_range) -> dict[str, Any]:
+    """The deposit sweep of ``law_blend = "deposit"``: the sweep's table (its defaults and ``[compare.sweep]``) with
+    ``packing = [{kind = "deposit"}]`` and no stress ratio (a deposit's lid sets sigma_v alone), then
+    ``[compare.blend_sweep]`` over it."""
+    base = _sweep_table(cmp, column, material, effects, stress_range)
+    base["packing"] = [{"kind": "deposit"}]
+    user = dict(cmp.blend_sweep)
+    out = {**base, **user}
+    for key in ("thermal", "compression"):
+        if key in user and isinstance(user[key], Mapping):
+            out[key] = {**base[key], **dict(user[key])}
+    return out
+
+
 def check_side_interior(cmp: CompareSpec, column) -> None:
     """Refuse the side walls' layers on a column too narrow to measure them against an interior: lateral heating
     with ``side_wall_layer > 0`` needs ``width - 2 wall_margin >= MIN_SIDE_INTERIOR_DIAMETERS`` mean diameters."""
@@ -393,8 +438,13 @@ def build(data, effects, *, name, base_dir) -> dict:
     window_thermal, _ = stages.thermal_section({"thermal": {**thermal, "bc": "border", "directions": "xyz"}},
                                                effects - {"wall-conduction"})
     # the sweep table: validated now with a placeholder stress range (the real one comes from the bed)
-    SweepSpec.from_mapping(_sweep_table(cmp, column, material, effects, None,
-                                        0.75 if cmp.law_stress_ratio == "bed" else cmp.law_stress_ratio))
+    main = SweepSpec.from_mapping(_sweep_table(cmp, column, material, effects, None,
+                                               0.75 if cmp.law_stress_ratio == "bed" else cmp.law_stress_ratio))
+    if cmp.law_blend == "deposit":
+        if any(pk.kind == "deposit" for pk in main.packing):
+            raise ValueError("[compare].law_blend = \"deposit\" blends a deposit law into the sweep's: the sweep is "
+                             "deposits already; set law_blend = \"none\" or give [compare.sweep] periodic packings")
+        SweepSpec.from_mapping(_blend_sweep_table(cmp, column, material, effects, None))
     return {"material": material, "column": column, "compression": compression, "compare": cmp,
             "thermal": bed_thermal, "window_thermal": window_thermal,
             "path_settings": stages.path_settings_section(data, effects),
@@ -771,14 +821,12 @@ def law_stress_ratio(cmp: CompareSpec, height) -> float:
     return bed_stress_ratio(height) if cmp.law_stress_ratio == "bed" else float(cmp.law_stress_ratio)
 
 
-def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
+def _fitted_law(cmp: CompareSpec, table: Mapping[str, Any], cache_root: Path, progress: bool) -> dict[str, Any]:
+    """The law of one sweep table through :func:`upscale.cache.cached_law`, with its branches' statistics."""
     from upscale import SweepSpec, cached_law
     from upscale.table import load_table
 
-    cmp = scene.compare
-    rng = _stress_range(height)
-    ratio = law_stress_ratio(cmp, height)
-    spec = SweepSpec.from_mapping(_sweep_table(cmp, scene.column, scene.material, scene.effects, rng, ratio))
+    spec = SweepSpec.from_mapping(table)
     # a deposit's lid meets its rung's stress within a few %, but a rung below the slab's own overburden stays
     # free (its stress is the weight's): deposits are fitted on the slab's measured stress
     deposits = any(pk.kind == "deposit" for pk in spec.packing)
@@ -799,8 +847,45 @@ def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
         branches.append({"label": str(label), **col})
     # the spheres an RVE's K is measured on (a periodic cell: all; a deposit: its slab's), for the window spread
     n_measured = float(np.mean(np.asarray(table.rves["n_particles"], float)))
-    return {"law": law, "info": info, "spec": spec, "stress_range": rng, "branches": branches, "stress_ratio": ratio,
-            "n_measured": n_measured, "stress_variable": fit.get("stress_variable", "target")}
+    return {"law": law, "info": info, "spec": spec, "branches": branches, "n_measured": n_measured,
+            "stress_variable": fit.get("stress_variable", "target"),
+            "cost_s": float(info.get("compute_time_s", info["time_s"]))}
+
+
+def _law(scene, height, cache_root: Path, progress: bool) -> dict[str, Any]:
+    """The sweep's law and, with ``law_blend = "deposit"``, the deposit law blended into it (``law``: the law the
+    comparison uses; ``main``/``low``: each fitted law's record, :func:`_fitted_law`; ``cost_s``: both)."""
+    from upscale.laws import BlendLaw
+
+    cmp = scene.compare
+    rng = _stress_range(height)
+    ratio = law_stress_ratio(cmp, height)
+    main = _fitted_law(cmp, _sweep_table(cmp, scene.column, scene.material, scene.effects, rng, ratio),
+                       cache_root, progress)
+    low, law = None, main["law"]
+    if cmp.law_blend == "deposit":
+        low = _fitted_law(cmp, _blend_sweep_table(cmp, scene.column, scene.material, scene.effects, rng),
+                          cache_root, progress)
+        law = BlendLaw(low["law"], main["law"], *cmp.law_blend_stress)
+    return {**main, "law": law, "main": main, "low": low, "stress_range": rng, "stress_ratio": ratio,
+            "cost_s": main["cost_s"] + (low["cost_s"] if low else 0.0)}
+
+
+def law_spread(law_info: dict[str, Any], sigma: float, porosity: float, at_stress: bool,
+               n_spheres: float | None = None) -> float:
+    """The law's spread of k at (``sigma``, ``porosity``) (W/(m K); :func:`_law_spread` of its branches), or with
+    ``n_spheres`` the RVE spread scaled to a window of that many spheres (times sqrt(n_measured / n_spheres)); a
+    blend law's: the two laws' blended with the law's weight at ``sigma``."""
+    def one(rec):
+        s = _law_spread(rec["branches"], sigma, porosity, at_stress=at_stress)
+        return s if n_spheres is None else s * math.sqrt(rec["n_measured"] / max(n_spheres, 1))
+
+    if law_info.get("low") is None:
+        return one(law_info["main"] if "main" in law_info else law_info)
+    law = law_info["law"]
+    w = float(law.weight(sigma))
+    return float(law.blend(sigma, one(law_info["low"]) if w < 1 else math.nan,
+                           one(law_info["main"]) if w > 0 else math.nan))
 
 
 class TransverseLaw:
@@ -1227,7 +1312,7 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     law_info = _law(scene, dem["height"], law_cache, progress)
     timings["law_this_run"] = time.perf_counter() - t0
     law = law_info["law"] if cmp.law_symmetry == "none" else TransverseLaw(law_info["law"])
-    law_cost = float(law_info["info"].get("compute_time_s", law_info["info"]["time_s"]))
+    law_cost = law_info["cost_s"]
     # windows: the ETC inside the bed next to the law at the local state
     t0 = time.perf_counter()
     windows = _windows(scene, bed, dem["height"]) if cmp.windows else []
@@ -1237,13 +1322,16 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         w["law_sigma_Pa"] = float(stress_measure(np.array([w["sigma_v_Pa"]]), np.array([w["sigma_h_Pa"]]),
                                                  cmp.window_stress_measure)[0])
         w["law_K"] = _law_k(law, w["law_sigma_Pa"], w["porosity"])[0]
+        w["law_blend_weight"] = (float(law_info["law"].weight(w["law_sigma_Pa"])) if law_info.get("low") is not None
+                                 else None)
         w["law_k"] = float(np.trace(w["law_K"])) / 3.0
-        w["law_k_std"] = _law_spread(law_info["branches"], w["law_sigma_Pa"], w["porosity"],
-                                     at_stress=cmp.law_form == "power" and cmp.law_porosity == "at_stress")
+        at_stress = cmp.law_form == "power" and cmp.law_porosity == "at_stress"
+        w["law_k_std"] = law_spread(law_info, w["law_sigma_Pa"], w["porosity"], at_stress)
         w["within_law_spread"] = bool(abs(w["k"] - w["law_k"]) <= w["law_k_std"])
         # the window's own sampling noise: RVEs of n spheres scatter as 1/sqrt(n), scaled from the sweep's; and
         # measured: the scatter of k / k_law over the same-size windows tiling the cross-section at its depth
-        w["window_k_std_rve_scaled"] = w["law_k_std"] * math.sqrt(law_info["n_measured"] / max(w["n_spheres"], 1))
+        w["window_k_std_rve_scaled"] = law_spread(law_info, w["law_sigma_Pa"], w["porosity"], at_stress,
+                                                  n_spheres=w["n_spheres"])
         ratios = []
         for t in w.get("tiles", []):
             ts = float(stress_measure(np.array([t["sigma_v_Pa"]]), np.array([t["sigma_h_Pa"]]),
@@ -1277,6 +1365,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
     # the same errors with the continuum sampled at each bin's mean particle coordinate (its y-z mean profile)
     errors_x = {label: _errors(dem, {**c, "T_at_bins": c["T_at_bin_x"]}, bulk) for label, c in conts.items()}
     dem_only = settle_s + timings["dem_heat"] + timings["dem_profiles"]
+    if law_info.get("low") is not None:  # the law's cost is both sweeps'; each apart
+        timings["law_periodic"], timings["law_deposit"] = law_info["main"]["cost_s"], law_info["low"]["cost_s"]
     time_s = {"dem_only": dem_only, "law": law_cost, "multiscale_per_bed": timings["continuum_with_alpha_w"],
               **timings}
     heat = dem["heat"]
@@ -1328,7 +1418,8 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
                 "packing": [pk.kind for pk in law_info["spec"].packing], "stress_variable": law_info["stress_variable"],
                 "stress_range_Pa": list(law_info["stress_range"]), "stress_ratio": law_info["stress_ratio"],
                 "stress_ratio_setting": cmp.law_stress_ratio, "bed_stress_ratio": bed_stress_ratio(dem["height"]),
-                "branches": law_info["branches"], "validity": dict(law.validity)},
+                "branches": law_info["branches"], "validity": dict(law.validity),
+                "cost_s": law_info["main"]["cost_s"], "blend": _blend_summary(cmp, law_info)},
         "wall_zone": _zone_summary(scene, dem, zone, bulk, conts["with_alpha_w"]),
         "side_walls": side_block,
         "windows": windows,
@@ -1353,7 +1444,9 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
         f"law: {cmp.law_form}, {law_info['spec'].n_rves} RVEs ({'/'.join(pk.kind for pk in law_info['spec'].packing)}) "
         f"x {law_info['spec'].n_particles} spheres at "
         f"{law_info['stress_range'][0]:g} .. {law_info['stress_range'][1]:g} Pa "
-        f"({'cached' if law_info['info']['cached'] else 'computed now'}; cost {law_cost:.1f} s)",
+        f"({'cached' if law_info['info']['cached'] else 'computed now'}; cost {law_cost:.1f} s)"
+        + (f"; below {cmp.law_blend_stress[0]:g} Pa the law of {law_info['low']['spec'].n_rves} deposited RVEs, "
+           f"blended in log sigma up to {cmp.law_blend_stress[1]:g} Pa" if law_info.get("low") else ""),
         f"multiscale with alpha_w: heat flow {100 * e_w['heat_flow_relative_error']:+.1f} %, profile max "
         f"{e_w['profile_max_error_K']:.3g} K, {100 * e_w['profile_fraction_within_spread']:.0f} % of bins within the "
         f"DEM spread ({100 * e_w['profile_fraction_within_spread_bulk']:.0f} % of the bulk bins); "
@@ -1377,6 +1470,19 @@ def _run(scene, out, progress, bed_cache, law_cache, timings) -> dict[str, Any]:
             f"{w['law_k']:.3g} +- {w['law_k_std']:.2g} ({'within' if w['within_spread'] else 'outside'})"
             for w in windows))
     return {**summary, "files": files, "report": report, "timings": timings}
+
+
+def _blend_summary(cmp: CompareSpec, law_info: dict[str, Any]) -> dict[str, Any] | None:
+    """summary.json ``law.blend``: the deposit law's sweep and the band (None without ``law_blend``)."""
+    low = law_info.get("low")
+    if low is None:
+        return None
+    return {"kind": cmp.law_blend, "stress_Pa": list(cmp.law_blend_stress), "form": "blend",
+            "cached": low["info"]["cached"], "key": low["info"]["key"], "dir": low["info"]["dir"],
+            "n_rves": low["spec"].n_rves, "n_particles": low["spec"].n_particles,
+            "n_measured_spheres": low["n_measured"], "stress_variable": low["stress_variable"],
+            "packing": [pk.kind for pk in low["spec"].packing], "branches": low["branches"],
+            "validity": dict(low["law"].validity), "cost_s": low["cost_s"]}
 
 
 def plan(scene) -> dict[str, Any]:
@@ -1407,6 +1513,8 @@ wall_layer = 1.0        # the wall-zone model: film + a layer this many diameter
 side_wall_layer = 1.0   # the side walls' layer (lateral heating), its ratio measured; the law at the interior's porosity
                         # (0 on a column narrower than 6 d + 2 wall_margin: no interior to measure it against)
 # law_stress_ratio = "bed"  # the law's RVEs under the bed's sigma_h/sigma_v, read at the mean stress (default 1)
+# law_blend = "deposit"     # a law of deposited RVEs below law_blend_stress = [450.0, 2000.0] Pa, blended into the
+#                           # sweep's (the bed's connectivity near its surface); its sweep: [compare.blend_sweep]
 windows = 3             # ETC windows at several depths
 # cache_dir = "..."     # default $GRANETC_CACHE_DIR or ~/.cache/granetc: the bed and the law are made once
 

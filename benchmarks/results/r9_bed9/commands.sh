@@ -1,0 +1,7 @@
+# round 9 (helper bed9): the 3-seed table without and with the deposit blend; cache /tmp/bed9_cache (round 8's beds)
+cd /work/wt-bed9
+export PYTHONPATH=$PWD OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 MPLBACKEND=Agg
+R=benchmarks/results/r9_bed9
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_default.json > $R/seeds_default.log 2>&1
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_blend.json \
+  --set 'compare.law_blend="deposit"' > $R/seeds_blend.log 2>&1
