@@ -281,7 +281,7 @@ def seed_record(summary: dict) -> dict:
             "bed_stress_ratio": summary["law"].get("bed_stress_ratio"),
             "stress_measure_continuum": summary.get("stress_measure_continuum"),
             "law_blend": {k: v for k, v in (summary["law"].get("blend") or {}).items() if k != "branches"} or None,
-            "time_s_law": summary["time_s"]["law"],
+            "time_s_law": (summary.get("time_s") or {}).get("law"),
             "windows": [{k: w.get(k) for k in WINDOW_KEYS} for w in summary["windows"]]}
 
 

@@ -309,6 +309,37 @@ def test_deposit_law_is_fitted_on_the_slabs(runs):
         assert wt["law_k"] == pytest.approx(w["law_k"], rel=1e-12)
 
 
+def test_deposit_blend_on_the_test_bed(runs):
+    """law_blend = "deposit": the sweep's law (the default run's, from the cache: the same key) and the deposit
+    law (the deposit-only run's sweep, the same key) blended in log sigma: each window's law k and spread are
+    the two runs' blended with the law's weight at the window's stress; time_s.law is both laws' cost."""
+    sweep = {**TEST_COMPARE["sweep"], "packing": [{"kind": "deposit", "width": 5.0, "slab": 2.0}]}
+    dep = run_scene(scene_from_mapping(_scene(runs["cache"], sweep=sweep), name="dep"), None, progress=False)
+    first = runs["first"]
+    sig = sorted(w["law_sigma_Pa"] for w in first["windows"])
+    band = [0.9 * sig[0], 1.1 * sig[-1]]  # every window inside the band: 0 < w < 1
+    s = run_scene(scene_from_mapping(_scene(runs["cache"], law_blend="deposit", law_blend_stress=band,
+                                            blend_sweep={"packing": sweep["packing"]}), name="blend"),
+                  None, progress=False)
+    law, blend = s["law"], s["law"]["blend"]
+    assert law["key"] == first["law"]["key"] and law["cached"]
+    assert blend["key"] == dep["law"]["key"] and blend["cached"] and blend["stress_Pa"] == band
+    assert blend["packing"] == ["deposit"] and blend["stress_variable"] == "measured"
+    assert s["time_s"]["law"] == pytest.approx(first["time_s"]["law"] + dep["time_s"]["law"], rel=1e-12)
+    lo, hi = np.log(band)
+    for w, wm, wd in zip(s["windows"], first["windows"], dep["windows"]):
+        t = (np.log(w["law_sigma_Pa"]) - lo) / (hi - lo)
+        wt = t * t * (3 - 2 * t)
+        assert 0 < wt < 1 and w["law_blend_weight"] == pytest.approx(wt, rel=1e-12)
+        assert w["law_k"] == pytest.approx((1 - wt) * wd["law_k"] + wt * wm["law_k"], rel=1e-12)
+        assert w["law_k_std"] == pytest.approx((1 - wt) * wd["law_k_std"] + wt * wm["law_k_std"], rel=1e-12)
+        assert w["window_k_std_rve_scaled"] == pytest.approx(
+            (1 - wt) * wd["window_k_std_rve_scaled"] + wt * wm["window_k_std_rve_scaled"], rel=1e-12)
+    # the continuum's k lies between the two laws' wherever it is read
+    kr, km, kd = (np.asarray(x["continuum"]["with_alpha_w"]["k_range"]) for x in (s, first, dep))
+    assert min(km[0], kd[0]) - 1e-9 <= kr[0] and kr[1] <= max(km[1], kd[1]) + 1e-9
+
+
 def test_transverse_law_is_the_rotation_average_about_z():
     """TransverseLaw: the mean of R K R^T over rotations R about z (here 360 of them) for any tensor."""
     from upscale.laws import ConstantLaw

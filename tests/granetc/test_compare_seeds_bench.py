@@ -61,7 +61,8 @@ def _summary(hf):
 def test_seed_record_keeps_the_table_figures_and_drops_the_rest():
     rec = B.seed_record(_summary(0.01))
     assert set(rec) == set(B.SUMMARY_KEYS) | {"alpha_w", "law_validity", "law_n_rves", "windows", "law_stress_ratio",
-                                              "bed_stress_ratio", "stress_measure_continuum"}
+                                              "bed_stress_ratio", "stress_measure_continuum", "law_blend",
+                                              "time_s_law"}
     assert rec["law_n_rves"] == 24 and rec["alpha_w"]["hot"]["alpha_w"] == 1900.0
     assert set(rec["windows"][0]) == set(B.WINDOW_KEYS)  # "extra" left out
 
@@ -93,6 +94,12 @@ def test_table_renders_the_recorded_figures():
     assert rows["windows within the spread (of 3)"].endswith("| 2 | 2 |")
     assert rows["law: RVEs' σ_h/σ_v (the bed's), the continuum's stress"].endswith("| 0.74 (0.74), mean | 0.74 (0.74), mean |")
     assert rows["windows' K_xx / (trace/3): bed / law"].endswith("| 0.90 / 1.00 | 0.90 / 1.00 |")
+    assert rows["windows: k / law − 1 (depth, within)"].endswith("| +3.3 % (500 mm, in) | +3.3 % (500 mm, in) |")
+    assert rows["law blend (compare.law_blend): deposit RVEs, band"].endswith("| none | none |")
+    blended = B.seed_record({**_summary(0.0), "law": {**_summary(0.0)["law"], "blend": {
+        "n_rves": 24, "stress_Pa": [450.0, 2000.0], "branches": [{"k_std": [0.1]}]}}})
+    assert "branches" not in blended["law_blend"] and blended["windows"][0]["law_blend_weight"] is None
+    assert B.table({"commit": "abc", "seeds": {1: blended}}).count("| 24 deposits, 450-2000 Pa |") == 1
     assert rows["leave one out: heat flow wall-zone / two-parameter"].endswith("| +2.00 % / +1.00 % | -3.00 % / -4.00 % |")
     assert rows["leave one out: bins within (2x2 / 4x4 estimate), wall-zone"].endswith("| 16 / 16 | 15 / 15 |")
     assert rows["side layers (1 d): ratio lo / hi (deficit D / d)"].endswith(

@@ -5,3 +5,8 @@ R=benchmarks/results/r9_bed9
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_default.json > $R/seeds_default.log 2>&1
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_blend.json \
   --set 'compare.law_blend="deposit"' > $R/seeds_blend.log 2>&1
+# the near-wall bins (item 3): the wall-zone layer at 1.5 and 2 d (= wall_margin), with the leave-one-out
+for L in 1.5 2.0; do
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_layer$L.json \
+  --set compare.wall_layer=$L > $R/seeds_layer$L.log 2>&1
+done
