@@ -10,3 +10,6 @@ for L in 1.5 2.0; do
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_layer$L.json \
   --set compare.wall_layer=$L > $R/seeds_layer$L.log 2>&1
 done
+# the blend with the 1.5 d layer
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_layer1.5_blend.json \
+  --set compare.wall_layer=1.5 --set 'compare.law_blend="deposit"' > $R/seeds_layer1.5_blend.log 2>&1
