@@ -13,3 +13,7 @@ done
 # the blend with the 1.5 d layer
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/seeds_layer1.5_blend.json \
   --set compare.wall_layer=1.5 --set 'compare.law_blend="deposit"' > $R/seeds_layer1.5_blend.log 2>&1
+# final: THE command at the branch's last code commit (examples/compare.toml: wall_layer = 1.5), without and with the blend
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/final_default.json > $R/final_default.log 2>&1
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/final_blend.json \
+  --set 'compare.law_blend="deposit"' > $R/final_blend.log 2>&1
