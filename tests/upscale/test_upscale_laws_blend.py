@@ -124,6 +124,11 @@ def test_constant_laws_blend_in_closed_form():
                        "low": {"form": "constant", "k": 2.0}, "high": {"form": "constant", "k": 4.0}})
     assert float(b.k(100.0, 0.4)) == pytest.approx(3.0, rel=1e-14)  # the geometric mean: w = 1/2
     assert float(b.k(5.0, 0.4)) == 2.0 and float(b.k(1e4, 0.4)) == 4.0
+    # clamp goes only to laws that take it (a constant law has no range); clamp="porosity" needs two power laws
+    assert float(b.k(100.0, 0.4, clamp=True)) == pytest.approx(3.0, rel=1e-14)
+    assert not b.extrapolates_stress
+    with pytest.raises(ValueError, match="cannot extrapolate in stress"):
+        b.k(100.0, 0.4, clamp="porosity")
 
 
 @pytest.mark.parametrize("d, word", [

@@ -88,7 +88,13 @@ class BlendLaw:
 
     def K(self, stress: ArrayLike, porosity: ArrayLike, **kw: Any) -> np.ndarray:
         """ETC tensor (..., 3, 3) in W/(m K) at broadcastable ``stress`` (Pa) and ``porosity`` (-); keywords
-        (``clamp``, ``temperature``, ``gas_pressure``) go to both laws, each evaluated where its weight is > 0."""
+        (``clamp``, ``temperature``, ``gas_pressure``) go to both laws, each evaluated where its weight is > 0
+        (``clamp`` only to the laws that take it: a constant law has no range). ``clamp="porosity"`` needs both
+        laws to extrapolate in stress (:attr:`extrapolates_stress`), else ValueError."""
+        clamp = kw.pop("clamp", None)
+        if clamp == "porosity" and not self.extrapolates_stress:
+            raise ValueError("this blend law cannot extrapolate in stress (clamp='porosity'): both of its laws must "
+                             "(power laws); use clamp=True to clip the stress too")
         s = np.asarray(stress, dtype=float)
         p = np.asarray(porosity, dtype=float)
         arrays = [s, p] + [np.asarray(v, float) for k, v in kw.items() if k in ("temperature", "gas_pressure")
@@ -105,6 +111,8 @@ class BlendLaw:
             if not np.any(sel):
                 continue
             sub = {k: (v[sel] if isinstance(v, np.ndarray) and v.shape == sf.shape else v) for k, v in state.items()}
+            if clamp is not None and hasattr(law, "extrapolates_stress"):  # an upscale law (a ConstantLaw: no clamp)
+                sub["clamp"] = clamp
             out[sel] += wt[sel, None, None] * np.asarray(law.K(sf[sel], pf[sel], **sub), float).reshape(-1, 3, 3)
         return out.reshape(shape + (3, 3))
 
