@@ -17,3 +17,7 @@ done
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/final_default.json > $R/final_default.log 2>&1
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/final_blend.json \
   --set 'compare.law_blend="deposit"' > $R/final_blend.log 2>&1
+# after merging main 752497e (settle9: the settling spin limit; the laws are re-made): the same two commands
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/merged_default.json > $R/merged_default.log 2>&1
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/merged_blend.json \
+  --set 'compare.law_blend="deposit"' > $R/merged_blend.log 2>&1
