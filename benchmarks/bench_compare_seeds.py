@@ -15,7 +15,7 @@ Usage:
     PYTHONPATH=$PWD python benchmarks/bench_compare_seeds.py --seeds 1 2 3 --layers 0.75 1 1.5 2
     PYTHONPATH=$PWD python benchmarks/bench_compare_seeds.py --set \
         'compare.sweep.packing=[{kind = "random"}, {kind = "random", friction = 2.0}]'   # the round-5 law
-    PYTHONPATH=$PWD python benchmarks/bench_compare_seeds.py --set 'compare.law_blend="deposit"'  # round 9
+    PYTHONPATH=$PWD python benchmarks/bench_compare_seeds.py --set 'compare.law_blend="none"'  # before round 9
 """
 from __future__ import annotations
 

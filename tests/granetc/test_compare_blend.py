@@ -41,8 +41,10 @@ def _tables(sc):
 
 
 def test_the_default_sweep_key_does_not_move():
-    plain, blended = _example(), _example(law_blend="deposit")
-    assert plain.compare.law_blend == "none" and blended.compare.law_blend_stress == (450.0, 2000.0)
+    # the example turns the blend on (round 9); the [compare] default is off
+    plain, blended = _example(law_blend="none"), _example()
+    assert blended.compare.law_blend == "deposit" and blended.compare.law_blend_stress == (450.0, 2000.0)
+    assert compare.CompareSpec().law_blend == "none"
     (m0, _), (m1, dep) = _tables(plain), _tables(blended)
     assert m0.fingerprint() == m1.fingerprint() == DEFAULT_FINGERPRINT
     assert m0.cache_key() == m1.cache_key()
@@ -60,7 +62,7 @@ def test_the_default_sweep_key_does_not_move():
     ({"law_blend": "deposit", "law_blend_stress": [2000.0, 450.0]}, r"law_blend_stress must be two stresses 0 < lo"),
     ({"law_blend": "deposit", "law_blend_stress": [0.0, 450.0]}, r"law_blend_stress must be two stresses"),
     ({"law_blend": "deposit", "law_blend_stress": [450.0]}, r"law_blend_stress must be"),
-    ({"blend_sweep": {"replicates": 3}}, r"blend_sweep is read only with law_blend = \"deposit\""),
+    ({"law_blend": "none", "blend_sweep": {"replicates": 3}}, r"blend_sweep is read only with law_blend = \"deposit\""),
     ({"law_blend": "deposit", "blend_sweep": {"replicate": 3}}, "did you mean 'replicates'"),
     ({"law_blend": "deposit", "sweep": {"packing": [{"kind": "deposit"}]}}, r"the sweep is deposits already"),
 ])

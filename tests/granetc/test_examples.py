@@ -165,6 +165,9 @@ def check_compare(tmp_path):
                                         # a 7-diameter column has no interior to measure the side walls'
                                         # layers against (docs/scenes.md); they are tested apart
                                         "compare.side_wall_layer=0",
+                                        # the example's deposit blend: 200 spheres need a narrower cell and a
+                                        # thinner slab (as tests/granetc/test_compare.py's deposits)
+                                        'compare.blend_sweep.packing=[{kind = "deposit", width = 5.0, slab = 2.0}]',
                                         f"compare.cache_dir={json.dumps(str(tmp_path / 'cache'))}"])
     e = s["heat_flow_relative_error"]
     assert abs(e["with_alpha_w"]) < abs(e["without_alpha_w"])

@@ -21,3 +21,5 @@ done
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/merged_default.json > $R/merged_default.log 2>&1
 /work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/merged_blend.json \
   --set 'compare.law_blend="deposit"' > $R/merged_blend.log 2>&1
+# the last: THE command with examples/compare.toml as it is (law_blend = "deposit", wall_layer = 1.5)
+/work/main/.venv/bin/python benchmarks/bench_compare_seeds.py --cache /tmp/bed9_cache --out $R/final_merged.json > $R/final_merged.log 2>&1
