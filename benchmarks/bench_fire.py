@@ -62,8 +62,9 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
                             settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6,  # settling phase
                             spin_time_step_limit=None),
              "r8": dict(R8), "r8-cont": dict(CONT, **R8),  # round 8's default (the spin limit off)
+             "spin-settle": dict(spin_time_step_limit="settle"),  # the spin limit in the whole settling
              "default": {},  # dem.CompressionSettings() as it is (dt2-s3 with the ramp at dt_R since round 8, the
-             "default-cont": dict(CONT)}  # spin limit in the settling since round 9)
+             "default-cont": dict(CONT)}  # spin limit once the settling stalls since round 9)
 
 
 def settings_of(name: str, args) -> "dem.CompressionSettings":
@@ -176,8 +177,9 @@ def main(argv=None) -> int:
                          "(continuation_stress_ratio 1.4e-4), dt2-s3 = dt2 with cap 3 / 0.6 in the settling phase only, "
                          "dt2-s3-cont = that with the continuation (dt2-s3 = round 7's default), default = dem.CompressionSettings() (dt2-s3 "
                          "with the ramp at dt_R, ramp_max_time_step_factor 1, since round 8, and the spin limit in the "
-                         "settling, spin_time_step_limit 'settle', since round 9), default-cont = that with the "
-                         "continuation, r8 / r8-cont = round 8's default (the spin limit off)")
+                         "settling once it stalls, spin_time_step_limit 'stall', since round 9), default-cont = that with the "
+                         "continuation, r8 / r8-cont = round 8's default (the spin limit off), spin-settle = the "
+                         "default with the spin limit in the whole settling (spin_time_step_limit 'settle')")
     ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
                     help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '
                          '\'{"max_time_step_factor": 4.0, "contact_time_step_factor": 0.6}\'')

@@ -40,8 +40,9 @@ logger = logging.getLogger(__name__)
 
 #: values of ``CompressionSettings.minimiser``
 MINIMISERS = ("none", "fire", "fire-settle")
-#: values of ``CompressionSettings.spin_time_step_limit``: off, in every phase, in the settling phase only
-SPIN_TIME_STEP_LIMITS = (None, "always", "settle")
+#: values of ``CompressionSettings.spin_time_step_limit``: off, in every phase, in the settling phase, in the settling
+#: phase once it has stalled
+SPIN_TIME_STEP_LIMITS = (None, "always", "settle", "stall")
 
 
 def _from_mapping(cls, d: Mapping[str, Any]):
@@ -144,8 +145,11 @@ class CompressionSettings:
             step in the ramp removes it, at 0.86-1.09x round 7's steps from 10 kPa to 10 MPa, docs/dem.md). None =
             round 7's protocol. Above 1 with ``max_time_step_factor`` 1 it turns the step control on by itself.
         spin_time_step_limit: the spheres' spin on their tangential springs in the adaptive step's contact limit:
-            ``"settle"`` (the default since issue 12 round 9: in the settling phase), ``"always"`` (every phase) or
-            None (off: round 8's protocol and record). The contact limit then also takes ``contact_time_step_factor``
+            ``"stall"`` (the default since issue 12 round 9: in the settling phase from the check at which it has
+            stalled, i.e. ``spin_stall_checks`` checks in a row without a new lowest max(unbalanced force ratio /
+            its tolerance, kinetic energy ratio / its tolerance); then to the end), ``"settle"`` (the whole settling
+            phase), ``"always"`` (every phase) or None (off: round 8's protocol and record). The contact limit then
+            also takes ``contact_time_step_factor``
             (``settle_contact_time_step_factor`` in the settling) sqrt(min_p I_p / (r_p^2 sum_c k_t,c)) over the
             particles with touching contacts (``dem._timestep.rotation_limit_ratio``: the Mindlin k_t = 8 G*
             sqrt(R* delta), computed as 4 G*/E* x 1.5 F_n / delta, an upper bound for the linear law as the normal
@@ -153,8 +157,12 @@ class CompressionSettings:
             and k_t / k_n ~ 0.86 this term is ~0.47 of the translational one, so the settling cap's step (set by the
             normal stiffnesses) was ~1.5x too long for the spin modes, where the sign-based local damping of the
             torques drove a spin limit cycle (a jittered FCC lattice never came to rest; docs/dem.md "round 9").
-            It passed the replicate test at 10 kPa (20 seeds), 100 kPa, 1 MPa and 10 MPa. Only with the adaptive
-            step (not with ``FIXED_STEP``, a fixed ``time_step`` or a FIRE minimiser).
+            "settle" and "stall" passed the replicate test at 10 kPa (20 seeds), 100 kPa, 1 MPa and 10 MPa; "settle"
+            costs 0.80 / 1.31 / 1.22 / 1.20x round 8's steps there, "stall" 0.92 / 1.07 / 1.01 / 1.00x (most
+            settlings never stall; the lattice is static 200 steps after its stall). Only with the adaptive step (not
+            with ``FIXED_STEP``, a fixed ``time_step`` or a FIRE minimiser).
+        spin_stall_checks: the checks in a row without progress after which ``spin_time_step_limit = "stall"``
+            turns the spin limit on (an int >= 1; default 20, i.e. 2000 steps at ``check_interval`` 100).
     """
 
     contact_model: str = "hertz"
@@ -188,7 +196,8 @@ class CompressionSettings:
     settle_max_time_step_factor: float | None = 3.0
     settle_contact_time_step_factor: float | None = 0.6
     ramp_max_time_step_factor: float | None = 1.0
-    spin_time_step_limit: str | None = "settle"
+    spin_time_step_limit: str | None = "stall"
+    spin_stall_checks: int = 20
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -249,6 +258,9 @@ class CompressionSettings:
             if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                       and v >= 1.0):
                 raise ValueError(f"{name} must be a finite number >= 1, or None; got {v!r}")
+        if not (isinstance(self.spin_stall_checks, int) and not isinstance(self.spin_stall_checks, bool)
+                and self.spin_stall_checks >= 1):
+            raise ValueError(f"spin_stall_checks must be an integer >= 1 (checks), got {self.spin_stall_checks!r}")
         if self.spin_time_step_limit not in SPIN_TIME_STEP_LIMITS:
             raise ValueError(f"spin_time_step_limit must be one of {', '.join(repr(m) for m in SPIN_TIME_STEP_LIMITS)},"
                              f" got {self.spin_time_step_limit!r}")
@@ -295,7 +307,7 @@ OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
     "settle_max_time_step_factor": (),
     "settle_contact_time_step_factor": (),
     "ramp_max_time_step_factor": (),  # on (1) by default since round 8: None = round 7's protocol and record
-    "spin_time_step_limit": (),  # round 9: None = no spin limit in the step control (round 8's record)
+    "spin_time_step_limit": ("spin_stall_checks",),  # round 9: None = no spin limit (round 8's protocol, record)
 }
 
 
@@ -1052,7 +1064,7 @@ class _TimeStepControl:
         self.cap = float(settings.max_time_step_factor)
         self.lowest = math.inf    # the smallest step set (s)
         self.particle_ratio = self.servo_ratio = self.rotation_ratio = math.inf  # the last check's ratios (s^2)
-        self.spin = settings.spin_time_step_limit  # None, "always" or "settle"
+        self.spin = settings.spin_time_step_limit  # None, "always", "settle" or "stall"
         self.spin_on = self.spin == "always"
 
     def contact_limit(self) -> float:
@@ -1077,7 +1089,9 @@ class _TimeStepControl:
     def __call__(self) -> None:
         phase = self.log.phase if self.log is not None else 1
         cap, frac = self.settle if phase == len(PHASES) - 1 else (self.ramp if phase == 0 else None, None)
-        self.spin_on = self.spin == "always" or (self.spin == "settle" and phase == len(PHASES) - 1)
+        settling = phase == len(PHASES) - 1
+        self.spin_on = self.spin == "always" or (settling and (
+            self.spin == "settle" or (self.spin == "stall" and self.log is not None and self.log.stalled_at is not None)))
         self.dt_max = (self.cap if cap is None else cap) * self.dt_rayleigh
         self.factor = self.base_factor if frac is None else float(frac)
         limit = self.contact_limit()
@@ -1106,6 +1120,9 @@ class _PhaseLog:
         self.offset = 0  # steps of the stages before (stiffness continuation)
         self.rows = {k: {"steps": 0, "time": 0.0} for k in PHASES}
         self.last_failed = {"stress_tol": 0, "unbalanced_force_tol": 0, "kinetic_energy_tol": 0}
+        # the settling's progress for spin_time_step_limit = "stall": the lowest max(ratio / tolerance) of the
+        # unbalanced force and the kinetic energy so far, the checks since, and the step at which it stalled
+        self.best, self.since_best, self.stalled_at = math.inf, 0, None
 
     def add(self, steps: int, dt: float) -> None:
         """``steps`` steps of ``dt`` (s) done in the current phase."""
@@ -1119,13 +1136,23 @@ class _PhaseLog:
             self.phase = 1
         if self.phase == 1 and err < self.s.settle_stress_error:
             self.phase = 2
+        if self.phase == 2 and self.stalled_at is None:
+            m = max(st["unbalanced_force_ratio"] / self.s.unbalanced_force_tol,
+                    st["kinetic_energy_ratio"] / self.s.kinetic_energy_tol)
+            if m < self.best:
+                self.best, self.since_best = m, 0
+            else:
+                self.since_best += 1
+                if self.since_best >= self.s.spin_stall_checks:
+                    self.stalled_at = int(step) + self.offset
         for name, key in (("stress_tol", "stress_error"), ("unbalanced_force_tol", "unbalanced_force_ratio"),
                           ("kinetic_energy_tol", "kinetic_energy_ratio")):
             if not (st["n_contacts"] > 0 and st[key] < getattr(self.s, name)):
                 self.last_failed[name] = int(step) + self.offset
 
     def to_dict(self) -> dict:
-        return {**{k: dict(v) for k, v in self.rows.items()}, "last_failed": dict(self.last_failed)}
+        return {**{k: dict(v) for k, v in self.rows.items()}, "last_failed": dict(self.last_failed),
+                "stalled_at": self.stalled_at}
 
 
 def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: int, stop_when_static: bool,

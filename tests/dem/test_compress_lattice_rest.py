@@ -1,9 +1,11 @@
 """A 2x2x2 FCC lattice between servo walls, its positions moved by 1e-12 or 1e-6 of the radius (docs/dem.md
 "Round 8: a lattice that would not come to rest", "round 9"): at round 8's settling step (2.5 dt_R here, set by the
 normal stiffnesses alone) the Cundall damping of the spins keeps a sliding spin limit cycle going. Since round 9 the
-settling step also respects the spheres' spin on their tangential springs (``spin_time_step_limit = "settle"``, the
-default), and the lattice is static within a few hundred steps; with that limit off the cycle is back (the check
-that this test still sees the mechanism), and round 8's documented workarounds still work."""
+settling step also respects the spheres' spin on their tangential springs once the settling has stalled
+(``spin_time_step_limit = "stall"``, the default: after ``spin_stall_checks`` = 20 checks without progress), and the
+lattice is static a few hundred steps after that; in the whole settling (``"settle"``) at once. With the limit off
+the cycle is back (the check that this test still sees the mechanism), and round 8's documented workarounds still
+work."""
 import math
 
 import numpy as np
@@ -23,8 +25,8 @@ def _jittered(eps):
                    p.periodic)
 
 
-def _check_static(res, s):
-    assert res.converged and res.n_steps <= 500
+def _check_static(res, s, max_steps=500):
+    assert res.converged and res.n_steps <= max_steps
     assert res.unbalanced_force_ratio < s.unbalanced_force_tol
     # no rattler: every sphere of the lattice stays in the load-carrying skeleton
     assert res.n_rattlers == 0
@@ -33,13 +35,24 @@ def _check_static(res, s):
 
 @pytest.mark.parametrize("eps", [1e-12, 1e-6])
 def test_the_jittered_lattice_comes_to_rest_by_default(eps):
-    s = dem.CompressionSettings(max_steps=3000)
-    assert s.spin_time_step_limit == "settle"
+    s = dem.CompressionSettings(max_steps=6000)
+    assert s.spin_time_step_limit == "stall" and s.spin_stall_checks == 20
     res = dem.compress(_jittered(eps), (MAT,), 1e5, settings=s)
-    _check_static(res, s)
-    # the spin limit set the settling step: below round 8's 2.5 dt_R (about 1.7 dt_R)
+    # the cycle repeats, so no check after the settling's first ones brings progress: stalled 20 checks later
+    stalled = res.phases["stalled_at"]
+    assert stalled is not None and stalled <= 30 * s.check_interval
+    _check_static(res, s, max_steps=stalled + 500)
+    # from there the spin limit set the settling step: below round 8's 2.5 dt_R (about 1.7 dt_R)
     dt_r = s.time_step_factor * dem.critical_time_step(res.packing.radii, (MAT,))
     assert 1.0 < res.time_step / dt_r < 2.0
+
+
+@pytest.mark.parametrize("eps", [1e-12, 1e-6])
+def test_the_spin_limit_in_the_whole_settling_brings_it_to_rest_at_once(eps):
+    s = dem.CompressionSettings(max_steps=3000, spin_time_step_limit="settle")
+    res = dem.compress(_jittered(eps), (MAT,), 1e5, settings=s)
+    _check_static(res, s)
+    assert res.phases["stalled_at"] is None  # (the stall is the default's trigger only)
 
 
 def test_without_the_spin_limit_the_limit_cycle_is_back():
@@ -62,5 +75,5 @@ def test_round_8s_workarounds_still_bring_it_to_rest(changes):
 
 def test_the_exact_lattice_is_static_at_the_default_step():
     res = dem.compress(_jittered(0.0), (MAT,), 1e5, settings=dem.CompressionSettings(max_steps=3000))
-    assert res.converged and res.n_steps <= 300
+    assert res.converged and res.n_steps <= 300 and res.phases["stalled_at"] is None
     assert math.isfinite(res.time_step)

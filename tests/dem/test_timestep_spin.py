@@ -1,6 +1,7 @@
 """The spin term of the adaptive step's contact limit (issue 12 round 9, ``spin_time_step_limit``): a sphere's
 rotation on its tangential springs, I_p / (r_p^2 sum_c k_t,c) with the Mindlin k_t = 8 G* sqrt(R* delta), against
-exact lattice answers, and where it applies (the settling phase by default, frictional packings only)."""
+exact lattice answers, and where it applies (by default in the settling phase once it has stalled; frictional
+packings only)."""
 import math
 
 import numpy as np
@@ -86,9 +87,9 @@ def test_the_spin_limit_counts_the_wall_contacts_with_the_walls_own_springs():
 
 
 @pytest.mark.parametrize("phase, on", [("ramp", False), ("approach", False), ("settling", True)])
-def test_the_default_spin_limit_applies_in_the_settling_phase_only(phase, on):
-    assert CompressionSettings().spin_time_step_limit == "settle"
-    s = CompressionSettings(max_time_step_factor=1000.0, settle_max_time_step_factor=1000.0)
+def test_the_settle_spin_limit_applies_in_the_settling_phase_only(phase, on):
+    s = CompressionSettings(max_time_step_factor=1000.0, settle_max_time_step_factor=1000.0,
+                            spin_time_step_limit="settle")
     eng, ctl = _control(_squeezed_cubic(), s, phase=phase)
     ctl()
     assert (ctl.rotation_ratio < math.inf) == on
@@ -98,6 +99,45 @@ def test_the_default_spin_limit_applies_in_the_settling_phase_only(phase, on):
     assert ctl.rotation_ratio == math.inf
 
 
+def _state(ufr, ker):
+    return {"stress_error": 0.0, "unbalanced_force_ratio": ufr, "kinetic_energy_ratio": ker, "n_contacts": 10}
+
+
+def test_the_default_spin_limit_waits_for_the_settling_to_stall():
+    """``"stall"`` (the default): off in the settling until ``spin_stall_checks`` checks in a row bring no new lowest
+    max(unbalanced force ratio / tol, kinetic energy ratio / tol), then on to the end; progress restarts the count,
+    and no phase before the settling counts."""
+    from dem.compress import PHASES, _PhaseLog
+
+    assert CompressionSettings().spin_time_step_limit == "stall"
+    s = CompressionSettings(max_time_step_factor=1000.0, settle_max_time_step_factor=1000.0, spin_stall_checks=3)
+    tol_u, tol_k = s.unbalanced_force_tol, s.kinetic_energy_tol
+    eng, ctl = _control(_squeezed_cubic(), s, phase="settling")
+    log = ctl.log
+    on = []
+    # the kinetic energy sets the measure at first (20 tol), then the force (40 tol, no progress), ...
+    for step, (u, k) in enumerate([(1 * tol_u, 20 * tol_k), (10 * tol_u, 10 * tol_k), (40 * tol_u, 1 * tol_k),
+                                   (5 * tol_u, 5 * tol_k), (11 * tol_u, 0.0), (12 * tol_u, 0.0), (10 * tol_u, 0.0),
+                                   (1 * tol_u, 1 * tol_k)], start=1):
+        log.check(step * 100, _state(u, k))
+        ctl()
+        on.append(ctl.rotation_ratio < math.inf)
+        ctl.rotation_ratio = math.inf
+    # new lowest at checks 1, 2, 4 (20, 10, 5 tol); 3 and 5-7 none: the third in a row (check 7) stalls it, for good
+    assert on == [False] * 6 + [True, True]
+    assert log.stalled_at == 700 and log.to_dict()["stalled_at"] == 700
+    # the approach does not count
+    log = _PhaseLog(s)
+    log.phase = PHASES.index("approach")
+    for step in range(1, 10):
+        log.phase = PHASES.index("approach")
+        log.check(step * 100, _state(tol_u, tol_k) | {"stress_error": 1.0})
+    assert log.stalled_at is None
+
+
 def test_a_bad_spin_limit_is_rejected_naming_the_choices():
-    with pytest.raises(ValueError, match=r"spin_time_step_limit must be one of None, 'always', 'settle'"):
+    with pytest.raises(ValueError, match=r"spin_time_step_limit must be one of None, 'always', 'settle', 'stall'"):
         CompressionSettings(spin_time_step_limit="on")
+    for bad in (0, 2.5, True, None):
+        with pytest.raises(ValueError, match=r"spin_stall_checks must be an integer >= 1"):
+            CompressionSettings(spin_stall_checks=bad)
