@@ -68,7 +68,14 @@ def test_wall_friction_carries_part_of_the_weight_janssen(janssen):
     side = c.wall_id < 4
     # the sphere-on-wall forces: bottom (normal) plus side-wall tangential (z) balance the weight
     total = -(r.wall_contact_forces[bot, 2].sum() + r.wall_contact_forces[side, 2].sum())
-    assert math.isclose(total, w, rel_tol=1e-3)
+    # up to the residual forces the static criterion leaves: |total - W| = |sum_p f_p,z| <= sum_p |f_p| = ufr n <|F_c|>
+    # (dem.compress's ratio; <|F_c|> over the touching sphere and wall contacts, |F_c| <= sqrt(1 + mu^2) F_n under
+    # the Coulomb cap). Debian 12: 1.4e-6 W against a bound of 2.3e-4 W; Debian 13's round-off leaves 1.4e-3 W
+    fn = np.concatenate([c.normal_force[c.normal_force > 0], c.wall_normal_force[c.wall_normal_force > 0]])
+    mu = max(SOFT.friction, bed.spec.wall_friction)
+    bound = r.unbalanced_force_ratio * bed.packing.n * math.sqrt(1 + mu ** 2) * fn.mean()
+    assert bound < 5e-3 * w  # TIGHT's 1e-3 keeps the balance meaningful
+    assert abs(total - w) <= bound, (total, w, bound)
     if bed.spec.settle_modulus is None:
         assert c.wall_normal_force[bot].sum() < 0.97 * w
         assert r.wall_contact_forces[side, 2].sum() < 0  # the walls hold the bed up
