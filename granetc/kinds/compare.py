@@ -881,7 +881,7 @@ def law_spread(law_info: dict[str, Any], sigma: float, porosity: float, at_stres
         return s if n_spheres is None else s * math.sqrt(rec["n_measured"] / max(n_spheres, 1))
 
     if law_info.get("low") is None:
-        return one(law_info["main"] if "main" in law_info else law_info)
+        return one(law_info["main"])
     law = law_info["law"]
     w = float(law.weight(sigma))
     return float(law.blend(sigma, one(law_info["low"]) if w < 1 else math.nan,
@@ -1267,9 +1267,12 @@ def _plot_windows(path: Path, name: str, windows: list[dict], law_info: dict) ->
     ax.plot(s, [w["k"] for w in windows], "o", label="windows in the bed: trace(K)/3")
     ax.errorbar(s, [w["law_k"] for w in windows], yerr=[w["law_k_std"] for w in windows], fmt="s", capsize=3,
                 label="law K(sigma_local, phi_local) with the RVE spread")
-    for b in law_info["branches"]:
-        ax.errorbar(b["sigma"], b["k_mean"], yerr=b["k_std"], fmt="x:", capsize=2,
-                    label=f"RVEs {b['label']} (porosity {float(np.mean(b['porosity'])):.3f})")
+    # the RVEs of every law the comparison reads (with law_blend: the deposits below the band too)
+    laws = [("", law_info["main"])] + ([("deposits ", law_info["low"])] if law_info.get("low") else [])
+    for prefix, rec in laws:
+        for b in rec["branches"]:
+            ax.errorbar(b["sigma"], b["k_mean"], yerr=b["k_std"], fmt="x:", capsize=2,
+                        label=f"RVEs {prefix}{b['label']} (porosity {float(np.mean(b['porosity'])):.3f})")
     ax.set_xscale("log")
     ax.set_xlabel("the law's stress (stress_measure, Pa)")
     ax.set_ylabel("k (W/(m K))")
