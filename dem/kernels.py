@@ -16,7 +16,8 @@ per-process UUID, which would make the key differ in every process (no cache hit
 One step: (1) pair forces row by row over the half Verlet list (particle i and its j > i; prange over
 rows in the parallel variant, which needs no per-pair i index): the serial variant adds each contact into
 ``frc``/``trq`` of both particles in place, the parallel one stores it in the pair's own slots (the serial one
-only in the call's last step, for the results); a candidate that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
+only in the call's last step, for the results; the normal force magnitudes ``pfn``, which nothing inside a call
+reads, in the last step in both variants); a candidate that stays apart writes nothing; (2)-(4) one pass per particle: the gather over the incidence list
 (parallel variant; no write races), gravity, the particle's wall contacts (wall candidates in a
 per-particle CSR list, so this is parallel too and needs no atomics), semi-implicit Euler integration with
 optional Cundall local damping and the Verlet check; the walls' contact forces are then summed over the
@@ -227,7 +228,9 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
         cell_on = cell_mode[0] == 1 or cell_mode[1] == 1 or cell_mode[2] == 1
         for _step in range(n_steps):
             # the serial variant stores the per-pair forces (pf, pc, pr, pfn) only in the call's last step:
-            # nothing inside the call reads them, and a call that returns early is followed by a list rebuild
+            # nothing inside the call reads them, and a call that returns early is followed by a list rebuild;
+            # the parallel variant stores pf, pc, pr every step (the gather reads them) but pfn in the last one only
+            # (issue 12 round 10: 8 B of stores fewer per touching pair and step)
             last = _step == n_steps - 1
             for a in range(3):
                 if not periodic[a]:
@@ -299,6 +302,8 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                                 pr[k, 0] = 0.0
                                 pr[k, 1] = 0.0
                                 pr[k, 2] = 0.0
+                        if not SCATTER and last and pfn[k] != 0.0:  # pfn: stored in a call's last step only
+                            pfn[k] = 0.0
                         if pov[k] > 0.0:
                             pov[k] = s - math.sqrt(d2)
                         if FRICTION:
@@ -357,6 +362,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         pf[k, 0] = fx
                         pf[k, 1] = fy
                         pf[k, 2] = fz
+                    if last:  # both variants: nothing inside the call reads pfn (the gather reads pf, pc, pr)
                         pfn[k] = fn
                     pov[k] = s - d
                     sxx += fx * dx  # Love-Weber diagonal: the force on j (-f) times the branch x_j - x_i

@@ -25,10 +25,11 @@ done
 # (3) one-thread proxy of the parallel variant's extra work (round 6's par1_ab.py), base and C alternating
 bash $R/par1_run.sh > $R/par1_run.log 2>&1
 bash $R/par1_run2.sh > $R/par1_run2.log 2>&1
-# (4) bit-for-bit check against main: 300 spheres, friction + gravity, servo walls, 400 steps, serial and parallel
-for t in 1 2; do for tree in /tmp/k10/base $PWD; do
-  NUMBA_CACHE_DIR=/tmp/k10/nb_hash_$(basename $tree) PYTHONPATH=$tree $PY $R/traj_hash.py 300 400 $t
-done; done | tee $R/traj_hash.log
+# (4) bit-for-bit check against main: 300 spheres, friction + gravity, servo walls, 3000 steps, serial and parallel
+for t in 1 2; do
+  NUMBA_CACHE_DIR=/tmp/k10/nb_base PYTHONPATH=/tmp/k10/base $PY $R/traj_hash.py 300 3000 $t
+  PYTHONPATH=$PWD $PY $R/traj_hash.py 300 3000 $t
+done | tee $R/traj_hash.log
 # (5) the kernel tests, all three effect sets of the serial/parallel identity
 PYTHONPATH=$PWD $PY -m pytest -q -m "" -p no:cacheprovider tests/dem/test_kernels.py tests/dem/test_kernel_fma.py \
   tests/dem/test_kernel_cache.py 2>&1 | tee $R/tests_kernels.log

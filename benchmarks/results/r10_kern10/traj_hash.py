@@ -16,10 +16,10 @@ from dem.compress import CompressionSettings, _Engine, _mechanics_flags
 
 n, steps, threads = (int(a) for a in sys.argv[1:4])
 numba.set_num_threads(threads)
-p = dem.random_loose(n, 1e-3, solid_fraction=0.4, seed=3)
+p = dem.random_loose(n, 1e-3, solid_fraction=0.35, seed=3)
 mech, *_ = _mechanics_flags(("friction", "gravity"))
 eng = _Engine(p, (dem.get_material("zhang2011"),), np.full(3, 1e5), mech,
-              CompressionSettings(contact_model="hertz", wall_friction=0.3, threads=threads, parallel_min_particles=0))
+              CompressionSettings(contact_model="hertz", wall_friction=0.3, threads=threads, parallel_min_particles=1))
 eng.run_steps(steps)
 inv = np.argsort(eng.order)
 h = hashlib.sha256()
