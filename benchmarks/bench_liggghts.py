@@ -7,7 +7,8 @@ time step is granetc's automatic one (0.7 r_min / lambda_R) and the skin 0.1 d. 
 subprocess with NUMBA threads = T, LIGGGHTS with ``mpirun -np T`` (its Debian build is MPI-parallel);
 both are timed over the same ``--steps`` steps after a warm-up (granetc: JIT loaded from cache and 5
 steps; LIGGGHTS: its ``Loop time``). Prints granetc / LIGGGHTS throughput (> 1: granetc is faster) per
-size and thread count, by wall clock and per CPU-second (the latter with LIGGGHTS' set-up included), alternating the two codes ``--repeats`` times (median ratio). Skipped with a
+size and thread count, by wall clock and per CPU-second (the latter with LIGGGHTS' set-up included), alternating the two codes ``--repeats`` times (median ratio), and granetc's force-carrying contacts per particle (5.7 at 5k to
+5.9 at 80k: per contact the step costs the same at every size, see docs/dem.md, round 10). Skipped with a
 message where ``liggghts`` is not on PATH.
 
     PYTHONPATH=$PWD python benchmarks/bench_liggghts.py [--sizes 5000 20000 80000 200000] [--threads 1 2]
@@ -96,8 +97,12 @@ def run_granetc(n: int, threads: int, steps: int) -> dict:
     t0, c0 = time.perf_counter(), time.process_time()
     eng.run_steps(steps)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    # force-carrying contacts per particle (pairs and walls) after the last step: the beds' per-particle work grows
+    # with N (fewer surface spheres), so a per-contact rate compares sizes better than a per-particle one
+    contacts = (np.count_nonzero(eng.pfn > 0.0) + np.count_nonzero(eng.wfn > 0.0)) / p.n
     return {"n": p.n, "wall_s": wall, "cpu_s": cpu, "cores_used": cpu / wall, "dt": eng.dt, "skin": eng.skin,
-            "particle_steps_per_s": p.n * steps / wall, "particle_steps_per_cpu_s": p.n * steps / cpu}
+            "particle_steps_per_s": p.n * steps / wall, "particle_steps_per_cpu_s": p.n * steps / cpu,
+            "contacts_per_particle": contacts}
 
 
 def run_liggghts(exe: str, n: int, threads: int, steps: int, dt: float, skin: float, work: Path) -> dict:
@@ -167,6 +172,7 @@ def main(argv=None) -> int:
                        "granetc_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in g),
                        "liggghts_particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in lg),
                        "granetc_cores_used": statistics.median(r["cores_used"] for r in g),
+                       "contacts_per_particle": g[0]["contacts_per_particle"],
                        "ratio_granetc_over_liggghts": statistics.median(ratios), "ratios": ratios,
                        # per CPU-second (LIGGGHTS' CPU includes its set-up, so this favours granetc slightly):
                        # less sensitive to the load of a shared machine than the wall-clock ratio
@@ -176,7 +182,8 @@ def main(argv=None) -> int:
                 print(f"N={row['n']:7d} threads={t}: granetc {row['granetc_particle_steps_per_s']:.3g}, LIGGGHTS "
                       f"{row['liggghts_particle_steps_per_s']:.3g} particle-steps/s; granetc/LIGGGHTS "
                       f"{row['ratio_granetc_over_liggghts']:.2f} (runs {', '.join(f'{x:.2f}' for x in ratios)}; "
-                      f"granetc cores used {row['granetc_cores_used']:.2f}; per CPU-s {row['ratio_per_cpu_s']:.2f})", flush=True)
+                      f"granetc cores used {row['granetc_cores_used']:.2f}; per CPU-s {row['ratio_per_cpu_s']:.2f}; "
+                      f"{row['contacts_per_particle']:.2f} contacts per particle)", flush=True)
     res = {"load_average": load0, "load_average_end": os.getloadavg(), "rows": rows}
     path = Path(args.out)
     path.parent.mkdir(parents=True, exist_ok=True)
