@@ -33,3 +33,6 @@ done | tee $R/traj_hash.log
 # (5) the kernel tests, all three effect sets of the serial/parallel identity
 PYTHONPATH=$PWD $PY -m pytest -q -m "" -p no:cacheprovider tests/dem/test_kernels.py tests/dem/test_kernel_fma.py \
   tests/dem/test_kernel_cache.py 2>&1 | tee $R/tests_kernels.log
+bash $R/par1_run3.sh > $R/par1_run3.log 2>&1   # 200 steps, with the default suite running alongside (load ~3-4)
+# (6) the default suite (after git merge main)
+PYTHONPATH=$PWD $PY -m pytest -q -m "not slow" -p no:cacheprovider 2>&1 | tee $R/suite.log
