@@ -41,8 +41,9 @@ logger = logging.getLogger(__name__)
 #: values of ``CompressionSettings.minimiser``
 MINIMISERS = ("none", "fire", "fire-settle")
 #: values of ``CompressionSettings.spin_time_step_limit``: off, in every phase, in the settling phase, in the settling
-#: phase once it has stalled
-SPIN_TIME_STEP_LIMITS = (None, "always", "settle", "stall")
+#: phase once it has stalled (round 9's rule: no new all-time lowest), in each settling stage once it has stalled
+#: since its highest check (round 10's rule)
+SPIN_TIME_STEP_LIMITS = (None, "always", "settle", "stall", "stall-peak")
 
 
 def _from_mapping(cls, d: Mapping[str, Any]):
@@ -198,6 +199,7 @@ class CompressionSettings:
     ramp_max_time_step_factor: float | None = 1.0
     spin_time_step_limit: str | None = "stall"
     spin_stall_checks: int = 20
+    spin_stall_progress: float = 0.05
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -261,6 +263,9 @@ class CompressionSettings:
         if not (isinstance(self.spin_stall_checks, int) and not isinstance(self.spin_stall_checks, bool)
                 and self.spin_stall_checks >= 1):
             raise ValueError(f"spin_stall_checks must be an integer >= 1 (checks), got {self.spin_stall_checks!r}")
+        v = self.spin_stall_progress
+        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 <= v < 1.0):
+            raise ValueError(f"spin_stall_progress must be a number in [0, 1) (-), got {v!r}")
         if self.spin_time_step_limit not in SPIN_TIME_STEP_LIMITS:
             raise ValueError(f"spin_time_step_limit must be one of {', '.join(repr(m) for m in SPIN_TIME_STEP_LIMITS)},"
                              f" got {self.spin_time_step_limit!r}")
@@ -288,7 +293,9 @@ class CompressionSettings:
         for key, dependents in OPT_IN_SETTINGS.items():
             if d[key] is None:
                 for k in (key, *dependents):
-                    d.pop(k)
+                    d.pop(k, None)
+        if d.get("spin_time_step_limit") != "stall-peak":  # only round 10's rule reads it (round 9's record without)
+            d.pop("spin_stall_progress", None)
         return d
 
 
@@ -307,7 +314,7 @@ OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
     "settle_max_time_step_factor": (),
     "settle_contact_time_step_factor": (),
     "ramp_max_time_step_factor": (),  # on (1) by default since round 8: None = round 7's protocol and record
-    "spin_time_step_limit": ("spin_stall_checks",),  # round 9: None = no spin limit (round 8's protocol, record)
+    "spin_time_step_limit": ("spin_stall_checks", "spin_stall_progress"),  # round 9: None = no spin limit (round 8's protocol, record)
 }
 
 
@@ -941,7 +948,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
         for k, mats in enumerate(stages):
             if k:
                 eng.set_materials(mats)
-                log.phase, log.offset = len(PHASES) - 1, steps  # the restore stages are part of the settling
+                log.new_stage(steps)  # the restore stages are part of the settling
             adapt = _TimeStepControl(eng, settings, log) if adaptive else None
             part: dict = {}
             done, converged, st = _integrate(eng, stepper, settings, settings.max_steps - steps, True,
@@ -952,7 +959,7 @@ def compress(packing: Packing, materials, stress, *, effects=frozenset({"frictio
             for key, v in part.items():
                 timings[key] = timings.get(key, 0) + v
             stage_rows.append({"youngs_modulus": [float(m.youngs_modulus) for m in mats], "steps": int(done),
-                               "converged": bool(converged)})
+                               "converged": bool(converged), "stalled_at": log.stalled_at})
             if not converged:
                 break
         if not converged:
@@ -1064,7 +1071,7 @@ class _TimeStepControl:
         self.cap = float(settings.max_time_step_factor)
         self.lowest = math.inf    # the smallest step set (s)
         self.particle_ratio = self.servo_ratio = self.rotation_ratio = math.inf  # the last check's ratios (s^2)
-        self.spin = settings.spin_time_step_limit  # None, "always", "settle" or "stall"
+        self.spin = settings.spin_time_step_limit  # None, "always", "settle", "stall" or "stall-peak"
         self.spin_on = self.spin == "always"
 
     def contact_limit(self) -> float:
@@ -1091,7 +1098,8 @@ class _TimeStepControl:
         cap, frac = self.settle if phase == len(PHASES) - 1 else (self.ramp if phase == 0 else None, None)
         settling = phase == len(PHASES) - 1
         self.spin_on = self.spin == "always" or (settling and (
-            self.spin == "settle" or (self.spin == "stall" and self.log is not None and self.log.stalled_at is not None)))
+            self.spin == "settle" or (self.spin in ("stall", "stall-peak") and self.log is not None
+                                      and self.log.stalled_at is not None)))
         self.dt_max = (self.cap if cap is None else cap) * self.dt_rayleigh
         self.factor = self.base_factor if frac is None else float(frac)
         limit = self.contact_limit()
@@ -1120,9 +1128,19 @@ class _PhaseLog:
         self.offset = 0  # steps of the stages before (stiffness continuation)
         self.rows = {k: {"steps": 0, "time": 0.0} for k in PHASES}
         self.last_failed = {"stress_tol": 0, "unbalanced_force_tol": 0, "kinetic_energy_tol": 0}
-        # the settling's progress for spin_time_step_limit = "stall": the lowest max(ratio / tolerance) of the
-        # unbalanced force and the kinetic energy so far, the checks since, and the step at which it stalled
-        self.best, self.since_best, self.stalled_at = math.inf, 0, None
+        # the settling's progress for spin_time_step_limit = "stall" / "stall-peak": the lowest m = max(ratio /
+        # tolerance) of the unbalanced force and the kinetic energy so far ("stall-peak": since the stage's highest
+        # m, progress = below (1 - spin_stall_progress) x that lowest), the checks since, the step at which it
+        # stalled (the stage's, "stall-peak"; "stall" keeps round 9's one tracker over all stages) and the first
+        self.peak = settings.spin_time_step_limit == "stall-peak"
+        self.best, self.since_best, self.stalled_at, self.top, self.first_stalled = math.inf, 0, None, -math.inf, None
+
+    def new_stage(self, steps: int) -> None:
+        """A restore stage of the stiffness continuation starts after ``steps`` steps: it is a settling phase;
+        with "stall-peak" it is judged on its own (the stall tracker restarts)."""
+        self.phase, self.offset = len(PHASES) - 1, int(steps)
+        if self.peak:
+            self.best, self.since_best, self.stalled_at, self.top = math.inf, 0, None, -math.inf
 
     def add(self, steps: int, dt: float) -> None:
         """``steps`` steps of ``dt`` (s) done in the current phase."""
@@ -1139,12 +1157,23 @@ class _PhaseLog:
         if self.phase == 2 and self.stalled_at is None:
             m = max(st["unbalanced_force_ratio"] / self.s.unbalanced_force_tol,
                     st["kinetic_energy_ratio"] / self.s.kinetic_energy_tol)
-            if m < self.best:
+            if self.peak:  # round 10: the opening transient (m rising from a low first check) is not a stall
+                if not math.isfinite(m):  # (no contacts to judge by)
+                    pass
+                elif m > self.top:
+                    self.top, self.best, self.since_best = m, m, 0
+                elif m < (1.0 - self.s.spin_stall_progress) * self.best:
+                    self.best, self.since_best = m, 0
+                else:
+                    self.since_best += 1
+            elif m < self.best:  # round 9: no new all-time lowest of the settling
                 self.best, self.since_best = m, 0
             else:
                 self.since_best += 1
-                if self.since_best >= self.s.spin_stall_checks:
-                    self.stalled_at = int(step) + self.offset
+            if self.since_best >= self.s.spin_stall_checks:
+                self.stalled_at = int(step) + self.offset
+                if self.first_stalled is None:
+                    self.first_stalled = self.stalled_at
         for name, key in (("stress_tol", "stress_error"), ("unbalanced_force_tol", "unbalanced_force_ratio"),
                           ("kinetic_energy_tol", "kinetic_energy_ratio")):
             if not (st["n_contacts"] > 0 and st[key] < getattr(self.s, name)):
@@ -1152,7 +1181,7 @@ class _PhaseLog:
 
     def to_dict(self) -> dict:
         return {**{k: dict(v) for k, v in self.rows.items()}, "last_failed": dict(self.last_failed),
-                "stalled_at": self.stalled_at}
+                "stalled_at": self.first_stalled}
 
 
 def _integrate(eng: "_Engine", stepper, settings: CompressionSettings, limit: int, stop_when_static: bool,

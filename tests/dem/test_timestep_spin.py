@@ -141,3 +141,91 @@ def test_a_bad_spin_limit_is_rejected_naming_the_choices():
     for bad in (0, 2.5, True, None):
         with pytest.raises(ValueError, match=r"spin_stall_checks must be an integer >= 1"):
             CompressionSettings(spin_stall_checks=bad)
+
+
+def _m_sequence(log, ms, tol_u, first=1):
+    """Feed ``log`` settling checks whose measure max(ufr / tol_u, ker / tol_k) is ``ms`` (set by the force)."""
+    for step, m in enumerate(ms, start=first):
+        log.check(step * 100, _state(m * tol_u, 0.0))
+
+
+def test_the_peak_rule_lets_the_opening_transient_pass_and_stalls_without_relative_progress():
+    """``"stall-peak"`` (round 10): the lowest restarts at every new highest m of the settling (the opening
+    transient, a low first check and m rising while the packing rearranges, is progress to come, not a stall), and a
+    check is progress only below (1 - ``spin_stall_progress``) x the lowest (the lattice's cycle decays by 1e-4 per
+    check: with 0 it would never stall). Round 9's ``"stall"`` on the same checks stalls in the transient."""
+    from dem.compress import PHASES, _PhaseLog
+
+    ms = [5, 20, 40, 30, 20, 10, 9.8, 9.7, 9.6, 9.0]
+    for rule, stalled in (("stall-peak", 900), ("stall", 400)):
+        s = CompressionSettings(spin_time_step_limit=rule, spin_stall_checks=3, spin_stall_progress=0.05)
+        log = _PhaseLog(s)
+        log.phase = PHASES.index("settling")
+        _m_sequence(log, ms, s.unbalanced_force_tol)
+        assert log.stalled_at == stalled, rule
+    # with spin_stall_progress 0 the slow decay is progress at every check: no stall
+    s = CompressionSettings(spin_time_step_limit="stall-peak", spin_stall_checks=3, spin_stall_progress=0.0)
+    log = _PhaseLog(s)
+    log.phase = PHASES.index("settling")
+    _m_sequence(log, ms, s.unbalanced_force_tol)
+    assert log.stalled_at is None
+    # a check without contacts to judge by (m = inf) is skipped: neither a new highest nor a check without progress
+    s = CompressionSettings(spin_time_step_limit="stall-peak", spin_stall_checks=3)
+    log = _PhaseLog(s)
+    log.phase = PHASES.index("settling")
+    _m_sequence(log, [40, 10, math.inf, 9.9, 9.8, 9.7], s.unbalanced_force_tol)
+    assert log.stalled_at == 600
+
+
+def test_each_restore_stage_is_judged_on_its_own():
+    """Stiffness continuation: with ``"stall-peak"`` the tracker restarts with each restore stage (stalled in the
+    soft stage, the spin limit is off again at the next stage's start until that stage stalls) and the result
+    records each stage's stall; round 9's ``"stall"`` keeps one tracker over all stages (reachable as it was)."""
+    s = CompressionSettings(max_time_step_factor=1000.0, settle_max_time_step_factor=1000.0,
+                            spin_time_step_limit="stall-peak", spin_stall_checks=2)
+    eng, ctl = _control(_squeezed_cubic(), s, phase="settling")
+    log = ctl.log
+    tol = s.unbalanced_force_tol
+    _m_sequence(log, [40, 30, 30, 30], tol)
+    assert log.stalled_at == 400 and log.first_stalled == 400
+    ctl()
+    assert ctl.spin_on
+    log.new_stage(1000)
+    assert log.stalled_at is None and log.phase == 2
+    ctl()
+    assert not ctl.spin_on  # the new stage starts without the spin limit
+    _m_sequence(log, [5, 40, 20, 10], tol)  # the stage's own opening transient, then progress
+    assert log.stalled_at is None
+    _m_sequence(log, [10, 10], tol, first=5)
+    assert log.stalled_at == 1000 + 600  # the offset of the stages before
+    assert log.to_dict()["stalled_at"] == 400  # the first stall of the compression
+    r9 = CompressionSettings(spin_time_step_limit="stall", spin_stall_checks=2)
+    from dem.compress import _PhaseLog
+
+    log = _PhaseLog(r9)
+    log.phase = 2
+    _m_sequence(log, [40, 30, 30, 30], tol)
+    log.new_stage(1000)
+    assert log.stalled_at == 400  # carried over, as in round 9
+
+
+def test_the_continuation_records_each_stages_stall():
+    """``result.phases["stages"]`` has each stage's ``stalled_at`` (its own tracker with ``"stall-peak"``; a short
+    ``spin_stall_checks`` of 5 so that every stage of this small packing stalls: each within its own stage, where
+    round 9's single tracker records the soft stage's stall for all three)."""
+    import dem
+
+    p = dem.random_loose(60, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=3)
+    for rule in ("stall-peak", "stall"):
+        s = CompressionSettings(spin_time_step_limit=rule, continuation_stress_ratio=1.4e-4, threads=1,
+                                spin_stall_checks=5)
+        res = dem.compress(p, (MAT,), 1e5, settings=s)
+        assert res.converged and len(res.phases["stages"]) == 3
+        stalls = [st["stalled_at"] for st in res.phases["stages"]]
+        ends = np.cumsum([st["steps"] for st in res.phases["stages"]])
+        assert res.phases["stalled_at"] == stalls[0] is not None
+        if rule == "stall-peak":
+            for k, at in enumerate(stalls):  # each within its own stage
+                assert at is not None and (ends[k - 1] if k else 0) < at <= ends[k]
+        else:
+            assert stalls == [stalls[0]] * 3
