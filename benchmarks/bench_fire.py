@@ -42,6 +42,8 @@ R7 = dict(settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6, 
           spin_time_step_limit=None)
 #: round 8's default: round 9's without the spin limit in the settling
 R8 = dict(spin_time_step_limit=None)
+#: round 9's default: the spin limit once the settling has stalled by round 9's rule (no new all-time lowest)
+R9 = dict(spin_time_step_limit="stall", spin_stall_checks=20)
 #: the candidate protocols (CompressionSettings changes from the defaults)
 FIXED = dict(max_time_step_factor=1.0, continuation_stress_ratio=None, **NO_SETTLE)  # the protocol before issue 12
 CONT = dict(continuation_stress_ratio=1.4e-4)
@@ -62,9 +64,11 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
                             settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6,  # settling phase
                             spin_time_step_limit=None),
              "r8": dict(R8), "r8-cont": dict(CONT, **R8),  # round 8's default (the spin limit off)
+             "r9": dict(R9), "r9-cont": dict(CONT, **R9),  # round 9's default (its stall rule, one tracker)
+             "spin-stall-peak": dict(spin_time_step_limit="stall-peak", spin_stall_checks=30),  # round 10's rule
              "spin-settle": dict(spin_time_step_limit="settle"),  # the spin limit in the whole settling
              "default": {},  # dem.CompressionSettings() as it is (dt2-s3 with the ramp at dt_R since round 8, the
-             "default-cont": dict(CONT)}  # spin limit once the settling stalls since round 9)
+             "default-cont": dict(CONT)}  # spin limit once the settling stalls since round 9, "stall-peak" round 10)
 
 
 def settings_of(name: str, args) -> "dem.CompressionSettings":
@@ -177,8 +181,10 @@ def main(argv=None) -> int:
                          "(continuation_stress_ratio 1.4e-4), dt2-s3 = dt2 with cap 3 / 0.6 in the settling phase only, "
                          "dt2-s3-cont = that with the continuation (dt2-s3 = round 7's default), default = dem.CompressionSettings() (dt2-s3 "
                          "with the ramp at dt_R, ramp_max_time_step_factor 1, since round 8, and the spin limit in the "
-                         "settling once it stalls, spin_time_step_limit 'stall', since round 9), default-cont = that with the "
-                         "continuation, r8 / r8-cont = round 8's default (the spin limit off), spin-settle = the "
+                         "settling once it stalls, spin_time_step_limit 'stall' since round 9, 'stall-peak' since round 10), default-cont = that with the "
+                         "continuation, r8 / r8-cont = round 8's default (the spin limit off), r9 / r9-cont = round 9's "
+                         "(spin_time_step_limit 'stall'), spin-stall-peak = round 10's stall rule "
+                         "(spin_time_step_limit 'stall-peak'), spin-settle = the "
                          "default with the spin limit in the whole settling (spin_time_step_limit 'settle')")
     ap.add_argument("--custom", default=None, type=json.loads, nargs="+",
                     help='extra protocols "custom", "custom2", ...: CompressionSettings changes as JSON, e.g. '

@@ -54,7 +54,8 @@ logger = logging.getLogger(__name__)
 SETTLE_UNUSED_SETTINGS = ("minimiser", "fire_dt_max_factor", "settle_stress_error", "settle_local_damping",
                           "max_time_step_factor", "contact_time_step_factor", "continuation_stress_ratio",
                           "continuation_min_factor", "settle_max_time_step_factor", "settle_contact_time_step_factor",
-                          "ramp_max_time_step_factor", "spin_time_step_limit", "spin_stall_checks")
+                          "ramp_max_time_step_factor", "spin_time_step_limit", "spin_stall_checks",
+                          "spin_stall_progress")
 
 
 def settle_settings_key(settings: CompressionSettings | None) -> dict[str, Any]:

@@ -146,11 +146,16 @@ class CompressionSettings:
             step in the ramp removes it, at 0.86-1.09x round 7's steps from 10 kPa to 10 MPa, docs/dem.md). None =
             round 7's protocol. Above 1 with ``max_time_step_factor`` 1 it turns the step control on by itself.
         spin_time_step_limit: the spheres' spin on their tangential springs in the adaptive step's contact limit:
-            ``"stall"`` (the default since issue 12 round 9: in the settling phase from the check at which it has
-            stalled, i.e. ``spin_stall_checks`` checks in a row without a new lowest max(unbalanced force ratio /
-            its tolerance, kinetic energy ratio / its tolerance); then to the end), ``"settle"`` (the whole settling
-            phase), ``"always"`` (every phase) or None (off: round 8's protocol and record). The contact limit then
-            also takes ``contact_time_step_factor``
+            ``"stall-peak"`` (the default since issue 12 round 10: in each settling stage from the check at which it
+            has stalled, i.e. ``spin_stall_checks`` checks in a row without progress, a check below (1 -
+            ``spin_stall_progress``) x the lowest m = max(unbalanced force ratio / its tolerance, kinetic energy
+            ratio / its tolerance) since the stage's highest m; then to the stage's end; each restore stage of the
+            stiffness continuation judged on its own), ``"stall"`` (round 9's default: from ``spin_stall_checks``
+            checks in a row without a new all-time lowest m of the settling, one tracker over all stages; it fired in
+            the opening transient of ordinary settlings, where m starts low and rises while the packing rearranges:
+            the 18k assembly 2,200 steps into its settling), ``"settle"`` (the whole settling phase), ``"always"``
+            (every phase) or None (off: round 8's protocol and record). The contact limit then also takes
+            ``contact_time_step_factor``
             (``settle_contact_time_step_factor`` in the settling) sqrt(min_p I_p / (r_p^2 sum_c k_t,c)) over the
             particles with touching contacts (``dem._timestep.rotation_limit_ratio``: the Mindlin k_t = 8 G*
             sqrt(R* delta), computed as 4 G*/E* x 1.5 F_n / delta, an upper bound for the linear law as the normal
@@ -158,12 +163,17 @@ class CompressionSettings:
             and k_t / k_n ~ 0.86 this term is ~0.47 of the translational one, so the settling cap's step (set by the
             normal stiffnesses) was ~1.5x too long for the spin modes, where the sign-based local damping of the
             torques drove a spin limit cycle (a jittered FCC lattice never came to rest; docs/dem.md "round 9").
-            "settle" and "stall" passed the replicate test at 10 kPa (20 seeds), 100 kPa, 1 MPa and 10 MPa; "settle"
-            costs 0.80 / 1.31 / 1.22 / 1.20x round 8's steps there, "stall" 0.92 / 1.07 / 1.01 / 1.00x (most
-            settlings never stall; the lattice is static 200 steps after its stall). Only with the adaptive step (not
-            with ``FIXED_STEP``, a fixed ``time_step`` or a FIRE minimiser).
-        spin_stall_checks: the checks in a row without progress after which ``spin_time_step_limit = "stall"``
-            turns the spin limit on (an int >= 1; default 20, i.e. 2000 steps at ``check_interval`` 100).
+            "stall-peak", "stall" and "settle" passed the replicate test at 10 kPa (20 seeds), 100 kPa, 1 MPa and
+            10 MPa; on round 9's FMA kernel (round 10, 1 thread) "stall-peak" takes 1.06 / 1.00 / 1.00 / 1.00x
+            round 8's steps there, "stall" 1.22 / 1.03 / 1.02 / 1.00x (docs/dem.md "round 10"); the jittered
+            lattice is static 3,300 steps in ("stall": 2,200). Only with the adaptive step (not with
+            ``FIXED_STEP``, a fixed ``time_step`` or a FIRE minimiser).
+        spin_stall_checks: the checks in a row without progress after which ``"stall-peak"`` / ``"stall"`` turn
+            the spin limit on (an int >= 1; default 30 since round 10, i.e. 3000 steps at ``check_interval`` 100;
+            round 9's ``"stall"`` had 20).
+        spin_stall_progress: the relative progress a check must bring under ``"stall-peak"`` (-), in [0, 1):
+            below (1 - this) x the lowest m since the stage's highest (default 0.05; with 0 the lattice's cycle,
+            whose m decays by ~1e-4 per check, never stalls). ``"stall"`` does not read it (nor records it).
     """
 
     contact_model: str = "hertz"
@@ -197,8 +207,8 @@ class CompressionSettings:
     settle_max_time_step_factor: float | None = 3.0
     settle_contact_time_step_factor: float | None = 0.6
     ramp_max_time_step_factor: float | None = 1.0
-    spin_time_step_limit: str | None = "stall"
-    spin_stall_checks: int = 20
+    spin_time_step_limit: str | None = "stall-peak"
+    spin_stall_checks: int = 30
     spin_stall_progress: float = 0.05
 
     def __post_init__(self) -> None:

@@ -2,7 +2,8 @@
 "Round 8: a lattice that would not come to rest", "round 9"): at round 8's settling step (2.5 dt_R here, set by the
 normal stiffnesses alone) the Cundall damping of the spins keeps a sliding spin limit cycle going. Since round 9 the
 settling step also respects the spheres' spin on their tangential springs once the settling has stalled
-(``spin_time_step_limit = "stall"``, the default: after ``spin_stall_checks`` = 20 checks without progress), and the
+(``spin_time_step_limit = "stall-peak"``, the default since round 10: after ``spin_stall_checks`` = 30 checks without
+5 % progress since the settling's highest check; round 9's ``"stall"``: 20 checks without a new lowest), and the
 lattice is static a few hundred steps after that; in the whole settling (``"settle"``) at once. With the limit off
 the cycle is back (the check that this test still sees the mechanism), and round 8's documented workarounds still
 work."""
@@ -33,14 +34,17 @@ def _check_static(res, s, max_steps=500):
     np.testing.assert_allclose(np.diag(res.stress_tensor), 1e5, rtol=5e-3)
 
 
+@pytest.mark.parametrize("rule", [{}, {"spin_time_step_limit": "stall", "spin_stall_checks": 20}])
 @pytest.mark.parametrize("eps", [1e-12, 1e-6])
-def test_the_jittered_lattice_comes_to_rest_by_default(eps):
-    s = dem.CompressionSettings(max_steps=6000)
-    assert s.spin_time_step_limit == "stall" and s.spin_stall_checks == 20
+def test_the_jittered_lattice_comes_to_rest_by_default(eps, rule):
+    """By default (round 10's rule) and with round 9's: the cycle's measure is flat (it decays by ~1e-4 per check),
+    so no check after the settling's first ones brings progress: stalled spin_stall_checks checks later."""
+    s = dem.CompressionSettings(max_steps=6000).replace(**rule)
+    if not rule:
+        assert s.spin_time_step_limit == "stall-peak" and s.spin_stall_checks == 30
     res = dem.compress(_jittered(eps), (MAT,), 1e5, settings=s)
-    # the cycle repeats, so no check after the settling's first ones brings progress: stalled 20 checks later
     stalled = res.phases["stalled_at"]
-    assert stalled is not None and stalled <= 30 * s.check_interval
+    assert stalled is not None and stalled <= (s.spin_stall_checks + 10) * s.check_interval
     _check_static(res, s, max_steps=stalled + 500)
     # from there the spin limit set the settling step: below round 8's 2.5 dt_R (about 1.7 dt_R)
     dt_r = s.time_step_factor * dem.critical_time_step(res.packing.radii, (MAT,))
@@ -79,6 +83,6 @@ def test_the_exact_lattice_is_static_at_the_default_step():
     s = dem.CompressionSettings(max_steps=6000)
     res = dem.compress(_jittered(0.0), (MAT,), 1e5, settings=s)
     stalled = res.phases["stalled_at"]
-    assert stalled is None or stalled <= 30 * s.check_interval
+    assert stalled is None or stalled <= (s.spin_stall_checks + 10) * s.check_interval
     _check_static(res, s, max_steps=(stalled or 0) + 500)
     assert math.isfinite(res.time_step)

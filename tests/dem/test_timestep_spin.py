@@ -1,7 +1,7 @@
 """The spin term of the adaptive step's contact limit (issue 12 round 9, ``spin_time_step_limit``): a sphere's
 rotation on its tangential springs, I_p / (r_p^2 sum_c k_t,c) with the Mindlin k_t = 8 G* sqrt(R* delta), against
-exact lattice answers, and where it applies (by default in the settling phase once it has stalled; frictional
-packings only)."""
+exact lattice answers, and where it applies (by default in each settling stage once it has stalled since its
+highest check, round 10; frictional packings only)."""
 import math
 
 import numpy as np
@@ -103,14 +103,14 @@ def _state(ufr, ker):
     return {"stress_error": 0.0, "unbalanced_force_ratio": ufr, "kinetic_energy_ratio": ker, "n_contacts": 10}
 
 
-def test_the_default_spin_limit_waits_for_the_settling_to_stall():
-    """``"stall"`` (the default): off in the settling until ``spin_stall_checks`` checks in a row bring no new lowest
-    max(unbalanced force ratio / tol, kinetic energy ratio / tol), then on to the end; progress restarts the count,
-    and no phase before the settling counts."""
+def test_round_9s_spin_limit_waits_for_the_settling_to_stall():
+    """``"stall"`` (round 9's default): off in the settling until ``spin_stall_checks`` checks in a row bring no new
+    lowest max(unbalanced force ratio / tol, kinetic energy ratio / tol), then on to the end; progress restarts the
+    count, and no phase before the settling counts."""
     from dem.compress import PHASES, _PhaseLog
 
-    assert CompressionSettings().spin_time_step_limit == "stall"
-    s = CompressionSettings(max_time_step_factor=1000.0, settle_max_time_step_factor=1000.0, spin_stall_checks=3)
+    s = CompressionSettings(max_time_step_factor=1000.0, settle_max_time_step_factor=1000.0, spin_stall_checks=3,
+                            spin_time_step_limit="stall")
     tol_u, tol_k = s.unbalanced_force_tol, s.kinetic_energy_tol
     eng, ctl = _control(_squeezed_cubic(), s, phase="settling")
     log = ctl.log
@@ -135,12 +135,21 @@ def test_the_default_spin_limit_waits_for_the_settling_to_stall():
     assert log.stalled_at is None
 
 
+def test_the_default_is_round_10s_stall_rule():
+    s = CompressionSettings()
+    assert (s.spin_time_step_limit, s.spin_stall_checks, s.spin_stall_progress) == ("stall-peak", 30, 0.05)
+
+
 def test_a_bad_spin_limit_is_rejected_naming_the_choices():
-    with pytest.raises(ValueError, match=r"spin_time_step_limit must be one of None, 'always', 'settle', 'stall'"):
+    with pytest.raises(ValueError, match=r"spin_time_step_limit must be one of None, 'always', 'settle', 'stall', "
+                                         r"'stall-peak'"):
         CompressionSettings(spin_time_step_limit="on")
     for bad in (0, 2.5, True, None):
         with pytest.raises(ValueError, match=r"spin_stall_checks must be an integer >= 1"):
             CompressionSettings(spin_stall_checks=bad)
+    for bad in (-0.1, 1.0, True, None, math.nan):
+        with pytest.raises(ValueError, match=r"spin_stall_progress must be a number in \[0, 1\)"):
+            CompressionSettings(spin_stall_progress=bad)
 
 
 def _m_sequence(log, ms, tol_u, first=1):
@@ -229,3 +238,30 @@ def test_the_continuation_records_each_stages_stall():
                 assert at is not None and (ends[k - 1] if k else 0) < at <= ends[k]
         else:
             assert stalls == [stalls[0]] * 3
+
+
+#: the first 100 settling checks (steps 3,900-13,800) of the 18,112-sphere assembly at 100 kPa with round 8's
+#: protocol, max(ufr / tol, ker / tol) to 3 digits (benchmarks/results/r10_stall10/trace_18k_r8.json): low at the
+#: settling's start, rising to 11,800 while the packing rearranges (39 checks), then falling
+OPENING_18K = [
+    7630, 7160, 6410, 7770, 7630, 7800, 8380, 8110, 8160, 8410, 7650, 8070, 8000, 8760, 9030, 8530, 9290, 9270, 9590,
+    9920, 10700, 10300, 9650, 10200, 10500, 10400, 10300, 10300, 10400, 11200, 11000, 11100, 11400, 11600, 10900,
+    11000, 10800, 11100, 11800, 11300, 11000, 11200, 11300, 11100, 10800, 10900, 11100, 10900, 10900, 10700, 10800,
+    10700, 10400, 10300, 11100, 10500, 10200, 10100, 10300, 10500, 10700, 10600, 10400, 10100, 10300, 10400, 10600,
+    10500, 10400, 10000, 9860, 9800, 9600, 9580, 9280, 9310, 9580, 9790, 9210, 8660, 8620, 8560, 8800, 8800, 8600,
+    8220, 8020, 8000, 8130, 7850, 7560, 7670, 7750, 7830, 7670, 7390, 7310, 7250, 7200, 7180]
+
+
+def test_the_18k_opening_transient_is_not_a_stall_for_round_10s_rule():
+    """Round 9's rule stalled the 18k settling at step 6,100 (20 checks without one below its third check, 6,410),
+    from where its shorter step cost 74,500 steps against round 8's 62,400; round 10's rule lets it pass (the lowest
+    restarts at each new highest, the fall after the peak brings 5 % within 18 checks at most)."""
+    from dem.compress import PHASES, _PhaseLog
+
+    for rule, want in (({}, None), ({"spin_time_step_limit": "stall", "spin_stall_checks": 20}, 3900 + 100 * 22)):
+        s = CompressionSettings().replace(**rule)
+        log = _PhaseLog(s)
+        log.phase = PHASES.index("settling")
+        for k, m in enumerate(OPENING_18K):
+            log.check(3900 + 100 * k, _state(m * s.unbalanced_force_tol, 0.0))
+        assert log.stalled_at == want, rule

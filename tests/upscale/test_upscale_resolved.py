@@ -89,7 +89,7 @@ ROUND6_RESOLVED_KEY = "c0332b0c"
 ROUND7_KEY = "4ea2016804ec8b58-234bc8ed"
 #: the same with round 8's defaults (the ramp at the Rayleigh-based step, ramp_max_time_step_factor 1)
 ROUND8_KEY = "4ea2016804ec8b58-5bf70638"
-#: round 8's defaults: no spin limit in the settling step (round 9's default; its key in test_upscale_resolved_spin.py)
+#: round 8's defaults: no spin limit in the settling step (round 9's and 10's default; keys in test_upscale_resolved_spin.py)
 ROUND8 = {"spin_time_step_limit": None}
 #: round 7's defaults: the ramp's cap as the approach's
 ROUND7 = {"ramp_max_time_step_factor": None, **ROUND8}

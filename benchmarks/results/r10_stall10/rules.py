@@ -89,12 +89,10 @@ def peak(n, delta=0.0):  # round 9's rule, the lowest restarted at every new hig
     return rule
 
 
-RULES = {"peak20": peak(20), "peak30": peak(30), "peak40": peak(40), "peak20d.05": peak(20, 0.05),
-         "lowest20": lowest(20), "lowest40": lowest(40), "lowest60": lowest(60), "lowest100": lowest(100),
-         "armed20": armed(20),
-         "win20": window(20), 
-         "win20d.01": window(20, 0.01), "win40": window(40),
-         "rel20d.1": relative(20, 0.1)}
+RULES = {"lowest20": lowest(20), "lowest40": lowest(40), "lowest100": lowest(100), "armed20": armed(20),
+         "win20": window(20), "win40": window(40), "peak20": peak(20), "peak20d.01": peak(20, 0.01),
+         "peak20d.02": peak(20, 0.02), "peak20d.05": peak(20, 0.05), "peak20d.1": peak(20, 0.1),
+         "peak30d.05": peak(30, 0.05), "peak40d.05": peak(40, 0.05)}
 if __name__ == "__main__":
     print(f"{'file':28s} " + " ".join(f"{k:>13s}" for k in RULES))
     for f in sys.argv[1:]:
