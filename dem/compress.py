@@ -324,7 +324,8 @@ OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
     "settle_max_time_step_factor": (),
     "settle_contact_time_step_factor": (),
     "ramp_max_time_step_factor": (),  # on (1) by default since round 8: None = round 7's protocol and record
-    "spin_time_step_limit": ("spin_stall_checks", "spin_stall_progress"),  # round 9: None = no spin limit (round 8's protocol, record)
+    # round 9: None = no spin limit (round 8's protocol and record)
+    "spin_time_step_limit": ("spin_stall_checks", "spin_stall_progress"),
 }
 
 

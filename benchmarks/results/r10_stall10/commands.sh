@@ -23,3 +23,6 @@ u end500
 # 3. 18,112 spheres to 100 kPa, 1 thread, one run at a time (round 8's protocol: trace_18k_r8.json, 62,400 steps)
 u 18k; $PY benchmarks/bench_dem.py --only compress --threads 1 --settings '{"spin_time_step_limit": "stall-peak", "spin_stall_checks": 30}' '{"spin_time_step_limit": "stall-peak", "spin_stall_checks": 20}' '{"spin_time_step_limit": "stall", "spin_stall_checks": 20}' '{"spin_time_step_limit": "stall-peak", "spin_stall_checks": 30, "continuation_stress_ratio": 1.4e-4}' '{"spin_time_step_limit": "stall", "spin_stall_checks": 20, "continuation_stress_ratio": 1.4e-4}' --repeats 1 --out $O/compress18k.json > $O/compress18k.log 2>&1
 u end
+# 4. the continuation (opt-in) at 100 kPa, paired: round 10's rule against round 9's
+u cont1e5; $PY $R/r9_settle9/run_seeds.py $R/r7/exp2_1e5.json $O/cont_1e5.json '{"peak30-cont": {"spin_time_step_limit": "stall-peak", "spin_stall_checks": 30, "continuation_stress_ratio": 1.4e-4}, "r9-cont": {"spin_time_step_limit": "stall", "spin_stall_checks": 20, "continuation_stress_ratio": 1.4e-4}}' > $O/cont_1e5.log 2>&1
+u end
