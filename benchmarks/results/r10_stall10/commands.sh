@@ -26,3 +26,12 @@ u end
 # 4. the continuation (opt-in) at 100 kPa, paired: round 10's rule against round 9's
 u cont1e5; $PY $R/r9_settle9/run_seeds.py $R/r7/exp2_1e5.json $O/cont_1e5.json '{"peak30-cont": {"spin_time_step_limit": "stall-peak", "spin_stall_checks": 30, "continuation_stress_ratio": 1.4e-4}, "r9-cont": {"spin_time_step_limit": "stall", "spin_stall_checks": 20, "continuation_stress_ratio": 1.4e-4}}' > $O/cont_1e5.log 2>&1
 u end
+# 5. 40 checks (not the default): lattice, the 500-sphere seeds, 18k
+P40='{"peak40": {"spin_time_step_limit": "stall-peak", "spin_stall_checks": 40}}'
+u peak40; $PY $R/r9_settle9/lattice.py "$P40" > $O/lattice40.log 2>&1
+for f in exp2_1e5:1e5 exp4_1e6:1e6 exp6_1e7:1e7 exp1_1e4:1e4_s0 exp3_1e4_seeds10-19:1e4_s10; do
+  $PY $R/r9_settle9/run_seeds.py $R/r7/${f%%:*}.json $O/peak40_${f#*:}.json "$P40" > $O/peak40_${f#*:}.log 2>&1
+done
+$PY $R/r9_settle9/summary.py $O/peak40 > $O/peak40_summary.log
+$PY benchmarks/bench_dem.py --only compress --threads 1 --settings '{"spin_time_step_limit": "stall-peak", "spin_stall_checks": 40}' --repeats 1 --out $O/compress18k_peak40.json > $O/compress18k_peak40.log 2>&1
+u end
