@@ -649,11 +649,17 @@ def render(data: dict) -> str:
         out.append("")
     c = data.get("crossover")
     if c:
-        ns = f"N ≈ {c['crossover_n_first_bed']:.0f}" if np.isfinite(c["crossover_n_first_bed"]) else "no N in 10–1e9"
+        if np.isfinite(c["crossover_n_first_bed"]):
+            where = f"from N ≈ {c['crossover_n_first_bed']:.0f} spheres on"
+        else:  # no crossing of the fits in 10-1e9: say what the table shows instead of "from no N"
+            cheaper = [x["speedup_first_bed"] > 1 for x in c["curve"]]
+            span = f"{c['curve'][0]['n']}–{c['curve'][-1]['n']} spheres"
+            where = (f"at every N of the table ({span})" if all(cheaper) else
+                     f"at no N of the table ({span})" if not any(cheaper) else "at some N of the table only")
         out.append(f"**Crossover** (DEM-only = `settle_column` + `bed_heat`, fitted cost ∝ N^{c['dem_only_exponent']:.2f} "
                    f"over the measured beds; multiscale = the law's sweep once ({_sec(c['law_seconds'])} s) + one FE "
                    f"solve per bed (P1, cells of {1e3 * c['fe_h_m']:.2f} mm, fitted cost ∝ N^{c['fe_exponent']:.2f}). "
-                   f"On these fits multiscale, law included, is cheaper from {ns} spheres on; with the law "
+                   f"On these fits multiscale, law included, is cheaper {where}; with the law "
                    "cached, every bed costs only its FE solve):\n")
         out.append("| spheres | DEM-only s | | FE s | | multiscale s, law + FE | DEM-only / multiscale | "
                    "DEM-only / FE (law cached) |")

@@ -32,6 +32,26 @@ def test_docs_table_is_the_recorded_json():
         assert (ROOT / "docs" / "img" / f"accuracy_{sec}.png").is_file(), sec
 
 
+
+def test_crossover_sentence_says_what_the_table_shows_when_the_fits_do_not_cross():
+    """Without a crossing of the fitted curves in 10-1e9 the sentence reads the table's speedups (round 10's run
+    printed "cheaper from no N in 10-1e9 spheres on" while multiscale was cheaper at every N)."""
+    b = _bench()
+    data = json.loads(b.OUT.read_text())
+    c = data["crossover"]
+
+    def sentence(n_star, speedups):
+        curve = [dict(x, speedup_first_bed=v) for x, v in zip(c["curve"], speedups)]
+        text = b.render({"crossover": dict(c, crossover_n_first_bed=n_star, curve=curve)})
+        return text.split("is cheaper ")[1].split(";")[0]
+
+    n = len(c["curve"])
+    span = f"({c['curve'][0]['n']}–{c['curve'][-1]['n']} spheres)"
+    assert sentence(float("nan"), [2.0] * n) == f"at every N of the table {span}"
+    assert sentence(float("nan"), [0.5] * n) == f"at no N of the table {span}"
+    assert sentence(float("nan"), [0.5] + [2.0] * (n - 1)) == "at some N of the table only"
+    assert sentence(1234.4, [2.0] * n) == "from N ≈ 1234 spheres on"
+
 def test_mesh_exact_solution_solves_the_1d_problem():
     """T(0) = T_hot, T(H) = T_cold and k dT/dz = -q everywhere (finite differences), k = C sigma^m."""
     b = _bench()
