@@ -219,9 +219,12 @@ def test_each_restore_stage_is_judged_on_its_own():
 
 
 def test_the_continuation_records_each_stages_stall():
-    """``result.phases["stages"]`` has each stage's ``stalled_at`` (its own tracker with ``"stall-peak"``; a short
-    ``spin_stall_checks`` of 5 so that every stage of this small packing stalls: each within its own stage, where
-    round 9's single tracker records the soft stage's stall for all three)."""
+    """``result.phases["stages"]`` has each stage's ``stalled_at``: with ``"stall-peak"`` each stall lies within its
+    own stage (its own tracker), where round 9's single tracker records the soft stage's stall for all three. A short
+    ``spin_stall_checks`` of 5 makes the soft stage of this small packing stall under both rules; whether a later
+    stage comes to rest before it stalls is up to the round-off (all three stall on Debian 12, one later stage does
+    not on Debian 13), so only the stalls that happen are placed. (The restart itself is checked exactly on
+    scripted checks above.)"""
     import dem
 
     p = dem.random_loose(60, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=3)
@@ -234,8 +237,8 @@ def test_the_continuation_records_each_stages_stall():
         ends = np.cumsum([st["steps"] for st in res.phases["stages"]])
         assert res.phases["stalled_at"] == stalls[0] is not None
         if rule == "stall-peak":
-            for k, at in enumerate(stalls):  # each within its own stage
-                assert at is not None and (ends[k - 1] if k else 0) < at <= ends[k]
+            for k, at in enumerate(stalls):  # each within its own stage (so never the soft stage's, carried on)
+                assert at is None or (ends[k - 1] if k else 0) < at <= ends[k], (k, at, ends)
         else:
             assert stalls == [stalls[0]] * 3
 
