@@ -303,7 +303,7 @@ class CompressionSettings:
         for key, dependents in OPT_IN_SETTINGS.items():
             if d[key] is None:
                 for k in (key, *dependents):
-                    d.pop(k, None)
+                    d.pop(k)
         if d.get("spin_time_step_limit") != "stall-peak":  # only round 10's rule reads it (round 9's record without)
             d.pop("spin_stall_progress", None)
         return d

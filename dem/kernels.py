@@ -290,7 +290,6 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                         # history is cleared only where some is left (e.g. carried over by a rebuild)
                         # (serial: forces stored in an earlier call's last step are cleared in this call's)
                         if (not SCATTER and pov[k] > 0.0) or (SCATTER and last and pfn[k] != 0.0):
-                            pfn[k] = 0.0
                             pf[k, 0] = 0.0
                             pf[k, 1] = 0.0
                             pf[k, 2] = 0.0
@@ -302,7 +301,7 @@ def _build_advance(name: str, friction: bool, gravity: bool, rolling: bool, para
                                 pr[k, 0] = 0.0
                                 pr[k, 1] = 0.0
                                 pr[k, 2] = 0.0
-                        if not SCATTER and last and pfn[k] != 0.0:  # pfn: stored in a call's last step only
+                        if last and pfn[k] != 0.0:  # pfn: stored in a call's last step only (both variants)
                             pfn[k] = 0.0
                         if pov[k] > 0.0:
                             pov[k] = s - math.sqrt(d2)
