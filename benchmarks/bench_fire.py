@@ -33,17 +33,20 @@ import dem  # noqa: E402
 from dem.thermal import ThermalSettings, compute_etc  # noqa: E402
 
 MAT = dem.get_material("zhang2011")
+#: round 10's masses and contact-limit stiffness (the real ones; the stored normal force's), part of every protocol
+#: before round 11
+R10 = dict(mass_scaling_radius_factor=None, contact_limit_stiffness=None)
 #: the settling cap off: cap and contact fraction the same in every phase (the default before round 7), the ramp's
 #: cap too (the Rayleigh-based step in the ramp is the default since round 8)
 NO_SETTLE = dict(settle_max_time_step_factor=None, settle_contact_time_step_factor=None, ramp_max_time_step_factor=None,
-                 spin_time_step_limit=None)
+                 spin_time_step_limit=None, **R10)
 #: round 7's default: the settling cap, the ramp at the approach's cap (no spin limit: round 9's default)
 R7 = dict(settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6, ramp_max_time_step_factor=None,
-          spin_time_step_limit=None)
+          spin_time_step_limit=None, **R10)
 #: round 8's default: round 9's without the spin limit in the settling
-R8 = dict(spin_time_step_limit=None)
+R8 = dict(spin_time_step_limit=None, **R10)
 #: round 9's default: the spin limit once the settling has stalled by round 9's rule (no new all-time lowest)
-R9 = dict(spin_time_step_limit="stall", spin_stall_checks=20)
+R9 = dict(spin_time_step_limit="stall", spin_stall_checks=20, **R10)
 #: the candidate protocols (CompressionSettings changes from the defaults)
 FIXED = dict(max_time_step_factor=1.0, continuation_stress_ratio=None, **NO_SETTLE)  # the protocol before issue 12
 CONT = dict(continuation_stress_ratio=1.4e-4)
@@ -62,13 +65,18 @@ PROTOCOLS = {"fire": dict(minimiser="fire", **FIXED), "fire-settle": dict(minimi
              "dt2-s3-cont": dict(max_time_step_factor=2.0, contact_time_step_factor=0.4, **CONT, **R7),
              "dt1-s3": dict(max_time_step_factor=1.0, continuation_stress_ratio=None,  # the fixed step until the
                             settle_max_time_step_factor=3.0, settle_contact_time_step_factor=0.6,  # settling phase
-                            spin_time_step_limit=None),
+                            spin_time_step_limit=None, **R10),
              "r8": dict(R8), "r8-cont": dict(CONT, **R8),  # round 8's default (the spin limit off)
              "r9": dict(R9), "r9-cont": dict(CONT, **R9),  # round 9's default (its stall rule, one tracker)
-             "spin-stall-peak": dict(spin_time_step_limit="stall-peak", spin_stall_checks=30),  # round 10's rule
-             "spin-settle": dict(spin_time_step_limit="settle"),  # the spin limit in the whole settling
+             "spin-stall-peak": dict(spin_time_step_limit="stall-peak", spin_stall_checks=30, **R10),  # round 10's
+             "spin-settle": dict(spin_time_step_limit="settle", **R10),  # the spin limit in the whole settling
+             "r10": dict(R10), "r10-cont": dict(CONT, **R10),  # round 10's default ("stall-peak")
+             # round 11: the elastic contact limit alone (real masses), and with the small spheres' density scaled
+             # to the mean radius's (= the default since round 11)
+             "elastic": dict(mass_scaling_radius_factor=None), "ms1": dict(mass_scaling_radius_factor=1.0),
              "default": {},  # dem.CompressionSettings() as it is (dt2-s3 with the ramp at dt_R since round 8, the
-             "default-cont": dict(CONT)}  # spin limit once the settling stalls since round 9, "stall-peak" round 10)
+             # spin limit once the settling stalls since round 9, "stall-peak" round 10, ms1 round 11)
+             "default-cont": dict(CONT)}
 
 
 def settings_of(name: str, args) -> "dem.CompressionSettings":

@@ -55,7 +55,8 @@ SETTLE_UNUSED_SETTINGS = ("minimiser", "fire_dt_max_factor", "settle_stress_erro
                           "max_time_step_factor", "contact_time_step_factor", "continuation_stress_ratio",
                           "continuation_min_factor", "settle_max_time_step_factor", "settle_contact_time_step_factor",
                           "ramp_max_time_step_factor", "spin_time_step_limit", "spin_stall_checks",
-                          "spin_stall_progress")
+                          "spin_stall_progress", "mass_scaling_radius_factor",
+                          "contact_limit_stiffness")
 
 
 def settle_settings_key(settings: CompressionSettings | None) -> dict[str, Any]:

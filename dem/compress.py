@@ -44,6 +44,9 @@ MINIMISERS = ("none", "fire", "fire-settle")
 #: phase once it has stalled (round 9's rule: no new all-time lowest), in each settling stage once it has stalled
 #: since its highest check (round 10's rule)
 SPIN_TIME_STEP_LIMITS = (None, "always", "settle", "stall", "stall-peak")
+#: what the adaptive step's contact limits take as a contact's stiffness: 1.5 F / delta of the elastic normal force
+#: at its overlap ("elastic", round 11), or of the whole normal force, the dashpot's part included (None, rounds 1-10)
+CONTACT_LIMIT_STIFFNESSES = ("elastic", None)
 
 
 def _from_mapping(cls, d: Mapping[str, Any]):
@@ -174,6 +177,24 @@ class CompressionSettings:
         spin_stall_progress: the relative progress a check must bring under ``"stall-peak"`` (-), in [0, 1):
             below (1 - this) x the lowest m since the stage's highest (default 0.05; with 0 the lattice's cycle,
             whose m decays by ~1e-4 per check, never stalls). ``"stall"`` does not read it (nor records it).
+        mass_scaling_radius_factor: density scaling of the small spheres (-), > 0, or None (off, the real masses;
+            round 10's protocol with ``contact_limit_stiffness`` None). Default 1 since issue 12 round 11:
+            a sphere smaller than r_s = this x the mean radius gets the density rho (r_s / r)^2, so that its
+            Rayleigh time and its contact limit in the adaptive step (both ~ r sqrt(rho)) are those of a sphere of
+            radius r_s; the time step's bound dt_R (and so every cap) is then set by r_s instead of the smallest
+            radius (with diameter_std 0.25, r_min ~ 0.5 x the mean: 1 doubles dt_R). The static state does not
+            depend on the masses (force and moment balance), the way to it does. Ignored under gravity (the body
+            force m g would move the static state) and by a FIRE ``minimiser`` (it sets its own step). The
+            kinetic-energy criterion uses the scaled masses.
+            With the elastic contact limit it passed the replicate test at 10 kPa (20 seeds), 100 kPa, 1 MPa and
+            10 MPa (20 seeds) in 0.57 / 0.69 / 0.71 / 0.63x round 10's steps on 500 spheres, 0.42x on the
+            18,112-sphere assembly (docs/dem.md "round 11").
+        contact_limit_stiffness: the stiffness of a contact in the adaptive step's contact limits (particles, servo
+            walls and cell, spin): ``"elastic"`` (the default since issue 12 round 11) 1.5 F_el / delta with F_el
+            the contact law's elastic normal force at the overlap delta (for Hertz its tangent 2 E* sqrt(R* delta),
+            an upper bound for the linear law), or None: 1.5 F_n / delta of the stored normal force, the dashpot
+            c_n v_n included (rounds 1-10: an impact at a few m/s made its contact look up to ~50x stiffer than its
+            spring, and on the 18,112-sphere assembly such impacts held the step at dt_R for much of the settling).
     """
 
     contact_model: str = "hertz"
@@ -210,6 +231,8 @@ class CompressionSettings:
     spin_time_step_limit: str | None = "stall-peak"
     spin_stall_checks: int = 30
     spin_stall_progress: float = 0.05
+    mass_scaling_radius_factor: float | None = 1.0
+    contact_limit_stiffness: str | None = "elastic"
 
     def __post_init__(self) -> None:
         contact_law(self.contact_model)  # ValueError naming the keys of dem.contact.CONTACT_MODELS
@@ -264,6 +287,7 @@ class CompressionSettings:
         pos("contact_time_step_factor", "(-)", 1.0)
         pos("continuation_stress_ratio", "(-)", allow_none=True)
         pos("continuation_min_factor", "(-)", 1.0, inclusive_upper=False)
+        pos("mass_scaling_radius_factor", "(-)", allow_none=True)
         pos("settle_contact_time_step_factor", "(-)", 1.0, allow_none=True)
         for name in ("settle_max_time_step_factor", "ramp_max_time_step_factor"):
             v = getattr(self, name)
@@ -276,6 +300,10 @@ class CompressionSettings:
         v = self.spin_stall_progress
         if not (isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 <= v < 1.0):
             raise ValueError(f"spin_stall_progress must be a number in [0, 1) (-), got {v!r}")
+        if self.contact_limit_stiffness not in CONTACT_LIMIT_STIFFNESSES:
+            raise ValueError(f"contact_limit_stiffness must be one of "
+                             f"{', '.join(repr(m) for m in CONTACT_LIMIT_STIFFNESSES)}, got "
+                             f"{self.contact_limit_stiffness!r}")
         if self.spin_time_step_limit not in SPIN_TIME_STEP_LIMITS:
             raise ValueError(f"spin_time_step_limit must be one of {', '.join(repr(m) for m in SPIN_TIME_STEP_LIMITS)},"
                              f" got {self.spin_time_step_limit!r}")
@@ -313,7 +341,11 @@ class CompressionSettings:
 #: the settling cap off)
 FIXED_STEP: dict[str, Any] = {"max_time_step_factor": 1.0, "settle_max_time_step_factor": None,
                               "settle_contact_time_step_factor": None, "ramp_max_time_step_factor": None,
-                              "spin_time_step_limit": None}
+                              "spin_time_step_limit": None, "mass_scaling_radius_factor": None,
+                              "contact_limit_stiffness": None}
+#: the ``CompressionSettings`` changes that give round 10's protocol and record (issue 12): real masses, the stored
+#: normal force's stiffness in the contact limits
+ROUND10: dict[str, Any] = {"mass_scaling_radius_factor": None, "contact_limit_stiffness": None}
 
 #: fields of ``CompressionSettings`` that are off at None (round 6, issue 12), with the fields only they read;
 #: left out of ``to_record`` while off, so a store or key made before the field existed matches the field set off.
@@ -326,6 +358,8 @@ OPT_IN_SETTINGS: dict[str, tuple[str, ...]] = {
     "ramp_max_time_step_factor": (),  # on (1) by default since round 8: None = round 7's protocol and record
     # round 9: None = no spin limit (round 8's protocol and record)
     "spin_time_step_limit": ("spin_stall_checks", "spin_stall_progress"),
+    "mass_scaling_radius_factor": (),  # round 11: None = the real masses (round 10's protocol and record)
+    "contact_limit_stiffness": (),  # round 11: None = the dashpot in the stiffness (round 10's protocol and record)
 }
 
 
@@ -454,6 +488,21 @@ def critical_time_step(radii: np.ndarray, materials: Sequence[Material], materia
     return best
 
 
+def mass_scaling(radii: np.ndarray, settings: "CompressionSettings", gravity: bool) -> np.ndarray:
+    """Per sphere, the radius r_dt (m) whose Rayleigh time the density scaling of
+    ``settings.mass_scaling_radius_factor`` gives it: with r_s = that factor x the mean radius, a sphere with
+    r < r_s gets the density rho (r_s / r)^2, i.e. the mass m (r_dt / r)^2 with r_dt = r_s, so that its Rayleigh
+    time r sqrt(rho' / G) and its contact limit sqrt(m' / sum k) (~ r for Hertz contacts) are those of a sphere of
+    radius r_s; r_dt = r for the others, and for every sphere with the setting off, under gravity (a body force
+    m g would move the static state; without it the static state does not depend on the masses) or with a FIRE
+    minimiser (which sets its own step, as it ignores the adaptive one)."""
+    r = np.asarray(radii, float)
+    f = settings.mass_scaling_radius_factor
+    if f is None or gravity or settings.minimiser != "none" or r.size == 0:
+        return r.copy()
+    return np.maximum(r, f * float(r.mean()))
+
+
 def auto_time_step(radii, materials, material_ids=None, factor: float = 0.5) -> float:
     """dt = b r_min / lambda_R (s)."""
     return factor * critical_time_step(radii, materials, material_ids)
@@ -569,6 +618,11 @@ class _Engine:
         self.mat = np.ascontiguousarray(packing.material_ids[o])
         rho = np.array([m.density for m in materials])[self.mat]
         self.mass = 4.0 / 3.0 * math.pi * self.rad ** 3 * rho
+        real_mass = float(np.sum(self.mass))
+        # density scaling of the small spheres (mass_scaling_radius_factor): the radii their inertia and their
+        # Rayleigh time are those of (r sqrt(scale) >= r_s), for the time step's bound
+        self.rad_dt = mass_scaling(self.rad, settings, "gravity" in mech_effects)
+        self.mass *= (self.rad_dt / self.rad) ** 2
         self.inv_inertia = 1.0 / (0.4 * self.mass * self.rad ** 2)
         self.vel = np.zeros((n, 3))
         self.omg = np.zeros((n, 3))
@@ -589,7 +643,7 @@ class _Engine:
             settings.wall_speed_factor * lam
         dmean = 2.0 * float(self.rad.mean())
         phi = packing.solid_fraction
-        rho_mean = float(np.sum(self.mass) / (packing.solid_volume))
+        rho_mean = real_mass / packing.solid_volume  # (the walls' and cell's masses: real densities)
         self.wall_mass = np.zeros(6)
         for a in range(3):
             if self.periodic[a]:
@@ -620,7 +674,7 @@ class _Engine:
         self.ref_length = self.length.copy()
         # time step
         self.materials = tuple(materials)
-        bound = critical_time_step(self.rad, materials, self.mat)
+        bound = critical_time_step(self.rad_dt, materials, self.mat)
         if settings.time_step is not None:
             if settings.time_step > bound:
                 raise ValueError(f"time_step {settings.time_step:g} s is above the stability bound r_min/lambda_R = "
@@ -667,7 +721,7 @@ class _Engine:
         for a in (self.vel, self.omg, self.wall_vel, self.cell_vel):  # the stage before is static: its motion is
             a[...] = 0.0                                               # noise that the stiffer contacts would keep
         if self.s.time_step is None:
-            self.dt = self.s.time_step_factor * critical_time_step(self.rad, materials, self.mat)
+            self.dt = self.s.time_step_factor * critical_time_step(self.rad_dt, materials, self.mat)
 
     def _unload_affinely(self, old_e: np.ndarray) -> None:
         """Before stiffer contacts take over: stretch the packing, walls and cell affinely about their centre by the
@@ -770,7 +824,7 @@ class _Engine:
         perm = np.argsort(key, kind="stable")
         inv = np.empty(n, np.int64)
         inv[perm] = np.arange(n)
-        for name in ("pos", "vel", "omg", "frc", "trq", "rad", "mat", "mass", "inv_inertia"):
+        for name in ("pos", "vel", "omg", "frc", "trq", "rad", "rad_dt", "mat", "mass", "inv_inertia"):
             arr = getattr(self, name)
             arr[...] = arr[perm]
         self.order = self.order[perm]
@@ -813,6 +867,24 @@ class _Engine:
             done += d
             if moved:
                 self.rebuild()
+
+    def elastic_normal_forces(self) -> tuple[np.ndarray, np.ndarray]:
+        """(per pair candidate, per wall candidate) the elastic normal force of the contact law at the last step's
+        overlap (N), 0 where not touching: the stored ``pfn``/``wfn`` without their dashpot part (a wall is a sphere
+        of infinite radius: R* = r)."""
+        law = contact_law(self.s.contact_model)
+        f = np.zeros(self.pov.shape[0])
+        act = np.flatnonzero(self.pov > 0.0)
+        if act.size:
+            i, j = self.pi[act], self.pj[act]
+            ri, rj = self.rad[i], self.rad[j]
+            f[act] = law.normal_force(self.pov[act], ri * rj / (ri + rj), self.ptab[self.mat[i], self.mat[j], 0])
+        fw = np.zeros(self.wov.shape[0])
+        act = np.flatnonzero(self.wov > 0.0)
+        if act.size:
+            p = self.wp[act]
+            fw[act] = law.normal_force(self.wov[act], self.rad[p], self.wtab[self.mat[p], 0])
+        return f, fw
 
     def wall_stress(self) -> np.ndarray:
         """Per-axis mean stress of the two walls (Pa); NaN on periodic axes."""
@@ -1092,15 +1164,18 @@ class _TimeStepControl:
         from ._timestep import contact_limit_ratio, rotation_limit_ratio, servo_limit_ratio
 
         e = self.eng
-        r = contact_limit_ratio(e.mass, e.inc_ptr, e.inc_idx, e.pfn, e.pov, e.wptr, e.wfn, e.wov)
+        # the kernels take 1.5 F / delta of the forces given: the elastic ones (round 11), or the stored normal
+        # forces, whose dashpot part made an impact's contact look up to ~50x stiffer (rounds 1-10)
+        pfn, wfn = e.elastic_normal_forces() if e.s.contact_limit_stiffness == "elastic" else (e.pfn, e.wfn)
+        r = contact_limit_ratio(e.mass, e.inc_ptr, e.inc_idx, pfn, e.pov, e.wptr, wfn, e.wov)
         if r == math.inf:
             return math.inf
-        self.servo_ratio = servo_limit_ratio(e.wall_mode, e.wall_mass, e.ww, e.wfn, e.wov, e.cell_mode, e.cell_mass,
-                                             e.pos, e.length, e.periodic, e.ptr, e.pj, e.pfn, e.pov,
+        self.servo_ratio = servo_limit_ratio(e.wall_mode, e.wall_mass, e.ww, wfn, e.wov, e.cell_mode, e.cell_mass,
+                                             e.pos, e.length, e.periodic, e.ptr, e.pj, pfn, e.pov,
                                              float(e.s.servo_gain))
         if self.spin_on and e.friction:  # the spheres' spin on their tangential springs (round 9)
             self.rotation_ratio = rotation_limit_ratio(e.inv_inertia, e.rad, e.mat, e.kt_tab, e.wall_kt, e.pi, e.pj,
-                                                       e.inc_ptr, e.inc_idx, e.pfn, e.pov, e.wptr, e.wfn, e.wov)
+                                                       e.inc_ptr, e.inc_idx, pfn, e.pov, e.wptr, wfn, e.wov)
         self.particle_ratio = r
         return self.factor * math.sqrt(min(r, self.rotation_ratio, self.servo_ratio))
 

@@ -164,7 +164,8 @@ def test_settings_the_settling_does_not_read_leave_the_bed_and_its_key_alone():
                                     continuation_stress_ratio=1e-4, continuation_min_factor=0.1,
                                     settle_max_time_step_factor=4.0, settle_contact_time_step_factor=0.5,
                                     ramp_max_time_step_factor=2.0, spin_time_step_limit="always", spin_stall_checks=5,
-                                    spin_stall_progress=0.2)
+                                    spin_stall_progress=0.2, mass_scaling_radius_factor=0.7,
+                                    contact_limit_stiffness=None)
     base = dem.CompressionSettings()
     assert all(getattr(other, f) != getattr(base, f) for f in SETTLE_UNUSED_SETTINGS)
     a = settle_column(spec, SOFT)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dem import CompressionSettings, compress, critical_time_step, get_material, random_loose, simple_cubic
-from dem.compress import PHASES, RESTORE_STAGE_FACTOR
+from dem.compress import PHASES, RESTORE_STAGE_FACTOR, mass_scaling
 
 MAT = get_material("zhang2011")
 TIGHT = dict(unbalanced_force_tol=1e-7, kinetic_energy_tol=1e-12, stress_tol=1e-7, max_steps=200_000)
@@ -30,8 +30,10 @@ def test_phases_add_up_to_the_steps_and_their_simulated_time():
     # every step is between dt_R and the cap dt_R of the adaptive step (ramp_max_time_step_factor in the ramp,
     # max_time_step_factor in the approach, settle_max_time_step_factor in the settling), so is the mean step of each
     # phase's simulated time
-    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
     s = CompressionSettings()
+    # the Rayleigh-based step of the density-scaled small spheres (round 11: r_dt = max(r, r_mean))
+    dt_r = 0.7 * critical_time_step(mass_scaling(p.radii, s, False), (MAT,))
+    assert dt_r > 1.3 * 0.7 * critical_time_step(p.radii, (MAT,))
     for k, cap in (("ramp", s.ramp_max_time_step_factor), ("approach", s.max_time_step_factor),
                    ("settling", s.settle_max_time_step_factor)):
         assert ph[k]["steps"] * dt_r * (1 - 1e-12) <= ph[k]["time"] <= ph[k]["steps"] * cap * dt_r * (1 + 1e-12)
@@ -50,9 +52,10 @@ def test_the_settling_cap_is_the_default_and_fixed_step_turns_every_adaptive_par
     from dem.compress import FIXED_STEP
 
     p = random_loose(100, 1e-3, diameter_std=0.2, solid_fraction=0.3, seed=4)
-    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
+    dt_r = 0.7 * critical_time_step(mass_scaling(p.radii, CompressionSettings(), False), (MAT,))
     d = compress(p, (MAT,), 1e5)
     assert d.converged and d.phases["settling"]["time"] > 2.0 * d.phases["settling"]["steps"] * dt_r
+    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))  # FIXED_STEP: the real masses too
     f = compress(p, (MAT,), 1e5, settings=CompressionSettings(**FIXED_STEP))
     assert f.converged and f.time_step == pytest.approx(dt_r, rel=1e-12)
     for k in PHASES:
@@ -198,7 +201,7 @@ def test_the_ramp_runs_at_the_rayleigh_step_by_default():
     from dem.compress import FIXED_STEP
 
     p = random_loose(100, 1e-3, diameter_std=0.2, solid_fraction=0.3, seed=4)
-    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))
+    dt_r = 0.7 * critical_time_step(mass_scaling(p.radii, CompressionSettings(), False), (MAT,))
     d = compress(p, (MAT,), 1e5)
     assert d.converged and d.phases["ramp"]["steps"] > 0
     assert d.phases["ramp"]["time"] == pytest.approx(d.phases["ramp"]["steps"] * dt_r, rel=1e-12)
@@ -207,6 +210,7 @@ def test_the_ramp_runs_at_the_rayleigh_step_by_default():
     assert r7.converged and r7.phases["ramp"]["time"] > 1.2 * r7.phases["ramp"]["steps"] * dt_r
     # a ramp cap alone turns the step control on: cap 2 in the ramp, the fixed step after it
     ramp = compress(p, (MAT,), 1e5, settings=CompressionSettings(**{**FIXED_STEP, "ramp_max_time_step_factor": 2.0}))
+    dt_r = 0.7 * critical_time_step(p.radii, (MAT,))  # FIXED_STEP: the real masses
     assert ramp.converged and ramp.phases["ramp"]["time"] > 1.2 * ramp.phases["ramp"]["steps"] * dt_r
     for k in ("approach", "settling"):
         assert ramp.phases[k]["time"] == pytest.approx(ramp.phases[k]["steps"] * dt_r, rel=1e-12)

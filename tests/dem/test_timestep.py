@@ -118,3 +118,78 @@ def test_servo_cell_limit_of_a_cubic_lattice_is_the_affine_stiffness_of_its_axis
     ctl()
     assert ctl.servo_ratio == pytest.approx(m_c / (3 * k), rel=1e-9)
     assert eng.dt == pytest.approx(0.4 * math.sqrt(m_p / (6 * k)), rel=1e-9)
+
+
+# --- round 11: the elastic stiffness in the contact limit, the density scaling of the small spheres ---------------
+
+def _two_spheres_in_contact(settings, approach_speed):
+    """Two equal spheres overlapping by delta in a wide fixed box, approaching each other at ``approach_speed``
+    (m/s) each, after one step: the engine and its step control."""
+    from dem import Packing, get_material
+    from dem.compress import _Engine, _TimeStepControl
+
+    r, delta = 1e-3, 4e-6
+    mat = get_material("zhang2011")
+    x = r - 0.5 * delta
+    p = Packing(np.array([[-x, 0.0, 0.0], [x, 0.0, 0.0]]), np.full(2, r), np.full(3, -10 * r), np.full(3, 10 * r))
+    eng = _Engine(p, (mat,), np.zeros(3), frozenset(), settings)  # zero targets: the walls stay, far away
+    eng.vel[0, 0], eng.vel[1, 0] = approach_speed, -approach_speed
+    eng.run(1)
+    return eng, _TimeStepControl(eng, settings), mat, r
+
+
+@pytest.mark.parametrize("speed", [0.0, 0.5, 2.0])
+def test_contact_limit_takes_the_elastic_stiffness_whatever_the_impact_speed(speed):
+    """The stability of a contact is set by its spring, k = dF_el/d delta = 2 E* sqrt(R* delta) for Hertz, not by
+    its dashpot force: an impact at 2 m/s stores F_n = k_n delta + c_n v_n several times the elastic force, and
+    rounds 1-10 took 1.5 F_n / delta of that as the stiffness (the 18k assembly's step fell to dt_R at every
+    impact). The limit now is sqrt(m / k) at every speed; with contact_limit_stiffness = None the stored force's."""
+    from dem import CompressionSettings
+    from dem.contact import pair_tables
+
+    s = CompressionSettings(max_time_step_factor=1000.0, contact_time_step_factor=1.0)
+    eng, ctl, mat, r = _two_spheres_in_contact(s, speed)
+    delta = eng.pov[eng.pov > 0][0]
+    k = 2.0 * pair_tables((mat,))[0][0, 0, 0] * math.sqrt(0.5 * r * delta)
+    m = 4 / 3 * math.pi * r ** 3 * mat.density
+    assert ctl.contact_limit() == pytest.approx(math.sqrt(m / k), rel=1e-9)
+    eng_old, ctl_old, _, _ = _two_spheres_in_contact(s.replace(contact_limit_stiffness=None), speed)
+    f_n = eng_old.pfn[eng_old.pov > 0][0]  # the stored normal force, the dashpot's part included
+    assert ctl_old.contact_limit() == pytest.approx(math.sqrt(m / (1.5 * f_n / delta)), rel=1e-9)
+    f_el = k * delta / 1.5
+    if speed == 0.0:
+        assert f_n == pytest.approx(f_el, rel=1e-6)  # at rest the stored force is the elastic one
+    else:
+        assert f_n > (1.1 if speed < 1.0 else 1.5) * f_el  # an impact: rounds 1-10 took the dashpot for a spring
+
+
+def test_mass_scaling_gives_the_small_spheres_the_rayleigh_time_of_the_reference_radius():
+    """mass_scaling_radius_factor = 1: a sphere below the mean radius r_s gets the mass m (r_s / r)^2, so the
+    engine's Rayleigh-based step is b r_s / lambda_R instead of b r_min / lambda_R; the bigger spheres keep their
+    masses, the walls' masses come from the real densities, and under gravity nothing is scaled."""
+    from dem import CompressionSettings, Packing, get_material
+    from dem.compress import _Engine, critical_time_step, rayleigh_wave_speed
+
+    mat = get_material("zhang2011")
+    rad = np.array([0.5e-3, 1.0e-3, 1.5e-3, 1.0e-3])
+    pos = np.array([[0.0, 0.0, 0.0], [4e-3, 0.0, 0.0], [0.0, 4e-3, 0.0], [4e-3, 4e-3, 0.0]])
+    p = Packing(pos, rad, np.full(3, -3e-3), np.array([7e-3, 7e-3, 3e-3]))
+    plain = _Engine(p, (mat,), np.full(3, 1e5), frozenset(), CompressionSettings(mass_scaling_radius_factor=None))
+    s = CompressionSettings(mass_scaling_radius_factor=1.0)
+    eng = _Engine(p, (mat,), np.full(3, 1e5), frozenset(), s)
+    o = eng.order
+    r_s = float(rad.mean())  # 1 mm
+    want = 4 / 3 * math.pi * rad[o] ** 3 * mat.density * np.maximum(1.0, (r_s / rad[o]) ** 2)
+    np.testing.assert_allclose(eng.mass, want, rtol=1e-12)
+    np.testing.assert_allclose(eng.inv_inertia, 1.0 / (0.4 * want * rad[o] ** 2), rtol=1e-12)
+    assert eng.dt == pytest.approx(0.7 * r_s / rayleigh_wave_speed(mat), rel=1e-12)
+    assert plain.dt == pytest.approx(0.7 * critical_time_step(rad, (mat,)), rel=1e-12)
+    assert eng.dt == pytest.approx(2.0 * plain.dt, rel=1e-12)
+    np.testing.assert_array_equal(eng.wall_mass, plain.wall_mass)
+    grav = _Engine(p, (mat,), np.full(3, 1e5), frozenset({"gravity"}), s)
+    np.testing.assert_array_equal(grav.mass, plain.mass)
+    assert grav.dt == plain.dt
+    with pytest.raises(ValueError, match="mass_scaling_radius_factor"):
+        CompressionSettings(mass_scaling_radius_factor=0.0)
+    with pytest.raises(ValueError, match="contact_limit_stiffness"):
+        CompressionSettings(contact_limit_stiffness="total")

@@ -226,11 +226,12 @@ def test_the_continuation_records_each_stages_stall():
     not on Debian 13), so only the stalls that happen are placed. (The restart itself is checked exactly on
     scripted checks above.)"""
     import dem
+    from dem.compress import ROUND10
 
     p = dem.random_loose(60, 6e-3, diameter_std=0.25, solid_fraction=0.35, seed=3)
     for rule in ("stall-peak", "stall"):
         s = CompressionSettings(spin_time_step_limit=rule, continuation_stress_ratio=1.4e-4, threads=1,
-                                spin_stall_checks=5)
+                                spin_stall_checks=5, **ROUND10)  # (round 11's masses: no stage stalls here)
         res = dem.compress(p, (MAT,), 1e5, settings=s)
         assert res.converged and len(res.phases["stages"]) == 3
         stalls = [st["stalled_at"] for st in res.phases["stages"]]

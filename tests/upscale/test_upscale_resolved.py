@@ -6,7 +6,7 @@ import pytest
 
 import dem
 import dem.thermal as thermal
-from dem.compress import OPT_IN_SETTINGS
+from dem.compress import OPT_IN_SETTINGS, ROUND10
 from upscale.spec import SweepSpec
 from upscale.store import SweepStore
 
@@ -89,8 +89,9 @@ ROUND6_RESOLVED_KEY = "c0332b0c"
 ROUND7_KEY = "4ea2016804ec8b58-234bc8ed"
 #: the same with round 8's defaults (the ramp at the Rayleigh-based step, ramp_max_time_step_factor 1)
 ROUND8_KEY = "4ea2016804ec8b58-5bf70638"
-#: round 8's defaults: no spin limit in the settling step (round 9's and 10's default; keys in test_upscale_resolved_spin.py)
-ROUND8 = {"spin_time_step_limit": None}
+#: round 8's defaults: no spin limit in the settling step (round 9's and 10's default; keys in test_upscale_resolved_spin.py),
+#: and round 10's masses and contact limit (round 11's defaults: test_upscale_resolved_mass.py)
+ROUND8 = {"spin_time_step_limit": None, **ROUND10}
 #: round 7's defaults: the ramp's cap as the approach's
 ROUND7 = {"ramp_max_time_step_factor": None, **ROUND8}
 
