@@ -187,7 +187,7 @@ class CompressionSettings:
             force m g would move the static state) and by a FIRE ``minimiser`` (it sets its own step). The
             kinetic-energy criterion uses the scaled masses.
             With the elastic contact limit it passed the replicate test at 10 kPa (20 seeds), 100 kPa, 1 MPa and
-            10 MPa (20 seeds) in 0.57 / 0.69 / 0.71 / 0.63x round 10's steps on 500 spheres, 0.42x on the
+            10 MPa (20 seeds) in 0.55 / 0.69 / 0.71 / 0.63x round 10's steps on 500 spheres, 0.42x on the
             18,112-sphere assembly (docs/dem.md "round 11").
         contact_limit_stiffness: the stiffness of a contact in the adaptive step's contact limits (particles, servo
             walls and cell, spin): ``"elastic"`` (the default since issue 12 round 11) 1.5 F_el / delta with F_el

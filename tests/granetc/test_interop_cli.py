@@ -136,13 +136,14 @@ def test_export_data_and_dump_round_trip_through_the_cli(tmp_path, capsys):
         again = _json(capsys, ["pack", str(f), "--frozen", "--json"])["mechanics"]
         # the walls overlap the outermost spheres: the region is the box, and the frozen state is the compressed
         # one (up to the compression's residual damping forces, unbalanced force ratio < 5e-3); the lattice's shear
-        # stresses are those residuals, which depend on how it came to rest (a few Pa when round-off sends it
-        # through the spin limit cycle and the stalled settling's spin limit, docs/dem.md round 9; < 1 Pa on the
-        # direct path): at most 1e-4 of the mean stress
+        # stresses are those residuals and the locked-in tangential forces the frozen state does not have, which
+        # depend on how it came to rest (a few Pa when round-off sends it through the spin limit cycle and the
+        # stalled settling's spin limit, docs/dem.md round 9; < 1 Pa on round 10's direct path; 18 Pa, 1.8e-4 of the
+        # mean, on round 11's, whose elastic contact limit takes longer steps in the approach): at most 5e-4 of it
         assert again["box_lo"] == first["mechanics"]["box_lo"] and again["box_hi"] == first["mechanics"]["box_hi"]
         mean = np.trace(first["mechanics"]["stress_tensor"]) / 3
         np.testing.assert_allclose(again["stress_tensor"], first["mechanics"]["stress_tensor"], rtol=5e-3,
-                                   atol=1e-4 * mean)
+                                   atol=5e-4 * mean)
         assert again["n_contacts"] == first["mechanics"]["n_contacts"]
 
 
