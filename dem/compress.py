@@ -1140,7 +1140,8 @@ class _TimeStepControl:
     ``ramp_max_time_step_factor`` in the ramp, ``settle_max_time_step_factor`` in the settling phase (when set) and
     ``max_time_step_factor`` otherwise (without a phase log: ``max_time_step_factor``)
     (the second over the servo walls and cell axes, ``dem._timestep.servo_limit_ratio``) with dt_R the
-    engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts; without
+    engine's Rayleigh-based step and k_c = 1.5 F_n / delta over the touching sphere and wall contacts (F_n the law's
+    elastic force at the overlap with ``contact_limit_stiffness = "elastic"``, the stored one with None); without
     any (a loose start, or a check right after a neighbour-list rebuild) the step is kept."""
 
     def __init__(self, eng: "_Engine", settings: CompressionSettings, log: "_PhaseLog | None" = None) -> None:
