@@ -52,6 +52,11 @@ CONTACT_LIMIT_STIFFNESSES = ("elastic", None)
 def _from_mapping(cls, d: Mapping[str, Any]):
     reject_unknown_keys(d, cls, cls.__name__)
     d = dict(d)
+    # TOML has no null: "none" sets a field that may be None to None (e.g. round 10's protocol, ROUND10, in a scene)
+    optional = {f.name for f in dataclasses.fields(cls) if "None" in str(f.type)}
+    for k in optional & set(d):
+        if isinstance(d[k], str) and d[k].lower() == "none":
+            d[k] = None
     if "gravity" in d:
         d["gravity"] = tuple(float(x) for x in d["gravity"])
     return cls(**d)

@@ -214,3 +214,16 @@ def test_adaptive_time_step_follows_the_contact_stiffness_and_keeps_the_exact_st
 def test_bad_time_step_settings_are_rejected(kw, word):
     with pytest.raises(ValueError, match=word):
         CompressionSettings(**kw)
+
+
+def test_a_toml_table_sets_an_optional_field_to_none_with_the_string_none():
+    """TOML has no null: from_mapping turns "none" into None for the fields that may be None (round 10's protocol in a
+    scene: dem.compress.ROUND10), and leaves the string alone where it is a value (minimiser = "none")."""
+    from dem.compress import ROUND10
+
+    s = CompressionSettings.from_mapping({"mass_scaling_radius_factor": "none", "contact_limit_stiffness": "None",
+                                          "spin_time_step_limit": "none", "minimiser": "none"})
+    assert s == CompressionSettings(**ROUND10, spin_time_step_limit=None)
+    assert s.minimiser == "none"
+    with pytest.raises(ValueError, match="max_time_step_factor"):
+        CompressionSettings.from_mapping({"max_time_step_factor": "none"})  # not optional: the usual error
