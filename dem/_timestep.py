@@ -3,8 +3,8 @@
 ``contact_limit_ratio`` is min_p m_p / sum_c k_c over the particles with touching contacts (s^2), k_c =
 1.5 F_n / delta the tangent stiffness of a Hertz contact (an upper bound for a linear one), sphere and
 wall contacts, with the F_n the caller passes: since issue 12 round 11 the contact law's elastic force at the
-overlap (``dem.compress._Engine.elastic_normal_forces``), not the stored force with its dashpot part; one parallel pass over the particles that gathers each particle's pairs through the
-engine's incidence list (both sides of every pair, no scatter), instead of NumPy bincounts over all
+overlap (``dem.compress._Engine.elastic_normal_forces``), not the stored force with its dashpot part; one parallel
+pass over the particles that gathers each particle's pairs through the engine's incidence list (both sides of every pair, no scatter), instead of NumPy bincounts over all
 candidates.
 
 ``servo_limit_ratio`` is the same ratio for the servo-controlled degrees of freedom: min over the servo walls

@@ -198,8 +198,10 @@ class CompressionSettings:
             walls and cell, spin): ``"elastic"`` (the default since issue 12 round 11) 1.5 F_el / delta with F_el
             the contact law's elastic normal force at the overlap delta (for Hertz its tangent 2 E* sqrt(R* delta),
             an upper bound for the linear law), or None: 1.5 F_n / delta of the stored normal force, the dashpot
-            c_n v_n included (rounds 1-10: an impact at a few m/s made its contact look up to ~50x stiffer than its
-            spring, and on the 18,112-sphere assembly such impacts held the step at dt_R for much of the settling).
+            c_n v_n included (rounds 1-10: c_n v_n / (k_n delta) grows as v delta^(-5/4) for Hertz, 1.8 at 2 m/s and
+            delta = 4 um for 2 mm spheres and far more in an impact's first steps, so an impacting contact looked
+            many times stiffer than its spring; on the 18,112-sphere assembly such impacts held the step near dt_R for
+            much of the settling).
     """
 
     contact_model: str = "hertz"
@@ -624,8 +626,8 @@ class _Engine:
         rho = np.array([m.density for m in materials])[self.mat]
         self.mass = 4.0 / 3.0 * math.pi * self.rad ** 3 * rho
         real_mass = float(np.sum(self.mass))
-        # density scaling of the small spheres (mass_scaling_radius_factor): the radii their inertia and their
-        # Rayleigh time are those of (r sqrt(scale) >= r_s), for the time step's bound
+        # density scaling of the small spheres (mass_scaling_radius_factor): each sphere gets the Rayleigh time of
+        # radius r_dt (the time step's bound below) and the mass m (r_dt / r)^2
         self.rad_dt = mass_scaling(self.rad, settings, "gravity" in mech_effects)
         self.mass *= (self.rad_dt / self.rad) ** 2
         self.inv_inertia = 1.0 / (0.4 * self.mass * self.rad ** 2)
@@ -1171,7 +1173,7 @@ class _TimeStepControl:
 
         e = self.eng
         # the kernels take 1.5 F / delta of the forces given: the elastic ones (round 11), or the stored normal
-        # forces, whose dashpot part made an impact's contact look up to ~50x stiffer (rounds 1-10)
+        # forces, whose dashpot part made an impacting contact look many times stiffer (rounds 1-10)
         pfn, wfn = e.elastic_normal_forces() if e.s.contact_limit_stiffness == "elastic" else (e.pfn, e.wfn)
         r = contact_limit_ratio(e.mass, e.inc_ptr, e.inc_idx, pfn, e.pov, e.wptr, wfn, e.wov)
         if r == math.inf:
