@@ -142,7 +142,8 @@ class CompressionSettings:
             10 MPa, docs/dem.md). It applies with ``max_time_step_factor`` = 1 too: the fixed step of before issue
             12 is ``max_time_step_factor = 1, settle_max_time_step_factor = None,
             settle_contact_time_step_factor = None`` (``FIXED_STEP``, with ``ramp_max_time_step_factor`` and
-            ``spin_time_step_limit`` None too);
+            ``spin_time_step_limit`` None too, and since round 11 ``mass_scaling_radius_factor``, whose scaled
+            masses double dt_R);
             None for both = the protocol of round 6 (cap 2 throughout, with ``ramp_max_time_step_factor`` None).
         settle_contact_time_step_factor: ``contact_time_step_factor`` in the settling phase, in (0, 1], or None
             (the same throughout). Default 0.6.
