@@ -157,8 +157,9 @@ def test_serial_scatter_and_parallel_gather_give_identical_trajectories(effects)
     pos = rng.random((n, 3)) * 5e-3 - 2.5e-3
     out = []
     for parallel in (False, True):
+        # (the real masses: with round 11's density scaling the rolling variant's gas has no contact left at step 300)
         eng = engine(pos, rad, (MAT,), effects=effects, box=3.2e-3, local_damping=0.3, wall_friction=0.3,
-                     parallel_min_particles=1 if parallel else 10**9)
+                     parallel_min_particles=1 if parallel else 10**9, mass_scaling_radius_factor=None)
         eng.vel[:] = rng.normal(0, 0.05, (n, 3)) if not out else out[0]["v0"]
         v0 = eng.vel.copy()
         eng.run_steps(300)
