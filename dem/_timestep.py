@@ -4,8 +4,8 @@
 1.5 F_n / delta the tangent stiffness of a Hertz contact (an upper bound for a linear one), sphere and
 wall contacts, with the F_n the caller passes: since issue 12 round 11 the contact law's elastic force at the
 overlap (``dem.compress._Engine.elastic_normal_forces``), not the stored force with its dashpot part; one parallel
-pass over the particles that gathers each particle's pairs through the engine's incidence list (both sides of every pair, no scatter), instead of NumPy bincounts over all
-candidates.
+pass over the particles that gathers each particle's pairs through the engine's incidence list (both sides of
+every pair, no scatter), instead of NumPy bincounts over all candidates.
 
 ``servo_limit_ratio`` is the same ratio for the servo-controlled degrees of freedom: min over the servo walls
 and the servo-controlled periodic cell axes of m_w / K_w (s^2), m_w the wall's (cell axis') mass and K_w the

@@ -199,10 +199,10 @@ class CompressionSettings:
             walls and cell, spin): ``"elastic"`` (the default since issue 12 round 11) 1.5 F_el / delta with F_el
             the contact law's elastic normal force at the overlap delta (for Hertz its tangent 2 E* sqrt(R* delta),
             an upper bound for the linear law), or None: 1.5 F_n / delta of the stored normal force, the dashpot
-            c_n v_n included (rounds 1-10: c_n v_n / (k_n delta) grows as v delta^(-5/4) for Hertz, 1.8 at 2 m/s and
-            delta = 4 um for 2 mm spheres and far more in an impact's first steps, so an impacting contact looked
-            many times stiffer than its spring; on the 18,112-sphere assembly such impacts held the step near dt_R for
-            much of the settling).
+            c_n v_n included (rounds 1-10: c_n v_n / (k_n delta) grows as v delta^(-5/4) for Hertz; the stored force
+            is 1.4x the elastic one at 2 m/s relative and 1.8x at 4 m/s for 2 mm spheres at delta = 4 um, and far
+            more in an impact's first steps, so an impacting contact looked many times stiffer than its spring; on
+            the 18,112-sphere assembly such impacts held the step near dt_R for much of the settling).
     """
 
     contact_model: str = "hertz"
