@@ -1,0 +1,3 @@
+# STRESS RDAMP... 
+st=$1; shift
+for v in "$@"; do echo "STRESS=$st RDAMP=$v"; STRESS=$st RDAMP=$v PYTHONPATH=${ROOT:-$PWD} ${PY:-python3} $(dirname "$0")/par500.py '{"threads": 1}' 0 1 2 3; done

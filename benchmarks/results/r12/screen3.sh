@@ -1,0 +1,3 @@
+# STRESS SEEDS RDAMP_SETTLE... 
+st=$1; seeds=$2; shift 2
+for v in "$@"; do echo "STRESS=$st RDAMP_SETTLE=$v"; STRESS=$st RDAMP_SETTLE=$v PYTHONPATH=${ROOT:-$PWD} ${PY:-python3} $(dirname "$0")/par500.py '{"threads": 1}' $seeds; done
