@@ -21,10 +21,14 @@ def blocks() -> dict[str, tuple[Path, str]]:
     from granetc.scene.describe import effects_table
 
     sys.path.insert(0, str(ROOT / "tools"))
+    sys.path.insert(0, str(ROOT / "benchmarks"))
     from run_examples import RESULTS, render
+    from settling_time import table as settling_table
 
     return {"effects": (ROOT / "docs" / "scenes.md", effects_table()),
-            "examples": (ROOT / "docs" / "scenes.md", render(json.loads(RESULTS.read_text())))}
+            "examples": (ROOT / "docs" / "scenes.md", render(json.loads(RESULTS.read_text()))),
+            # from committed benchmark results (benchmarks/results/r11*), not from the defaults
+            "settling-time": (ROOT / "docs" / "dem.md", settling_table())}
 
 
 def render(text: str, name: str, body: str) -> str:
