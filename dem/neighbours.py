@@ -77,6 +77,17 @@ def _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, 
     cy = (c // nc[2]) % nc[1]
     cx = c // (nc[1] * nc[2])
     cnt = 0
+    # p's data and the box in registers; the arithmetic below is that of an axis loop, term by term (the same list)
+    xp = pos[p, 0]
+    yp = pos[p, 1]
+    zp = pos[p, 2]
+    rp = rad[p]
+    lx = length[0]
+    ly = length[1]
+    lz = length[2]
+    px = periodic[0]
+    py = periodic[1]
+    pz = periodic[2]
     for ox in range(noff[0]):
         kx = cx + offs[0, ox]
         if kx < 0 or kx >= nc[0]:
@@ -96,22 +107,38 @@ def _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, 
                         continue
                     kz %= nc[2]
                 k = (kx * nc[1] + ky) * nc[2] + kz
-                for m in range(start[k], start[k + 1]):
+                # a cell's members are in ascending order (_cell_setup): skip a cell with none above p, and the
+                # members up to p, without reading their positions (about half the cells around p have none)
+                first = start[k]
+                e = start[k + 1]
+                if first == e or members[e - 1] <= p:
+                    continue
+                while members[first] <= p:
+                    first += 1
+                for m in range(first, e):
                     q = members[m]
-                    if q <= p:
-                        continue
-                    d2 = 0.0
-                    for a in range(3):
-                        dx = pos[q, a] - pos[p, a]
-                        if periodic[a]:
-                            dx -= length[a] * math.floor(dx / length[a] + 0.5)
-                        d2 += dx * dx
-                    reach = rad[p] + rad[q] + skin
+                    dx = pos[q, 0] - xp
+                    dy = pos[q, 1] - yp
+                    dz = pos[q, 2] - zp
+                    if px:
+                        dx -= lx * math.floor(dx / lx + 0.5)
+                    if py:
+                        dy -= ly * math.floor(dy / ly + 0.5)
+                    if pz:
+                        dz -= lz * math.floor(dz / lz + 0.5)
+                    d2 = dx * dx + dy * dy + dz * dz
+                    reach = rp + rad[q] + skin
                     if d2 < reach * reach:
-                        if write:
+                        if write and cnt < out.shape[0]:  # (a full buffer counts on: the caller sees the overflow)
                             out[cnt] = q
                         cnt += 1
     return cnt
+
+
+#: particles per chunk of the single-pass build, and the room per chunk in candidates per particle (a chunk that
+#: needs more sends the whole build to the two-pass one; a random packing has 3-4 per particle, an FCC bed ~6)
+PAIR_CHUNK = 128
+PAIR_ROOM = 16
 
 
 @njit(cache=True, parallel=True)
@@ -125,7 +152,60 @@ def build_pairs(pos, rad, lo, length, periodic, skin):  # pragma: no cover - jit
 
     Returns:
         ptr ((N+1,) int64), nbr ((M,) int64): j > i sorted, for i in CSR rows.
+
+    One search pass (issue 12 round 12; the two-pass build searched twice, to count and to fill): chunks of
+    ``PAIR_CHUNK`` particles write their candidates into their own part of a buffer, which is then copied into
+    place. If a chunk's part is too small, ``_build_pairs_two_pass`` runs instead; both give the same list.
     """
+    n = pos.shape[0]
+    cell_size = 2.0 * rad.max() + skin
+    nc, cell, start, members = _cell_setup(pos, lo, length, periodic, cell_size)
+    offs, noff = _offsets(nc, periodic)
+    nchunk = (n + PAIR_CHUNK - 1) // PAIR_CHUNK
+    room = PAIR_CHUNK * PAIR_ROOM
+    buf = np.empty(nchunk * room, np.int64)
+    count = np.zeros(n, np.int64)
+    over = np.zeros(nchunk, np.bool_)
+    for c in prange(nchunk):
+        w = c * room
+        end = w + room
+        for p in range(c * PAIR_CHUNK, min(n, (c + 1) * PAIR_CHUNK)):
+            k = _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, buf[w:end], True)
+            count[p] = k
+            w += k
+            if w > end:
+                over[c] = True
+                w = end
+    if over.any():
+        return _build_pairs_two_pass(pos, rad, lo, length, periodic, skin)
+    ptr = np.zeros(n + 1, np.int64)
+    for p in range(n):
+        ptr[p + 1] = ptr[p] + count[p]
+    nbr = np.empty(ptr[n], np.int64)
+    for c in prange(nchunk):
+        a = ptr[c * PAIR_CHUNK]
+        b = ptr[min(n, (c + 1) * PAIR_CHUNK)]
+        nbr[a:b] = buf[c * room:c * room + (b - a)]
+    for p in prange(n):
+        _sort_row(nbr[ptr[p]:ptr[p + 1]])
+    return ptr, nbr
+
+
+@njit(cache=True)
+def _sort_row(row):  # pragma: no cover - jitted
+    # insertion sort: rows are short
+    for a in range(1, row.shape[0]):
+        v = row[a]
+        b = a - 1
+        while b >= 0 and row[b] > v:
+            row[b + 1] = row[b]
+            b -= 1
+        row[b + 1] = v
+
+
+@njit(cache=True, parallel=True)
+def _build_pairs_two_pass(pos, rad, lo, length, periodic, skin):  # pragma: no cover - jitted
+    """``build_pairs`` in two passes over the cells (count, then fill): no buffer to overflow."""
     n = pos.shape[0]
     cell_size = 2.0 * rad.max() + skin
     nc, cell, start, members = _cell_setup(pos, lo, length, periodic, cell_size)
@@ -141,14 +221,7 @@ def build_pairs(pos, rad, lo, length, periodic, skin):  # pragma: no cover - jit
     for p in prange(n):
         row = nbr[ptr[p]:ptr[p + 1]]
         _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, row, True)
-        # insertion sort: rows are short
-        for a in range(1, row.shape[0]):
-            v = row[a]
-            b = a - 1
-            while b >= 0 and row[b] > v:
-                row[b + 1] = row[b]
-                b -= 1
-            row[b + 1] = v
+        _sort_row(row)
     return ptr, nbr
 
 
