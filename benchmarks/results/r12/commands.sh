@@ -6,6 +6,7 @@ cd "$(dirname "$0")/../../.."
 export PY=${PY:-.venv/bin/python} ROOT=${ROOT:-$PWD}
 R=benchmarks/results/r12
 # --- on main (no patch) ---
+$PY $R/make_packings.py                         # static_500/2000.pkl, tiled_16000.pkl (the timing scripts' packings)
 $PY $R/trace.py 0                                # seed 0, 100 kPa: phi, Z, criteria per check (trace_0_100000.json)
 $PY $R/kedist.py 0 > $R/kedist_seed0.log         # where the kinetic energy sits during the settling
 $PY $R/ten.py '{}' default > $R/ten_default.log  # seeds 0-9, the default
@@ -29,3 +30,8 @@ RDAMP_SETTLE=0.15 $PY $R/ten.py '{}' rdamp_settle015 > $R/ten_rdamp_settle015.lo
 MS_ALL=1 $PY $R/ten.py '{}' ms_all > $R/ten_ms_all.log
 # --- with the sub-check hook ($PY $R/subcheck_hack.py; git checkout dem/ afterwards) ---
 SUBCHECK=10 $PY $R/sub.py 0 1 2 3                # subcheck_0to3.log (transcribed)
+# --- the one-pass build_pairs (round 12's commit) against the two-pass one: alternate OLD and NEW trees ---
+# $PY $R/bp_check.py NEW  (one pass = two-pass on real packings); for t in OLD NEW; do $PY $R/bp_time.py $t 1; $PY $R/e2e_ab.py $t; $PY $R/ident.py $t; done
+# for t in OLD NEW; do PYTHONPATH=$t $PY $t/benchmarks/bench_dem.py --only compress --threads 2 --settings '{}' --repeats 1 --out $R/c18k_X.json; done
+# $PY $R/kern_ab.py TREE   (with r_eff / m_eff per pair in TREE: tried and dropped, kern_ab_reff.log)
+$PY benchmarks/bench_liggghts.py --sizes 20000 --threads 1 2 --steps 1000 --repeats 2 --out $R/liggghts_20k.json > $R/liggghts_20k.log
