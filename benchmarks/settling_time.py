@@ -18,6 +18,9 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+import dem  # noqa: E402
+
 RESULTS = ROOT / "benchmarks" / "results"
 DIAMETER = 6e-3  # m: the mean diameter of bench_fire.py's and bench_dem.py's packings
 #: (file, protocol key in its rows, label): 500 spheres, the replicate runs of round 11 (benchmarks/results/r11/
@@ -35,9 +38,6 @@ ASSEMBLY_LABELS = {"{}": "round 11 default",
 
 def inertial_time(stress: float) -> float:
     """t_i = d sqrt(rho / sigma) (s) for zhang2011 and the benchmarks' mean diameter."""
-    sys.path.insert(0, str(ROOT))
-    import dem
-
     return DIAMETER * math.sqrt(dem.get_material("zhang2011").density / stress)
 
 

@@ -71,7 +71,8 @@ def _offsets(nc, periodic):  # pragma: no cover - jitted
 
 
 @njit(cache=True)
-def _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, out, write):  # pragma: no cover
+def _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, out):  # pragma: no cover
+    # the candidates q > p of particle p into out (as many as fit); returns how many there are
     c = cell[p]
     cz = c % nc[2]
     cy = (c // nc[2]) % nc[1]
@@ -129,14 +130,14 @@ def _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, 
                     d2 = dx * dx + dy * dy + dz * dz
                     reach = rp + rad[q] + skin
                     if d2 < reach * reach:
-                        if write and cnt < out.shape[0]:  # (a full buffer counts on: the caller sees the overflow)
+                        if cnt < out.shape[0]:  # (a full buffer counts on: build_pairs sees the overflow)
                             out[cnt] = q
                         cnt += 1
     return cnt
 
 
-#: particles per chunk of the single-pass build, and the room per chunk in candidates per particle (a chunk that
-#: needs more sends the whole build to the two-pass one; a random packing has 3-4 per particle, an FCC bed ~6)
+#: particles per chunk of the one-pass build, and the room per chunk in candidates per particle (a chunk that needs
+#: more searches its rows again, into the list; a random packing has 3-4 per particle, an FCC bed ~6)
 PAIR_CHUNK = 128
 PAIR_ROOM = 16
 
@@ -153,9 +154,9 @@ def build_pairs(pos, rad, lo, length, periodic, skin):  # pragma: no cover - jit
     Returns:
         ptr ((N+1,) int64), nbr ((M,) int64): j > i sorted, for i in CSR rows.
 
-    One search pass (issue 12 round 12; the two-pass build searched twice, to count and to fill): chunks of
-    ``PAIR_CHUNK`` particles write their candidates into their own part of a buffer, which is then copied into
-    place. If a chunk's part is too small, ``_build_pairs_two_pass`` runs instead; both give the same list.
+    One search pass (issue 12 round 12; before, one pass counted and a second filled): chunks of ``PAIR_CHUNK``
+    particles write their candidates into their own part of a buffer, which is then copied into place. The counts
+    are exact even where a chunk's part is too small, so such a chunk only searches its rows again, into the list.
     """
     n = pos.shape[0]
     cell_size = 2.0 * rad.max() + skin
@@ -170,58 +171,35 @@ def build_pairs(pos, rad, lo, length, periodic, skin):  # pragma: no cover - jit
         w = c * room
         end = w + room
         for p in range(c * PAIR_CHUNK, min(n, (c + 1) * PAIR_CHUNK)):
-            k = _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, buf[w:end], True)
+            k = _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, buf[w:end])
             count[p] = k
             w += k
-            if w > end:
+            if w > end:  # (the rest of the chunk counts on into an empty view)
                 over[c] = True
                 w = end
-    if over.any():
-        return _build_pairs_two_pass(pos, rad, lo, length, periodic, skin)
     ptr = np.zeros(n + 1, np.int64)
     for p in range(n):
         ptr[p + 1] = ptr[p] + count[p]
     nbr = np.empty(ptr[n], np.int64)
     for c in prange(nchunk):
-        a = ptr[c * PAIR_CHUNK]
-        b = ptr[min(n, (c + 1) * PAIR_CHUNK)]
-        nbr[a:b] = buf[c * room:c * room + (b - a)]
-    for p in prange(n):
-        _sort_row(nbr[ptr[p]:ptr[p + 1]])
-    return ptr, nbr
-
-
-@njit(cache=True)
-def _sort_row(row):  # pragma: no cover - jitted
-    # insertion sort: rows are short
-    for a in range(1, row.shape[0]):
-        v = row[a]
-        b = a - 1
-        while b >= 0 and row[b] > v:
-            row[b + 1] = row[b]
-            b -= 1
-        row[b + 1] = v
-
-
-@njit(cache=True, parallel=True)
-def _build_pairs_two_pass(pos, rad, lo, length, periodic, skin):  # pragma: no cover - jitted
-    """``build_pairs`` in two passes over the cells (count, then fill): no buffer to overflow."""
-    n = pos.shape[0]
-    cell_size = 2.0 * rad.max() + skin
-    nc, cell, start, members = _cell_setup(pos, lo, length, periodic, cell_size)
-    offs, noff = _offsets(nc, periodic)
-    count = np.zeros(n, np.int64)
-    dummy = np.zeros(1, np.int64)
-    for p in prange(n):
-        count[p] = _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, dummy, False)
-    ptr = np.zeros(n + 1, np.int64)
-    for p in range(n):
-        ptr[p + 1] = ptr[p] + count[p]
-    nbr = np.empty(ptr[n], np.int64)
+        p0 = c * PAIR_CHUNK
+        p1 = min(n, p0 + PAIR_CHUNK)
+        if over[c]:
+            for p in range(p0, p1):
+                _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff,
+                       nbr[ptr[p]:ptr[p + 1]])
+        else:
+            nbr[ptr[p0]:ptr[p1]] = buf[c * room:c * room + (ptr[p1] - ptr[p0])]
     for p in prange(n):
         row = nbr[ptr[p]:ptr[p + 1]]
-        _visit(p, pos, rad, length, periodic, skin, nc, cell, start, members, offs, noff, row, True)
-        _sort_row(row)
+        # insertion sort: rows are short
+        for a in range(1, row.shape[0]):
+            v = row[a]
+            b = a - 1
+            while b >= 0 and row[b] > v:
+                row[b + 1] = row[b]
+                b -= 1
+            row[b + 1] = v
     return ptr, nbr
 
 

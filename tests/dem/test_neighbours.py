@@ -53,9 +53,9 @@ def test_small_periodic_box_is_rejected():
 
 
 @pytest.mark.parametrize("skin_factor", [0.1, 3.0])
-def test_single_pass_build_equals_the_two_pass_one_and_falls_back_when_a_chunk_overflows(skin_factor):
-    # the single-pass build (round 12) writes each chunk of PAIR_CHUNK particles into PAIR_ROOM candidates per
-    # particle; skin 0.1 d fits (its own path), skin 3 d overflows every chunk (the two-pass fallback)
+def test_one_pass_build_equals_brute_force_also_where_a_chunk_overflows(skin_factor):
+    # the one-pass build (round 12) writes each chunk of PAIR_CHUNK particles into PAIR_ROOM candidates per
+    # particle; skin 0.1 d fits (the copy), skin 3 d overflows every chunk (its rows searched again)
     from dem import neighbours as nb
 
     p = random_loose(1000, 6e-3, diameter_std=0.25, solid_fraction=0.35, periodic=(True, False, True), seed=2)
@@ -64,10 +64,7 @@ def test_single_pass_build_equals_the_two_pass_one_and_falls_back_when_a_chunk_o
     if skin_factor > 1:
         L = np.maximum(L, 2.05 * (2 * p.radii.max() + skin))
     pos = p.box_lo + np.mod(p.positions - p.box_lo, L)
-    args = (np.ascontiguousarray(pos), p.radii, p.box_lo, L, np.asarray(p.periodic), skin)
-    ptr, nbr = nb.build_pairs(*args)
-    ptr2, nbr2 = nb._build_pairs_two_pass(*args)
-    assert np.array_equal(ptr, ptr2) and np.array_equal(nbr, nbr2)
+    ptr, nbr = nb.build_pairs(np.ascontiguousarray(pos), p.radii, p.box_lo, L, np.asarray(p.periodic), skin)
     per_chunk = np.diff(ptr[np.minimum(np.arange(0, p.n + nb.PAIR_CHUNK, nb.PAIR_CHUNK), p.n)])
     fits = per_chunk.max() <= nb.PAIR_CHUNK * nb.PAIR_ROOM
     assert fits == (skin_factor < 1)  # both paths are exercised

@@ -7,11 +7,12 @@ sys.path.insert(0, sys.argv[1])
 import dem
 from dem import neighbours as nb
 from dem.neighbours import build_pairs, brute_force_pairs
-# identical to the two-pass build on real packings and on extreme ones
+# the lists equal the brute force on the static packings (first run against the two-pass build, which round 12's
+# review removed; now against the brute force)
 for name in ("static_500", "static_2000"):
     pk = pickle.load(open(f"{HERE}/{name}.pkl", "rb"))
     for skin in (0.0, 6e-4, 3e-3):
         a = build_pairs(pk.positions, pk.radii, pk.box_lo, pk.lengths, pk.periodic, skin)
-        b = nb._build_pairs_two_pass(pk.positions, pk.radii, pk.box_lo, pk.lengths, pk.periodic, skin)
-        assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]), (name, skin)
+        bi, bj = brute_force_pairs(pk.positions, pk.radii, pk.box_lo, pk.box_hi, pk.periodic, skin)
+        assert np.array_equal(np.repeat(np.arange(pk.n), np.diff(a[0])), bi) and np.array_equal(a[1], bj), (name, skin)
 print("equal")
